@@ -1,0 +1,28 @@
+# make run: set up .venv (if missing), install p2a, run the main job headless on bundled data.
+# make test: same environment, then the test suite.
+VENV ?= .venv
+PY := $(VENV)/bin/python
+PIP := $(VENV)/bin/pip
+
+.PHONY: install run test lint clean
+
+$(VENV)/.installed: pyproject.toml
+	test -x $(PY) || python3 -m venv $(VENV)
+	$(PIP) install -q --upgrade pip
+	$(PIP) install -q "torch==2.13.0"
+	$(PIP) install -q -e ".[dev]"
+	touch $@
+
+install: $(VENV)/.installed
+
+run: install
+	MPLBACKEND=Agg $(PY) -m experiments.takeover
+
+test: install
+	MPLBACKEND=Agg $(PY) -m pytest
+
+lint: install
+	$(VENV)/bin/ruff check p2a experiments tests
+
+clean:
+	rm -rf $(VENV) outputs multirun .pytest_cache

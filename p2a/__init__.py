@@ -1,0 +1,1 @@
+"""p2a: Prompt2Auto."""

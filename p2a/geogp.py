@@ -1,0 +1,293 @@
+"""GeoGP: geometry-invariant one-shot GP prediction (the paper's §III, DESIGN.md §2).
+
+fit: the demonstration's polar features about its first sample (angles from its start
+heading, radii over its largest radius) -> sliding windows -> three GPs on the per-step
+feature increments. predict: an alignment strategy finds the similarity T mapping the demo
+frame onto the prompt; the prompt, mapped back by T⁻¹, is encoded in the demo's feature
+frame; the GPs roll the features forward (windows slide over predicted features once the
+prompt is used up); each predicted feature is decoded exactly (p = p0 + R(φ) r̄ [cos θ̄, sin θ̄])
+and mapped by T into the prompt's frame. Because every quantity the rollout sees is
+invariant, predict(s·R·prompt + t) = s·R·predict(prompt) + t.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, fields
+from typing import Any
+
+import numpy as np
+
+from p2a import checkpoint
+from p2a.features import FEATURE_KINDS, FeatureFrame, dataset, project_to_circle, step_features
+from p2a.geometry import PaperAlignment, make_alignment, polar_features, start_heading
+from p2a.gp import GPModelSet, TrainSettings, _plain
+from p2a.prediction import Prediction
+from p2a.validation import as_trajectory, positive, positive_int, require_moving
+
+
+@dataclass
+class GeoGPConfig:
+    """Every GeoGP setting. The defaults are the paper's (§IV-A): w = 10, ξ features (3w
+    inputs), ARD RBF with ℓ = 1, σf² = 1, σn² = 0.01 fixed, heading + checkpoint alignment."""
+
+    window: int = 10
+    features: str = "xi"                 # "xi" (3w inputs) | "xi+dxi" (6w inputs)
+    kernel: Any = "rbf"                  # name, {"name": ...} or a {"_target_": ...} node
+    lengthscale: float = 1.0
+    outputscale: float = 1.0
+    noise: float = 0.01                  # σn²
+    train: Any = False                   # False | True | {optimizer, iterations, lr, noise_floor}
+    standardise_targets: bool = False    # GP sees increments scaled to unit variance
+    alignment: Any = "paper"             # "paper" | "procrustes" | {"name": ..., **params}
+    heading_samples: int = 3             # samples in the start-heading chord
+    renormalise: bool = False            # put predicted (cos, sin) back on the unit circle
+    stop_tolerance: float = 0.05         # δ_d as a fraction of the demo's largest radius
+    stop_at_closest: bool = False        # once inside δ_d, stop at the closest approach to the end
+    max_steps_factor: float = 1.5        # max_steps guard = factor × demo length
+    min_prompt: int | None = None        # fewest prompt samples accepted (default: window)
+
+    def __post_init__(self):
+        self.window = positive_int(self.window, "window")
+        if self.features not in FEATURE_KINDS:
+            raise ValueError(f"features must be one of {FEATURE_KINDS}, got {self.features!r}")
+        self.lengthscale = positive(self.lengthscale, "lengthscale")
+        self.outputscale = positive(self.outputscale, "outputscale")
+        self.noise = positive(self.noise, "noise")
+        TrainSettings.parse(self.train)
+        self.heading_samples = positive_int(self.heading_samples, "heading_samples")
+        self.stop_tolerance = positive(self.stop_tolerance, "stop_tolerance")
+        self.max_steps_factor = positive(self.max_steps_factor, "max_steps_factor")
+        if self.min_prompt is not None:
+            self.min_prompt = positive_int(self.min_prompt, "min_prompt", minimum=2)
+
+
+#: Named settings. ``paper`` is the paper exactly; ``default`` is the project's best default
+#: (chosen on the development half of the benchmark, see docs/benchmark.md).
+PRESETS: dict[str, dict] = {
+    "paper": {},
+    "default": {
+        "alignment": "procrustes",
+        "standardise_targets": True,
+        "renormalise": True,
+        "stop_at_closest": True,
+    },
+}
+
+_HYDRA_KEYS = ("_target_", "_recursive_", "_convert_", "_partial_")
+
+
+def config_from(spec=None, **overrides) -> GeoGPConfig:
+    """A :class:`GeoGPConfig` from a preset name, a dict / OmegaConf node, or keywords.
+
+    A dict may name a ``preset`` to start from; Hydra's ``_target_``-style keys are ignored.
+    """
+    spec = _plain(spec)
+    if isinstance(spec, GeoGPConfig):
+        spec = asdict(spec)
+    if spec is None:
+        spec = {}
+    if isinstance(spec, str):
+        spec = {"preset": spec}
+    if not isinstance(spec, dict):
+        raise ValueError(f"GeoGP config must be a preset name or a mapping, got {type(spec).__name__}")
+    spec = {k: v for k, v in {**spec, **_plain(overrides)}.items() if k not in _HYDRA_KEYS}
+    preset = spec.pop("preset", None)
+    if preset is not None:
+        if preset not in PRESETS:
+            raise ValueError(f"unknown GeoGP preset {preset!r}; known: {sorted(PRESETS)}")
+        spec = {**PRESETS[preset], **spec}
+    known = {f.name for f in fields(GeoGPConfig)}
+    unknown = sorted(set(spec) - known)
+    if unknown:
+        raise ValueError(f"unknown GeoGP settings {unknown}; known: {sorted(known)}")
+    return GeoGPConfig(**spec)
+
+
+class GeoGP:
+    """Geometry-invariant one-shot GP skill model.
+
+    >>> from p2a.data import load_demo
+    >>> from p2a.geometry import Similarity
+    >>> demo = load_demo("alpha")                       # (T, 2) metres at 20 Hz
+    >>> model = GeoGP(alignment="procrustes").fit(demo)
+    >>> moved = Similarity(1.5, 0.7, [0.3, -0.1]).apply(demo[:len(demo) // 2])
+    >>> pred = model.predict(moved)                     # the rest, in the prompt's frame
+    >>> pred.positions.shape[1], pred.std.shape[1], pred.stop_reason in ("converged", "max_steps")
+    (2, 3, True)
+    """
+
+    def __init__(self, config=None, **fields_):
+        self.config = config_from(config, **fields_)
+        c = self.config
+        align = c.alignment
+        if align == "paper" or (isinstance(align, dict) and align.get("name") == "paper"
+                                and "heading_samples" not in align):
+            extra = {} if align == "paper" else {k: v for k, v in align.items() if k != "name"}
+            self.alignment = PaperAlignment(heading_samples=c.heading_samples, **extra)
+        else:
+            self.alignment = make_alignment(_plain(align))
+        self.demo: np.ndarray | None = None
+
+    @classmethod
+    def from_config(cls, cfg=None, **overrides) -> GeoGP:
+        """Build from a Hydra / OmegaConf node, a dict of fields, or a preset name."""
+        return cls(config_from(cfg, **overrides))
+
+    # ------------------------------------------------------------------ fit
+    @property
+    def min_demo(self) -> int:
+        return self.config.window + 5
+
+    @property
+    def min_prompt(self) -> int:
+        return max(self.config.min_prompt or self.config.window, self.config.heading_samples + 1, 3)
+
+    def fit(self, demo, *, _hyperparameters=None) -> GeoGP:
+        """Learn from one demonstration ``demo`` (T, 2). Returns ``self``; on bad input raises
+        ``ValueError`` and leaves the model as it was."""
+        c = self.config
+        demo = as_trajectory(demo, "demonstration", min_len=1)
+        if len(demo) < self.min_demo:
+            raise ValueError(f"demonstration too short: {len(demo)} samples, window={c.window} "
+                             f"needs at least {self.min_demo}")
+        require_moving(demo, "demonstration")
+        heading = start_heading(demo, c.heading_samples)
+        r, _ = polar_features(demo, demo[0], heading)
+        frame = FeatureFrame(demo[0].copy(), heading, float(r.max()))
+        xi = frame.encode(demo)
+        X, Y = dataset(xi, c.window, c.features)
+        gp = GPModelSet(c.kernel, c.lengthscale, c.outputscale, c.noise, c.train,
+                        c.standardise_targets).fit(X, Y, hyperparameters=_hyperparameters)
+        self.demo, self.frame, self.gp = demo, frame, gp
+        return self
+
+    @property
+    def fitted(self) -> bool:
+        return self.demo is not None
+
+    def _require_fit(self):
+        if not self.fitted:
+            raise ValueError("GeoGP is not fitted: call fit(demo) first")
+
+    # ------------------------------------------------------------------ predict
+    def check_prompt(self, prompt) -> np.ndarray:
+        """Validate a prompt (k, 2) and return it as float64."""
+        prompt = as_trajectory(prompt, "prompt", min_len=1)
+        if len(prompt) < self.min_prompt:
+            raise ValueError(f"prompt too short: {len(prompt)} samples, window={self.config.window}"
+                             f" needs at least {self.min_prompt}")
+        require_moving(prompt, "prompt")
+        return prompt
+
+    def align(self, prompt):
+        """The alignment strategy's result for ``prompt`` (validated)."""
+        self._require_fit()
+        return self.alignment.align(self.demo, self.check_prompt(prompt))
+
+    def predict(self, prompt, max_steps: int | None = None, stop: bool = True) -> Prediction:
+        """Predict the rest of the skill from ``prompt`` (k, 2), in the prompt's frame.
+
+        Rolls out until the stopping rule fires (``stop=True``): E_σ ≥ √3 σn and E_d ≤ δ_d,
+        where E_σ is the norm of the three predictive std (latent + noise, in the GP's units),
+        E_d the distance to the demo's final point mapped into the prompt frame and
+        δ_d = stop_tolerance × (scale × the demo's largest radius). Because the predictive
+        std never falls below σn, the σ-test is a floor; E_d decides. The end test is armed
+        only once the path (prompt or prediction) has been more than 2 δ_d from the end
+        point, so closed shapes that start at their end are not stopped at once. With
+        ``stop_at_closest`` the rollout goes on inside the δ_d ball while it still gets closer
+        to the end point and stops at the closest approach (the paper stops on entering it).
+        ``max_steps`` (default max_steps_factor × demo length) guards the rollout.
+        """
+        self._require_fit()
+        c = self.config
+        prompt = self.check_prompt(prompt)
+        if max_steps is None:
+            max_steps = int(np.ceil(c.max_steps_factor * len(self.demo)))
+        max_steps = positive_int(max_steps, "max_steps")
+        found = self.alignment.align(self.demo, prompt)
+        T = found.transform
+        hist = self.frame.encode(T.inverse().apply(prompt))
+        positions, stds, pos_var, reason = self._rollout(hist, T, max_steps, stop)
+        info = dict(found.info)
+        info.update(residual=found.residual, matched_length=found.matched_length,
+                    delta_d=c.stop_tolerance * T.scale * self.frame.r_max,
+                    delta_sigma=float(np.sqrt(3 * self.gp.noise_variance.mean())))
+        return Prediction(positions, stds, reason, T, np.sqrt(np.cumsum(pos_var)), info)
+
+    def _rollout(self, hist: np.ndarray, T, max_steps: int, stop: bool):
+        c, w, gp = self.config, self.config.window, self.gp
+        scale_pos = T.scale * self.frame.r_max
+        end = T.apply(self.demo[-1])
+        delta_d = c.stop_tolerance * scale_pos
+        noise = gp.noise_variance
+        delta_sigma = np.sqrt(3 * noise.mean())
+        prompt_pts = T.apply(self.frame.decode(hist))
+        armed = bool(np.any(np.linalg.norm(prompt_pts - end, axis=1) > 2 * delta_d))
+        xs = list(hist[-(w + 1):])
+        out, stds, pos_var = [], [], []
+        reason = "max_steps"
+        best_d = np.inf
+        for _ in range(max_steps):
+            zeta = step_features(np.asarray(xs[-(w + 1):]), c.features)[-w:]
+            mean_m, var_m = gp.predictor.predict(zeta.reshape(1, -1))
+            inc = mean_m[0] * gp.y_scale + gp.y_mean
+            nxt = xs[-1] + inc
+            if c.renormalise:
+                nxt = project_to_circle(nxt)
+            xs.append(nxt)
+            p = T.apply(self.frame.decode(nxt[None, :]))[0]
+            out.append(p)
+            sd = np.sqrt(var_m[0]) * gp.y_scale
+            stds.append(sd)
+            pos_var.append(scale_pos ** 2 * (sd[0] ** 2 + nxt[0] ** 2 * 2 * (sd[1] ** 2 + sd[2] ** 2)))
+            e_d = float(np.hypot(*(p - end)))
+            if e_d > 2 * delta_d:
+                armed = True
+            e_sigma = float(np.linalg.norm(np.sqrt(var_m[0] + noise)))
+            if stop and armed and e_sigma >= delta_sigma and e_d <= delta_d:
+                if not c.stop_at_closest:
+                    reason = "converged"
+                    break
+                if e_d >= best_d:  # moving away again: the previous step was the closest
+                    out.pop(), stds.pop(), pos_var.pop()
+                    reason = "converged"
+                    break
+                best_d = e_d
+            elif best_d < np.inf:  # left the ball (or σ fell below its floor) after entering
+                out.pop(), stds.pop(), pos_var.pop()
+                reason = "converged"
+                break
+        return (np.asarray(out).reshape(-1, 2), np.asarray(stds).reshape(-1, 3),
+                np.asarray(pos_var), reason)
+
+    # ------------------------------------------------------------------ checkpoints
+    def state(self) -> dict:
+        """Checkpoint payload (plain containers and tensors only)."""
+        self._require_fit()
+        return {"config": checkpoint.plain_config(asdict(self.config)),
+                "demo": checkpoint.to_tensor(self.demo),
+                "hyperparameters": {k: checkpoint.to_tensor(v)
+                                    for k, v in self.gp.hyperparameters().items()}}
+
+    @classmethod
+    def from_state(cls, state: dict) -> GeoGP:
+        try:
+            model = cls(state["config"])
+            hp = {k: checkpoint.to_numpy(v) for k, v in state["hyperparameters"].items()}
+            return model.fit(checkpoint.to_numpy(state["demo"]), _hyperparameters=hp)
+        except (KeyError, TypeError, AttributeError) as exc:
+            raise ValueError(f"checkpoint holds no valid GeoGP state: {exc!r}") from None
+
+    def save(self, path) -> None:
+        """Write one versioned checkpoint file atomically (temp file + rename)."""
+        checkpoint.save(path, "GeoGP", self.state())
+
+    @classmethod
+    def load(cls, path) -> GeoGP:
+        """Load a checkpoint written by :meth:`save` (``torch.load(weights_only=True)``)."""
+        return cls.from_state(checkpoint.load(path, "GeoGP"))
+
+    def __repr__(self):
+        state = f"fitted on {len(self.demo)} samples" if self.fitted else "not fitted"
+        return f"GeoGP({state}, alignment={self.alignment.name!r}, window={self.config.window})"
+

@@ -1,0 +1,279 @@
+"""Planar similarity transforms, polar features about the first sample, start heading, and the
+alignment strategies that find the similarity mapping a demonstration onto a prompt.
+
+Everything here is equivariant by construction: moving, turning or scaling the prompt moves,
+turns or scales the similarity found, and nothing else.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from p2a.validation import as_trajectory, positive, positive_int
+
+
+def rotation(angle: float) -> np.ndarray:
+    """2x2 rotation matrix for ``angle`` radians (counter-clockwise)."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, -s], [s, c]])
+
+
+@dataclass(frozen=True)
+class Similarity:
+    """``p -> scale * R(angle) @ p + translation`` on planar points.
+
+    >>> T = Similarity(2.0, np.pi / 2, np.array([1.0, 0.0]))
+    >>> T.apply(np.array([[1.0, 0.0]])).round(12)
+    array([[1., 2.]])
+    >>> np.allclose(T.inverse().apply(T.apply(np.eye(2))), np.eye(2))
+    True
+    """
+
+    scale: float = 1.0
+    angle: float = 0.0
+    translation: np.ndarray = field(default_factory=lambda: np.zeros(2))
+
+    def __post_init__(self):
+        positive(self.scale, "scale")
+        object.__setattr__(self, "translation", np.asarray(self.translation, dtype=np.float64))
+
+    @property
+    def matrix(self) -> np.ndarray:
+        """The 2x2 linear part ``scale * R(angle)``."""
+        return self.scale * rotation(self.angle)
+
+    def apply(self, points) -> np.ndarray:
+        """Map ``(N, 2)`` (or ``(2,)``) points."""
+        pts = np.asarray(points, dtype=np.float64)
+        return pts @ self.matrix.T + self.translation
+
+    def inverse(self) -> Similarity:
+        inv_scale = 1.0 / self.scale
+        t = -inv_scale * rotation(-self.angle) @ self.translation
+        return Similarity(inv_scale, -self.angle, t)
+
+    def compose(self, other: Similarity) -> Similarity:
+        """``self ∘ other``: apply ``other`` first."""
+        return Similarity(
+            self.scale * other.scale,
+            self.angle + other.angle,
+            self.apply(other.translation),
+        )
+
+    def as_dict(self) -> dict:
+        return {"scale": float(self.scale), "angle": float(self.angle),
+                "translation": [float(v) for v in self.translation]}
+
+
+def path_length(points: np.ndarray) -> float:
+    """Sum of segment lengths of a ``(T, 2)`` polyline."""
+    return float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())
+
+
+def arc_length_resample(points: np.ndarray, n: int) -> np.ndarray:
+    """Resample a ``(T, 2)`` polyline to ``n`` points equally spaced along its length."""
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
+    if s[-1] <= 0:
+        return np.repeat(points[:1], n, axis=0)
+    u = np.linspace(0.0, s[-1], n)
+    return np.stack([np.interp(u, s, points[:, 0]), np.interp(u, s, points[:, 1])], axis=1)
+
+
+def start_heading(points: np.ndarray, samples: int = 3) -> float:
+    """Direction (rad) of the mean chord from the first sample to the next ``samples`` samples.
+
+    If those samples have not left the start yet (a pen that rests before it moves), more are
+    taken until the mean chord is longer than 1e-6 of the path length, so the heading is
+    defined whenever the trajectory moves at all.
+    """
+    total = path_length(points)
+    if total <= 0:
+        raise ValueError("cannot find a heading: the trajectory does not move")
+    n = min(samples, len(points) - 1)
+    while True:
+        chord = (points[1:n + 1] - points[0]).mean(axis=0)
+        if np.hypot(*chord) > 1e-6 * total or n >= len(points) - 1:
+            return float(np.arctan2(chord[1], chord[0]))
+        n += 1
+
+
+def polar_features(points: np.ndarray, origin: np.ndarray, heading: float) -> tuple[np.ndarray, np.ndarray]:
+    """Radius ``r`` and angle ``theta`` of ``points`` about ``origin``, the angle measured from
+    ``heading`` (not from the x axis, which is what makes it rotation invariant).
+
+    Returns ``(r, theta)``, each ``(T,)``. At the origin itself theta is 0 (the heading).
+    """
+    d = (points - origin) @ rotation(-heading).T
+    r = np.hypot(d[:, 0], d[:, 1])
+    theta = np.where(r > 0, np.arctan2(d[:, 1], d[:, 0]), 0.0)
+    return r, theta
+
+
+def wrap_angle(a):
+    """Wrap angles to ``(-pi, pi]``."""
+    return np.angle(np.exp(1j * np.asarray(a)))
+
+
+# --------------------------------------------------------------------------------------------
+# Alignment strategies: demo frame -> prompt frame
+# --------------------------------------------------------------------------------------------
+
+@dataclass
+class Alignment:
+    """What an alignment strategy found.
+
+    ``transform`` maps the demonstration's frame onto the prompt's; ``residual`` is a
+    scale-free misfit (0 for an exact moved prefix); ``matched_length`` is the number of demo
+    samples the prompt corresponds to; ``info`` holds strategy details for plots.
+    """
+
+    transform: Similarity
+    residual: float
+    matched_length: int
+    info: dict = field(default_factory=dict)
+
+
+class PaperAlignment:
+    """The paper's alignment: rotation from the start headings, scale λ from checkpoints.
+
+    Checkpoints are ``checkpoints`` demo samples evenly spaced in time. Checkpoint i (demo
+    sample ǩ_i, angle θ̌_i about the demo's start, radius ř_i) counts as reached once the prompt
+    has ǩ_i samples (the paper's C(t_k)); its prompt partner is the sample within
+    ±``tolerance``·ǩ_i of ǩ_i whose angle (about the prompt's start, from its own heading) is
+    closest to θ̌_i — the paper's use of the angle's invariance under scaling. λ is the mean of
+    r/ř over the reached checkpoints whose ř is at least 5 % of the demo's largest radius.
+
+    Fallback before the first checkpoint (or if none is usable): λ is the ratio of the prompt's
+    radius at its last sample to the demo's radius at the same sample index, a one-point
+    checkpoint at "now".
+
+    >>> demo = np.c_[np.linspace(0, 1, 50), np.sin(np.linspace(0, 3, 50))]
+    >>> a = PaperAlignment().align(demo, 2 * demo[:30] + 1)
+    >>> round(a.transform.scale, 6)
+    2.0
+    """
+
+    name = "paper"
+
+    def __init__(self, heading_samples: int = 3, checkpoints: int = 10, tolerance: float = 0.25):
+        self.heading_samples = positive_int(heading_samples, "heading_samples")
+        self.checkpoints = positive_int(checkpoints, "checkpoints")
+        self.tolerance = positive(tolerance, "checkpoint tolerance")
+
+    def checkpoint_indices(self, n_demo: int) -> np.ndarray:
+        idx = np.round(np.arange(1, self.checkpoints + 1) * (n_demo - 1) / self.checkpoints)
+        return np.unique(idx.astype(int))
+
+    def align(self, demo: np.ndarray, prompt: np.ndarray) -> Alignment:
+        hd = start_heading(demo, self.heading_samples)
+        hp = start_heading(prompt, self.heading_samples)
+        rd, thd = polar_features(demo, demo[0], hd)
+        rp, thp = polar_features(prompt, prompt[0], hp)
+        k = len(prompt)
+        ratios, used = [], []
+        for ci in self.checkpoint_indices(len(demo)):
+            if ci > k - 1 or rd[ci] < 0.05 * rd.max():
+                continue
+            lo = max(1, int(np.floor(ci * (1 - self.tolerance))))
+            hi = min(k - 1, int(np.ceil(ci * (1 + self.tolerance))))
+            j = lo + int(np.argmin(np.abs(wrap_angle(thp[lo:hi + 1] - thd[ci]))))
+            ratios.append(rp[j] / rd[ci])
+            used.append((int(ci), j))
+        if ratios:
+            lam = float(np.mean(ratios))
+            fallback = False
+        else:
+            j = min(k, len(demo)) - 1
+            if rd[j] <= 0 or rp[j] <= 0:
+                raise ValueError("prompt too short to estimate the scale: it has not left its start")
+            lam = float(rp[j] / rd[j])
+            fallback = True
+        angle = hp - hd
+        t = prompt[0] - lam * rotation(angle) @ demo[0]
+        T = Similarity(lam, angle, t)
+        n = min(k, len(demo))
+        misfit = np.linalg.norm(prompt[:n] - T.apply(demo[:n]), axis=1).mean()
+        residual = float(misfit / max(path_length(prompt), 1e-300))
+        return Alignment(T, residual, n, {
+            "alignment": self.name, "checkpoints": used, "fallback": fallback,
+            "heading_demo": hd, "heading_prompt": hp, "scale": lam})
+
+
+class ProcrustesAlignment:
+    """Similarity from the best-matching demonstration prefix (2-D Umeyama, no reflection).
+
+    The prompt and every candidate demo prefix are resampled by arc length to the same
+    ``points`` samples; for each prefix the least-squares similarity has a closed form (in
+    complex numbers, ``a = Σ conj(u) z / Σ |u|²`` for centred demo points u and prompt points
+    z); the prefix with the smallest relative residual wins. Vectorised over all prefixes.
+
+    >>> demo = np.c_[np.linspace(0, 1, 60), np.sin(np.linspace(0, 4, 60))]
+    >>> a = ProcrustesAlignment().align(demo, 3 * demo[:25] @ rotation(1.0).T)
+    >>> a.matched_length, round(a.transform.scale, 6), round(a.transform.angle, 6)
+    (25, 3.0, 1.0)
+    """
+
+    name = "procrustes"
+
+    def __init__(self, points: int = 64, min_fraction: float = 0.05):
+        self.points = positive_int(points, "procrustes points", minimum=3)
+        self.min_fraction = positive(min_fraction, "min_fraction")
+
+    def scores(self, demo: np.ndarray, prompt: np.ndarray):
+        """Residual for every candidate prefix length; returns ``(lengths, residuals, a, shift)``."""
+        m = self.points
+        z = arc_length_resample(prompt, m)
+        z = z[:, 0] + 1j * z[:, 1]
+        zc = z - z.mean()
+        zz = np.sum(np.abs(zc) ** 2)
+        if zz <= 0:
+            raise ValueError("prompt does not move")
+        s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(demo, axis=0), axis=1))])
+        first = max(3, int(np.ceil(self.min_fraction * len(demo))))
+        lengths = np.arange(min(first, len(demo)), len(demo) + 1)
+        lengths = lengths[s[lengths - 1] > 0]
+        u_arc = s[lengths - 1, None] * np.linspace(0.0, 1.0, m)[None, :]
+        dz = demo[:, 0] + 1j * demo[:, 1]
+        u = np.interp(u_arc.ravel(), s, dz.real) + 1j * np.interp(u_arc.ravel(), s, dz.imag)
+        u = u.reshape(len(lengths), m)
+        uc = u - u.mean(axis=1, keepdims=True)
+        a = np.sum(np.conj(uc) * zc, axis=1) / np.sum(np.abs(uc) ** 2, axis=1)
+        res = np.sum(np.abs(zc - a[:, None] * uc) ** 2, axis=1) / zz
+        shift = z.mean() - a * u.mean(axis=1)
+        return lengths, np.sqrt(np.maximum(res, 0.0)), a, shift
+
+    def align(self, demo: np.ndarray, prompt: np.ndarray) -> Alignment:
+        lengths, res, a, shift = self.scores(demo, prompt)
+        i = int(np.argmin(res))
+        T = Similarity(float(np.abs(a[i])), float(np.angle(a[i])),
+                       np.array([shift[i].real, shift[i].imag]))
+        return Alignment(T, float(res[i]), int(lengths[i]), {
+            "alignment": self.name, "matched_length": int(lengths[i]), "scale": T.scale,
+            "heading_demo": 0.0, "heading_prompt": T.angle})
+
+
+ALIGNMENTS = {"paper": PaperAlignment, "procrustes": ProcrustesAlignment}
+
+
+def make_alignment(spec) -> PaperAlignment | ProcrustesAlignment:
+    """Build an alignment strategy from ``"paper"``, ``"procrustes"`` or ``{"name": ..., **params}``."""
+    if isinstance(spec, (PaperAlignment, ProcrustesAlignment)):
+        return spec
+    if isinstance(spec, str):
+        spec = {"name": spec}
+    if not isinstance(spec, dict) or "name" not in spec:
+        raise ValueError(f"alignment must be 'paper', 'procrustes' or a dict with 'name', got {spec!r}")
+    params = {k: v for k, v in spec.items() if k != "name"}
+    if spec["name"] not in ALIGNMENTS:
+        raise ValueError(f"unknown alignment {spec['name']!r}; known: {sorted(ALIGNMENTS)}")
+    try:
+        return ALIGNMENTS[spec["name"]](**params)
+    except TypeError as exc:
+        raise ValueError(f"bad parameters for alignment {spec['name']!r}: {exc}") from None
+
+
+__all__ = ["Similarity", "rotation", "path_length", "arc_length_resample", "start_heading",
+           "polar_features", "wrap_angle", "Alignment", "PaperAlignment",
+           "ProcrustesAlignment", "make_alignment", "as_trajectory"]

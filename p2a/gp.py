@@ -1,0 +1,374 @@
+"""The GP model set: independent exact GPs, one per output, in GPyTorch, plus a cached
+predictor for rollouts.
+
+GPyTorch owns the model, the kernels and hyperparameter training (exact marginal log
+likelihood). Rollouts call the model once per step, and one GPyTorch call costs about a
+millisecond whatever its size (DESIGN.md, speed facts), so :class:`CachedPredictor` keeps the
+Cholesky factor and weights from fit time and evaluates ARD RBF / Matérn kernels in NumPy
+(one kernel evaluation serves every output when their hyperparameters are tied, as in the
+paper). Other kernels fall back to evaluating the GPyTorch kernel module. Both paths agree
+with GPyTorch's posterior to 1e-9 in float64 (tests/test_gp.py).
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass
+
+import gpytorch
+import numpy as np
+import scipy.linalg
+import torch
+
+from p2a.validation import positive, positive_int
+
+KERNELS = {
+    "rbf": (gpytorch.kernels.RBFKernel, {}),
+    "matern52": (gpytorch.kernels.MaternKernel, {"nu": 2.5}),
+    "matern32": (gpytorch.kernels.MaternKernel, {"nu": 1.5}),
+    "matern12": (gpytorch.kernels.MaternKernel, {"nu": 0.5}),
+}
+
+
+def _plain(spec):
+    """OmegaConf nodes -> plain containers (so that config from Hydra and dicts look the same)."""
+    try:
+        from omegaconf import DictConfig, ListConfig, OmegaConf
+        if isinstance(spec, (DictConfig, ListConfig)):
+            return OmegaConf.to_container(spec, resolve=True)
+    except ImportError:  # pragma: no cover - omegaconf comes with hydra-core
+        pass
+    return spec
+
+
+def make_kernel(spec, ard_num_dims: int, batch_shape: torch.Size) -> gpytorch.kernels.Kernel:
+    """Base kernel (no output scale) from ``"rbf"``, ``"matern52"``, ``{"name": ...}`` or a
+    Hydra ``{"_target_": "gpytorch.kernels.SomeKernel", ...}`` node. ARD over the inputs
+    unless the node says otherwise."""
+    spec = _plain(spec)
+    if isinstance(spec, gpytorch.kernels.Kernel):
+        return copy.deepcopy(spec)
+    if isinstance(spec, str):
+        spec = {"name": spec}
+    if not isinstance(spec, dict):
+        raise ValueError(f"kernel must be a name, a dict or a gpytorch Kernel, got {spec!r}")
+    if "_target_" in spec:
+        import hydra.utils
+        node = dict(spec)
+        node.setdefault("ard_num_dims", ard_num_dims)
+        node.setdefault("batch_shape", batch_shape)
+        try:
+            kernel = hydra.utils.instantiate(node)
+        except Exception as exc:
+            raise ValueError(f"cannot build kernel {spec['_target_']!r}: {exc}") from None
+        if not isinstance(kernel, gpytorch.kernels.Kernel):
+            raise ValueError(f"{spec['_target_']!r} is not a gpytorch Kernel")
+        return kernel
+    name = spec.get("name")
+    if name not in KERNELS:
+        raise ValueError(f"unknown kernel {name!r}; known: {sorted(KERNELS)} or a _target_ node")
+    cls, kw = KERNELS[name]
+    return cls(ard_num_dims=ard_num_dims, batch_shape=batch_shape, **kw)
+
+
+class _IndependentExactGP(gpytorch.models.ExactGP):
+    """One batched ExactGP: batch dimension = output index (m independent GPs)."""
+
+    def __init__(self, x, y, likelihood, kernel, m):
+        super().__init__(x, y, likelihood)
+        self.mean_module = gpytorch.means.ZeroMean(batch_shape=torch.Size([m]))
+        self.covar_module = gpytorch.kernels.ScaleKernel(kernel, batch_shape=torch.Size([m]))
+
+    def forward(self, x):
+        return gpytorch.distributions.MultivariateNormal(self.mean_module(x), self.covar_module(x))
+
+
+@dataclass
+class TrainSettings:
+    """Hyperparameter training by exact marginal log likelihood."""
+
+    optimizer: str = "adam"      # "adam" | "lbfgs"
+    iterations: int = 100
+    lr: float = 0.05
+    noise_floor: float = 1e-4    # lower bound on σn² so the noise cannot collapse
+
+    def __post_init__(self):
+        if self.optimizer not in ("adam", "lbfgs"):
+            raise ValueError(f"optimizer must be 'adam' or 'lbfgs', got {self.optimizer!r}")
+        self.iterations = positive_int(self.iterations, "train iterations")
+        self.lr = positive(self.lr, "train lr")
+        self.noise_floor = positive(self.noise_floor, "noise_floor")
+
+    @classmethod
+    def parse(cls, spec) -> TrainSettings | None:
+        spec = _plain(spec)
+        if spec in (None, False):
+            return None
+        if spec is True:
+            return cls()
+        if isinstance(spec, dict):
+            spec = dict(spec)
+            if not spec.pop("enabled", True):
+                return None
+            try:
+                return cls(**spec)
+            except TypeError as exc:
+                raise ValueError(f"bad train settings: {exc}") from None
+        raise ValueError(f"train must be a bool or a dict, got {spec!r}")
+
+
+class CachedPredictor:
+    """Posterior mean and latent variance of m independent GPs from cached factors.
+
+    ``X`` (N, D) training inputs, ``Y`` (N, m) targets, ``lengthscale`` (m, D),
+    ``outputscale`` (m,), ``noise`` (m,) σn². ``kind`` is ``("rbf", None)``, ``("matern", nu)``
+    or ``("module", kernel_fn)`` where ``kernel_fn(A, B) -> (m, len(A), len(B))``.
+
+    >>> X = np.random.default_rng(0).random((20, 3)); Y = np.sin(X[:, :2])
+    >>> p = CachedPredictor(X, Y, np.ones((2, 3)), np.ones(2), np.full(2, 0.01), ("rbf", None))
+    >>> mean, var = p.predict(X[:2]); mean.shape, var.shape, p.tied
+    ((2, 2), (2, 2), True)
+    """
+
+    def __init__(self, X, Y, lengthscale, outputscale, noise, kind):
+        self.X = np.asarray(X, dtype=np.float64)
+        self.Y = np.asarray(Y, dtype=np.float64)
+        self.lengthscale = np.asarray(lengthscale, dtype=np.float64)
+        self.outputscale = np.asarray(outputscale, dtype=np.float64)
+        self.noise = np.asarray(noise, dtype=np.float64)
+        self.kind = kind
+        m = self.Y.shape[1]
+        rows = np.column_stack([self.lengthscale, self.outputscale, self.noise])
+        self.tied = kind[0] != "module" and bool(np.all(rows == rows[0]))
+        groups = [list(range(m))] if self.tied else [[j] for j in range(m)]
+        self.groups = []
+        for g in groups:
+            j = g[0]
+            K = self._kernel(self.X, self.X, j) + self.noise[j] * np.eye(len(self.X))
+            L = scipy.linalg.cholesky(K, lower=True)
+            alpha = scipy.linalg.cho_solve((L, True), self.Y[:, g])
+            self.groups.append((g, j, L, alpha))
+
+    def _kernel(self, A, B, j):
+        kind, arg = self.kind
+        if kind == "module":
+            return arg(A, B)[j]
+        ls = self.lengthscale[j]
+        a, b = A / ls, B / ls
+        d2 = np.maximum((a * a).sum(1)[:, None] + (b * b).sum(1)[None, :] - 2 * a @ b.T, 0.0)
+        if kind == "rbf":
+            k = np.exp(-0.5 * d2)
+        else:
+            d = np.sqrt(d2)
+            if arg == 0.5:
+                k = np.exp(-d)
+            elif arg == 1.5:
+                k = (1 + np.sqrt(3) * d) * np.exp(-np.sqrt(3) * d)
+            else:
+                k = (1 + np.sqrt(5) * d + 5.0 / 3.0 * d2) * np.exp(-np.sqrt(5) * d)
+        return self.outputscale[j] * k
+
+    def predict(self, Xs) -> tuple[np.ndarray, np.ndarray]:
+        """``Xs`` (n, D) -> posterior mean (n, m) and latent variance (n, m)."""
+        Xs = np.atleast_2d(np.asarray(Xs, dtype=np.float64))
+        n, m = len(Xs), self.Y.shape[1]
+        mean, var = np.empty((n, m)), np.empty((n, m))
+        for g, j, L, alpha in self.groups:
+            ks = self._kernel(Xs, self.X, j)
+            mean[:, g] = ks @ alpha
+            v = scipy.linalg.solve_triangular(L, ks.T, lower=True, check_finite=False)
+            prior = self.outputscale[j] if self.kind[0] != "module" else np.diag(
+                self._kernel(Xs, Xs, j))
+            var[:, g] = np.maximum(prior - (v * v).sum(0), 0.0)[:, None]
+        return mean, var
+
+
+class GPModelSet:
+    """m independent exact GPs (one per output) sharing inputs, built on GPyTorch.
+
+    Hyperparameters (ℓ, σf², σn²) are fixed at the given values unless ``train`` asks for
+    exact-marginal-likelihood training. ``standardise`` rescales each target to zero mean and
+    unit variance before the GP sees it (predictions come back in the original units).
+
+    >>> X = np.random.default_rng(0).random((30, 4)); Y = np.c_[X.sum(1), X[:, 0], -X[:, 1]]
+    >>> gp = GPModelSet().fit(X, Y)
+    >>> mean, var = gp.predict(X[:5]); mean.shape
+    (5, 3)
+    """
+
+    def __init__(self, kernel="rbf", lengthscale: float = 1.0, outputscale: float = 1.0,
+                 noise: float = 0.01, train=None, standardise: bool = False):
+        self.kernel_spec = _plain(kernel)
+        self.lengthscale = positive(lengthscale, "lengthscale")
+        self.outputscale = positive(outputscale, "outputscale")
+        self.noise = positive(noise, "noise")
+        self.train_settings = TrainSettings.parse(train)
+        self.standardise = bool(standardise)
+        self.model = None
+        self.likelihood = None
+        self.predictor = None
+
+    # ------------------------------------------------------------------ fitting
+    def fit(self, X, Y, hyperparameters: dict | None = None) -> GPModelSet:
+        """Fit on inputs ``X`` (N, D) and targets ``Y`` (N, m). ``hyperparameters`` (as from
+        :meth:`hyperparameters`) restores trained values instead of training again."""
+        X = np.asarray(X, dtype=np.float64)
+        Y = np.asarray(Y, dtype=np.float64)
+        if X.ndim != 2 or Y.ndim != 2 or len(X) != len(Y) or len(X) < 2:
+            raise ValueError(f"GP inputs (N, D) and targets (N, m) with N >= 2 expected, got "
+                             f"{X.shape} and {Y.shape}")
+        if not (np.all(np.isfinite(X)) and np.all(np.isfinite(Y))):
+            raise ValueError("GP inputs or targets contain NaN or inf")
+        m = Y.shape[1]
+        if self.standardise:
+            self.y_mean = Y.mean(0)
+            self.y_scale = Y.std(0)
+            self.y_scale = np.where(self.y_scale > 1e-12, self.y_scale, 1.0)
+        else:
+            self.y_mean, self.y_scale = np.zeros(m), np.ones(m)
+        Yn = (Y - self.y_mean) / self.y_scale
+        batch = torch.Size([m])
+        tx = torch.as_tensor(X, dtype=torch.float64).expand(m, *X.shape).contiguous()
+        ty = torch.as_tensor(Yn.T.copy(), dtype=torch.float64)
+        floor = self.train_settings.noise_floor if self.train_settings else 1e-8
+        likelihood = gpytorch.likelihoods.GaussianLikelihood(
+            batch_shape=batch, noise_constraint=gpytorch.constraints.GreaterThan(floor))
+        model = _IndependentExactGP(tx, ty, likelihood, make_kernel(
+            self.kernel_spec, X.shape[1], batch), m).double()
+        likelihood.double()
+        base = model.covar_module.base_kernel
+        if hyperparameters is not None:
+            self._set_hyperparameters(model, likelihood, hyperparameters)
+        else:
+            if getattr(base, "has_lengthscale", False):
+                base.lengthscale = torch.full_like(base.lengthscale, self.lengthscale)
+            model.covar_module.outputscale = torch.full((m,), self.outputscale, dtype=torch.float64)
+            likelihood.noise = torch.full((m, 1), max(self.noise, floor * 1.0001),
+                                          dtype=torch.float64)
+            if self.train_settings is not None:
+                self._train(model, likelihood)
+        model.eval()
+        likelihood.eval()
+        self.model, self.likelihood = model, likelihood
+        self.X, self.Yn = X, Yn
+        self.predictor = self._build_predictor()
+        return self
+
+    def _train(self, model, likelihood):
+        s = self.train_settings
+        model.train()
+        likelihood.train()
+        mll = gpytorch.mlls.ExactMarginalLogLikelihood(likelihood, model)
+        x, y = model.train_inputs[0], model.train_targets
+        params = list(model.parameters())  # likelihood is a submodule of the ExactGP
+        with gpytorch.settings.max_cholesky_size(10**6):
+            if s.optimizer == "adam":
+                opt = torch.optim.Adam(params, lr=s.lr)
+                for _ in range(s.iterations):
+                    opt.zero_grad()
+                    loss = -mll(model(x), y).sum()
+                    loss.backward()
+                    opt.step()
+            else:
+                opt = torch.optim.LBFGS(params, lr=s.lr, max_iter=s.iterations,
+                                        line_search_fn="strong_wolfe")
+
+                def closure():
+                    opt.zero_grad()
+                    loss = -mll(model(x), y).sum()
+                    loss.backward()
+                    return loss
+
+                opt.step(closure)
+
+    def _build_predictor(self) -> CachedPredictor:
+        base = self.model.covar_module.base_kernel
+        hp = self.hyperparameters()
+        m = self.Yn.shape[1]
+        if type(base) is gpytorch.kernels.RBFKernel and base.ard_num_dims is not None:
+            kind = ("rbf", None)
+        elif type(base) is gpytorch.kernels.MaternKernel and base.ard_num_dims is not None:
+            kind = ("matern", float(base.nu))
+        else:
+            covar = self.model.covar_module
+
+            def kernel_fn(A, B):
+                with torch.no_grad():
+                    a = torch.as_tensor(A, dtype=torch.float64).expand(m, *A.shape)
+                    b = torch.as_tensor(B, dtype=torch.float64).expand(m, *B.shape)
+                    return covar(a, b).to_dense().numpy()
+
+            kind = ("module", kernel_fn)
+        ls = hp.get("lengthscale", np.ones((m, self.X.shape[1])))
+        ls = np.broadcast_to(ls, (m, self.X.shape[1])) if ls.size else np.ones((m, self.X.shape[1]))
+        return CachedPredictor(self.X, self.Yn, ls, hp["outputscale"], hp["noise"], kind)
+
+    # ------------------------------------------------------------------ hyperparameters
+    def hyperparameters(self) -> dict[str, np.ndarray]:
+        """Current values: ``lengthscale`` (m, D) if the kernel has one, ``outputscale`` (m,),
+        ``noise`` (m,) σn²."""
+        self._require_fit()
+        base = self.model.covar_module.base_kernel
+        out = {"outputscale": self.model.covar_module.outputscale.detach().numpy().reshape(-1),
+               "noise": self.likelihood.noise.detach().numpy().reshape(-1)}
+        if getattr(base, "has_lengthscale", False):
+            ls = base.lengthscale.detach().numpy()
+            out["lengthscale"] = ls.reshape(ls.shape[0], -1)
+        return out
+
+    def _set_hyperparameters(self, model, likelihood, hp):
+        base = model.covar_module.base_kernel
+        if "lengthscale" in hp and getattr(base, "has_lengthscale", False):
+            base.lengthscale = torch.as_tensor(np.asarray(hp["lengthscale"]), dtype=torch.float64
+                                               ).reshape(base.lengthscale.shape)
+        model.covar_module.outputscale = torch.as_tensor(np.asarray(hp["outputscale"]),
+                                                         dtype=torch.float64)
+        likelihood.noise = torch.as_tensor(np.asarray(hp["noise"]), dtype=torch.float64
+                                           ).reshape(-1, 1)
+
+    @property
+    def noise_variance(self) -> np.ndarray:
+        """σn² per output, in the GP's (possibly standardised) units."""
+        return self.predictor.noise
+
+    # ------------------------------------------------------------------ prediction
+    def _require_fit(self):
+        if self.model is None:
+            raise ValueError("the GP model set is not fitted yet: call fit first")
+
+    def predict(self, Xs, model_units: bool = False) -> tuple[np.ndarray, np.ndarray]:
+        """Posterior mean (n, m) and latent variance (n, m) at ``Xs`` (n, D), cached path.
+        ``model_units=True`` returns them in the standardised units the GP works in."""
+        self._require_fit()
+        mean, var = self.predictor.predict(Xs)
+        if model_units:
+            return mean, var
+        return mean * self.y_scale + self.y_mean, var * self.y_scale ** 2
+
+    def predict_gpytorch(self, Xs) -> tuple[np.ndarray, np.ndarray]:
+        """The same through GPyTorch's own posterior (slow; the reference for tests)."""
+        self._require_fit()
+        m = self.Yn.shape[1]
+        Xs = np.atleast_2d(np.asarray(Xs, dtype=np.float64))
+        x = torch.as_tensor(Xs).expand(m, *Xs.shape)
+        with torch.no_grad(), gpytorch.settings.max_cholesky_size(10**6), \
+                gpytorch.settings.fast_pred_var(False), gpytorch.settings.skip_posterior_variances(False):
+            post = self.model(x)
+            mean = post.mean.numpy().T
+            var = post.variance.numpy().T
+        return mean * self.y_scale + self.y_mean, var * self.y_scale ** 2
+
+    def log_marginal_likelihood(self) -> float:
+        """Exact log marginal likelihood of the (standardised) targets, summed over outputs."""
+        self._require_fit()
+        self.model.train()
+        self.likelihood.train()
+        try:
+            with torch.no_grad(), gpytorch.settings.max_cholesky_size(10**6):
+                mll = gpytorch.mlls.ExactMarginalLogLikelihood(self.likelihood, self.model)
+                x, y = self.model.train_inputs[0], self.model.train_targets
+                n = y.shape[-1]
+                return float(mll(self.model(x), y).sum()) * n  # gpytorch divides by n
+        finally:
+            self.model.eval()
+            self.likelihood.eval()

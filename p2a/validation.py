@@ -1,0 +1,62 @@
+"""Input checks shared by the library boundary: every failure is a ``ValueError`` naming the problem."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def as_trajectory(points, name: str = "trajectory", min_len: int = 2) -> np.ndarray:
+    """Return ``points`` as a float64 ``(T, 2)`` array, or raise ``ValueError``.
+
+    Accepts anything ``np.asarray`` understands, torch tensors included.
+
+    >>> as_trajectory([[0, 0], [1, 0]]).shape
+    (2, 2)
+    """
+    if hasattr(points, "detach"):  # torch.Tensor
+        points = points.detach().cpu().numpy()
+    try:
+        arr = np.array(points, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be a numeric (T, 2) array: {exc}") from None
+    if arr.ndim != 2 or arr.shape[1] != 2:
+        raise ValueError(f"{name} must have shape (T, 2), got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} contains NaN or inf")
+    if len(arr) < min_len:
+        raise ValueError(f"{name} has {len(arr)} samples, at least {min_len} are needed")
+    return arr
+
+
+def require_moving(points: np.ndarray, name: str = "prompt", rel_tol: float = 1e-9) -> float:
+    """Return the path length of ``points``; raise if the path does not move."""
+    length = float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())
+    scale = max(1.0, float(np.abs(points).max()))
+    if not np.isfinite(length) or length <= rel_tol * scale:
+        raise ValueError(f"{name} does not move (path length {length:.3g})")
+    return length
+
+
+def positive(value, name: str) -> float:
+    """Return ``value`` as a float after checking that it is finite and > 0."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a positive number, got {value!r}") from None
+    if not np.isfinite(v) or v <= 0:
+        raise ValueError(f"{name} must be a positive number, got {value!r}")
+    return v
+
+
+def positive_int(value, name: str, minimum: int = 1) -> int:
+    """Return ``value`` as an int after checking that it is an integer >= ``minimum``."""
+    try:
+        ok = not isinstance(value, bool) and float(value).is_integer()
+    except (TypeError, ValueError):
+        ok = False
+    if not ok:
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    v = int(value)
+    if v < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    return v

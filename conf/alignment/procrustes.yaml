@@ -1,0 +1,4 @@
+# Similarity of the best-matching demo prefix (2-D Umeyama; p2a.geometry.ProcrustesAlignment).
+name: procrustes
+points: 64
+min_fraction: 0.05

@@ -1,0 +1,135 @@
+"""Benchmark one method on the LASA handwriting set (cross-demo protocol).
+
+    python -m experiments.benchmark                                  # GeoGP default, 30 shapes
+    python -m experiments.benchmark model=dmp benchmark.shapes=dev
+    python -m experiments.benchmark -m model=geogp_paper,geogp,cartesian_gp,procrustes_replay,dmp
+    python -m experiments.summarise inputs=[multirun/benchmark/<date>]
+
+Writes into the Hydra run dir: ``cases.csv`` (one row per case), ``classification.csv``
+(GeoGP methods), ``gallery.json``, ``summary.md``, ``results.json``, ``method.json``,
+``config.yaml`` and the figures. See docs/benchmark.md.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+from pathlib import Path
+
+import hydra
+import numpy as np
+from hydra.core.hydra_config import HydraConfig
+from hydra.utils import instantiate
+from omegaconf import DictConfig, OmegaConf
+
+log = logging.getLogger(__name__)
+
+
+def _limit_threads(n: int):
+    import torch
+
+    torch.set_num_threads(max(1, int(n)))
+    try:
+        from threadpoolctl import threadpool_limits
+
+        return threadpool_limits(max(1, int(n)))
+    except ImportError:  # pragma: no cover - threadpoolctl comes with joblib
+        return None
+
+
+def select_cases(cfg: DictConfig):
+    """The shard's cases, after ``max_cases``."""
+    from p2a.bench import lasa
+    from p2a.bench.cases import make_cases
+
+    b, d = cfg.benchmark, cfg.data
+    shapes = lasa.shard(lasa.resolve_shapes(OmegaConf.to_object(b.shapes)
+                                            if OmegaConf.is_config(b.shapes) else b.shapes),
+                        int(b.shard.index), int(b.shard.count))
+    if not shapes:
+        return [], shapes
+    cases = make_cases(shapes, fractions=list(b.fractions), jitter=list(b.jitter), seed=b.seed,
+                       references=list(b.references), scale_range=list(b.scale_range),
+                       translation_range=b.translation_range, rotate=b.rotate,
+                       min_prompt=b.min_prompt, n_samples=d.n_samples, unit_scale=d.unit_scale,
+                       resample=d.resample, max_targets=b.max_targets)
+    if b.max_cases is not None and len(cases) > int(b.max_cases):
+        idx = np.unique(np.linspace(0, len(cases) - 1, int(b.max_cases)).round().astype(int))
+        cases = [cases[i] for i in idx]
+    return cases, shapes
+
+
+def gallery_ids(cases, cfg: DictConfig) -> list[str]:
+    """One clean case per shape at the gallery fraction, spread over the shapes."""
+    g = cfg.gallery
+    pick: dict[str, str] = {}
+    for c in cases:
+        if abs(c.fraction - g.fraction) < 1e-9 and abs(c.jitter - g.jitter) < 1e-12:
+            pick.setdefault(c.shape, c.case_id)
+    ids = [pick[s] for s in sorted(pick)]
+    if len(ids) > g.cases:
+        step = len(ids) / g.cases
+        ids = [ids[int(i * step)] for i in range(g.cases)]
+    return ids
+
+
+def run(cfg: DictConfig, out: Path) -> dict:
+    """The benchmark job body (separate from Hydra so tests and notebooks can call it)."""
+    from p2a.bench.cases import skill_library_demos
+    from p2a.bench.runner import build_library, run_classification, run_completion
+    from p2a.bench.summary import write_csv, write_json, write_report
+
+    out.mkdir(parents=True, exist_ok=True)
+    limits = _limit_threads(cfg.threads)
+    method = instantiate(cfg.model)
+    (out / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
+    write_json(out / "method.json", method.describe())
+
+    cases, shapes = select_cases(cfg)
+    log.info("%s: %d cases on %d shapes (%s)", method.name, len(cases), len(shapes),
+             ", ".join(shapes))
+    keep = set(gallery_ids(cases, cfg))
+    rows, kept = run_completion(method, cases, progress=cfg.progress, keep=keep)
+    write_csv(out / "cases.csv", rows)
+
+    class_rows: list[dict] = []
+    if cfg.classify.enabled and method.classify and cases:
+        fr = [float(f) for f in cfg.classify.fractions]
+        jit = [float(j) for j in cfg.classify.jitter]
+        ccases = [c for c in cases if any(abs(c.fraction - f) < 1e-9 for f in fr)
+                  and any(abs(c.jitter - j) < 1e-12 for j in jit)]
+        refs = sorted({c.reference for c in ccases})
+        for ref in refs:
+            demos = skill_library_demos(ref, cfg.data.n_samples, cfg.data.unit_scale,
+                                        cfg.data.resample)
+            library = build_library(method, demos)
+            class_rows += run_classification(
+                method, library, [c for c in ccases if c.reference == ref],
+                progress=cfg.progress)
+        write_csv(out / "classification.csv", class_rows)
+
+    by_id = {c.case_id: c for c in cases}
+    gallery = {"cases": {cid: {"prompt": by_id[cid].prompt.tolist(),
+                               "truth": by_id[cid].truth.tolist()} for cid in kept},
+               "predictions": {method.name: {cid: xy.tolist() for cid, xy in kept.items()}},
+               "labels": {method.name: method.display}}
+    (out / "gallery.json").write_text(json.dumps(gallery))
+    agg = write_report(out, rows, class_rows, gallery,
+                       title=f"Benchmark: {method.display}, {len(shapes)} shapes")
+    if limits is not None:
+        limits.unregister()
+    fails = sum(1 for r in rows if r.get("error"))
+    log.info("%d cases, %d failed; summary in %s", len(rows), fails, out / "summary.md")
+    med = [r["shape_error"] for r in rows if np.isfinite(r["shape_error"])]
+    return {"median_shape_error": float(np.median(med)) if med else float("nan"),
+            "cases": len(rows), "failures": fails, "aggregate": agg}
+
+
+@hydra.main(config_path="../conf", config_name="benchmark", version_base=None)
+def main(cfg: DictConfig) -> float:
+    out = Path(HydraConfig.get().runtime.output_dir)
+    return run(cfg, out)["median_shape_error"]
+
+
+if __name__ == "__main__":
+    main()

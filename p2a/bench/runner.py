@@ -1,0 +1,154 @@
+"""Run a :class:`~p2a.bench.method.Method` over benchmark cases; one flat row per case.
+
+Completion rows (:func:`run_completion`) hold the case description (:meth:`Case.meta`) and
+
+=================  ==========================================================================
+``E``              the paper's error: sum of ``||p - p_hat||`` over the common length (m)
+``n_common``       how many samples that sum covers (``min(len(truth), len(prediction))``)
+``shape_error``    mean distance between the arc-length-resampled true and predicted
+                   continuations, over the true continuation's path length (scale-free)
+``endpoint_error`` distance between the true and predicted end points (m)
+``endpoint_rel``   ``endpoint_error`` over the true continuation's path length
+``steps``          predicted samples; ``stop_reason`` as the model reports it
+``time_s``         wall time of one ``predict`` call; ``fit_s`` of the reference's ``fit``
+``error``          empty, or the exception that case raised (its metrics are then NaN)
+=================  ==========================================================================
+
+Classification rows (:func:`run_classification`) hold the case description and the
+library's top-1 skill, whether it is right, the true skill's rank and probability, and the
+``ambiguous`` flag.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterable
+
+import numpy as np
+
+from p2a.bench.cases import Case
+from p2a.bench.method import Method
+
+METRICS = ("E", "shape_error", "endpoint_error", "endpoint_rel", "time_s")
+
+
+def _progress(items, enabled: bool, desc: str):
+    if not enabled:
+        return items
+    from tqdm.auto import tqdm
+
+    return tqdm(items, desc=desc, unit="case", dynamic_ncols=True, mininterval=1.0)
+
+
+def _path_length(points: np.ndarray) -> float:
+    return float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())
+
+
+def score(truth: np.ndarray, positions: np.ndarray, n_shape: int = 100) -> dict:
+    """The benchmark metrics of one prediction (see the module docstring)."""
+    from p2a import metrics
+
+    positions = np.asarray(positions, dtype=float).reshape(-1, 2)
+    if len(positions) == 0:
+        raise ValueError("the model predicted no samples")
+    length = _path_length(truth)
+    end = metrics.endpoint_error(truth, positions)
+    return {
+        "E": metrics.path_error(truth, positions),
+        "n_common": int(min(len(truth), len(positions))),
+        "shape_error": metrics.shape_error(truth, positions, n=n_shape),
+        "endpoint_error": end,
+        "endpoint_rel": end / length if length > 0 else float("nan"),
+        "steps": int(len(positions)),
+    }
+
+
+def predict_case(method: Method, model, case: Case):
+    """Call ``model.predict`` the way ``method`` says (horizon, oracle goal)."""
+    kwargs = {}
+    if method.horizon == "demo":
+        kwargs["max_steps"] = max(len(case.reference_demo) - case.k, 1)
+    if method.oracle_goal:
+        kwargs["goal"] = case.goal
+    return model.predict(case.prompt, **kwargs)
+
+
+def run_completion(method: Method, cases: Iterable[Case], *, progress: bool = True,
+                   keep: set[str] | None = None, n_shape: int = 100):
+    """Complete every case with ``method``. Returns ``(rows, kept)``.
+
+    One model is built and fitted per (shape, reference). ``kept`` maps the ids in ``keep``
+    to their predicted positions (for galleries). Exceptions from a case are recorded in
+    its row, not raised, so one bad case does not end a long run.
+    """
+    cases = list(cases)
+    fitted: dict[tuple[str, int], tuple[object, float, str]] = {}
+    rows, kept = [], {}
+    for case in _progress(cases, progress, f"{method.name}"):
+        key = (case.shape, case.reference)
+        if key not in fitted:
+            t0 = time.perf_counter()
+            try:
+                model = method.make().fit(case.reference_demo)
+                fitted[key] = (model, time.perf_counter() - t0, "")
+            except Exception as exc:  # noqa: BLE001 - record and go on
+                fitted[key] = (None, time.perf_counter() - t0, f"fit: {type(exc).__name__}: {exc}")
+        model, fit_s, fit_err = fitted[key]
+        row = {"method": method.name, "label": method.display,
+               "oracle_goal": method.oracle_goal, **case.meta(), "fit_s": fit_s}
+        nan = {m: float("nan") for m in ("E", "shape_error", "endpoint_error", "endpoint_rel")}
+        if model is None:
+            row.update(nan, n_common=0, steps=0, stop_reason="", time_s=float("nan"),
+                       error=fit_err)
+            rows.append(row)
+            continue
+        try:
+            t0 = time.perf_counter()
+            pred = predict_case(method, model, case)
+            row["time_s"] = time.perf_counter() - t0
+            row.update(score(case.truth, pred.positions, n_shape))
+            row["stop_reason"] = getattr(pred, "stop_reason", "")
+            row["error"] = ""
+            if keep is not None and case.case_id in keep:
+                kept[case.case_id] = np.asarray(pred.positions, dtype=float)
+        except Exception as exc:  # noqa: BLE001 - record and go on
+            row.update(nan, n_common=0, steps=0, stop_reason="")
+            row.setdefault("time_s", float("nan"))
+            row["error"] = f"{type(exc).__name__}: {exc}"
+        rows.append(row)
+    return rows, kept
+
+
+def build_library(method: Method, demos: dict[str, np.ndarray]):
+    """A :class:`p2a.SkillLibrary` holding one skill per entry of ``demos``."""
+    from p2a import SkillLibrary
+
+    lib = SkillLibrary(model=method.library)
+    for name, demo in demos.items():
+        lib.add(name, demo)
+    return lib
+
+
+def run_classification(method: Method, library, cases: Iterable[Case], *,
+                       progress: bool = True) -> list[dict]:
+    """Classify every case's prompt with ``library``; the right answer is ``case.shape``."""
+    rows = []
+    for case in _progress(list(cases), progress, f"{method.name} classify"):
+        row = {"method": method.name, "label": method.display, **case.meta(),
+               "library_size": len(library.names)}
+        try:
+            t0 = time.perf_counter()
+            c = library.classify(case.prompt)
+            row["time_s"] = time.perf_counter() - t0
+            scores = dict(c.scores)
+            ranked = sorted(scores, key=lambda n: scores[n])
+            row.update(predicted=c.skill, correct=bool(c.skill == case.shape),
+                       rank=ranked.index(case.shape) + 1 if case.shape in ranked else -1,
+                       p_true=float(c.probabilities.get(case.shape, float("nan"))),
+                       ambiguous=bool(c.ambiguous), error="")
+        except Exception as exc:  # noqa: BLE001 - record and go on
+            row.update(predicted="", correct=False, rank=-1, p_true=float("nan"),
+                       ambiguous=False, error=f"{type(exc).__name__}: {exc}")
+            row.setdefault("time_s", float("nan"))
+        rows.append(row)
+    return rows

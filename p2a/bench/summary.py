@@ -1,0 +1,435 @@
+"""Merge per-job benchmark outputs; markdown tables, JSON aggregates and figures.
+
+Everything here reads the flat rows of :mod:`p2a.bench.runner` (as dicts, straight from the
+per-case CSVs), so one job's output and a merged multirun are summarised the same way.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from collections import defaultdict
+from collections.abc import Iterable
+from pathlib import Path
+
+import numpy as np
+
+#: Table order (methods not listed come after, alphabetically).
+METHOD_ORDER = ("geogp_paper", "geogp", "cartesian_gp", "procrustes_replay", "dmp")
+HALVES = ("dev", "test")
+INT_COLUMNS = {"reference", "demo", "k", "horizon", "n_common", "steps", "rank", "library_size"}
+BOOL_COLUMNS = {"oracle_goal", "correct", "ambiguous"}
+STRING_COLUMNS = {"method", "label", "case_id", "shape", "half", "stop_reason", "error",
+                  "predicted"}
+
+
+# ----------------------------------------------------------------------------- CSV I/O
+
+def write_csv(path, rows: list[dict]) -> None:
+    """Rows (dicts) -> CSV; the header is the union of keys in first-seen order."""
+    keys: list[str] = []
+    for row in rows:
+        for k in row:
+            if k not in keys:
+                keys.append(k)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=keys)
+        w.writeheader()
+        for row in rows:
+            w.writerow({k: _fmt(row.get(k, "")) for k in keys})
+
+
+def _fmt(v):
+    if isinstance(v, float):
+        return repr(v)
+    return v
+
+
+def _parse(key: str, value: str):
+    if key in STRING_COLUMNS:
+        return value
+    if key in BOOL_COLUMNS:
+        return value.strip().lower() in ("true", "1")
+    if value == "":
+        return float("nan") if key not in INT_COLUMNS else 0
+    try:
+        return int(value) if key in INT_COLUMNS else float(value)
+    except ValueError:
+        return value
+
+
+def read_csv(path) -> list[dict]:
+    with open(path, newline="") as fh:
+        return [{k: _parse(k, v) for k, v in row.items()} for row in csv.DictReader(fh)]
+
+
+def find_outputs(roots: Iterable, name: str) -> list[Path]:
+    """Every file called ``name`` under the ``roots`` (files or folders), sorted."""
+    found: set[Path] = set()
+    for root in roots:
+        root = Path(root)
+        if root.is_file() and root.name == name:
+            found.add(root.resolve())
+        elif root.is_dir():
+            found.update(p.resolve() for p in root.rglob(name))
+    return sorted(found)
+
+
+def merge_rows(paths: Iterable, key=("method", "case_id")) -> list[dict]:
+    """Concatenate CSVs; a (method, case) seen twice keeps the later file's row."""
+    merged: dict[tuple, dict] = {}
+    for path in paths:
+        for row in read_csv(path):
+            merged[tuple(row.get(k) for k in key)] = row
+    return list(merged.values())
+
+
+# ----------------------------------------------------------------------------- aggregates
+
+def _finite(values) -> np.ndarray:
+    a = np.asarray([v for v in values if isinstance(v, (int, float))], dtype=float)
+    return a[np.isfinite(a)]
+
+
+def stats(values) -> dict:
+    """median, 90th percentile, mean and counts of the finite values."""
+    a = _finite(values)
+    n_all = len(list(values)) if not isinstance(values, np.ndarray) else len(values)
+    if len(a) == 0:
+        return {"median": float("nan"), "p90": float("nan"), "mean": float("nan"),
+                "n": 0, "n_all": n_all}
+    return {"median": float(np.median(a)), "p90": float(np.percentile(a, 90)),
+            "mean": float(np.mean(a)), "n": int(len(a)), "n_all": n_all}
+
+
+def methods_in(rows) -> list[str]:
+    present = {r["method"] for r in rows}
+    first = [m for m in METHOD_ORDER if m in present]
+    return first + sorted(present - set(first))
+
+
+def _labels(rows) -> dict[str, str]:
+    return {r["method"]: r.get("label") or r["method"] for r in rows}
+
+
+def _group(rows, *keys):
+    out = defaultdict(list)
+    for r in rows:
+        out[tuple(r[k] for k in keys)].append(r)
+    return out
+
+
+def aggregate(rows: list[dict], class_rows: list[dict] | None = None) -> dict:
+    """All the numbers the tables and plots show, as plain JSON-able dicts."""
+    class_rows = class_rows or []
+    out: dict = {"methods": methods_in(rows) if rows else [], "labels": _labels(rows),
+                 "fractions": sorted({r["fraction"] for r in rows}),
+                 "jitter": sorted({r["jitter"] for r in rows}),
+                 "halves": [h for h in HALVES if any(r["half"] == h for r in rows)],
+                 "completion": {}, "classification": {}}
+    for (method, half), group in _group(rows, "method", "half").items():
+        entry = out["completion"].setdefault(method, {}).setdefault(half, {})
+        entry["shapes"] = sorted({r["shape"] for r in group})
+        entry["cases"] = len(group)
+        entry["failures"] = sum(1 for r in group if r.get("error"))
+        for metric in ("E", "shape_error", "endpoint_error", "endpoint_rel", "time_s"):
+            entry[metric] = stats([r[metric] for r in group])
+        by_f = _group(group, "fraction")
+        entry["by_fraction"] = {
+            repr(f): {m: stats([r[m] for r in g]) for m in
+                      ("E", "shape_error", "endpoint_error", "endpoint_rel")}
+            for (f,), g in sorted(by_f.items())}
+        by_fj = _group(group, "fraction", "jitter")
+        entry["by_fraction_jitter"] = {
+            f"{f!r}|{j!r}": stats([r["shape_error"] for r in g])
+            for (f, j), g in sorted(by_fj.items())}
+    if class_rows:
+        out["class_fractions"] = sorted({r["fraction"] for r in class_rows})
+        out["class_labels"] = _labels(class_rows)
+    for (method, half, f), group in _group(class_rows, "method", "half", "fraction").items():
+        ok = [bool(r["correct"]) for r in group]
+        entry = out["classification"].setdefault(method, {}).setdefault(half, {})
+        entry[repr(f)] = {"top1": float(np.mean(ok)) if ok else float("nan"), "n": len(ok),
+                          "library_size": int(max(r.get("library_size", 0) for r in group)),
+                          "ambiguous": float(np.mean([bool(r["ambiguous"]) for r in group])),
+                          "failures": sum(1 for r in group if r.get("error"))}
+    out["goals"] = goals(out)
+    return out
+
+
+def goals(agg: dict, model="geogp", fractions=(0.3, 0.5), factor=0.2,
+          class_fraction=0.5, class_target=0.9) -> dict:
+    """Issue 3's goals, checked per half: GeoGP default's median shape error <= Procrustes
+    replay's and <= ``factor`` x Cartesian GP's at ``fractions``; top-1 >= ``class_target``
+    at ``class_fraction``."""
+    res: dict = {}
+    comp = agg["completion"]
+
+    def med(method, half, f):
+        try:
+            return comp[method][half]["by_fraction"][repr(float(f))]["shape_error"]["median"]
+        except KeyError:
+            return float("nan")
+
+    for half in agg["halves"]:
+        checks = []
+        for f in fractions:
+            g, p, c = med(model, half, f), med("procrustes_replay", half, f), \
+                med("cartesian_gp", half, f)
+            checks.append({"what": f"shape error vs ProcrustesReplay at f={f:g}", "value": g,
+                           "bound": p, "ok": _le(g, p)})
+            checks.append({"what": f"shape error vs {factor:g} x CartesianGP at f={f:g}",
+                           "value": g, "bound": factor * c if math.isfinite(c) else c,
+                           "ok": _le(g, factor * c)})
+        for method in ("geogp", "geogp_paper"):
+            try:
+                top1 = agg["classification"][method][half][repr(float(class_fraction))]["top1"]
+            except KeyError:
+                continue
+            checks.append({"what": f"top-1 skill accuracy ({method}) at f={class_fraction:g}",
+                           "value": top1, "bound": class_target, "ok": top1 >= class_target})
+        res[half] = checks
+    return res
+
+
+def _le(a, b):
+    if not (math.isfinite(a) and math.isfinite(b)):
+        return None
+    return bool(a <= b)
+
+
+# ----------------------------------------------------------------------------- markdown
+
+def _num(x, digits=3):
+    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+        return "–"
+    if abs(x) >= 100:
+        return f"{x:.0f}"
+    return f"{x:.{digits}g}" if abs(x) < 0.01 else f"{x:.{digits}f}"
+
+
+def markdown(agg: dict, title: str = "Benchmark summary") -> str:
+    """The summary tables (median / 90th percentile) as markdown."""
+    lines = [f"# {title}", ""]
+    comp, labels = agg["completion"], agg["labels"]
+    fr = agg["fractions"]
+    lines += [
+        "Cross-demo protocol on LASA: fit on one person's demonstration, complete another "
+        "person's demonstration of the same shape after a random similarity (rotation, scale "
+        "0.5–2, shift), cut at a fraction of its arc length. Cells are **median / 90th "
+        "percentile** over cases (clean and jittered prompts pooled). *Shape error* = mean "
+        "distance between the arc-length-resampled true and predicted continuations ÷ the true "
+        "continuation's length. Methods marked *oracle goal* are given the true end point.", ""]
+    for half in agg["halves"]:
+        any_m = next((m for m in agg["methods"] if half in comp.get(m, {})), None)
+        if any_m is None:
+            continue
+        shapes = comp[any_m][half]["shapes"]
+        lines += [f"## {half} half ({len(shapes)} shapes)", "",
+                  "Shape error by prompt fraction:", "",
+                  "| method | " + " | ".join(f"f = {f:g}" for f in fr) + " | cases | failed |",
+                  "|---|" + "---|" * (len(fr) + 2)]
+        for m in agg["methods"]:
+            e = comp.get(m, {}).get(half)
+            if e is None:
+                continue
+            cells = []
+            for f in fr:
+                s = e["by_fraction"].get(repr(f), {}).get("shape_error")
+                cells.append(f"{_num(s['median'])} / {_num(s['p90'])}" if s else "–")
+            lines.append(f"| {labels.get(m, m)} | " + " | ".join(cells)
+                         + f" | {e['cases']} | {e['failures']} |")
+        lines += ["", "All fractions pooled:", "",
+                  "| method | E (m) | endpoint error (m) | endpoint ÷ length | ms / prediction |",
+                  "|---|---|---|---|---|"]
+        for m in agg["methods"]:
+            e = comp.get(m, {}).get(half)
+            if e is None:
+                continue
+            cells = [f"{_num(e[k]['median'])} / {_num(e[k]['p90'])}"
+                     for k in ("E", "endpoint_error", "endpoint_rel")]
+            t = e["time_s"]
+            cells.append(f"{_num(1e3 * t['median'])} / {_num(1e3 * t['p90'])}")
+            lines.append(f"| {labels.get(m, m)} | " + " | ".join(cells) + " |")
+        if len(agg["jitter"]) > 1:
+            js = agg["jitter"]
+            head = [f"f = {f:g}, jitter {1e3 * j:g} mm" for f in fr for j in js]
+            lines += ["", "Median shape error, clean vs jittered prompts:", "",
+                      "| method | " + " | ".join(head) + " |", "|---|" + "---|" * len(head)]
+            for m in agg["methods"]:
+                e = comp.get(m, {}).get(half)
+                if e is None:
+                    continue
+                cells = [_num(e["by_fraction_jitter"].get(f"{f!r}|{j!r}", {}).get("median"))
+                         for f in fr for j in js]
+                lines.append(f"| {labels.get(m, m)} | " + " | ".join(cells) + " |")
+        lines.append("")
+    cls = agg["classification"]
+    if cls:
+        cf = agg.get("class_fractions", [])
+        lines += ["## Skill classification", "",
+                  "Top-1 accuracy of a one-demo-per-shape skill library on the same prompts "
+                  "(other people's demonstrations, moved), by prompt fraction:", "",
+                  "| library model | half | " + " | ".join(f"f = {f:g}" for f in cf)
+                  + " | library | prompts |", "|---|---|" + "---|" * (len(cf) + 2)]
+        clabels = agg.get("class_labels", labels)
+        for m in [m for m in agg["methods"] if m in cls] + sorted(set(cls) - set(agg["methods"])):
+            for half in HALVES:
+                e = cls[m].get(half)
+                if not e:
+                    continue
+                cells = [_num(100 * e[repr(f)]["top1"], 3) + " %" if repr(f) in e else "–"
+                         for f in cf]
+                n = sum(v["n"] for v in e.values())
+                size = max(v["library_size"] for v in e.values())
+                lines.append(f"| {clabels.get(m, m)} | {half} | " + " | ".join(cells)
+                             + f" | {size} | {n} |")
+        lines.append("")
+    if agg.get("goals"):
+        lines += ["## Goals (issue 3)", "", "| half | goal | GeoGP | bound | met |",
+                  "|---|---|---|---|---|"]
+        for half, checks in agg["goals"].items():
+            for c in checks:
+                met = {True: "yes", False: "**no**", None: "n/a"}[c["ok"]]
+                lines.append(f"| {half} | {c['what']} | {_num(c['value'])} | "
+                             f"{_num(c['bound'])} | {met} |")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def write_json(path, obj) -> None:
+    def clean(o):
+        if isinstance(o, float) and not math.isfinite(o):
+            return None
+        if isinstance(o, dict):
+            return {str(k): clean(v) for k, v in o.items()}
+        if isinstance(o, (list, tuple)):
+            return [clean(v) for v in o]
+        if isinstance(o, (np.floating, np.integer)):
+            return clean(o.item())
+        return o
+
+    Path(path).write_text(json.dumps(clean(obj), indent=2))
+
+
+# ----------------------------------------------------------------------------- figures
+
+def plot_error_vs_fraction(agg: dict, path, metric: str = "shape_error") -> None:
+    """Median (solid) and 90th percentile (dashed) ``metric`` against prompt fraction."""
+    import matplotlib.pyplot as plt
+
+    halves = agg["halves"] or ["dev"]
+    fig, axes = plt.subplots(1, len(halves), figsize=(5.5 * len(halves), 4.2), squeeze=False,
+                             sharey=True)
+    for ax, half in zip(axes[0], halves):
+        for i, m in enumerate(agg["methods"]):
+            e = agg["completion"].get(m, {}).get(half)
+            if e is None:
+                continue
+            fs = [f for f in agg["fractions"] if repr(f) in e["by_fraction"]]
+            med = [e["by_fraction"][repr(f)][metric]["median"] for f in fs]
+            p90 = [e["by_fraction"][repr(f)][metric]["p90"] for f in fs]
+            color = f"C{i}"
+            ax.plot(fs, med, "o-", color=color, label=agg["labels"].get(m, m))
+            ax.plot(fs, p90, "--", color=color, alpha=0.6)
+        ax.set_yscale("log")
+        ax.set_xlabel("prompt fraction (of arc length)")
+        ax.set_title(f"{half} half")
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0][0].set_ylabel(f"{metric.replace('_', ' ')} (median solid, p90 dashed)")
+    axes[0][-1].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def plot_classification(agg: dict, path) -> None:
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    labels = agg.get("class_labels", agg["labels"])
+    for i, (m, by_half) in enumerate(sorted(agg["classification"].items())):
+        for half, style in zip(HALVES, ("o-", "s--")):
+            e = by_half.get(half)
+            if not e:
+                continue
+            fs = sorted(float(f) for f in e)
+            ax.plot(fs, [100 * e[repr(f)]["top1"] for f in fs], style, color=f"C{i}",
+                    label=f"{labels.get(m, m)} ({half})")
+    ax.axhline(90, color="grey", lw=0.8, ls=":")
+    ax.set_xlabel("prompt fraction (of arc length)")
+    ax.set_ylabel("top-1 accuracy (%)")
+    ax.set_ylim(0, 101)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def merge_galleries(paths: Iterable) -> dict:
+    """Merge ``gallery.json`` files: ``{"cases": {id: {...}}, "predictions": {method: {id: xy}}}``."""
+    merged: dict = {"cases": {}, "predictions": {}, "labels": {}}
+    for p in paths:
+        g = json.loads(Path(p).read_text())
+        merged["cases"].update(g.get("cases", {}))
+        merged["labels"].update(g.get("labels", {}))
+        for m, preds in g.get("predictions", {}).items():
+            merged["predictions"].setdefault(m, {}).update(preds)
+    return merged
+
+
+def plot_gallery(gallery: dict, path, max_cases: int = 12) -> None:
+    """One panel per example case: prompt, true continuation, every method's prediction."""
+    import matplotlib.pyplot as plt
+
+    ids = sorted(gallery["cases"])[:max_cases]
+    if not ids:
+        return
+    methods = [m for m in METHOD_ORDER if m in gallery["predictions"]] + sorted(
+        set(gallery["predictions"]) - set(METHOD_ORDER))
+    ncol = min(4, len(ids))
+    nrow = int(math.ceil(len(ids) / ncol))
+    fig, axes = plt.subplots(nrow, ncol, figsize=(3.6 * ncol, 3.4 * nrow), squeeze=False)
+    for ax in axes.flat[len(ids):]:
+        ax.axis("off")
+    for ax, cid in zip(axes.flat, ids):
+        c = gallery["cases"][cid]
+        prompt, truth = np.asarray(c["prompt"]), np.asarray(c["truth"])
+        ax.plot(prompt[:, 0], prompt[:, 1], "k-", lw=2.2, label="prompt")
+        ax.plot(truth[:, 0], truth[:, 1], "-", color="0.6", lw=3, alpha=0.6, label="truth")
+        for i, m in enumerate(methods):
+            xy = gallery["predictions"][m].get(cid)
+            if xy is None or len(xy) == 0:
+                continue
+            xy = np.asarray(xy)
+            ax.plot(xy[:, 0], xy[:, 1], "-", color=f"C{i}", lw=1.2,
+                    label=gallery["labels"].get(m, m))
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_title(cid.replace("/r0", "").replace("/", " "), fontsize=8)
+        ax.tick_params(labelsize=6)
+    handles, labels = axes.flat[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 7), fontsize=8)
+    fig.tight_layout(rect=(0, 0.05, 1, 1))
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def write_report(out_dir, rows: list[dict], class_rows: list[dict] | None = None,
+                 gallery: dict | None = None, title: str = "Benchmark summary") -> dict:
+    """Write ``summary.md``, ``results.json`` and the figures into ``out_dir``."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    agg = aggregate(rows, class_rows)
+    (out_dir / "summary.md").write_text(markdown(agg, title))
+    write_json(out_dir / "results.json", agg)
+    if rows:
+        plot_error_vs_fraction(agg, out_dir / "error_vs_fraction.png")
+    if agg["classification"]:
+        plot_classification(agg, out_dir / "classification_vs_fraction.png")
+    if gallery and gallery.get("cases"):
+        plot_gallery(gallery, out_dir / "gallery.png")
+    return agg

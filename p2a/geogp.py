@@ -142,7 +142,7 @@ class GeoGP:
     def min_prompt(self) -> int:
         return max(self.config.min_prompt or self.config.window, self.config.heading_samples + 1, 3)
 
-    def fit(self, demo, *, _hyperparameters=None) -> GeoGP:
+    def fit(self, demo, *, _gp_state=None) -> GeoGP:
         """Learn from one demonstration ``demo`` (T, 2). Returns ``self``; on bad input raises
         ``ValueError`` and leaves the model as it was."""
         c = self.config
@@ -157,7 +157,7 @@ class GeoGP:
         xi = frame.encode(demo)
         X, Y = dataset(xi, c.window, c.features)
         gp = GPModelSet(c.kernel, c.lengthscale, c.outputscale, c.noise, c.train,
-                        c.standardise_targets).fit(X, Y, hyperparameters=_hyperparameters)
+                        c.standardise_targets).fit(X, Y, raw_state=_gp_state)
         self.demo, self.frame, self.gp = demo, frame, gp
         return self
 
@@ -266,15 +266,13 @@ class GeoGP:
         self._require_fit()
         return {"config": checkpoint.plain_config(asdict(self.config)),
                 "demo": checkpoint.to_tensor(self.demo),
-                "hyperparameters": {k: checkpoint.to_tensor(v)
-                                    for k, v in self.gp.hyperparameters().items()}}
+                "gp": self.gp.raw_state()}
 
     @classmethod
     def from_state(cls, state: dict) -> GeoGP:
         try:
             model = cls(state["config"])
-            hp = {k: checkpoint.to_numpy(v) for k, v in state["hyperparameters"].items()}
-            return model.fit(checkpoint.to_numpy(state["demo"]), _hyperparameters=hp)
+            return model.fit(checkpoint.to_numpy(state["demo"]), _gp_state=dict(state["gp"]))
         except (KeyError, TypeError, AttributeError) as exc:
             raise ValueError(f"checkpoint holds no valid GeoGP state: {exc!r}") from None
 

@@ -130,7 +130,7 @@ class Alignment:
     """
 
     transform: Similarity
-    residual: float
+    residual: float  # mean distance of corresponding points / the prompt's path length
     matched_length: int
     info: dict = field(default_factory=dict)
 
@@ -249,7 +249,11 @@ class ProcrustesAlignment:
         i = int(np.argmin(res))
         T = Similarity(float(np.abs(a[i])), float(np.angle(a[i])),
                        np.array([shift[i].real, shift[i].imag]))
-        return Alignment(T, float(res[i]), int(lengths[i]), {
+        L = int(lengths[i])
+        fit = T.apply(arc_length_resample(demo[:L], self.points))
+        misfit = np.linalg.norm(arc_length_resample(prompt, self.points) - fit, axis=1).mean()
+        residual = float(misfit / path_length(prompt))
+        return Alignment(T, residual, L, {
             "alignment": self.name, "matched_length": int(lengths[i]), "scale": T.scale,
             "heading_demo": 0.0, "heading_prompt": T.angle})
 

@@ -117,6 +117,17 @@ class TrainSettings:
         raise ValueError(f"train must be a bool or a dict, got {spec!r}")
 
 
+def _sq_dist(a: np.ndarray, b: np.ndarray, block: int = 2**22) -> np.ndarray:
+    """Squared distances from explicit differences (in row blocks to bound memory): the
+    expansion |a|² + |b|² − 2ab loses ~1e-8 in sqrt(d²) near d = 0, which Matérn ν = ½ shows."""
+    rows = max(1, block // max(1, b.size))
+    out = np.empty((len(a), len(b)))
+    for i in range(0, len(a), rows):
+        diff = a[i:i + rows, None, :] - b[None, :, :]
+        out[i:i + rows] = np.einsum("ijk,ijk->ij", diff, diff)
+    return out
+
+
 class CachedPredictor:
     """Posterior mean and latent variance of m independent GPs from cached factors.
 
@@ -154,8 +165,7 @@ class CachedPredictor:
         if kind == "module":
             return arg(A, B)[j]
         ls = self.lengthscale[j]
-        a, b = A / ls, B / ls
-        d2 = np.maximum((a * a).sum(1)[:, None] + (b * b).sum(1)[None, :] - 2 * a @ b.T, 0.0)
+        d2 = _sq_dist(A / ls, B / ls)
         if kind == "rbf":
             k = np.exp(-0.5 * d2)
         else:
@@ -209,9 +219,9 @@ class GPModelSet:
         self.predictor = None
 
     # ------------------------------------------------------------------ fitting
-    def fit(self, X, Y, hyperparameters: dict | None = None) -> GPModelSet:
-        """Fit on inputs ``X`` (N, D) and targets ``Y`` (N, m). ``hyperparameters`` (as from
-        :meth:`hyperparameters`) restores trained values instead of training again."""
+    def fit(self, X, Y, raw_state: dict | None = None) -> GPModelSet:
+        """Fit on inputs ``X`` (N, D) and targets ``Y`` (N, m). ``raw_state`` (as from
+        :meth:`raw_state`) restores trained hyperparameters bit for bit instead of training."""
         X = np.asarray(X, dtype=np.float64)
         Y = np.asarray(Y, dtype=np.float64)
         if X.ndim != 2 or Y.ndim != 2 or len(X) != len(Y) or len(X) < 2:
@@ -237,8 +247,11 @@ class GPModelSet:
             self.kernel_spec, X.shape[1], batch), m).double()
         likelihood.double()
         base = model.covar_module.base_kernel
-        if hyperparameters is not None:
-            self._set_hyperparameters(model, likelihood, hyperparameters)
+        if raw_state is not None:
+            try:
+                model.load_state_dict(raw_state)
+            except (RuntimeError, KeyError) as exc:
+                raise ValueError(f"stored GP state does not fit this model: {exc}") from None
         else:
             if getattr(base, "has_lengthscale", False):
                 base.lengthscale = torch.full_like(base.lengthscale, self.lengthscale)
@@ -316,15 +329,10 @@ class GPModelSet:
             out["lengthscale"] = ls.reshape(ls.shape[0], -1)
         return out
 
-    def _set_hyperparameters(self, model, likelihood, hp):
-        base = model.covar_module.base_kernel
-        if "lengthscale" in hp and getattr(base, "has_lengthscale", False):
-            base.lengthscale = torch.as_tensor(np.asarray(hp["lengthscale"]), dtype=torch.float64
-                                               ).reshape(base.lengthscale.shape)
-        model.covar_module.outputscale = torch.as_tensor(np.asarray(hp["outputscale"]),
-                                                         dtype=torch.float64)
-        likelihood.noise = torch.as_tensor(np.asarray(hp["noise"]), dtype=torch.float64
-                                           ).reshape(-1, 1)
+    def raw_state(self) -> dict:
+        """The model's raw (unconstrained) parameters, for checkpoints."""
+        self._require_fit()
+        return {k: v.detach().clone() for k, v in self.model.state_dict().items()}
 
     @property
     def noise_variance(self) -> np.ndarray:

@@ -1,0 +1,123 @@
+"""The peers GeoGP is compared with, returning the same :class:`~p2a.prediction.Prediction`.
+
+* :class:`CartesianGP` — the paper's "exact GP": a window of w absolute positions (2w inputs)
+  -> the next absolute position, one GP per coordinate, the paper's hyperparameters.
+* :class:`ProcrustesReplay` — align the best-matching demo prefix to the prompt (2-D
+  Umeyama similarity) and replay the rest of the demo through that similarity.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from p2a.geometry import ProcrustesAlignment, Similarity
+from p2a.gp import GPModelSet
+from p2a.prediction import Prediction
+from p2a.validation import as_trajectory, positive, positive_int, require_moving
+
+
+class CartesianGP:
+    """Exact GP on absolute Cartesian windows (the paper's baseline).
+
+    Stops when the prediction comes within ``stop_tolerance`` × (the demo's extent) of the
+    demo's final point (in absolute coordinates: this model knows no transform), or after
+    ``max_steps`` (default ``max_steps_factor`` × demo length).
+
+    >>> from p2a.data import load_demo
+    >>> demo = load_demo("s")
+    >>> pred = CartesianGP(window=10).fit(demo).predict(demo[:60] + 0.05, max_steps=20)
+    >>> pred.positions.shape, pred.std.shape
+    ((20, 2), (20, 2))
+    """
+
+    def __init__(self, window: int = 10, kernel="rbf", lengthscale: float = 1.0,
+                 outputscale: float = 1.0, noise: float = 0.01, train=False,
+                 stop_tolerance: float = 0.05, max_steps_factor: float = 1.5):
+        self.window = positive_int(window, "window")
+        self.gp_settings = dict(kernel=kernel, lengthscale=lengthscale, outputscale=outputscale,
+                                noise=noise, train=train)
+        GPModelSet(**self.gp_settings)  # validate now
+        self.stop_tolerance = positive(stop_tolerance, "stop_tolerance")
+        self.max_steps_factor = positive(max_steps_factor, "max_steps_factor")
+        self.demo = None
+
+    def fit(self, demo) -> CartesianGP:
+        demo = as_trajectory(demo, "demonstration", min_len=1)
+        w = self.window
+        if len(demo) < w + 2:
+            raise ValueError(f"demonstration too short: {len(demo)} samples, window={w} needs "
+                             f"at least {w + 2}")
+        require_moving(demo, "demonstration")
+        idx = np.arange(len(demo) - w)[:, None] + np.arange(w)[None, :]
+        X = demo[idx].reshape(len(idx), 2 * w)
+        gp = GPModelSet(**self.gp_settings).fit(X, demo[w:])
+        self.demo, self.gp = demo, gp
+        return self
+
+    def predict(self, prompt, max_steps: int | None = None, stop: bool = True) -> Prediction:
+        if self.demo is None:
+            raise ValueError("CartesianGP is not fitted: call fit(demo) first")
+        prompt = as_trajectory(prompt, "prompt", min_len=1)
+        if len(prompt) < self.window:
+            raise ValueError(f"prompt too short: {len(prompt)} samples, window={self.window}")
+        require_moving(prompt, "prompt")
+        if max_steps is None:
+            max_steps = int(np.ceil(self.max_steps_factor * len(self.demo)))
+        max_steps = positive_int(max_steps, "max_steps")
+        end = self.demo[-1]
+        extent = float(np.ptp(self.demo, axis=0).max())
+        delta = self.stop_tolerance * extent
+        armed = bool(np.any(np.linalg.norm(prompt - end, axis=1) > 2 * delta))
+        hist = list(prompt[-self.window:])
+        out, stds, reason = [], [], "max_steps"
+        for _ in range(max_steps):
+            mean, var = self.gp.predict(np.asarray(hist[-self.window:]).reshape(1, -1))
+            hist.append(mean[0])
+            out.append(mean[0])
+            stds.append(np.sqrt(var[0]))
+            d = float(np.hypot(*(mean[0] - end)))
+            armed = armed or d > 2 * delta
+            if stop and armed and d <= delta:
+                reason = "converged"
+                break
+        std = np.asarray(stds).reshape(-1, 2)
+        return Prediction(np.asarray(out).reshape(-1, 2), std, reason, Similarity(),
+                          np.linalg.norm(std, axis=1), {"alignment": "none"})
+
+
+class ProcrustesReplay:
+    """Replay the demo's remainder through the similarity of its best-matching prefix.
+
+    >>> from p2a.data import load_demo
+    >>> demo = load_demo("s")
+    >>> pred = ProcrustesReplay().fit(demo).predict(2 * demo[:80])
+    >>> pred.steps == len(demo) - 80, bool(np.allclose(pred.positions, 2 * demo[80:]))
+    (True, True)
+    """
+
+    def __init__(self, points: int = 64, min_prompt: int = 3):
+        self.alignment = ProcrustesAlignment(points=points)
+        self.min_prompt = positive_int(min_prompt, "min_prompt", minimum=2)
+        self.demo = None
+
+    def fit(self, demo) -> ProcrustesReplay:
+        demo = as_trajectory(demo, "demonstration", min_len=3)
+        require_moving(demo, "demonstration")
+        self.demo = demo
+        return self
+
+    def predict(self, prompt, max_steps: int | None = None, stop: bool = True) -> Prediction:
+        if self.demo is None:
+            raise ValueError("ProcrustesReplay is not fitted: call fit(demo) first")
+        prompt = as_trajectory(prompt, "prompt", min_len=self.min_prompt)
+        require_moving(prompt, "prompt")
+        found = self.alignment.align(self.demo, prompt)
+        rest = found.transform.apply(self.demo[found.matched_length:])
+        reason = "converged"
+        if max_steps is not None:
+            max_steps = positive_int(max_steps, "max_steps")
+            if len(rest) > max_steps:
+                rest, reason = rest[:max_steps], "max_steps"
+        info = dict(found.info, residual=found.residual)
+        return Prediction(rest.reshape(-1, 2), np.zeros((len(rest), 2)), reason,
+                          found.transform, None, info)

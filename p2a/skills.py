@@ -1,0 +1,161 @@
+"""SkillLibrary: many one-shot skills, classification of a prompt, completion.
+
+Each skill is a :class:`~p2a.geogp.GeoGP` fitted on one demonstration. The paper's score
+e_i = Σ_j ‖p(t_j) − p_i(t_j)‖ compares the prompt with skill i's demonstration mapped onto it
+by the alignment found; here it is made scale-free — the mean distance of corresponding points
+divided by the prompt's path length — so a prompt drawn twice as large scores the same.
+``probabilities`` are a softmax over −e_i/τ; ``ambiguous`` is set when the best two scores
+are closer than ``ambiguity_margin`` (a short, still featureless prompt fits many skills).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from p2a import checkpoint
+from p2a.geogp import GeoGP, config_from
+from p2a.gp import _plain
+from p2a.prediction import Prediction
+from p2a.validation import positive
+
+
+@dataclass
+class Classification:
+    """Which skill a prompt is: ``skill`` (best name), ``scores`` {name: e_i} (lower is
+    better), ``probabilities`` {name: p}, ``ambiguous`` (bool)."""
+
+    skill: str
+    scores: dict[str, float]
+    probabilities: dict[str, float]
+    ambiguous: bool
+
+
+class SkillLibrary:
+    """A named set of one-shot GeoGP skills.
+
+    >>> from p2a.data import load_demo
+    >>> lib = SkillLibrary()
+    >>> lib.add("alpha", load_demo("alpha")); lib.add("s", load_demo("s"))
+    >>> c = lib.classify(2.0 * load_demo("s")[:90] + 0.1)
+    >>> c.skill, c.ambiguous
+    ('s', False)
+    >>> skill, pred = lib.complete(2.0 * load_demo("s")[:90] + 0.1)
+    >>> skill, pred.positions.shape[1]
+    ('s', 2)
+    """
+
+    def __init__(self, model=None, temperature: float = 0.005, ambiguity_margin: float = 0.003):
+        model = _plain(model)
+        self.model_config = config_from("default" if model is None else model)
+        self.temperature = positive(temperature, "temperature")
+        self.ambiguity_margin = positive(ambiguity_margin, "ambiguity_margin")
+        self._skills: dict[str, GeoGP] = {}
+
+    @classmethod
+    def from_config(cls, cfg) -> SkillLibrary:
+        """From a dict / OmegaConf node with keys ``model``, ``temperature``, ``ambiguity_margin``."""
+        cfg = _plain(cfg) or {}
+        if not isinstance(cfg, dict):
+            raise ValueError(f"SkillLibrary config must be a mapping, got {type(cfg).__name__}")
+        unknown = sorted(set(cfg) - {"model", "temperature", "ambiguity_margin", "_target_"})
+        if unknown:
+            raise ValueError(f"unknown SkillLibrary settings {unknown}")
+        return cls(**{k: v for k, v in cfg.items() if k != "_target_"})
+
+    # ------------------------------------------------------------------ contents
+    @property
+    def names(self) -> list[str]:
+        return list(self._skills)
+
+    def __len__(self):
+        return len(self._skills)
+
+    def __contains__(self, name):
+        return name in self._skills
+
+    def __getitem__(self, name) -> GeoGP:
+        self._check_known(name)
+        return self._skills[name]
+
+    def _check_known(self, name):
+        if name not in self._skills:
+            raise ValueError(f"unknown skill {name!r}; known: {self.names}")
+
+    def add(self, name: str, demo, replace: bool = False) -> None:
+        """Fit a skill ``name`` on ``demo`` (T, 2). Nothing changes if that fails."""
+        if not isinstance(name, str) or not name.strip():
+            raise ValueError(f"skill name must be a non-empty string, got {name!r}")
+        if name in self._skills and not replace:
+            raise ValueError(f"skill {name!r} already exists (pass replace=True to refit it)")
+        self._skills[name] = GeoGP(self.model_config).fit(demo)
+
+    def remove(self, name: str) -> None:
+        self._check_known(name)
+        del self._skills[name]
+
+    def rename(self, old: str, new: str) -> None:
+        self._check_known(old)
+        if not isinstance(new, str) or not new.strip():
+            raise ValueError(f"skill name must be a non-empty string, got {new!r}")
+        if new in self._skills and new != old:
+            raise ValueError(f"skill {new!r} already exists")
+        self._skills = {(new if k == old else k): v for k, v in self._skills.items()}
+
+    # ------------------------------------------------------------------ use
+    def classify(self, prompt) -> Classification:
+        """Score ``prompt`` (k, 2) against every skill."""
+        if not self._skills:
+            raise ValueError("the skill library is empty: add a skill first")
+        scores = {}
+        for name, model in self._skills.items():
+            scores[name] = float(model.align(prompt).residual)
+        names = list(scores)
+        e = np.array([scores[n] for n in names])
+        z = np.exp(-(e - e.min()) / self.temperature)
+        p = z / z.sum()
+        order = np.argsort(e)
+        ambiguous = len(e) > 1 and bool(e[order[1]] - e[order[0]] < self.ambiguity_margin)
+        return Classification(names[order[0]], scores,
+                              {n: float(v) for n, v in zip(names, p)}, ambiguous)
+
+    def complete(self, prompt, max_steps: int | None = None,
+                 stop: bool = True) -> tuple[str, Prediction]:
+        """Classify ``prompt`` and predict its rest with the chosen skill."""
+        c = self.classify(prompt)
+        pred = self._skills[c.skill].predict(prompt, max_steps=max_steps, stop=stop)
+        pred.info["classification"] = c
+        return c.skill, pred
+
+    # ------------------------------------------------------------------ checkpoints
+    def state(self) -> dict:
+        from dataclasses import asdict
+        return {"config": {"model": checkpoint.plain_config(asdict(self.model_config)),
+                           "temperature": self.temperature,
+                           "ambiguity_margin": self.ambiguity_margin},
+                "names": self.names,
+                "skills": [m.state() for m in self._skills.values()]}
+
+    @classmethod
+    def from_state(cls, state: dict) -> SkillLibrary:
+        try:
+            lib = cls(**state["config"])
+            names, skills = state["names"], state["skills"]
+            if len(names) != len(skills):
+                raise ValueError("names and skills differ in length")
+            lib._skills = {n: GeoGP.from_state(s) for n, s in zip(names, skills)}
+        except (KeyError, TypeError) as exc:
+            raise ValueError(f"checkpoint holds no valid SkillLibrary state: {exc!r}") from None
+        return lib
+
+    def save(self, path) -> None:
+        """Write the whole library (configs, demos, hyperparameters) to one file, atomically."""
+        checkpoint.save(path, "SkillLibrary", self.state())
+
+    @classmethod
+    def load(cls, path) -> SkillLibrary:
+        return cls.from_state(checkpoint.load(path, "SkillLibrary"))
+
+    def __repr__(self):
+        return f"SkillLibrary({self.names})"

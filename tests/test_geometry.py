@@ -1,0 +1,78 @@
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from p2a.geometry import (PaperAlignment, ProcrustesAlignment, Similarity, arc_length_resample,
+                          make_alignment, polar_features, rotation, start_heading)
+
+sims = st.builds(lambda s, a, x, y: Similarity(s, a, np.array([x, y])),
+                 st.floats(0.1, 10), st.floats(-np.pi, np.pi), st.floats(-5, 5), st.floats(-5, 5))
+
+
+@settings(max_examples=30, deadline=None, derandomize=True)
+@given(sims, sims)
+def test_similarity_inverse_and_compose(a, b):
+    pts = np.random.default_rng(0).normal(size=(7, 2))
+    assert np.allclose(a.inverse().apply(a.apply(pts)), pts, atol=1e-9)
+    assert np.allclose(a.compose(b).apply(pts), a.apply(b.apply(pts)), atol=1e-8)
+
+
+def test_similarity_rejects_bad_scale():
+    with pytest.raises(ValueError, match="scale"):
+        Similarity(0.0)
+    with pytest.raises(ValueError, match="scale"):
+        Similarity(float("nan"))
+
+
+def test_polar_features_are_relative_to_heading():
+    pts = np.array([[1.0, 1.0], [2.0, 2.0], [1.0, 2.0]])
+    r, th = polar_features(pts, pts[0], np.pi / 4)
+    assert np.allclose(r, [0, np.sqrt(2), 1])
+    assert np.allclose(th, [0, 0, np.pi / 4])
+
+
+def test_start_heading_skips_a_resting_start():
+    pts = np.array([[0, 0], [0, 0], [0, 0], [0, 0], [0, 1.0], [0, 2.0]])
+    assert start_heading(pts, 2) == pytest.approx(np.pi / 2)
+    with pytest.raises(ValueError, match="does not move"):
+        start_heading(np.zeros((5, 2)))
+
+
+def test_arc_length_resample_is_uniform():
+    pts = np.array([[0, 0], [1, 0], [1, 3.0]])
+    out = arc_length_resample(pts, 5)
+    assert np.allclose(np.linalg.norm(np.diff(out, axis=0), axis=1), 1.0)
+
+
+@pytest.mark.parametrize("align", [PaperAlignment(), ProcrustesAlignment()])
+def test_alignment_recovers_exact_similarity(align, demos):
+    demo = demos["treble_clef"]
+    T = Similarity(2.5, -2.0, np.array([1.0, -3.0]))
+    found = align.align(demo, T.apply(demo[:120]))
+    assert found.transform.scale == pytest.approx(2.5, rel=1e-6)
+    assert np.cos(found.transform.angle - (-2.0)) == pytest.approx(1.0, abs=1e-9)
+    assert np.allclose(found.transform.translation, T.translation, atol=1e-6)
+    assert found.residual < 1e-6
+
+
+def test_paper_alignment_falls_back_before_first_checkpoint(demos):
+    demo = demos["alpha"]
+    found = PaperAlignment(checkpoints=4).align(demo, 3 * demo[:15])
+    assert found.info["fallback"] and found.info["checkpoints"] == []
+    assert found.transform.scale == pytest.approx(3.0)
+
+
+def test_procrustes_finds_the_matched_length(demos):
+    demo = demos["spiral"]
+    found = ProcrustesAlignment().align(demo, 0.3 * demo[:200] @ rotation(1.0).T)
+    assert found.matched_length == 200
+
+
+def test_make_alignment_errors():
+    with pytest.raises(ValueError, match="unknown alignment"):
+        make_alignment("icp")
+    with pytest.raises(ValueError, match="bad parameters"):
+        make_alignment({"name": "paper", "wobble": 1})
+    with pytest.raises(ValueError, match="checkpoints"):
+        make_alignment({"name": "paper", "checkpoints": 0})

@@ -1,0 +1,108 @@
+import gpytorch
+import numpy as np
+import pytest
+import scipy.linalg
+
+from p2a.gp import CachedPredictor, GPModelSet, TrainSettings, make_kernel
+
+
+@pytest.fixture(scope="module")
+def data():
+    rng = np.random.default_rng(0)
+    X = rng.random((80, 6))
+    Y = np.c_[np.sin(3 * X.sum(1)), X[:, 0] ** 2, 0.01 * X[:, 1]]
+    Xs = rng.random((9, 6))
+    return X, Y, Xs
+
+
+def closed_form(X, Y, Xs, ls, sf2, sn2):
+    def k(A, B):
+        d2 = ((A[:, None, :] - B[None, :, :]) / ls) ** 2
+        return sf2 * np.exp(-0.5 * d2.sum(-1))
+    L = np.linalg.cholesky(k(X, X) + sn2 * np.eye(len(X)))
+    alpha = scipy.linalg.cho_solve((L, True), Y)
+    ks = k(Xs, X)
+    v = scipy.linalg.solve_triangular(L, ks.T, lower=True)
+    return ks @ alpha, sf2 - (v * v).sum(0)
+
+
+def test_posterior_equals_closed_form_cholesky(data):
+    X, Y, Xs = data
+    gp = GPModelSet(lengthscale=0.7, outputscale=1.3, noise=0.02).fit(X, Y)
+    mean, var = gp.predict(Xs)
+    m_ref, v_ref = closed_form(X, Y, Xs, 0.7, 1.3, 0.02)
+    assert np.abs(mean - m_ref).max() < 1e-9
+    assert np.abs(var - v_ref[:, None]).max() < 1e-9
+    gm, gv = gp.predict_gpytorch(Xs)
+    assert np.abs(gm - m_ref).max() < 1e-9 and np.abs(gv - v_ref[:, None]).max() < 1e-9
+
+
+@pytest.mark.parametrize("kernel", ["rbf", "matern52", "matern32", "matern12",
+                                    {"_target_": "gpytorch.kernels.RQKernel"}])
+@pytest.mark.parametrize("standardise", [False, True])
+def test_cached_predictor_equals_gpytorch(data, kernel, standardise):
+    X, Y, Xs = data
+    gp = GPModelSet(kernel=kernel, standardise=standardise).fit(X, Y)
+    mean, var = gp.predict(Xs)
+    gm, gv = gp.predict_gpytorch(Xs)
+    assert np.abs(mean - gm).max() < 1e-9
+    assert np.abs(var - gv).max() < 1e-9
+
+
+def test_tied_hyperparameters_share_one_factor(data):
+    X, Y, _ = data
+    assert GPModelSet().fit(X, Y).predictor.tied
+    trained = GPModelSet(train={"iterations": 15}).fit(X, Y)
+    assert not trained.predictor.tied and len(trained.predictor.groups) == 3
+
+
+@pytest.mark.parametrize("optimizer", ["adam", "lbfgs"])
+def test_training_raises_marginal_likelihood_and_keeps_noise_floor(data, optimizer):
+    X, Y, Xs = data
+    fixed = GPModelSet(standardise=True).fit(X, Y)
+    trained = GPModelSet(standardise=True, train={"optimizer": optimizer, "iterations": 30,
+                                                  "lr": 0.1 if optimizer == "adam" else 0.5,
+                                                  "noise_floor": 1e-3}).fit(X, Y)
+    assert trained.log_marginal_likelihood() > fixed.log_marginal_likelihood() + 1.0
+    assert trained.hyperparameters()["noise"].min() >= 1e-3
+    gm, gv = trained.predict_gpytorch(Xs)
+    mean, var = trained.predict(Xs)
+    assert np.abs(mean - gm).max() < 1e-9 and np.abs(var - gv).max() < 1e-9
+
+
+def test_restoring_hyperparameters_reproduces_predictions(data):
+    X, Y, Xs = data
+    trained = GPModelSet(train={"iterations": 10}).fit(X, Y)
+    again = GPModelSet(train={"iterations": 10}).fit(X, Y, raw_state=trained.raw_state())
+    assert np.array_equal(trained.predict(Xs)[0], again.predict(Xs)[0])
+
+
+def test_bad_settings_and_inputs(data):
+    X, Y, _ = data
+    for kw, msg in [({"lengthscale": 0}, "lengthscale"), ({"noise": -1}, "noise"),
+                    ({"outputscale": float("inf")}, "outputscale"),
+                    ({"train": {"optimizer": "sgd"}}, "optimizer"),
+                    ({"train": {"iterations": 0}}, "iterations"),
+                    ({"train": "yes"}, "train")]:
+        with pytest.raises(ValueError, match=msg):
+            GPModelSet(**kw)
+    with pytest.raises(ValueError, match="unknown kernel"):
+        GPModelSet(kernel="cubic").fit(X, Y)
+    with pytest.raises(ValueError, match="NaN"):
+        GPModelSet().fit(np.where(X > 0.99, np.nan, X), Y)
+    with pytest.raises(ValueError, match="not fitted"):
+        GPModelSet().predict(X)
+    assert TrainSettings.parse({"enabled": False}) is None
+
+
+def test_make_kernel_passes_ard_dims():
+    import torch
+    k = make_kernel("matern52", 4, torch.Size([3]))
+    assert isinstance(k, gpytorch.kernels.MaternKernel) and k.lengthscale.shape == (3, 1, 4)
+
+
+def test_cached_predictor_doc_shapes():
+    X = np.random.default_rng(0).random((10, 2))
+    p = CachedPredictor(X, X, np.ones((2, 2)), np.ones(2), np.full(2, 0.1), ("rbf", None))
+    mean, var = p.predict(X)
+    assert mean.shape == (10, 2) and np.all(var > 0)

@@ -1,0 +1,85 @@
+"""Drawing GUI: teach skills by drawing, prompt them, watch GeoGP complete them live.
+
+    python -m experiments.draw                              # empty board
+    python -m experiments.draw session=p2a_session.pt       # start from a saved session
+    python -m experiments.draw demos=[alpha,s] model=geogp_paper gui.pen_speed=0.05
+    python -m experiments.draw backend=Agg demos=[alpha,s,heart] prompt.demo=s \\
+        overlays=[baseline] screenshot=docs/gui.png        # headless: one picture, then exit
+
+Keys: see docs/gui.md or press h in the window.
+"""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+
+import hydra
+import numpy as np
+from omegaconf import DictConfig, OmegaConf
+
+log = logging.getLogger(__name__)
+
+
+def scripted_prompt(spec) -> np.ndarray | None:
+    """A prompt from a bundled demo: its first ``fraction``, scaled, rotated and shifted."""
+    if spec is None or spec.get("demo") is None:
+        return None
+    from p2a.data import load_demo
+    from p2a.geometry import Similarity
+
+    demo = load_demo(spec.demo)
+    k = max(2, int(round(float(spec.fraction) * len(demo))))
+    T = Similarity(float(spec.scale), np.radians(float(spec.angle_deg)), np.asarray(spec.shift))
+    return T.apply(demo[:k])
+
+
+def build(cfg: DictConfig, fig=None):
+    """The :class:`~p2a.gui.DrawingApp` that ``cfg`` describes (without showing it)."""
+    from p2a.data import load_demo
+    from p2a.gui import DrawingApp
+    from p2a.gui.config import model_fields
+
+    gui = OmegaConf.to_container(cfg.gui, resolve=True)
+    gui["model"] = model_fields(cfg.get("model"))
+    app = DrawingApp(gui, fig=fig)
+    for name in cfg.get("demos") or []:
+        app.teach(name, load_demo(name))
+    if cfg.get("session"):
+        app.attempt(app.load, cfg.session)  # a bad file ends up in the status line
+    for overlay in cfg.get("overlays") or []:
+        if overlay not in ("baseline", "replay", "alignment"):
+            raise ValueError(f"unknown overlay {overlay!r}; use baseline, replay, alignment")
+        setattr(app, f"show_{overlay}", True)
+    prompt = scripted_prompt(cfg.get("prompt"))
+    if prompt is not None:
+        app.set_prompt(prompt)
+    elif cfg.get("overlays"):
+        app.update_completion()
+    return app
+
+
+@hydra.main(config_path="../conf", config_name="draw", version_base=None)
+def main(cfg: DictConfig) -> None:
+    import matplotlib
+
+    if cfg.get("backend"):
+        matplotlib.use(cfg.backend)
+    import matplotlib.pyplot as plt
+
+    app = build(cfg)
+    log.info("%s", app.message)
+    if cfg.get("screenshot"):
+        path = Path(cfg.screenshot)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        app.fig.savefig(path, dpi=int(cfg.get("dpi", 80)))
+        log.info("screenshot saved to %s", path)
+    if app.view.interactive:
+        plt.show()
+    elif not cfg.get("screenshot"):
+        log.warning("backend %s is not interactive: nothing to show (set backend=TkAgg or "
+                    "QtAgg, or screenshot=PATH)", matplotlib.get_backend())
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,584 @@
+"""The drawing GUI: teach skills by drawing, prompt them, watch GeoGP complete them live.
+
+:class:`DrawingApp` holds the state (demos, the SkillLibrary, the prompt, overlay switches)
+and the matplotlib event handlers; :class:`~p2a.gui.view.BoardView` draws it. Any matplotlib
+backend works: interactive ones (TkAgg, QtAgg) for people, Agg for tests, which drive it with
+synthetic events.
+
+Example (headless):
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> from p2a.gui import DrawingApp
+    >>> app = DrawingApp({"board_size": 0.2})
+    >>> app.press_key("h")          # the key list
+    >>> app.view.help.get_visible()
+    True
+"""
+
+from __future__ import annotations
+
+import copy
+import logging
+import time
+from pathlib import Path
+
+import numpy as np
+
+from p2a.gui.completer import Completer
+from p2a.gui.config import GuiConfig
+from p2a.gui.session import Session, load_session, save_session
+from p2a.gui.stroke import Stroke
+from p2a.gui.view import BoardView
+
+log = logging.getLogger(__name__)
+
+LEFT, RIGHT = 1, 3
+
+
+def _button(event) -> int | None:
+    b = getattr(event, "button", None)
+    try:
+        return int(b)
+    except (TypeError, ValueError):
+        return None
+
+
+class DrawingApp:
+    """State and event handlers of the drawing GUI.
+
+    Args:
+        config: a :class:`~p2a.gui.config.GuiConfig`, dict or OmegaConf node.
+        library: a SkillLibrary to start from (default: a new, empty one).
+        fig: a matplotlib Figure to draw into (default: a new ``pyplot`` figure).
+
+    State a test or script may read: ``library``, ``demos`` (name -> ``(T, 2)``), ``current``
+    (the skill being taught), ``completion`` (the last :class:`~p2a.gui.completer.Completion`
+    or None), ``message`` (the status line), ``show_baseline`` / ``show_replay`` /
+    ``show_alignment``.
+    """
+
+    def __init__(self, config=None, library=None, fig=None):
+        self.cfg = GuiConfig.from_any(config)
+        self.view = BoardView(self.cfg, fig)
+        self.fig = self.view.fig
+        self.library = library if library is not None else self._new_library()
+        self.completer = Completer(
+            self.library, min_prompt=self.cfg.min_prompt, baseline_window=self.cfg.baseline_window
+        )
+        self.demos: dict[str, np.ndarray] = {}
+        self.current = self._auto_name()
+        self.pending: Stroke | None = None  # demo drawn for `current`, not trained yet
+        self.prompt: Stroke | None = None
+        self.drawing: Stroke | None = None
+        self.completion = None
+        self.show_baseline = self.show_replay = self.show_alignment = False
+        self.rename_buffer: str | None = None
+        self.message = ""
+        self._discard_armed = False
+        self._undo: dict | None = None
+        self._next_live = 0.0
+        self._live_samples = 0
+        self._connect()
+        self._sync_library_demos()
+        self.set_status("draw a demo with the left mouse, press t to train it; h: keys")
+        self._refresh_panel()
+        self.view.redraw()
+
+    # ------------------------------------------------------------------ setup
+    def _new_library(self):
+        from p2a import SkillLibrary
+
+        return SkillLibrary(model=self.cfg.model)
+
+    def _connect(self) -> None:
+        canvas = self.fig.canvas
+        manager = getattr(canvas, "manager", None)
+        hid = getattr(manager, "key_press_handler_id", None)
+        if hid is not None:  # matplotlib's own keys (s = save dialog, l = log scale, ...)
+            canvas.mpl_disconnect(hid)
+        self._cids = [
+            canvas.mpl_connect("button_press_event", self._guard(self.on_press)),
+            canvas.mpl_connect("motion_notify_event", self._guard(self.on_motion)),
+            canvas.mpl_connect("button_release_event", self._guard(self.on_release)),
+            canvas.mpl_connect("key_press_event", self._guard(self.on_key)),
+        ]
+
+    def _guard(self, handler):
+        """Wrap an event handler: errors go to the status line, never a traceback."""
+
+        def run(*args):
+            try:
+                handler(*args)
+            except (ValueError, OSError) as exc:
+                self.set_status(str(exc), error=True)
+            except Exception as exc:  # noqa: BLE001 - the GUI must survive anything
+                log.debug("handler %s failed", handler.__name__, exc_info=True)
+                self.set_status(f"internal error: {type(exc).__name__}: {exc}", error=True)
+            self.view.redraw()
+
+        run.__name__ = handler.__name__
+        return run
+
+    def _auto_name(self) -> str:
+        taken = set(self.demos) | set(self.library.names)
+        k = 1
+        while f"skill{k}" in taken:
+            k += 1
+        return f"skill{k}"
+
+    def _sync_library_demos(self) -> None:
+        """Pick up demos of library skills this app has not seen (e.g. a library passed in)."""
+        for name in self.library.names:
+            if name not in self.demos:
+                demo = self._library_demo(name)
+                if demo is not None:
+                    self.demos[name] = demo
+        self.view.set_skills(self.demos, self.order)
+
+    def _library_demo(self, name):
+        model = self.completer.skill_model(name)
+        demo = getattr(model, "demo", None)
+        if demo is None:
+            fn = getattr(self.library, "demo", None)
+            demo = fn(name) if callable(fn) else None
+        return None if demo is None else np.asarray(demo, dtype=np.float64)
+
+    @property
+    def order(self) -> list[str]:
+        """Skill names in display order (library order)."""
+        return list(self.library.names)
+
+    # ------------------------------------------------------------------ status / panel
+    def set_status(self, text: str, error: bool = False) -> None:
+        self.message = text
+        self.view.set_status(("! " if error else "") + text, error)
+
+    def _refresh_panel(self) -> None:
+        comp = self.completion
+        cls = comp.classification if comp is not None else None
+        self.view.set_panel(
+            self.library.names,
+            self.current,
+            probabilities=dict(cls.probabilities) if cls is not None else None,
+            skill=comp.skill if comp is not None else None,
+            ambiguous=bool(getattr(cls, "ambiguous", False)),
+            pending=self.pending is not None and self.current not in self.library.names,
+        )
+
+    def _refresh_info(self) -> None:
+        comp = self.completion
+        lines = []
+        if comp is not None:
+            pred, cls = comp.prediction, comp.classification
+            probs = sorted(cls.probabilities.items(), key=lambda kv: -kv[1])
+            head = "ambiguous" if getattr(cls, "ambiguous", False) else f"skill  {comp.skill}"
+            lines.append(head)
+            lines += [f"  p({n}) = {p:.2f}" for n, p in probs[:4]]
+            lines.append(f"prompt {len(comp.prompt)} samples, +{len(pred.positions)} predicted")
+            lines.append(f"stop   {pred.stop_reason}  ({1000 * comp.seconds:.0f} ms)")
+            if self.show_alignment:
+                T = pred.transform
+                info = getattr(pred, "info", {}) or {}
+                lines.append(
+                    f"align  {info.get('alignment', '?')}: scale {T.scale:.3f}, "
+                    f"rotation {np.degrees(T.angle):.1f} deg"
+                )
+                if "heading_prompt" in info:
+                    lines.append(f"       heading {np.degrees(info['heading_prompt']):.1f} deg")
+                cps = info.get("checkpoints")
+                if cps is not None:
+                    fb = " (fallback)" if info.get("fallback") else ""
+                    lines.append(f"       checkpoints reached {len(cps)}{fb}")
+            for note in comp.notes:
+                lines.append(note)
+        overlays = [
+            k
+            for k, on in (
+                ("baseline", self.show_baseline),
+                ("replay", self.show_replay),
+                ("alignment", self.show_alignment),
+            )
+            if on
+        ]
+        lines.append("overlays: " + (", ".join(overlays) if overlays else "none"))
+        self.view.set_info("\n".join(lines))
+
+    # ------------------------------------------------------------------ mouse
+    def on_press(self, event) -> None:
+        if self._toolbar_busy():
+            return
+        if event.inaxes is self.view.panel and _button(event) == LEFT:
+            self._select_from_panel(event.ydata)
+            return
+        if event.inaxes is not self.view.board or event.xdata is None:
+            return
+        button = _button(event)
+        if button == LEFT:
+            self.drawing = Stroke("demo", [(event.xdata, event.ydata)])
+            self.set_status(f"drawing a demo of '{self.current}'")
+        elif button == RIGHT:
+            self.drawing = Stroke("prompt", [(event.xdata, event.ydata)])
+            self._live_samples = 0
+            self._next_live = 0.0
+            self.set_status("drawing a prompt")
+        self._draw_stroke()
+
+    def on_motion(self, event) -> None:
+        s = self.drawing
+        if s is None or event.inaxes is not self.view.board or event.xdata is None:
+            return
+        if not s.add(event.xdata, event.ydata):
+            return
+        self._draw_stroke()
+        if s.kind == "prompt":
+            self._live_update()
+
+    def on_release(self, event) -> None:
+        s = self.drawing
+        if s is None:
+            return
+        if event.inaxes is self.view.board and event.xdata is not None:
+            s.add(event.xdata, event.ydata)
+        self.drawing = None
+        pts = s.points(self.cfg.pen_speed, self.cfg.dt)
+        if s.kind == "demo":
+            if len(pts) < 2:
+                self.set_status("that was a dot, not a demo: press and drag", error=True)
+                self._draw_stroke()
+                return
+            self.pending = s
+            self._discard_armed = False
+            self.set_status(f"demo for '{self.current}': {len(pts)} samples; t: train it")
+            self._draw_stroke()
+            self._refresh_panel()
+        else:
+            if len(pts) < 2:
+                self.set_status("that was a dot, not a prompt: press and drag", error=True)
+                self._draw_stroke()
+                return
+            self.prompt = s
+            self._draw_stroke()
+            self.update_completion(final=True)
+
+    def _toolbar_busy(self) -> bool:
+        tb = getattr(self.fig.canvas, "toolbar", None)
+        return bool(getattr(tb, "mode", ""))
+
+    def _select_from_panel(self, ydata) -> None:
+        names = list(self.library.names)
+        if ydata is None or not names:
+            return
+        i = int(round(ydata))
+        if 0 <= i < len(names):
+            if self.pending is not None and self.current not in names:
+                self.set_status(f"'{self.current}' is not trained yet: t trains it", error=True)
+                return
+            self.current = names[i]
+            self.set_status(f"selected '{self.current}' (m: rename, left mouse: redraw its demo)")
+            self._refresh_panel()
+
+    def _draw_stroke(self) -> None:
+        s = self.drawing
+        cfg = self.cfg
+        pend = s if s is not None and s.kind == "demo" else self.pending
+        prm = s if s is not None and s.kind == "prompt" else self.prompt
+        self.view.set_line(self.view.pending, None if pend is None else pend.raw_array)
+        self.view.set_line(
+            self.view.prompt, None if prm is None else prm.points(cfg.pen_speed, cfg.dt)
+        )
+
+    # ------------------------------------------------------------------ prediction
+    def _live_update(self) -> None:
+        """Predict while the prompt is drawn: once per new 20 Hz sample, throttled in wall time."""
+        s = self.drawing
+        n = len(s.points(self.cfg.pen_speed, self.cfg.dt))
+        now = time.perf_counter()
+        if n <= self._live_samples or now < self._next_live:
+            return
+        if n < self.completer.required_prompt():  # too short yet: no error flashing
+            return
+        self._live_samples = n
+        took = self.update_completion(final=False, stroke=s)
+        self._next_live = time.perf_counter() + max(1.0 / self.cfg.live_rate, took)
+
+    def update_completion(self, final: bool = True, stroke: Stroke | None = None) -> float:
+        """Recompute and show the completion of the prompt; returns the seconds it took."""
+        stroke = stroke if stroke is not None else self.prompt
+        if stroke is None:
+            self.completion = None
+            self._show_completion()
+            return 0.0
+        pts = stroke.points(self.cfg.pen_speed, self.cfg.dt)
+        steps = self.cfg.max_steps if final else self.cfg.live_max_steps
+        t0 = time.perf_counter()
+        try:
+            comp = self.completer.complete(
+                pts,
+                steps,
+                demos=self.demos,
+                baseline=final and self.show_baseline,
+                replay=final and self.show_replay,
+            )
+        except ValueError as exc:
+            self.completion = None
+            self._show_completion()
+            self.set_status(str(exc), error=True)
+            return time.perf_counter() - t0
+        self.completion = comp
+        self._show_completion()
+        cls = comp.classification
+        what = "ambiguous" if getattr(cls, "ambiguous", False) else f"'{comp.skill}'"
+        self.set_status(
+            f"{what}: predicted {len(comp.prediction.positions)} samples "
+            f"({comp.prediction.stop_reason})" + ("" if final else " ...")
+        )
+        return time.perf_counter() - t0
+
+    def _show_completion(self) -> None:
+        comp = self.completion
+        self.view.set_completion(
+            comp,
+            demo=None if comp is None else self.demos.get(comp.skill),
+            baseline=self.show_baseline,
+            replay=self.show_replay,
+            alignment=self.show_alignment,
+        )
+        self._refresh_panel()
+        self._refresh_info()
+
+    # ------------------------------------------------------------------ keys
+    def attempt(self, fn, *args) -> None:
+        """Call ``fn(*args)`` as an event handler would: errors go to the status line."""
+        self._guard(fn)(*args)
+
+    def press_key(self, key: str) -> None:
+        """Act as if ``key`` was pressed (for scripts; errors go to the status line)."""
+        self._guard(self._handle_key)(key)
+
+    def on_key(self, event) -> None:
+        self._handle_key(event.key)
+
+    def _handle_key(self, key) -> None:
+        if key is None:
+            return
+        if self.rename_buffer is not None:
+            self._rename_key(key)
+            return
+        action = {
+            "t": self.train,
+            "n": self.new_skill,
+            "m": self.start_rename,
+            "b": lambda: self.toggle("baseline"),
+            "r": lambda: self.toggle("replay"),
+            "a": lambda: self.toggle("alignment"),
+            "s": self.save,
+            "l": self.load,
+            "e": self.export,
+            "c": self.clear,
+            "u": self.undo,
+            "h": self.toggle_help,
+        }.get(key)
+        if action is not None:
+            action()
+
+    def toggle_help(self) -> None:
+        self.view.show_help(not self.view.help.get_visible())
+
+    def toggle(self, which: str) -> None:
+        """Switch an overlay (``baseline``, ``replay`` or ``alignment``) on or off."""
+        attr = f"show_{which}"
+        setattr(self, attr, not getattr(self, attr))
+        on = getattr(self, attr)
+        if self.prompt is not None and self.library.names:
+            self.update_completion(final=True)
+        else:
+            self._show_completion()
+        self.set_status(f"{which} overlay {'on' if on else 'off'}")
+
+    # ------------------------------------------------------------------ skills
+    def train(self) -> None:
+        """Train the drawn demo as skill ``current`` (replacing its old demo if it had one)."""
+        if self.pending is None:
+            raise ValueError("no demo to train: draw one with the left mouse first")
+        demo = self.pending.points(self.cfg.pen_speed, self.cfg.dt)
+        if len(demo) < self.cfg.min_demo:
+            raise ValueError(
+                f"demo too short: {len(demo)} of {self.cfg.min_demo} samples; draw a longer one"
+            )
+        name = self.current
+        self._add_skill(name, demo)
+        self.pending = None
+        self._draw_stroke()
+        self.view.set_skills(self.demos, self.order)
+        self.set_status(f"trained '{name}' ({len(demo)} samples); n: new skill, m: rename")
+        if self.prompt is not None:
+            self.update_completion(final=True)
+            self.set_status(f"trained '{name}' ({len(demo)} samples); prompt re-completed")
+        self._refresh_panel()
+
+    def _add_skill(self, name: str, demo: np.ndarray) -> None:
+        """Add or refit a skill; on failure the library is as it was (SkillLibrary.add's rule)."""
+        self.library.add(name, demo, replace=name in self.library.names)
+        self.demos[name] = np.asarray(demo, dtype=np.float64)
+        self.completer.forget(name)
+
+    def teach(self, name: str, demo) -> None:
+        """Add skill ``name`` from a ``(T, 2)`` demo without drawing it (scripts, start-up)."""
+        demo = np.asarray(demo, dtype=np.float64)
+        self._add_skill(name, demo)
+        self.view.set_skills(self.demos, self.order)
+        if self.current == name or self.current in self.library.names:
+            self.current = self._auto_name()
+        self._refresh_panel()
+        self.set_status(f"taught '{name}' ({len(demo)} samples)")
+
+    def set_prompt(self, points) -> None:
+        """Use ``points`` ``(k, 2)`` as the prompt, as if drawn with the right mouse."""
+        self.prompt = Stroke("prompt", np.asarray(points, dtype=np.float64))
+        self._draw_stroke()
+        self.update_completion(final=True)
+
+    def new_skill(self) -> None:
+        """Start teaching another skill (a second ``n`` discards an untrained demo)."""
+        if self.pending is not None and not self._discard_armed:
+            self._discard_armed = True
+            raise ValueError(
+                f"the demo of '{self.current}' is not trained: t trains it, n again discards it"
+            )
+        self.pending = None
+        self._discard_armed = False
+        self.current = self._auto_name()
+        self._draw_stroke()
+        self._refresh_panel()
+        self.set_status(f"new skill '{self.current}': draw its demo with the left mouse")
+
+    def start_rename(self) -> None:
+        self.rename_buffer = ""
+        self._rename_status()
+
+    def _rename_status(self) -> None:
+        self.set_status(
+            f"rename '{self.current}' to: {self.rename_buffer}_   (Enter: ok, Esc: cancel)"
+        )
+
+    def _rename_key(self, key: str) -> None:
+        if key == "escape":
+            self.rename_buffer = None
+            self.set_status("rename cancelled")
+        elif key == "backspace":
+            self.rename_buffer = self.rename_buffer[:-1]
+            self._rename_status()
+        elif key in ("enter", "return"):
+            new = self.rename_buffer.strip()
+            self.rename_buffer = None
+            self.rename(self.current, new)
+        elif len(key) == 1 and (key.isalnum() or key in "_-. "):
+            self.rename_buffer += key
+            self._rename_status()
+
+    def rename(self, old: str, new: str) -> None:
+        """Rename skill ``old`` (trained or being taught) to ``new``."""
+        if not new:
+            raise ValueError("a skill name cannot be empty")
+        if new == old:
+            return
+        if new in self.library.names or new in self.demos:
+            raise ValueError(f"there already is a skill called '{new}'")
+        if old in self.library.names:
+            self.library.rename(old, new)
+            if old in self.demos:
+                self.demos[new] = self.demos.pop(old)
+            self.completer.forget(old)
+        if self.current == old:
+            self.current = new
+        if self.completion is not None and self.completion.skill == old:
+            self.update_completion(final=True)
+        self.view.set_skills(self.demos, self.order)
+        self._refresh_panel()
+        self.set_status(f"renamed '{old}' to '{new}'")
+
+    # ------------------------------------------------------------------ session
+    def session(self) -> Session:
+        """The current state as a :class:`~p2a.gui.session.Session`."""
+        demos = dict(self.demos)
+        meta = {
+            "pen_speed": self.cfg.pen_speed,
+            "dt": self.cfg.dt,
+            "board_size": self.cfg.board_size,
+        }
+        if self.pending is not None:
+            meta["pending"] = self.pending.raw_array.tolist()
+        prompt = None if self.prompt is None else self.prompt.raw_array
+        return Session(demos, self.library, prompt, self.current, meta)
+
+    def save(self, path=None) -> None:
+        """Save the session (``s``) to ``path`` or the configured file."""
+        path = Path(path or self.cfg.session)
+        save_session(path, self.session())
+        self.set_status(f"saved {len(self.library.names)} skills to {path}")
+
+    def load(self, path=None) -> None:
+        """Load a session (``l``); ``u`` undoes it. A bad file leaves everything as it was."""
+        path = Path(path or self.cfg.session)
+        ses = load_session(path)  # raises ValueError before anything changes
+        self._snapshot()
+        self._restore(ses)
+        self.set_status(f"loaded {len(self.library.names)} skills from {path} (u: undo)")
+
+    def _restore(self, ses: Session) -> None:
+        self.library = ses.library if ses.library is not None else self._new_library()
+        self.completer = Completer(
+            self.library, min_prompt=self.cfg.min_prompt, baseline_window=self.cfg.baseline_window
+        )
+        self.demos = {k: v for k, v in ses.demos.items()}
+        pend = ses.meta.get("pending")
+        self.pending = Stroke("demo", pend) if pend else None
+        self.prompt = Stroke("prompt", ses.prompt) if ses.prompt is not None else None
+        self.drawing = None
+        self._sync_library_demos()
+        self.current = ses.current or self._auto_name()
+        self.view.set_skills(self.demos, self.order)
+        self._draw_stroke()
+        if self.prompt is not None and self.library.names:
+            self.update_completion(final=True)
+        else:
+            self.completion = None
+            self._show_completion()
+        self._refresh_panel()
+
+    def _snapshot(self) -> None:
+        self._undo = {
+            "session": self.session(),
+            "library": self.library,
+            "demos": copy.deepcopy(self.demos),
+        }
+
+    def clear(self) -> None:
+        """Clear the board and the library (``c``); ``u`` brings it back."""
+        self._snapshot()
+        self._restore(Session(current=None))
+        self.current = self._auto_name()
+        self._refresh_panel()
+        self.set_status("cleared (u: undo)")
+
+    def undo(self) -> None:
+        """Undo the last clear or load."""
+        if self._undo is None:
+            raise ValueError("nothing to undo")
+        snap, self._undo = self._undo, None
+        ses = snap["session"]
+        ses.library = snap["library"]
+        ses.demos = snap["demos"]
+        self._restore(ses)
+        self.set_status("restored")
+
+    def export(self, path=None) -> None:
+        """Save the figure as a PNG (``e``)."""
+        path = Path(path or self.cfg.export)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        was = self.view.help.get_visible()
+        self.view.show_help(False)
+        try:
+            self.fig.savefig(path, dpi=100)
+        finally:
+            self.view.show_help(was)
+        self.set_status(f"exported the figure to {path}")

@@ -1,0 +1,134 @@
+"""The model side of the GUI: classify a prompt, complete it, and run the comparison overlays.
+
+No matplotlib here, so this part is testable on its own.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass
+class Completion:
+    """Everything the board shows for one prompt.
+
+    ``prompt`` (k, 2); ``skill`` the recognised skill; ``classification`` the library's
+    Classification (``.probabilities``, ``.ambiguous``); ``prediction`` GeoGP's Prediction;
+    ``baseline`` / ``replay`` the CartesianGP / ProcrustesReplay predictions when asked for;
+    ``seconds`` the wall time it took.
+    """
+
+    prompt: np.ndarray
+    skill: str
+    classification: object
+    prediction: object
+    baseline: object | None = None
+    replay: object | None = None
+    seconds: float = 0.0
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def path(self) -> np.ndarray:
+        """The completion drawn from the prompt's last sample, ``(H + 1, 2)``."""
+        return np.vstack([self.prompt[-1:], self.prediction.positions])
+
+
+class Completer:
+    """Wraps a SkillLibrary for the GUI.
+
+    ``complete(prompt, max_steps, baseline=..., replay=...)`` returns a :class:`Completion` or
+    raises ``ValueError`` with a message fit for the status line. Baseline models are fitted
+    lazily per skill and cached until the skill's demo changes.
+    """
+
+    def __init__(self, library, *, min_prompt: int = 4, baseline_window: int = 10):
+        self.library = library
+        self.min_prompt = int(min_prompt)
+        self.baseline_window = int(baseline_window)
+        self._cache: dict[tuple[str, str], tuple[int, object]] = {}
+
+    # ------------------------------------------------------------------ helpers
+    def required_prompt(self) -> int:
+        """Fewest prompt samples any skill's model accepts (at least ``min_prompt``)."""
+        need = self.min_prompt
+        for name in self.names:
+            model = self.skill_model(name)
+            mp = getattr(model, "min_prompt", None)
+            if isinstance(mp, int):
+                need = max(need, mp)
+        return need
+
+    @property
+    def names(self) -> list[str]:
+        return [] if self.library is None else list(self.library.names)
+
+    def skill_model(self, name: str):
+        """The fitted GeoGP of skill ``name`` (None if unknown)."""
+        try:
+            return self.library[name]
+        except (KeyError, ValueError):
+            return None
+
+    def forget(self, name: str | None = None) -> None:
+        """Drop cached baseline fits (of one skill, or all)."""
+        for key in [k for k in self._cache if name is None or k[0] == name]:
+            del self._cache[key]
+
+    def _fitted(self, kind: str, name: str, demo: np.ndarray):
+        from p2a import CartesianGP, ProcrustesReplay
+
+        key = (name, kind)
+        stamp = hash(np.asarray(demo).tobytes())
+        hit = self._cache.get(key)
+        if hit is not None and hit[0] == stamp:
+            return hit[1]
+        model = (
+            CartesianGP(window=self.baseline_window) if kind == "baseline" else ProcrustesReplay()
+        )
+        model.fit(demo)
+        self._cache[key] = (stamp, model)
+        return model
+
+    # ------------------------------------------------------------------ the work
+    def complete(self, prompt, max_steps=None, *, demos=None, baseline=False, replay=False):
+        """Classify and complete ``prompt`` ``(k, 2)``.
+
+        ``demos``: skill name -> demonstration, needed for the overlays.
+        """
+        import time
+
+        t0 = time.perf_counter()
+        if not self.names:
+            raise ValueError("nothing trained yet: draw a demo (left mouse) and press t")
+        prompt = np.asarray(prompt, dtype=np.float64)
+        need = self.required_prompt()
+        if len(prompt) < need:
+            raise ValueError(f"prompt too short: {len(prompt)} of {need} samples, keep drawing")
+        lib = self.library
+        cls = lib.classify(prompt)
+        skill = cls.skill
+        model = self.skill_model(skill)
+        if model is not None and hasattr(model, "predict"):  # no second classification
+            pred = model.predict(prompt, max_steps=max_steps)
+        else:
+            skill, pred = lib.complete(prompt, max_steps=max_steps)
+        out = Completion(prompt, skill, cls, pred)
+        horizon = max(len(pred.positions), 1)
+        demo = None if demos is None else demos.get(skill)
+        if demo is not None and (baseline or replay):
+            if baseline:
+                try:
+                    out.baseline = self._fitted("baseline", skill, demo).predict(
+                        prompt, max_steps=horizon
+                    )
+                except ValueError as exc:
+                    out.notes.append(f"baseline: {exc}")
+            if replay:
+                try:
+                    out.replay = self._fitted("replay", skill, demo).predict(prompt)
+                except ValueError as exc:
+                    out.notes.append(f"replay: {exc}")
+        out.seconds = time.perf_counter() - t0
+        return out

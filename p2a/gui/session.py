@@ -1,0 +1,139 @@
+"""Session files of the drawing GUI: demos, the prompt and the SkillLibrary checkpoint.
+
+One file written with ``torch.save`` that loads with ``torch.load(..., weights_only=True)``:
+tensors, strings, numbers and dicts only, no pickled objects. Writes are atomic (temporary file
+in the same folder, then ``os.replace``).
+
+>>> import tempfile, os, numpy as np
+>>> f = os.path.join(tempfile.mkdtemp(), "s.pt")
+>>> save_session(f, Session(demos={"a": np.zeros((3, 2))}, current="a"))
+>>> load_session(f).demos["a"].shape
+(3, 2)
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import torch
+
+FORMAT = "p2a.gui.session"
+VERSION = 1
+
+
+@dataclass
+class Session:
+    """What a session file holds.
+
+    ``demos``: skill name -> ``(T, 2)`` demo (trained skills and the one being drawn);
+    ``library``: the SkillLibrary (or None); ``prompt``: ``(k, 2)`` or None; ``current``: the
+    name of the skill being taught; ``meta``: small settings (pen speed, dt, board size).
+    """
+
+    demos: dict[str, np.ndarray] = field(default_factory=dict)
+    library: object | None = None
+    prompt: np.ndarray | None = None
+    current: str | None = None
+    meta: dict = field(default_factory=dict)
+
+
+def library_payload(library) -> dict:
+    """The SkillLibrary's checkpoint payload (what ``library.save`` writes) as a plain dict."""
+    for name in ("state_dict", "state"):
+        fn = getattr(library, name, None)
+        if callable(fn):
+            return fn()
+    with tempfile.TemporaryDirectory() as d:
+        path = os.path.join(d, "library.pt")
+        library.save(path)
+        return torch.load(path, weights_only=True)
+
+
+def library_from_payload(payload: dict):
+    """Rebuild a SkillLibrary from :func:`library_payload`'s dict."""
+    from p2a import SkillLibrary
+
+    for name in ("from_state_dict", "from_state"):
+        fn = getattr(SkillLibrary, name, None)
+        if callable(fn):
+            return fn(payload)
+    with tempfile.TemporaryDirectory() as d:
+        path = os.path.join(d, "library.pt")
+        torch.save(payload, path)
+        return SkillLibrary.load(path)
+
+
+def _tensor(a) -> torch.Tensor:
+    return torch.as_tensor(np.asarray(a, dtype=np.float64))
+
+
+def save_session(path, session: Session) -> None:
+    """Write ``session`` to ``path`` atomically (any old file stays if writing fails)."""
+    path = Path(path)
+    payload = {
+        "format": FORMAT,
+        "version": VERSION,
+        "demos": {str(k): _tensor(v) for k, v in session.demos.items()},
+        "library": None if session.library is None else library_payload(session.library),
+        "prompt": None if session.prompt is None else _tensor(session.prompt),
+        "current": session.current,
+        "meta": dict(session.meta),
+    }
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            torch.save(payload, fh)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def _array(v, what: str) -> np.ndarray:
+    if not isinstance(v, torch.Tensor):
+        raise ValueError(f"session: {what} is not a tensor")
+    a = v.detach().cpu().numpy().astype(np.float64)
+    if a.ndim != 2 or a.shape[1] != 2 or not np.all(np.isfinite(a)):
+        raise ValueError(f"session: {what} must be a finite (T, 2) array, got shape {a.shape}")
+    return a
+
+
+def load_session(path) -> Session:
+    """Read a session file; any problem raises ``ValueError`` naming it."""
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"session file {path} does not exist")
+    try:
+        payload = torch.load(path, weights_only=True, map_location="cpu")
+    except Exception as exc:  # torch.load raises many kinds on a damaged file
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        if "weights only" in first.lower() or "weights_only" in first.lower():
+            first = "it holds pickled Python objects, which are refused"
+        raise ValueError(f"{path} is not a readable session file ({first})") from None
+    if not isinstance(payload, dict) or payload.get("format") != FORMAT:
+        raise ValueError(f"{path} is not a p2a GUI session file")
+    if payload.get("version") != VERSION:
+        raise ValueError(f"{path}: unsupported session version {payload.get('version')!r}")
+    demos_in = payload.get("demos")
+    if not isinstance(demos_in, dict):
+        raise ValueError(f"{path}: session has no demos table")
+    demos = {str(k): _array(v, f"demo {k!r}") for k, v in demos_in.items()}
+    prompt = payload.get("prompt")
+    prompt = None if prompt is None else _array(prompt, "prompt")
+    library = None
+    if payload.get("library") is not None:
+        try:
+            library = library_from_payload(payload["library"])
+        except ValueError as exc:
+            raise ValueError(f"{path}: bad skill library: {exc}") from None
+    current = payload.get("current")
+    meta = payload.get("meta") if isinstance(payload.get("meta"), dict) else {}
+    return Session(demos, library, prompt, current if isinstance(current, str) else None, meta)

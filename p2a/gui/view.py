@@ -1,0 +1,300 @@
+"""The figure of the drawing GUI: board, library panel, info box, status line, help.
+
+Only matplotlib artists here; :class:`~p2a.gui.app.DrawingApp` decides what they show.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch, Polygon
+
+HELP = """\
+left mouse    draw a demonstration of the current skill
+t             train it as a skill          n   start another skill
+m             rename the current skill (type, Enter = ok, Esc = cancel)
+click a bar   select that skill in the library panel
+right mouse   draw a prompt: GeoGP completes it live
+b             Cartesian GP baseline overlay   r   Procrustes replay overlay
+a             alignment found (checkpoints, heading, scale)
+s / l         save / load the session        e   export the figure as PNG
+c             clear everything                u   undo the last clear / load
+h             show / hide these keys"""
+
+
+def band_polygon(path: np.ndarray, sigma: np.ndarray, k: float = 2.0) -> np.ndarray:
+    """Outline ``(2H, 2)`` of a ±k·σ tube around ``path`` ``(H, 2)`` (σ ``(H,)``, per point)."""
+    path = np.asarray(path, dtype=np.float64)
+    if len(path) < 2:
+        return np.zeros((0, 2))
+    tangent = np.gradient(path, axis=0)
+    norm = np.linalg.norm(tangent, axis=1, keepdims=True)
+    tangent = np.divide(tangent, norm, out=np.zeros_like(tangent), where=norm > 0)
+    normal = np.column_stack([-tangent[:, 1], tangent[:, 0]])
+    off = normal * (k * np.asarray(sigma, dtype=np.float64))[:, None]
+    return np.vstack([path + off, (path - off)[::-1]])
+
+
+class BoardView:
+    """All artists of the GUI figure. ``fig`` may be given (tests, embedding) or is made."""
+
+    def __init__(self, cfg, fig=None):
+        import matplotlib.pyplot as plt
+
+        self.cfg = cfg
+        col = cfg.colours
+        self.fig = fig if fig is not None else plt.figure(figsize=cfg.figsize)
+        self.fig.clear()
+        self.fig.set_facecolor("white")
+        half = cfg.board_size / 2
+        ax = self.board = self.fig.add_axes([0.04, 0.09, 0.58, 0.86])
+        ax.set_xlim(-half, half)
+        ax.set_ylim(-half, half)
+        ax.set_aspect("equal")
+        ax.set_facecolor(col["background"])
+        ax.set_title("p2a: draw a demo (left mouse), t to train; prompt with the right mouse")
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+        ax.grid(True, lw=0.3, alpha=0.5)
+
+        self.panel = self.fig.add_axes([0.72, 0.47, 0.25, 0.46])
+        self.panel.set_xlim(0, 1)
+        self.panel.set_xlabel("probability")
+        self.panel.set_title("skill library", fontsize=10)
+        self.info_ax = self.fig.add_axes([0.66, 0.09, 0.33, 0.3])
+        self.info_ax.set_axis_off()
+        self.info = self.info_ax.text(0, 1, "", va="top", family="monospace", fontsize=8.5)
+        self.status = self.fig.text(0.01, 0.012, "", fontsize=9, family="monospace")
+        self.help = ax.text(
+            0.02,
+            0.98,
+            HELP,
+            transform=ax.transAxes,
+            va="top",
+            family="monospace",
+            fontsize=7.5,
+            bbox=dict(boxstyle="round", fc="white", ec="0.6", alpha=0.93),
+            visible=False,
+            zorder=10,
+        )
+
+        def line(**kw):
+            (ln,) = ax.plot([], [], **kw)
+            return ln
+
+        self.skill_lines: dict[str, object] = {}
+        self.skill_labels: dict[str, object] = {}
+        self.pending = line(color=col["demo"], lw=2.2, solid_capstyle="round", zorder=4)
+        self.prompt = line(color=col["prompt"], lw=2.6, solid_capstyle="round", zorder=6)
+        self.completion = line(color=col["completion"], lw=2.0, ls="--", zorder=5)
+        self.band = Polygon(
+            np.zeros((0, 2)), closed=True, fc=col["band"], ec="none", alpha=0.18, zorder=3
+        )
+        ax.add_patch(self.band)
+        self.stop = line(color=col["stop"], marker="X", ms=10, ls="none", zorder=7)
+        self.baseline = line(color=col["baseline"], lw=1.6, ls=":", zorder=5)
+        self.replay = line(color=col["replay"], lw=1.6, ls="-.", zorder=5)
+        self.aligned_demo = line(color=col["alignment"], lw=1.0, ls=(0, (1, 2)), zorder=3)
+        self.checkpoints = line(
+            color=col["alignment"], marker="o", mfc="none", ms=7, ls="none", zorder=7
+        )
+        self.partners = line(color=col["alignment"], marker="+", ms=9, ls="none", zorder=7)
+        self.heading = ax.annotate(
+            "",
+            (0, 0),
+            (0, 0),
+            visible=False,
+            zorder=8,
+            arrowprops=dict(arrowstyle="->", color=col["alignment"], lw=1.8),
+        )
+        self.skill_label = ax.text(
+            0.98,
+            0.02,
+            "",
+            transform=ax.transAxes,
+            ha="right",
+            va="bottom",
+            fontsize=12,
+            weight="bold",
+            zorder=9,
+        )
+        handles = [
+            Line2D([], [], color=col["demo"], lw=2, label="demo"),
+            Line2D([], [], color=col["prompt"], lw=2.4, label="prompt"),
+            Line2D([], [], color=col["completion"], lw=2, ls="--", label="GeoGP"),
+            Patch(fc=col["band"], alpha=0.25, label="±2σ"),
+            Line2D([], [], color=col["stop"], marker="X", ls="none", label="stop"),
+            Line2D([], [], color=col["baseline"], ls=":", lw=1.6, label="Cartesian GP (b)"),
+            Line2D([], [], color=col["replay"], ls="-.", lw=1.6, label="replay (r)"),
+            Line2D([], [], color=col["alignment"], ls=(0, (1, 2)), label="alignment (a)"),
+        ]
+        ax.legend(handles=handles, loc="lower left", fontsize=7, ncols=2, framealpha=0.85)
+
+    # ------------------------------------------------------------------ content
+    def skill_colour(self, i: int) -> str:
+        skills = self.cfg.colours["skills"]
+        return skills[i % len(skills)]
+
+    def set_skills(self, demos: dict, order: list[str]) -> None:
+        """Draw the trained skills' demonstrations (thin, coloured, named at their start)."""
+        for name in list(self.skill_lines):
+            if name not in demos:
+                self.skill_lines.pop(name).remove()
+                self.skill_labels.pop(name).remove()
+        for i, name in enumerate(order):
+            if name not in demos:
+                continue
+            d = np.asarray(demos[name])
+            c = self.skill_colour(i)
+            if name not in self.skill_lines:
+                (self.skill_lines[name],) = self.board.plot([], [], lw=1.2, alpha=0.55, zorder=2)
+                self.skill_labels[name] = self.board.text(0, 0, "", fontsize=8, zorder=2)
+            ln, lab = self.skill_lines[name], self.skill_labels[name]
+            ln.set_data(d[:, 0], d[:, 1])
+            ln.set_color(c)
+            lab.set_position(d[0])
+            lab.set_text(name)
+            lab.set_color(c)
+
+    def set_line(self, line, pts) -> None:
+        pts = np.zeros((0, 2)) if pts is None else np.asarray(pts).reshape(-1, 2)
+        line.set_data(pts[:, 0], pts[:, 1])
+
+    def clear_completion(self) -> None:
+        for ln in (
+            self.completion,
+            self.stop,
+            self.baseline,
+            self.replay,
+            self.aligned_demo,
+            self.checkpoints,
+            self.partners,
+        ):
+            self.set_line(ln, None)
+        self.band.set_xy(np.zeros((1, 2)))
+        self.band.set_visible(False)
+        self.heading.set_visible(False)
+        self.skill_label.set_text("")
+
+    def set_completion(self, comp, *, demo=None, baseline=False, replay=False, alignment=False):
+        """Show a :class:`~p2a.gui.completer.Completion` (``None`` clears it)."""
+        self.clear_completion()
+        if comp is None:
+            return
+        pred = comp.prediction
+        path = comp.path
+        self.set_line(self.completion, path)
+        sigma = np.concatenate([[0.0], np.asarray(pred.position_std, dtype=float).reshape(-1)])
+        if len(path) >= 2 and len(sigma) == len(path) and np.all(np.isfinite(sigma)):
+            self.band.set_xy(band_polygon(path, sigma))
+            self.band.set_visible(True)
+        self.set_line(self.stop, path[-1:])
+        cls = comp.classification
+        probs = dict(getattr(cls, "probabilities", {}) or {})
+        if getattr(cls, "ambiguous", False):
+            top = sorted(probs.items(), key=lambda kv: -kv[1])[:2]
+            label = "ambiguous: " + " / ".join(f"{n} {p:.2f}" for n, p in top)
+            colour = "0.4"
+        else:
+            label = f"{comp.skill}  p = {probs.get(comp.skill, float('nan')):.2f}"
+            colour = self.cfg.colours["completion"]
+        self.skill_label.set_text(label)
+        self.skill_label.set_color(colour)
+        if baseline and comp.baseline is not None:
+            self.set_line(self.baseline, np.vstack([comp.prompt[-1:], comp.baseline.positions]))
+        if replay and comp.replay is not None:
+            self.set_line(self.replay, np.vstack([comp.prompt[-1:], comp.replay.positions]))
+        if alignment:
+            self._show_alignment(comp, demo)
+
+    def _show_alignment(self, comp, demo) -> None:
+        T = comp.prediction.transform
+        info = getattr(comp.prediction, "info", {}) or {}
+        if demo is not None:
+            demo = np.asarray(demo)
+            self.set_line(self.aligned_demo, T.apply(demo))
+            pairs = [
+                p for p in info.get("checkpoints", []) or [] if np.ndim(p) == 1 and len(p) == 2
+            ]
+            try:
+                ci = np.array([int(a) for a, _ in pairs], dtype=int)
+                pj = np.array([int(b) for _, b in pairs], dtype=int)
+            except (TypeError, ValueError):
+                ci = pj = np.zeros(0, dtype=int)
+            ok = (ci < len(demo)) & (pj < len(comp.prompt))
+            self.set_line(self.checkpoints, T.apply(demo[ci[ok]]) if ok.any() else None)
+            self.set_line(self.partners, comp.prompt[pj[ok]] if ok.any() else None)
+        heading = info.get("heading_prompt")
+        if heading is None:
+            heading = float(T.angle) + float(info.get("heading_demo", 0.0) or 0.0)
+        p0 = comp.prompt[0]
+        length = 0.12 * self.cfg.board_size
+        tip = p0 + length * np.array([np.cos(heading), np.sin(heading)])
+        self.heading.xy = tuple(tip)
+        self.heading.set_position(tuple(p0))
+        self.heading.set_visible(True)
+
+    def set_panel(
+        self, names, current, probabilities=None, skill=None, ambiguous=False, pending=False
+    ) -> None:
+        """The library panel: one bar per skill, its probability for the current prompt."""
+        ax = self.panel
+        for b in list(ax.patches):
+            b.remove()
+        for t in list(ax.texts):
+            t.remove()
+        labels = list(names)
+        if pending and current not in labels:
+            labels.append(current)
+        probs = [(probabilities or {}).get(n, 0.0) for n in labels]
+        y = np.arange(len(labels))  # first skill at the top (y axis inverted)
+        colours = [self.skill_colour(i) for i in range(len(labels))]
+        if pending and current not in names:
+            colours[-1] = self.cfg.colours["demo"]
+        ax.barh(y, probs, color=colours, height=0.7)
+        ax.set_yticks(y)
+        ticks = []
+        for n in labels:
+            t = n + (" (untrained)" if n not in names else "")
+            ticks.append(("> " if n == current else "") + t)
+        ax.set_yticklabels(ticks, fontsize=9)
+        ax.set_ylim(max(len(labels), 6) - 0.5, -0.5)
+        for yi, p, n, tick in zip(y, probs, labels, ax.get_yticklabels(), strict=True):
+            if probabilities:
+                ax.text(min(p, 0.8) + 0.02, yi, f"{p:.2f}", va="center", fontsize=8)
+            tick.set_weight("bold" if n == skill and probabilities else "normal")
+        if not labels:
+            ax.text(
+                0.5,
+                0.5,
+                "no skills yet",
+                ha="center",
+                va="center",
+                color="0.5",
+                transform=ax.transAxes,
+            )
+        if probabilities:
+            title = "ambiguous" if ambiguous else f"recognised: {skill}"
+        else:
+            title = "skill library"
+        ax.set_title(title, fontsize=10)
+
+    def set_info(self, text: str) -> None:
+        self.info.set_text(text)
+
+    def set_status(self, text: str, error: bool = False) -> None:
+        self.status.set_text(text)
+        self.status.set_color("#b00020" if error else "0.2")
+
+    def show_help(self, on: bool) -> None:
+        self.help.set_visible(bool(on))
+
+    @property
+    def interactive(self) -> bool:
+        """Whether the canvas is on screen (TkAgg, QtAgg, ...) rather than Agg/PDF/SVG."""
+        return getattr(self.fig.canvas, "required_interactive_framework", None) is not None
+
+    def redraw(self, force: bool = False) -> None:
+        """Ask for a redraw; off screen (Agg) nothing is shown, so only ``force`` draws."""
+        if force or self.interactive:
+            self.fig.canvas.draw_idle()

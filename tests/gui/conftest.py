@@ -1,0 +1,81 @@
+"""Drive the drawing GUI with synthetic matplotlib events on the Agg backend."""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+from matplotlib.backend_bases import KeyEvent, MouseEvent  # noqa: E402
+
+from p2a.data import load_demo  # noqa: E402
+from p2a.geometry import Similarity  # noqa: E402
+
+LEFT, RIGHT = 1, 3
+
+
+class Driver:
+    """Mouse strokes and key presses on a DrawingApp's canvas, in board coordinates."""
+
+    def __init__(self, app):
+        self.app = app
+        self.canvas = app.fig.canvas
+
+    def _mouse(self, name, p, button):
+        x, y = self.app.view.board.transData.transform(p)
+        self.canvas.callbacks.process(name, MouseEvent(name, self.canvas, x, y, button=button))
+
+    def stroke(self, pts, button=LEFT, release=True):
+        pts = np.asarray(pts, dtype=float)
+        half = self.app.cfg.board_size / 2
+        assert np.all(np.abs(pts) < half), "stroke leaves the board"
+        self._mouse("button_press_event", pts[0], button)
+        for p in pts[1:]:
+            self._mouse("motion_notify_event", p, button)
+        if release:
+            self._mouse("button_release_event", pts[-1], button)
+
+    def key(self, *keys):
+        for k in keys:
+            self.canvas.callbacks.process("key_press_event", KeyEvent("key_press_event",
+                                                                      self.canvas, k))
+
+    def type(self, text):
+        self.key(*text)
+
+
+@pytest.fixture
+def make_app(tmp_path):
+    from p2a.gui import DrawingApp
+
+    figs = []
+
+    def make(**cfg):
+        cfg.setdefault("session", str(tmp_path / "session.pt"))
+        cfg.setdefault("export", str(tmp_path / "board.png"))
+        fig = plt.figure(figsize=(8, 5))
+        figs.append(fig)
+        app = DrawingApp(cfg, fig=fig)
+        return app, Driver(app)
+
+    yield make
+    for f in figs:
+        plt.close(f)
+
+
+@pytest.fixture(scope="session")
+def alpha():
+    return load_demo("alpha")[::2]  # every other sample: fewer events, same shape
+
+
+@pytest.fixture(scope="session")
+def letter_s():
+    return load_demo("s")[::2]
+
+
+@pytest.fixture(scope="session")
+def moved():
+    return Similarity(0.75, 0.5, np.array([0.01, -0.01]))

@@ -1,0 +1,253 @@
+"""The drawing GUI driven by synthetic mouse and key events (Agg backend)."""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+import pytest
+from conftest import LEFT, RIGHT
+
+
+def teach(drv, demo, name=None):
+    """Draw ``demo`` with the left mouse, train it, optionally rename it."""
+    drv.stroke(demo, LEFT)
+    drv.key("t")
+    if name is not None:
+        drv.key("m")
+        drv.type(name)
+        drv.key("enter")
+
+
+def test_draw_train_prompt_completes(make_app, alpha, moved):
+    app, drv = make_app()
+    drv.stroke(alpha, LEFT)
+    assert app.view.pending.get_xydata().shape[0] > 10  # the demo is on the board
+    drv.key("t")
+    assert app.library.names == ["skill1"]
+    assert "trained 'skill1'" in app.message
+    assert app.view.skill_lines["skill1"].get_xydata().shape[0] > 100
+    assert app.view.pending.get_xydata().shape[0] == 0
+
+    drv.stroke(moved.apply(alpha[:35]), RIGHT)
+    comp = app.completion
+    assert comp is not None and comp.skill == "skill1"
+    line = app.view.completion.get_xydata()
+    assert line.shape[0] > 10 and np.all(np.isfinite(line))
+    np.testing.assert_allclose(line[0], comp.prompt[-1])  # starts where the prompt stops
+    # it heads towards the moved demo's end, not somewhere else
+    target = moved.apply(alpha)[-1]
+    assert np.linalg.norm(line[-1] - target) < 0.2 * np.linalg.norm(line[0] - target)
+    assert app.view.stop.get_xydata().shape == (1, 2)
+    assert app.view.skill_label.get_text().startswith("skill1  p = 1.00")
+    assert app.view.panel.get_title() == "recognised: skill1"
+    assert "p(skill1) = 1.00" in app.view.info.get_text()
+    assert not app.view.baseline.get_xydata().size  # overlays start off
+
+
+def test_two_skills_recognised_with_probabilities(make_app, alpha, letter_s, moved):
+    app, drv = make_app()
+    teach(drv, alpha, "alpha")
+    drv.key("n")
+    teach(drv, letter_s, "s")
+    assert app.library.names == ["alpha", "s"]
+    drv.stroke(moved.apply(letter_s[:40]), RIGHT)
+    probs = app.completion.classification.probabilities
+    assert app.completion.skill == "s" and probs["s"] > 0.9
+    assert app.view.skill_label.get_text().startswith("s  p =")
+    bars = [round(b.get_width(), 6) for b in app.view.panel.patches]
+    assert bars == [round(probs["alpha"], 6), round(probs["s"], 6)]
+    shown = [t.get_text() for t in app.view.panel.texts]
+    assert f"{probs['s']:.2f}" in shown
+
+
+def test_overlays_baseline_replay_alignment(make_app, alpha, moved):
+    app, drv = make_app()
+    teach(drv, alpha)
+    drv.stroke(moved.apply(alpha[:35]), RIGHT)
+    drv.key("b")
+    assert app.show_baseline and app.completion.baseline is not None
+    base = app.view.baseline.get_xydata()
+    assert base.shape[0] == app.completion.prediction.positions.shape[0] + 1
+    drv.key("r")
+    assert app.view.replay.get_xydata().shape[0] > 1
+    drv.key("a")
+    assert app.view.heading.get_visible()
+    assert app.view.aligned_demo.get_xydata().shape[0] == len(app.demos["skill1"])
+    info = app.view.info.get_text()
+    m = re.search(r"scale ([0-9.]+), rotation ([-0-9.]+) deg", info)
+    assert m, info
+    assert float(m.group(1)) == pytest.approx(0.75, abs=0.02)  # the moved prompt's scale
+    assert float(m.group(2)) == pytest.approx(np.degrees(0.5), abs=2.0)  # and rotation
+    drv.key("b")
+    assert not app.view.baseline.get_xydata().size
+    assert "overlays: replay, alignment" in app.view.info.get_text()
+
+
+def test_save_clear_load_restores_library_and_prediction(make_app, alpha, letter_s, moved):
+    app, drv = make_app()
+    teach(drv, alpha, "alpha")
+    drv.key("n")
+    teach(drv, letter_s, "s")
+    drv.stroke(moved.apply(alpha[:35]), RIGHT)
+    before = app.completion.prediction.positions.copy()
+    probs = dict(app.completion.classification.probabilities)
+    drv.key("s")
+    assert "saved 2 skills" in app.message
+    drv.key("c")
+    assert app.library.names == [] and app.completion is None
+    assert not app.view.completion.get_xydata().size and not app.view.skill_lines
+    drv.key("l")
+    assert app.library.names == ["alpha", "s"]
+    assert sorted(app.view.skill_lines) == ["alpha", "s"]
+    np.testing.assert_allclose(app.completion.prediction.positions, before, atol=1e-12)
+    assert app.completion.classification.probabilities == pytest.approx(probs)
+    assert app.view.completion.get_xydata().shape[0] == len(before) + 1
+
+
+def test_live_completion_while_drawing_is_throttled(make_app, alpha, moved):
+    app, drv = make_app(live_rate=0.5)  # at most one live update per 2 s
+    teach(drv, alpha)
+    calls = []
+    real = app.completer.complete
+
+    def counting(*a, **k):
+        calls.append(k.get("baseline"))
+        return real(*a, **k)
+
+    app.completer.complete = counting
+    drv.stroke(moved.apply(alpha[:35]), RIGHT, release=False)
+    assert len(calls) == 1  # once enough samples arrived, then throttled
+    assert app.completion is not None and app.message.endswith("...")
+    assert len(app.completion.prediction.positions) <= app.cfg.live_max_steps
+    drv._mouse("button_release_event", moved.apply(alpha[34]), RIGHT)
+    assert len(calls) == 2 and not app.message.endswith("...")
+
+
+def test_errors_go_to_the_status_line_and_keep_the_drawing(make_app, alpha, tmp_path):
+    app, drv = make_app()
+    drv.stroke(alpha[:20], RIGHT)  # prompt before any skill
+    assert "nothing trained yet" in app.message
+    assert app.view.prompt.get_xydata().shape[0] > 5  # the prompt stays
+    drv.key("t")
+    assert "no demo to train" in app.message
+    drv.stroke(alpha[:4], LEFT)
+    drv.key("t")
+    assert "demo too short" in app.message and app.pending is not None
+    drv.stroke(alpha, LEFT)
+    drv.key("t")
+    # the prompt drawn before training is completed now
+    assert app.completion is not None and "re-completed" in app.message
+    drv.stroke(alpha[:2], RIGHT)
+    assert "prompt too short" in app.message
+    assert app.view.prompt.get_xydata().shape[0] >= 2
+
+    bad = tmp_path / "bad.pt"
+    bad.write_bytes(b"this is not a session")
+    app.cfg.session = str(bad)
+    drv.key("l")
+    assert "not a readable session file" in app.message
+    assert app.library.names == ["skill1"]  # unchanged
+    app.cfg.session = str(tmp_path / "missing.pt")
+    drv.key("l")
+    assert "does not exist" in app.message
+    app.cfg.session = str(tmp_path / "no_such_dir" / "x" / "s.pt")
+    (tmp_path / "no_such_dir").write_text("a file, not a folder")
+    drv.key("s")
+    assert "saved" not in app.message and app.view.status.get_text().startswith("! ")
+    assert app.library.names == ["skill1"]
+
+
+def test_unexpected_exception_is_reported_not_raised(make_app, alpha, moved):
+    app, drv = make_app()
+    teach(drv, alpha)
+
+    def boom(*a, **k):
+        raise RuntimeError("kaputt")
+
+    app.completer.complete = boom
+    drv.stroke(moved.apply(alpha[:35]), RIGHT)
+    assert "internal error: RuntimeError: kaputt" in app.message
+    assert app.prompt is not None and len(app.prompt) > 10
+
+
+def test_rename_new_skill_and_discard_guard(make_app, alpha, letter_s):
+    app, drv = make_app()
+    teach(drv, alpha)
+    drv.key("m")
+    drv.type("alfa")
+    drv.key("backspace", "backspace")
+    drv.type("pha")
+    assert "rename 'skill1' to: alpha_" in app.message
+    drv.key("enter")
+    assert app.library.names == ["alpha"] and app.current == "alpha"
+    assert "alpha" in app.view.skill_lines and "skill1" not in app.view.skill_lines
+    drv.key("m", "x", "escape")
+    assert app.library.names == ["alpha"] and "cancelled" in app.message
+    drv.key("n")
+    assert app.current == "skill1"
+    drv.stroke(letter_s, LEFT)
+    drv.key("n")  # untrained demo: the first n only warns
+    assert "not trained" in app.message and app.pending is not None
+    drv.key("t")
+    assert app.library.names == ["alpha", "skill1"]
+    drv.key("m")
+    drv.type("alpha")
+    drv.key("enter")
+    assert "already is a skill called 'alpha'" in app.message
+    assert app.library.names == ["alpha", "skill1"]
+    drv.key("n")
+    drv.stroke(alpha, LEFT)
+    drv.key("n", "n")  # second n discards
+    assert app.pending is None and app.library.names == ["alpha", "skill1"]
+
+
+def test_panel_click_selects_skill(make_app, alpha, letter_s):
+    app, drv = make_app()
+    teach(drv, alpha, "alpha")
+    drv.key("n")
+    teach(drv, letter_s, "s")
+    ax = app.view.panel
+    x, y = ax.transData.transform((0.5, 0))
+    from matplotlib.backend_bases import MouseEvent
+
+    drv.canvas.callbacks.process(
+        "button_press_event", MouseEvent("button_press_event", drv.canvas, x, y, button=1)
+    )
+    assert app.current == "alpha"
+    assert any(t.get_text() == "> alpha" for t in ax.get_yticklabels())
+
+
+def test_clear_undo_export_help(make_app, alpha, moved, tmp_path):
+    app, drv = make_app()
+    teach(drv, alpha)
+    drv.stroke(moved.apply(alpha[:35]), RIGHT)
+    before = app.completion.prediction.positions.copy()
+    drv.key("c")
+    assert app.library.names == [] and app.prompt is None
+    drv.key("u")
+    assert app.library.names == ["skill1"]
+    np.testing.assert_allclose(app.completion.prediction.positions, before)
+    drv.key("u")
+    assert "nothing to undo" in app.message
+    drv.key("e")
+    png = tmp_path / "board.png"
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert not app.view.help.get_visible()
+    drv.key("h")
+    text = app.view.help.get_text()
+    assert app.view.help.get_visible()
+    for k in ["t ", "n ", "m ", "b ", "r ", "a ", "s / l", "e ", "c ", "u ", "h "]:
+        assert k in text, k
+    drv.key("h")
+    assert not app.view.help.get_visible()
+
+
+def test_matplotlib_default_keys_are_disconnected(make_app, alpha):
+    import matplotlib.pyplot as plt
+
+    app, drv = make_app()
+    teach(drv, alpha)
+    drv.key("l")  # matplotlib's default would switch the y axis to log scale
+    assert app.view.board.get_yscale() == "linear"
+    plt.close(app.fig)

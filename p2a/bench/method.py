@@ -46,7 +46,8 @@ class Method:
     ``len(reference) - len(prompt)`` steps, for models with no stopping rule (the Cartesian GP).
     ``oracle_goal``: the model's ``predict`` receives ``goal=`` the true end point.
     ``classify``: also run the skill-classification study with this model's settings
-    (``library`` is then the GeoGP field dict / preset handed to ``SkillLibrary``).
+    (``library`` is then the GeoGP field dict / preset handed to ``SkillLibrary``; by default
+    the model node's own fields).
     """
 
     name: str
@@ -70,6 +71,9 @@ class Method:
                              f"got {self.horizon!r}")
         if self.label is None:
             self.label = self.name
+        if self.classify and self.library is None:
+            # SkillLibrary reads GeoGP fields from the same node (it ignores ``_target_``)
+            self.library = {k: v for k, v in self.model.items() if k != "_target_"}
 
     @property
     def display(self) -> str:

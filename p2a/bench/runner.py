@@ -9,7 +9,8 @@ Completion rows (:func:`run_completion`) hold the case description (:meth:`Case.
                    continuations, over the true continuation's path length (scale-free)
 ``endpoint_error`` distance between the true and predicted end points (m)
 ``endpoint_rel``   ``endpoint_error`` over the true continuation's path length
-``steps``          predicted samples; ``stop_reason`` as the model reports it
+``steps``          predicted samples (0: the model says the motion is complete; it is then
+                   scored as staying at the prompt's last sample); ``stop_reason``
 ``time_s``         wall time of one ``predict`` call; ``fit_s`` of the reference's ``fit``
 ``error``          empty, or the exception that case raised (its metrics are then NaN)
 =================  ==========================================================================
@@ -44,13 +45,21 @@ def _path_length(points: np.ndarray) -> float:
     return float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())
 
 
-def score(truth: np.ndarray, positions: np.ndarray, n_shape: int = 100) -> dict:
-    """The benchmark metrics of one prediction (see the module docstring)."""
+def score(truth: np.ndarray, positions: np.ndarray, n_shape: int = 100,
+          last=None) -> dict:
+    """The benchmark metrics of one prediction (see the module docstring).
+
+    An empty prediction (the model says the motion is already complete) is scored as staying
+    at ``last`` (the prompt's last sample); without ``last`` it is an error.
+    """
     from p2a import metrics
 
     positions = np.asarray(positions, dtype=float).reshape(-1, 2)
-    if len(positions) == 0:
-        raise ValueError("the model predicted no samples")
+    steps = len(positions)
+    if steps == 0:
+        if last is None:
+            raise ValueError("the model predicted no samples")
+        positions = np.asarray(last, dtype=float).reshape(1, 2)
     length = _path_length(truth)
     end = metrics.endpoint_error(truth, positions)
     return {
@@ -59,7 +68,7 @@ def score(truth: np.ndarray, positions: np.ndarray, n_shape: int = 100) -> dict:
         "shape_error": metrics.shape_error(truth, positions, n=n_shape),
         "endpoint_error": end,
         "endpoint_rel": end / length if length > 0 else float("nan"),
-        "steps": int(len(positions)),
+        "steps": int(steps),
     }
 
 
@@ -106,7 +115,7 @@ def run_completion(method: Method, cases: Iterable[Case], *, progress: bool = Tr
             t0 = time.perf_counter()
             pred = predict_case(method, model, case)
             row["time_s"] = time.perf_counter() - t0
-            row.update(score(case.truth, pred.positions, n_shape))
+            row.update(score(case.truth, pred.positions, n_shape, last=case.prompt[-1]))
             row["stop_reason"] = getattr(pred, "stop_reason", "")
             row["error"] = ""
             if keep is not None and case.case_id in keep:

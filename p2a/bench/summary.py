@@ -281,7 +281,7 @@ def markdown(agg: dict, title: str = "Benchmark summary") -> str:
                 e = cls[m].get(half)
                 if not e:
                     continue
-                cells = [_num(100 * e[repr(f)]["top1"], 3) + " %" if repr(f) in e else "–"
+                cells = [f"{100 * e[repr(f)]['top1']:.1f} %" if repr(f) in e else "–"
                          for f in cf]
                 n = sum(v["n"] for v in e.values())
                 size = max(v["library_size"] for v in e.values())

@@ -1,0 +1,13 @@
+# python -m experiments.summarise inputs=[multirun/benchmark/<date>]
+# Merges every cases.csv / classification.csv / gallery.json found under the inputs (files or
+# folders, searched recursively) and writes the merged CSVs, summary.md, results.json and the
+# figures into this run's dir.
+inputs: ???             # list of folders or files
+title: LASA benchmark (cross-demo protocol)
+readme_snippet: true    # also write readme_snippet.md: the tables + the commands that made them
+
+hydra:
+  run:
+    dir: outputs/summarise/${now:%Y-%m-%d_%H-%M-%S}
+  job:
+    chdir: false

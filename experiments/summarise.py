@@ -1,0 +1,77 @@
+"""Merge benchmark jobs (a multirun, several shards, several runs) into one report.
+
+    python -m experiments.summarise inputs=[multirun/benchmark/<date>]
+    python -m experiments.summarise inputs=[outputs/benchmark/a,outputs/benchmark/b]
+
+Finds every ``cases.csv``, ``classification.csv`` and ``gallery.json`` under the inputs and
+writes ``cases.csv``, ``classification.csv``, ``summary.md``, ``results.json``,
+``error_vs_fraction.png``, ``classification_vs_fraction.png`` and ``gallery.png`` into the
+run dir. A (method, case) found twice keeps the later file's row.
+"""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+
+import hydra
+from hydra.core.hydra_config import HydraConfig
+from hydra.utils import to_absolute_path
+from omegaconf import DictConfig, OmegaConf
+
+log = logging.getLogger(__name__)
+
+
+def commands_used(inputs: list[Path]) -> list[str]:
+    """The command lines recorded in the jobs' ``.hydra/overrides.yaml``."""
+    out = []
+    for p in sorted({q for root in inputs for q in Path(root).rglob("overrides.yaml")}):
+        try:
+            ov = OmegaConf.to_container(OmegaConf.load(p))
+        except Exception:  # noqa: BLE001 - a broken file just is not listed
+            continue
+        out.append("python -m experiments.benchmark " + " ".join(str(o) for o in ov))
+    return out
+
+
+def run(inputs: list, out: Path, title: str = "LASA benchmark", snippet: bool = True) -> dict:
+    from p2a.bench.summary import (find_outputs, markdown, merge_galleries, merge_rows,
+                                   write_csv, write_report)
+
+    roots = [Path(p) for p in inputs]
+    missing = [str(p) for p in roots if not p.exists()]
+    if missing:
+        raise FileNotFoundError(f"summarise inputs not found: {missing}")
+    case_files = find_outputs(roots, "cases.csv")
+    if not case_files:
+        raise FileNotFoundError(f"no cases.csv under {[str(r) for r in roots]}")
+    class_files = find_outputs(roots, "classification.csv")
+    rows = merge_rows(case_files)
+    class_rows = merge_rows(class_files)
+    gallery = merge_galleries(find_outputs(roots, "gallery.json"))
+    out.mkdir(parents=True, exist_ok=True)
+    write_csv(out / "cases.csv", rows)
+    if class_rows:
+        write_csv(out / "classification.csv", class_rows)
+    agg = write_report(out, rows, class_rows, gallery, title=title)
+    log.info("merged %d case rows from %d files, %d classification rows; %s", len(rows),
+             len(case_files), len(class_rows), out / "summary.md")
+    if snippet:
+        cmds = commands_used(roots)
+        text = markdown(agg, title).split("\n", 1)[1]
+        block = "\n".join(["```bash", *cmds, "python -m experiments.summarise inputs=["
+                           + ",".join(str(r) for r in inputs) + "]", "```"])
+        (out / "readme_snippet.md").write_text(
+            f"## {title}\n\nMade with:\n\n{block}\n{text}")
+    return {"rows": len(rows), "files": [str(p) for p in case_files], "aggregate": agg}
+
+
+@hydra.main(config_path="../conf", config_name="summarise", version_base=None)
+def main(cfg: DictConfig) -> None:
+    inputs = cfg.inputs if OmegaConf.is_list(cfg.inputs) else [cfg.inputs]
+    inputs = [to_absolute_path(str(p)) for p in inputs]
+    run(inputs, Path(HydraConfig.get().runtime.output_dir), cfg.title, cfg.readme_snippet)
+
+
+if __name__ == "__main__":
+    main()

@@ -6,7 +6,8 @@ import re
 
 import numpy as np
 import pytest
-from conftest import LEFT, RIGHT
+
+LEFT, RIGHT = 1, 3  # mouse buttons
 
 
 def teach(drv, demo, name=None):

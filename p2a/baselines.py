@@ -19,6 +19,12 @@ from p2a.validation import as_trajectory, positive, positive_int, require_moving
 class CartesianGP:
     """Exact GP on absolute Cartesian windows (the paper's baseline).
 
+    The paper's σf² = 1 and σn² = 0.01 are kept, but ℓ defaults to 0.1 m: the paper's ℓ = 1
+    fits coordinates in GUI pixels; on positions in metres it spans five boards, and the GP
+    cannot even reproduce the unmoved demonstration (measured: 36 mm mean error on the alpha
+    from a half prompt, 0.7 mm with ℓ = 0.1 m). With ℓ = 0.1 m its failure under a transform is
+    the model's, not a units artefact.
+
     Stops when the prediction comes within ``stop_tolerance`` × (the demo's extent) of the
     demo's final point (in absolute coordinates: this model knows no transform), or after
     ``max_steps`` (default ``max_steps_factor`` × demo length).
@@ -30,7 +36,7 @@ class CartesianGP:
     ((20, 2), (20, 2))
     """
 
-    def __init__(self, window: int = 10, kernel="rbf", lengthscale: float = 1.0,
+    def __init__(self, window: int = 10, kernel="rbf", lengthscale: float = 0.1,
                  outputscale: float = 1.0, noise: float = 0.01, train=False,
                  stop_tolerance: float = 0.05, max_steps_factor: float = 1.5):
         self.window = positive_int(window, "window")

@@ -217,9 +217,9 @@ class ProcrustesAlignment:
 
     name = "procrustes"
 
-    def __init__(self, points: int = 64, min_fraction: float = 0.05):
+    def __init__(self, points: int = 64, min_length: int = 3):
         self.points = positive_int(points, "procrustes points", minimum=3)
-        self.min_fraction = positive(min_fraction, "min_fraction")
+        self.min_length = positive_int(min_length, "min_length", minimum=2)
 
     def scores(self, demo: np.ndarray, prompt: np.ndarray):
         """Residual for every candidate prefix length; returns ``(lengths, residuals, a, shift)``."""
@@ -231,8 +231,7 @@ class ProcrustesAlignment:
         if zz <= 0:
             raise ValueError("prompt does not move")
         s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(demo, axis=0), axis=1))])
-        first = max(3, int(np.ceil(self.min_fraction * len(demo))))
-        lengths = np.arange(min(first, len(demo)), len(demo) + 1)
+        lengths = np.arange(min(self.min_length, len(demo)), len(demo) + 1)
         lengths = lengths[s[lengths - 1] > 0]
         u_arc = s[lengths - 1, None] * np.linspace(0.0, 1.0, m)[None, :]
         dz = demo[:, 0] + 1j * demo[:, 1]

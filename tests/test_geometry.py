@@ -3,8 +3,16 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from p2a.geometry import (PaperAlignment, ProcrustesAlignment, Similarity, arc_length_resample,
-                          make_alignment, polar_features, rotation, start_heading)
+from p2a.geometry import (
+    PaperAlignment,
+    ProcrustesAlignment,
+    Similarity,
+    arc_length_resample,
+    make_alignment,
+    polar_features,
+    rotation,
+    start_heading,
+)
 
 sims = st.builds(lambda s, a, x, y: Similarity(s, a, np.array([x, y])),
                  st.floats(0.1, 10), st.floats(-np.pi, np.pi), st.floats(-5, 5), st.floats(-5, 5))

@@ -1,0 +1,85 @@
+import numpy as np
+import pytest
+import torch
+
+from p2a import GeoGP, Similarity, SkillLibrary
+
+
+@pytest.fixture(scope="module")
+def trained(demos):
+    return GeoGP(preset="default", train={"iterations": 10}).fit(demos["alpha"])
+
+
+def test_geogp_round_trip_identical(trained, demos, tmp_path):
+    path = tmp_path / "alpha.pt"
+    trained.save(path)
+    back = GeoGP.load(path)
+    prompt = Similarity(2.0, 1.0, np.zeros(2)).apply(demos["alpha"][:70])
+    a, b = trained.predict(prompt), back.predict(prompt)
+    assert np.array_equal(a.positions, b.positions) and np.array_equal(a.std, b.std)
+    assert back.config == trained.config
+    raw = torch.load(path, weights_only=True)
+    assert raw["format"] == "p2a" and raw["kind"] == "GeoGP" and raw["version"] == 1
+    assert not list(tmp_path.glob(".*tmp"))  # no temp file left behind
+
+
+def test_library_round_trip(demos, tmp_path):
+    lib = SkillLibrary()
+    lib.add("alpha", demos["alpha"])
+    lib.add("s", demos["s"])
+    lib.save(tmp_path / "lib.pt")
+    back = SkillLibrary.load(tmp_path / "lib.pt")
+    prompt = 0.5 * demos["s"][:90]
+    assert back.names == lib.names
+    assert back.classify(prompt) == lib.classify(prompt)
+    assert np.array_equal(back.complete(prompt)[1].positions, lib.complete(prompt)[1].positions)
+
+
+def test_bad_files_raise_value_error(trained, tmp_path):
+    empty = tmp_path / "empty.pt"
+    empty.write_bytes(b"")
+    corrupt = tmp_path / "corrupt.pt"
+    corrupt.write_bytes(b"\x80\x04 definitely not a checkpoint")
+    foreign = tmp_path / "foreign.pt"
+    torch.save({"weights": torch.zeros(3)}, foreign)
+    newer = tmp_path / "newer.pt"
+    torch.save({"format": "p2a", "kind": "GeoGP", "version": 99, "state": {}}, newer)
+    lib = tmp_path / "lib.pt"
+    SkillLibrary().save(lib)
+    for path, msg in [(empty, "empty"), (corrupt, "corrupt"), (foreign, "not a p2a"),
+                      (newer, "version 99"), (lib, "SkillLibrary"),
+                      (tmp_path / "missing.pt", "does not exist")]:
+        with pytest.raises(ValueError, match=msg):
+            GeoGP.load(path)
+    broken = tmp_path / "broken.pt"
+    torch.save({"format": "p2a", "kind": "GeoGP", "version": 1, "state": {"config": {}}}, broken)
+    with pytest.raises(ValueError, match="no valid GeoGP"):
+        GeoGP.load(broken)
+
+
+def test_failed_save_keeps_the_old_file(trained, tmp_path, monkeypatch):
+    path = tmp_path / "model.pt"
+    trained.save(path)
+    before = path.read_bytes()
+
+    def boom(*a, **k):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(torch, "save", boom)
+    with pytest.raises(OSError):
+        trained.save(path)
+    assert path.read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["model.pt"]
+
+
+def test_unsaveable_config_and_unfitted(tmp_path):
+    import gpytorch
+    with pytest.raises(ValueError, match="not fitted"):
+        GeoGP().save(tmp_path / "x.pt")
+    m = GeoGP(kernel=gpytorch.kernels.RBFKernel())
+    m.fit(np.c_[np.linspace(0, 1, 40), np.sin(np.linspace(0, 3, 40))])
+    with pytest.raises(ValueError, match="config node"):
+        m.save(tmp_path / "x.pt")
+    assert not (tmp_path / "x.pt").exists()
+    with pytest.raises(ValueError, match="does not exist"):
+        GeoGP().fit(m.demo).save(tmp_path / "no" / "x.pt")

@@ -1,0 +1,171 @@
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from p2a import CartesianGP, GeoGP, Similarity
+from p2a.geogp import PRESETS, config_from
+from p2a.metrics import path_length, shape_error
+
+similarities = st.builds(
+    lambda s, a, x, y: Similarity(s, a, np.array([x, y])),
+    st.floats(0.1, 10), st.floats(-np.pi, np.pi), st.floats(-5, 5), st.floats(-5, 5))
+
+
+@pytest.fixture(scope="module")
+def models(demos):
+    demo = demos["treble_clef"]
+    return {
+        "paper": GeoGP().fit(demo),
+        "procrustes": GeoGP(preset="default").fit(demo),
+        "trained": GeoGP(preset="default", train={"iterations": 20, "lr": 0.1}).fit(demo),
+        "xi+dxi": GeoGP(features="xi+dxi", alignment="paper").fit(demo),
+    }
+
+
+def continuation_error(demo, k, T, pred):
+    true = T.apply(demo[k - 1:])
+    got = np.vstack([T.apply(demo[k - 1:k]), pred.positions])
+    return shape_error(true, got)
+
+
+# --------------------------------------------------------------------------- equivariance
+@pytest.mark.parametrize("which", ["paper", "procrustes", "trained", "xi+dxi"])
+@settings(max_examples=12, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(T=similarities, frac=st.floats(0.2, 0.7), wobble=st.floats(0.0, 0.003))
+def test_prediction_is_equivariant(models, demos, which, T, frac, wobble):
+    """predict(T·prompt) == T·predict(prompt) to 1e-6 of the trajectory size, same steps."""
+    demo = demos["treble_clef"]
+    k = int(frac * len(demo))
+    rng = np.random.default_rng(int(frac * 1e6))
+    prompt = Similarity(0.8, 0.3, np.array([0.1, 0.2])).apply(demo[:k])
+    prompt = prompt + wobble * rng.normal(size=prompt.shape)   # not an exact prefix
+    model = models[which]
+    base = model.predict(prompt, max_steps=250)
+    moved = model.predict(T.apply(prompt), max_steps=250)
+    size = T.scale * np.ptp(prompt, axis=0).max()
+    assert moved.steps == base.steps and moved.stop_reason == base.stop_reason
+    assert np.abs(moved.positions - T.apply(base.positions)).max() <= 1e-6 * size
+    assert np.allclose(moved.std, base.std, atol=1e-9)
+    assert moved.transform.scale == pytest.approx(T.scale * base.transform.scale, rel=1e-9)
+
+
+# --------------------------------------------------------------------------- self-consistency
+def test_self_consistency_moved_exact_prefix(demos):
+    """A moved, rotated, scaled exact prefix (30–60 %) gives the rest back.
+
+    Measured with the default preset on the six bundled demos, prefixes 30/40/50/60 %: median
+    shape error 0.42 % of the continuation's path length, worst 2.7 %."""
+    errors = []
+    T = Similarity(2.3, -1.1, np.array([0.4, 0.9]))
+    for demo in demos.values():
+        model = GeoGP(preset="default").fit(demo)
+        for frac in (0.3, 0.4, 0.5, 0.6):
+            k = int(frac * len(demo))
+            errors.append(continuation_error(demo, k, T, model.predict(T.apply(demo[:k]))))
+    assert np.median(errors) <= 0.01
+    assert np.max(errors) <= 0.05
+
+
+def test_stopping_rule_stops_near_the_demo_end(demos):
+    """On moved exact half prefixes the rollout converges within 5 samples of the demo's length
+    and within 3 % of the continuation's path length of the true end point (measured: −1…+4
+    samples; end error 0.02–2.2 %, median 0.3 %)."""
+    T = Similarity(0.5, 2.0, np.array([-1.0, 0.3]))
+    for demo in demos.values():
+        model = GeoGP(preset="default").fit(demo)
+        k = len(demo) // 2
+        pred = model.predict(T.apply(demo[:k]))
+        assert pred.stop_reason == "converged"
+        assert abs(pred.steps - (len(demo) - k)) <= 5
+        end = T.apply(demo[-1])
+        assert np.hypot(*(pred.positions[-1] - end)) <= 0.03 * T.scale * path_length(demo[k:])
+
+
+def test_paper_stop_fires_inside_delta_d(demos):
+    demo = demos["alpha"]
+    model = GeoGP().fit(demo)
+    pred = model.predict(demo[:80])
+    assert pred.stop_reason == "converged"
+    assert np.hypot(*(pred.positions[-1] - demo[-1])) <= pred.info["delta_d"]
+
+
+def test_max_steps_is_respected(models, demos):
+    demo = demos["treble_clef"]
+    pred = models["paper"].predict(demo[:100], max_steps=7)
+    assert pred.steps == 7 and pred.stop_reason == "max_steps"
+    free = models["paper"].predict(demo[:100], max_steps=40, stop=False)
+    assert free.steps == 40 and free.stop_reason == "max_steps"
+    assert free.std.shape == (40, 3) and free.position_std.shape == (40,)
+    assert np.all(np.diff(free.position_std) >= 0)
+
+
+# --------------------------------------------------------------------------- the paper's claim
+@pytest.mark.parametrize("kind", ["translation", "rotation", "scaling"])
+@pytest.mark.parametrize("name, preset", [("alpha", "paper"), ("s", "paper"),
+                                          ("treble_clef", "default")])
+def test_geogp_beats_cartesian_gp_under_transforms(demos, kind, name, preset):
+    """The paper's §IV-A: under translation, rotation and scaling the Cartesian GP fails where
+    GeoGP does not. Both get the true horizon; GeoGP's mean error must be ≥ 5× lower.
+
+    Measured (mean distance to the truth, half prompts): alpha, paper preset 1.0–1.7 mm vs
+    Cartesian 47–70 mm; treble clef, default preset 2.1–3.3 mm vs 58–202 mm. (The paper preset
+    on the long treble clef reaches 18–29 mm, only ~3× better: its predicted cos/sin drift off
+    the unit circle; the default preset puts them back.)"""
+    demo = demos[name]
+    T = {"translation": Similarity(1.0, 0.0, np.array([0.15, -0.1])),
+         "rotation": Similarity(1.0, np.pi / 3, np.zeros(2)),
+         "scaling": Similarity(1.6, 0.0, np.zeros(2))}[kind]
+    k = len(demo) // 2
+    H = len(demo) - k
+    prompt, truth = T.apply(demo[:k]), T.apply(demo[k:])
+    geo = GeoGP(preset=preset).fit(demo).predict(prompt, max_steps=H, stop=False)
+    cart = CartesianGP().fit(demo).predict(prompt, max_steps=H, stop=False)
+    e_geo = np.linalg.norm(geo.positions - truth, axis=1).mean()
+    e_cart = np.linalg.norm(cart.positions - truth, axis=1).mean()
+    assert e_cart >= 5 * e_geo, (e_geo, e_cart)
+
+
+# --------------------------------------------------------------------------- config and input
+def test_presets_and_config():
+    assert config_from("paper") == config_from({})
+    assert config_from("default").alignment == "procrustes"
+    cfg = config_from({"_target_": "p2a.GeoGP", "preset": "default", "window": 8})
+    assert cfg.window == 8 and cfg.standardise_targets == PRESETS["default"]["standardise_targets"]
+    from omegaconf import OmegaConf
+    m = GeoGP.from_config(OmegaConf.create({"alignment": {"name": "paper", "checkpoints": 4}}))
+    assert m.alignment.checkpoints == 4
+    for bad, msg in [({"window": 0}, "window"), ({"noise": 0}, "noise"),
+                     ({"features": "polar"}, "features"), ({"wobble": 1}, "unknown GeoGP"),
+                     ("best", "unknown GeoGP preset"), ({"alignment": "icp"}, "alignment"),
+                     ({"stop_tolerance": -1}, "stop_tolerance"), (3, "mapping")]:
+        with pytest.raises(ValueError, match=msg):
+            GeoGP.from_config(bad)
+
+
+@pytest.mark.parametrize("prompt, msg", [
+    (np.zeros((20, 3)), "shape"),
+    (np.full((20, 2), np.nan), "NaN"),
+    (np.ones((20, 2)), "does not move"),
+    (np.c_[np.arange(5.0), np.arange(5.0)], "too short"),
+    ("abc", "numeric"),
+])
+def test_bad_prompts(models, prompt, msg):
+    with pytest.raises(ValueError, match=msg):
+        models["paper"].predict(prompt)
+
+
+def test_bad_demo_leaves_model_unchanged(demos):
+    model = GeoGP().fit(demos["s"])
+    before = model.predict(demos["s"][:60], max_steps=5).positions
+    for bad, msg in [(demos["s"][:12], "too short"), (np.ones((50, 2)), "does not move"),
+                     (np.c_[demos["s"][:, 0], demos["s"][:, 1] * np.inf], "NaN or inf")]:
+        with pytest.raises(ValueError, match=msg):
+            model.fit(bad)
+    assert np.array_equal(model.demo, demos["s"])
+    assert np.array_equal(model.predict(demos["s"][:60], max_steps=5).positions, before)
+    with pytest.raises(ValueError, match="not fitted"):
+        GeoGP().predict(demos["s"][:60])
+    with pytest.raises(ValueError, match="max_steps"):
+        model.predict(demos["s"][:60], max_steps=0)

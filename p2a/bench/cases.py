@@ -114,7 +114,7 @@ def make_cases(shapes, fractions=(0.2, 0.3, 0.5), jitter=(0.0, 0.0005), seed: in
     if not 0 < s_lo <= s_hi:
         raise ValueError(f"scale_range must be 0 < lo <= hi, got {scale_range}")
     cases: list[Case] = []
-    for name in lasa.resolve_shapes(list(shapes)):
+    for name in lasa.resolve_shapes(shapes if isinstance(shapes, str) else list(shapes)):
         demos = lasa.load_shape(name, n_samples=n_samples, unit_scale=unit_scale,
                                 resample=resample)
         half = lasa.half_of(name)

@@ -40,8 +40,7 @@ class Driver:
 
     def key(self, *keys):
         for k in keys:
-            self.canvas.callbacks.process("key_press_event", KeyEvent("key_press_event",
-                                                                      self.canvas, k))
+            self.canvas.callbacks.process("key_press_event", KeyEvent("key_press_event", self.canvas, k))
 
     def type(self, text):
         self.key(*text)

@@ -69,7 +69,8 @@ def test_overlays_baseline_replay_alignment(make_app, alpha, moved):
     drv.key("b")
     assert app.show_baseline and app.completion.baseline is not None
     base = app.view.baseline.get_xydata()
-    assert base.shape[0] == app.completion.prediction.positions.shape[0] + 1
+    assert 2 < base.shape[0] <= app.completion.prediction.positions.shape[0] + 1  # same horizon
+    np.testing.assert_allclose(base[0], app.completion.prompt[-1])
     drv.key("r")
     assert app.view.replay.get_xydata().shape[0] > 1
     drv.key("a")
@@ -252,3 +253,15 @@ def test_matplotlib_default_keys_are_disconnected(make_app, alpha):
     drv.key("l")  # matplotlib's default would switch the y axis to log scale
     assert app.view.board.get_yscale() == "linear"
     plt.close(app.fig)
+
+
+def test_ambiguous_is_shown(make_app, alpha, moved):
+    app, drv = make_app()
+    app.teach("alpha", alpha)
+    app.teach("alpha_again", alpha)  # identical skills cannot be told apart
+    drv.stroke(moved.apply(alpha[:35]), RIGHT)
+    assert app.completion.classification.ambiguous
+    assert app.view.skill_label.get_text().startswith("ambiguous: alpha")
+    assert app.view.panel.get_title() == "ambiguous"
+    assert app.message.startswith("ambiguous")
+    assert app.view.completion.get_xydata().shape[0] > 10  # still completes with the best

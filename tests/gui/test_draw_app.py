@@ -34,7 +34,10 @@ def test_scripted_start_up(tmp_path):
 
     session = tmp_path / "s.pt"
     cfg = cfg_for(
-        "demos=[alpha,s]", "prompt.demo=s", "overlays=[baseline]", f"gui.session={session}",
+        "demos=[alpha,s]",
+        "prompt.demo=s",
+        "overlays=[baseline]",
+        f"gui.session={session}",
         "gui.live_max_steps=30",
     )
     fig = plt.figure()
@@ -47,9 +50,7 @@ def test_scripted_start_up(tmp_path):
         fig2 = plt.figure()
         app2 = build(cfg_for(f"session={session}"), fig=fig2)
         assert app2.library.names == ["alpha", "s"]
-        np.testing.assert_allclose(
-            app2.completion.prediction.positions, app.completion.prediction.positions
-        )
+        np.testing.assert_allclose(app2.completion.prediction.positions, app.completion.prediction.positions)
         bad = tmp_path / "bad.pt"
         bad.write_text("nope")
         app3 = build(cfg_for(f"session={bad}"), fig=plt.figure())
@@ -70,3 +71,26 @@ def test_scripted_start_up(tmp_path):
 def test_bad_gui_config(bad, match):
     with pytest.raises(ValueError, match=match):
         GuiConfig.from_any(bad)
+
+
+def test_paper_alignment_overlay_shows_checkpoints():
+    from experiments.draw import build
+
+    cfg = cfg_for(
+        "model=geogp_paper",
+        "demos=[alpha]",
+        "prompt.demo=alpha",
+        "prompt.fraction=0.6",
+        "overlays=[alignment]",
+    )
+    try:
+        app = build(cfg, fig=plt.figure())
+        assert app.completion.prediction.info["alignment"] == "paper"
+        n = len(app.completion.prediction.info["checkpoints"])
+        assert n > 0
+        assert app.view.checkpoints.get_xydata().shape == (n, 2)
+        assert app.view.partners.get_xydata().shape == (n, 2)
+        assert f"checkpoints reached {n}" in app.view.info.get_text()
+        assert app.view.heading.get_visible()
+    finally:
+        plt.close("all")

@@ -61,8 +61,7 @@ def test_failed_write_keeps_old_file(tmp_path, library, alpha, monkeypatch):
         ({"format": FORMAT, "version": VERSION, "demos": {"a": torch.zeros(3)}}, "demo 'a'"),
         ({"format": FORMAT, "version": VERSION, "demos": {"a": [[0, 0]]}}, "not a tensor"),
         (
-            {"format": FORMAT, "version": VERSION, "demos": {},
-             "prompt": torch.full((3, 2), float("nan"))},
+            {"format": FORMAT, "version": VERSION, "demos": {}, "prompt": torch.full((3, 2), float("nan"))},
             "prompt",
         ),
         (

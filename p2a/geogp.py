@@ -12,13 +12,14 @@ invariant, predict(s·R·prompt + t) = s·R·predict(prompt) + t.
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass, fields
 from typing import Any
 
 import numpy as np
 
 from p2a import checkpoint
-from p2a.features import FEATURE_KINDS, FeatureFrame, dataset, project_to_circle, step_features
+from p2a.features import FEATURE_KINDS, FeatureFrame, dataset, step_features
 from p2a.geometry import PaperAlignment, make_alignment, polar_features, start_heading
 from p2a.gp import GPModelSet, TrainSettings, _plain
 from p2a.prediction import Prediction
@@ -215,6 +216,9 @@ class GeoGP:
         return Prediction(positions, stds, reason, T, np.sqrt(np.cumsum(pos_var)), info)
 
     def _rollout(self, hist: np.ndarray, T, max_steps: int, stop: bool):
+        """Roll the features forward from ``hist`` (k, 3). Positions are decoded with scalar
+        math per step — p = T(p0) + s·r_max·r̃ [cos, sin](θ̄ + φ + angle) is T ∘ decode — since
+        the stopping rule needs each one and array calls on single points dominate otherwise."""
         c, w, gp = self.config, self.config.window, self.gp
         scale_pos = T.scale * self.frame.r_max
         end = T.apply(self.demo[-1])
@@ -223,42 +227,57 @@ class GeoGP:
         delta_sigma = np.sqrt(3 * noise.mean())
         prompt_pts = T.apply(self.frame.decode(hist))
         armed = bool(np.any(np.linalg.norm(prompt_pts - end, axis=1) > 2 * delta_d))
-        xs = list(hist[-(w + 1):])
-        out, stds, pos_var = [], [], []
-        reason = "max_steps"
-        best_d = np.inf
-        for _ in range(max_steps):
-            zeta = step_features(np.asarray(xs[-(w + 1):]), c.features)[-w:]
-            mean_m, var_m = gp.predictor.predict(zeta.reshape(1, -1))
-            inc = mean_m[0] * gp.y_scale + gp.y_mean
-            nxt = xs[-1] + inc
+        zeta0 = step_features(hist, c.features)
+        zeta = np.empty((len(hist) + max_steps, zeta0.shape[1]))
+        zeta[:len(hist)] = zeta0
+        n = len(hist)
+        out, stds, pos_var = np.empty((max_steps, 2)), np.empty((max_steps, 3)), np.empty(max_steps)
+        ox, oy = T.apply(self.frame.origin)
+        turn = self.frame.heading + T.angle
+        ex, ey = end
+        y_scale, y_mean = gp.y_scale, gp.y_mean
+        prev = hist[-1].copy()
+        reason, best_d, h = "max_steps", np.inf, 0
+        predict_one = gp.predictor.predict_one
+        while h < max_steps:
+            mean_m, var_m = predict_one(zeta[n - w:n].ravel())
+            nxt = prev + mean_m * y_scale + y_mean
+            c_, s_ = 2 * nxt[1] - 1, 2 * nxt[2] - 1
             if c.renormalise:
-                nxt = project_to_circle(nxt)
-            xs.append(nxt)
-            p = T.apply(self.frame.decode(nxt[None, :]))[0]
-            out.append(p)
-            sd = np.sqrt(var_m[0]) * gp.y_scale
-            stds.append(sd)
-            pos_var.append(scale_pos ** 2 * (sd[0] ** 2 + nxt[0] ** 2 * 2 * (sd[1] ** 2 + sd[2] ** 2)))
-            e_d = float(np.hypot(*(p - end)))
+                norm = math.hypot(c_, s_) or 1.0
+                c_, s_ = c_ / norm, s_ / norm
+                nxt = np.array([max(nxt[0], 0.0), (c_ + 1) / 2, (s_ + 1) / 2])
+            zeta[n, :3] = nxt
+            if zeta.shape[1] == 6:
+                zeta[n, 3:] = nxt - prev
+            n += 1
+            prev = nxt
+            r = nxt[0] * scale_pos
+            th = math.atan2(s_, c_) + turn
+            px, py = ox + r * math.cos(th), oy + r * math.sin(th)
+            out[h] = px, py
+            sd = np.sqrt(var_m) * y_scale
+            stds[h] = sd
+            pos_var[h] = scale_pos ** 2 * (sd[0] ** 2 + nxt[0] ** 2 * 2 * (sd[1] ** 2 + sd[2] ** 2))
+            h += 1
+            e_d = math.hypot(px - ex, py - ey)
             if e_d > 2 * delta_d:
                 armed = True
-            e_sigma = float(np.linalg.norm(np.sqrt(var_m[0] + noise)))
+            e_sigma = math.sqrt(float(np.sum(var_m + noise)))
             if stop and armed and e_sigma >= delta_sigma and e_d <= delta_d:
                 if not c.stop_at_closest:
                     reason = "converged"
                     break
                 if e_d >= best_d:  # moving away again: the previous step was the closest
-                    out.pop(), stds.pop(), pos_var.pop()
+                    h -= 1
                     reason = "converged"
                     break
                 best_d = e_d
             elif best_d < np.inf:  # left the ball (or σ fell below its floor) after entering
-                out.pop(), stds.pop(), pos_var.pop()
+                h -= 1
                 reason = "converged"
                 break
-        return (np.asarray(out).reshape(-1, 2), np.asarray(stds).reshape(-1, 3),
-                np.asarray(pos_var), reason)
+        return out[:h].copy(), stds[:h].copy(), pos_var[:h].copy(), reason
 
     # ------------------------------------------------------------------ checkpoints
     def state(self) -> dict:

@@ -159,24 +159,35 @@ class CachedPredictor:
             L = scipy.linalg.cholesky(K, lower=True)
             alpha = scipy.linalg.cho_solve((L, True), self.Y[:, g])
             self.groups.append((g, j, L, alpha))
+        if kind[0] != "module":
+            # Single-input fast path (rollouts): per group the scaled inputs, L⁻¹ and weights,
+            # stacked so one set of array operations serves every group.
+            js = [g[1] for g in self.groups]
+            n = len(self.X)
+            self._ls = self.lengthscale[js][:, None, :]                          # (G, 1, D)
+            self._Xs = self.X[None, :, :] / self._ls                              # (G, N, D)
+            self._Linv = np.stack([scipy.linalg.solve_triangular(L, np.eye(n), lower=True)
+                                   for _, _, L, _ in self.groups])                 # (G, N, N)
+            self._alpha = [a for _, _, _, a in self.groups]
+            self._sf2 = self.outputscale[js]
+            self._cols = [g for g, _, _, _ in self.groups]
+
+    def _from_d2(self, d2: np.ndarray) -> np.ndarray:
+        kind, nu = self.kind
+        if kind == "rbf":
+            return np.exp(-0.5 * d2)
+        d = np.sqrt(d2)
+        if nu == 0.5:
+            return np.exp(-d)
+        if nu == 1.5:
+            return (1 + np.sqrt(3) * d) * np.exp(-np.sqrt(3) * d)
+        return (1 + np.sqrt(5) * d + 5.0 / 3.0 * d2) * np.exp(-np.sqrt(5) * d)
 
     def _kernel(self, A, B, j):
-        kind, arg = self.kind
-        if kind == "module":
-            return arg(A, B)[j]
+        if self.kind[0] == "module":
+            return self.kind[1](A, B)[j]
         ls = self.lengthscale[j]
-        d2 = _sq_dist(A / ls, B / ls)
-        if kind == "rbf":
-            k = np.exp(-0.5 * d2)
-        else:
-            d = np.sqrt(d2)
-            if arg == 0.5:
-                k = np.exp(-d)
-            elif arg == 1.5:
-                k = (1 + np.sqrt(3) * d) * np.exp(-np.sqrt(3) * d)
-            else:
-                k = (1 + np.sqrt(5) * d + 5.0 / 3.0 * d2) * np.exp(-np.sqrt(5) * d)
-        return self.outputscale[j] * k
+        return self.outputscale[j] * self._from_d2(_sq_dist(A / ls, B / ls))
 
     def predict(self, Xs) -> tuple[np.ndarray, np.ndarray]:
         """``Xs`` (n, D) -> posterior mean (n, m) and latent variance (n, m)."""
@@ -190,6 +201,23 @@ class CachedPredictor:
             prior = self.outputscale[j] if self.kind[0] != "module" else np.diag(
                 self._kernel(Xs, Xs, j))
             var[:, g] = np.maximum(prior - (v * v).sum(0), 0.0)[:, None]
+        return mean, var
+
+    def predict_one(self, x) -> tuple[np.ndarray, np.ndarray]:
+        """One input ``x`` (D,) -> mean (m,) and latent variance (m,): the rollout path, a few
+        array operations whatever the number of outputs."""
+        if self.kind[0] == "module":
+            mean, var = self.predict(np.asarray(x)[None, :])
+            return mean[0], var[0]
+        diff = self._Xs - x[None, None, :] / self._ls
+        k = self._sf2[:, None] * self._from_d2(np.einsum("gnd,gnd->gn", diff, diff))   # (G, N)
+        v = np.einsum("gij,gj->gi", self._Linv, k)
+        pv = np.maximum(self._sf2 - np.einsum("gi,gi->g", v, v), 0.0)
+        m = self.Y.shape[1]
+        mean, var = np.empty(m), np.empty(m)
+        for gi, cols in enumerate(self._cols):
+            mean[cols] = k[gi] @ self._alpha[gi]
+            var[cols] = pv[gi]
         return mean, var
 
 

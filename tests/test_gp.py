@@ -106,3 +106,15 @@ def test_cached_predictor_doc_shapes():
     p = CachedPredictor(X, X, np.ones((2, 2)), np.ones(2), np.full(2, 0.1), ("rbf", None))
     mean, var = p.predict(X)
     assert mean.shape == (10, 2) and np.all(var > 0)
+
+
+@pytest.mark.parametrize("kernel", ["rbf", "matern12", {"_target_": "gpytorch.kernels.RQKernel"}])
+@pytest.mark.parametrize("train", [False, {"iterations": 10}])
+def test_single_input_fast_path_equals_gpytorch(data, kernel, train):
+    X, Y, Xs = data
+    gp = GPModelSet(kernel=kernel, train=train, standardise=True).fit(X, Y)
+    gm, gv = gp.predict_gpytorch(Xs)
+    for i, x in enumerate(Xs):
+        mean, var = gp.predictor.predict_one(x)
+        assert np.abs(mean * gp.y_scale + gp.y_mean - gm[i]).max() < 1e-9
+        assert np.abs(var * gp.y_scale ** 2 - gv[i]).max() < 1e-9

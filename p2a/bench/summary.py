@@ -137,6 +137,10 @@ def aggregate(rows: list[dict], class_rows: list[dict] | None = None) -> dict:
         entry["failures"] = sum(1 for r in group if r.get("error"))
         for metric in ("E", "shape_error", "endpoint_error", "endpoint_rel", "time_s"):
             entry[metric] = stats([r[metric] for r in group])
+        se = _finite([r["shape_error"] for r in group])
+        entry["blowups"] = float(np.mean(se > 1.0)) if len(se) else float("nan")
+        entry["by_shape"] = {shape: stats([r["shape_error"] for r in g])["median"]
+                             for (shape,), g in sorted(_group(group, "shape").items())}
         by_f = _group(group, "fraction")
         entry["by_fraction"] = {
             repr(f): {m: stats([r[m] for r in g]) for m in
@@ -242,9 +246,9 @@ def markdown(agg: dict, title: str = "Benchmark summary") -> str:
                 cells.append(f"{_num(s['median'])} / {_num(s['p90'])}" if s else "–")
             lines.append(f"| {labels.get(m, m)} | " + " | ".join(cells)
                          + f" | {e['cases']} | {e['failures']} |")
-        lines += ["", "All fractions pooled:", "",
-                  "| method | E (m) | endpoint error (m) | endpoint ÷ length | ms / prediction |",
-                  "|---|---|---|---|---|"]
+        lines += ["", "All fractions pooled (*blow-ups*: cases with shape error > 1):", "",
+                  "| method | E (m) | endpoint error (m) | endpoint ÷ length | ms / prediction "
+                  "| blow-ups |", "|---|---|---|---|---|---|"]
         for m in agg["methods"]:
             e = comp.get(m, {}).get(half)
             if e is None:
@@ -253,6 +257,7 @@ def markdown(agg: dict, title: str = "Benchmark summary") -> str:
                      for k in ("E", "endpoint_error", "endpoint_rel")]
             t = e["time_s"]
             cells.append(f"{_num(1e3 * t['median'])} / {_num(1e3 * t['p90'])}")
+            cells.append(f"{100 * e['blowups']:.1f} %" if math.isfinite(e["blowups"]) else "–")
             lines.append(f"| {labels.get(m, m)} | " + " | ".join(cells) + " |")
         if len(agg["jitter"]) > 1:
             js = agg["jitter"]
@@ -266,7 +271,14 @@ def markdown(agg: dict, title: str = "Benchmark summary") -> str:
                 cells = [_num(e["by_fraction_jitter"].get(f"{f!r}|{j!r}", {}).get("median"))
                          for f in fr for j in js]
                 lines.append(f"| {labels.get(m, m)} | " + " | ".join(cells) + " |")
-        lines.append("")
+        present = [m for m in agg["methods"] if half in comp.get(m, {})]
+        lines += ["", "<details><summary>Median shape error per shape (all fractions)</summary>",
+                  "", "| shape | " + " | ".join(labels.get(m, m) for m in present) + " |",
+                  "|---|" + "---|" * len(present)]
+        for shape in shapes:
+            cells = [_num(comp[m][half]["by_shape"].get(shape, float("nan"))) for m in present]
+            lines.append(f"| {shape} | " + " | ".join(cells) + " |")
+        lines += ["", "</details>", ""]
     cls = agg["classification"]
     if cls:
         cf = agg.get("class_fractions", [])
@@ -406,7 +418,10 @@ def plot_gallery(gallery: dict, path, max_cases: int = 12) -> None:
             if xy is None or len(xy) == 0:
                 continue
             xy = np.asarray(xy)
-            ax.plot(xy[:, 0], xy[:, 1], "-", color=f"C{i}", lw=1.2,
+            # earlier methods (the GeoGP rows) on top; replay drawn wide so an overlap shows
+            wide = m == "procrustes_replay"
+            ax.plot(xy[:, 0], xy[:, 1], "-", color=f"C{i}", lw=3.0 if wide else 1.2,
+                    alpha=0.45 if wide else 1.0, zorder=10 - i,
                     label=gallery["labels"].get(m, m))
         ax.set_aspect("equal", adjustable="datalim")
         ax.set_title(cid.replace("/r0", "").replace("/", " "), fontsize=8)

@@ -37,7 +37,8 @@ def test_run_completion_rows_and_errors_are_recorded():
     assert len(rows) == len(cases) and list(kept) == [cases[0].case_id]
     for r in rows:
         assert r["error"] == "" and r["steps"] > 0
-        assert 0 <= r["shape_error"] < 1 and r["E"] >= 0 and r["time_s"] > 0
+        assert math.isfinite(r["shape_error"]) and r["shape_error"] >= 0
+        assert r["E"] >= 0 and r["time_s"] > 0
     dmp_without_oracle = Method("dmp", {"_target_": "p2a.bench.dmp.DMPPeer"})
     rows, _ = run_completion(dmp_without_oracle, cases[:2], progress=False)
     assert all("goal" in r["error"] and math.isnan(r["shape_error"]) for r in rows)

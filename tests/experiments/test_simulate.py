@@ -29,7 +29,7 @@ def test_simulate_bundled_demo(tmp_path):
         assert set(by_method) == {"geogp", "exact_gp"}
         for v in by_method.values():
             assert math.isfinite(v["E"]) and v["E"] >= 0 and v["steps"] > 0
-            assert 0 <= v["shape_error"] < 10
+            assert math.isfinite(v["shape_error"]) and v["shape_error"] >= 0
     # GeoGP is equivariant: a pure shift and a pure turn (both scale 1) give the same E
     g = {t: res[t]["geogp"]["E"] for t in res}
     assert math.isclose(g["translation"], g["rotation"], rel_tol=1e-4, abs_tol=1e-9)

@@ -12,6 +12,7 @@ Completion rows (:func:`run_completion`) hold the case description (:meth:`Case.
 ``steps``          predicted samples (0: the model says the motion is complete; it is then
                    scored as staying at the prompt's last sample); ``stop_reason``
 ``time_s``         wall time of one ``predict`` call; ``fit_s`` of the reference's ``fit``
+``found_*``        the alignment found vs the case's similarity (:func:`alignment_columns`)
 ``error``          empty, or the exception that case raised (its metrics are then NaN)
 =================  ==========================================================================
 
@@ -72,6 +73,23 @@ def score(truth: np.ndarray, positions: np.ndarray, n_shape: int = 100,
     }
 
 
+def alignment_columns(pred, case: Case) -> dict:
+    """What the model's alignment found, against the similarity that made the case.
+
+    ``found_scale_ratio`` = found scale / true scale (1 is right; the target is another
+    person's demo, so only roughly), ``found_angle_error`` = wrapped found − true angle (rad),
+    ``matched_length`` = demo samples the prompt was matched to (-1 if not reported).
+    """
+    T = getattr(pred, "transform", None)
+    info = getattr(pred, "info", None) or {}
+    out = {"found_scale_ratio": float("nan"), "found_angle_error": float("nan"),
+           "matched_length": int(info.get("matched_length", -1) or -1)}
+    if T is not None and hasattr(T, "scale") and info.get("alignment") not in (None, "none"):
+        out["found_scale_ratio"] = float(T.scale) / case.scale
+        out["found_angle_error"] = float(np.angle(np.exp(1j * (float(T.angle) - case.angle))))
+    return out
+
+
 def predict_case(method: Method, model, case: Case):
     """Call ``model.predict`` the way ``method`` says (horizon, oracle goal)."""
     kwargs = {}
@@ -117,6 +135,7 @@ def run_completion(method: Method, cases: Iterable[Case], *, progress: bool = Tr
             row["time_s"] = time.perf_counter() - t0
             row.update(score(case.truth, pred.positions, n_shape, last=case.prompt[-1]))
             row["stop_reason"] = getattr(pred, "stop_reason", "")
+            row.update(alignment_columns(pred, case))
             row["error"] = ""
             if keep is not None and case.case_id in keep:
                 kept[case.case_id] = np.asarray(pred.positions, dtype=float)

@@ -18,7 +18,8 @@ import numpy as np
 #: Table order (methods not listed come after, alphabetically).
 METHOD_ORDER = ("geogp_paper", "geogp", "cartesian_gp", "procrustes_replay", "dmp")
 HALVES = ("dev", "test")
-INT_COLUMNS = {"reference", "demo", "k", "horizon", "n_common", "steps", "rank", "library_size"}
+INT_COLUMNS = {"reference", "demo", "k", "horizon", "n_common", "steps", "rank", "library_size",
+               "matched_length"}
 BOOL_COLUMNS = {"oracle_goal", "correct", "ambiguous"}
 STRING_COLUMNS = {"method", "label", "case_id", "shape", "half", "stop_reason", "error",
                   "predicted"}

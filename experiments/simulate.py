@@ -37,8 +37,14 @@ def load_demo(cfg: DictConfig):
 def run(cfg: DictConfig, out: Path) -> dict:
     import torch
 
-    from p2a.bench.simulation import (error_rows, moved_case, plot_errors, plot_trajectories,
-                                      run_simulation, summary)
+    from p2a.bench.simulation import (
+        error_rows,
+        moved_case,
+        plot_errors,
+        plot_trajectories,
+        run_simulation,
+        summary,
+    )
     from p2a.bench.summary import write_csv, write_json
 
     torch.set_num_threads(max(1, int(cfg.threads)))

@@ -35,8 +35,14 @@ def commands_used(inputs: list[Path]) -> list[str]:
 
 
 def run(inputs: list, out: Path, title: str = "LASA benchmark", snippet: bool = True) -> dict:
-    from p2a.bench.summary import (find_outputs, markdown, merge_galleries, merge_rows,
-                                   write_csv, write_report)
+    from p2a.bench.summary import (
+        find_outputs,
+        markdown,
+        merge_galleries,
+        merge_rows,
+        write_csv,
+        write_report,
+    )
 
     roots = [Path(p) for p in inputs]
     missing = [str(p) for p in roots if not p.exists()]

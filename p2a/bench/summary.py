@@ -384,7 +384,8 @@ def plot_classification(agg: dict, path) -> None:
 
 
 def merge_galleries(paths: Iterable) -> dict:
-    """Merge ``gallery.json`` files: ``{"cases": {id: {...}}, "predictions": {method: {id: xy}}}``."""
+    """Merge ``gallery.json`` files into
+    ``{"cases": {id: {...}}, "predictions": {method: {id: xy}}, "labels": {method: label}}``."""
     merged: dict = {"cases": {}, "predictions": {}, "labels": {}}
     for p in paths:
         g = json.loads(Path(p).read_text())

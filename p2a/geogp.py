@@ -185,7 +185,8 @@ class GeoGP:
         self._require_fit()
         return self.alignment.align(self.demo, self.check_prompt(prompt))
 
-    def predict(self, prompt, max_steps: int | None = None, stop: bool = True) -> Prediction:
+    def predict(self, prompt, max_steps: int | None = None, stop: bool = True, *,
+                alignment=None) -> Prediction:
         """Predict the rest of the skill from ``prompt`` (k, 2), in the prompt's frame.
 
         Rolls out until the stopping rule fires (``stop=True``): E_σ ≥ √3 σn and E_d ≤ δ_d,
@@ -198,6 +199,8 @@ class GeoGP:
         ``stop_at_closest`` the rollout goes on inside the δ_d ball while it still gets closer
         to the end point and stops at the closest approach (the paper stops on entering it).
         ``max_steps`` (default max_steps_factor × demo length) guards the rollout.
+        ``alignment`` reuses an :class:`~p2a.geometry.Alignment` already found for this
+        prompt (as :meth:`SkillLibrary.complete` does after classifying).
         """
         self._require_fit()
         c = self.config
@@ -205,7 +208,7 @@ class GeoGP:
         if max_steps is None:
             max_steps = int(np.ceil(c.max_steps_factor * len(self.demo)))
         max_steps = positive_int(max_steps, "max_steps")
-        found = self.alignment.align(self.demo, prompt)
+        found = alignment if alignment is not None else self.alignment.align(self.demo, prompt)
         T = found.transform
         hist = self.frame.encode(T.inverse().apply(prompt))
         positions, stds, pos_var, reason = self._rollout(hist, T, max_steps, stop)

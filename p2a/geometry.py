@@ -217,44 +217,99 @@ class ProcrustesAlignment:
 
     name = "procrustes"
 
-    def __init__(self, points: int = 64, min_length: int = 3):
+    def __init__(self, points: int = 64, min_length: int = 3, stride: int = 4):
         self.points = positive_int(points, "procrustes points", minimum=3)
         self.min_length = positive_int(min_length, "min_length", minimum=2)
+        self.stride = positive_int(stride, "stride")
 
-    def scores(self, demo: np.ndarray, prompt: np.ndarray):
-        """Residual for every candidate prefix length; returns ``(lengths, residuals, a, shift)``."""
-        m = self.points
-        z = arc_length_resample(prompt, m)
+    def _prompt(self, prompt):
+        z = arc_length_resample(prompt, self.points)
         z = z[:, 0] + 1j * z[:, 1]
         zc = z - z.mean()
-        zz = np.sum(np.abs(zc) ** 2)
-        if zz <= 0:
+        if np.sum(np.abs(zc) ** 2) <= 0:
             raise ValueError("prompt does not move")
+        return z, zc
+
+    def _fit(self, xy, s, zc, ends):
+        """Least-squares similarity onto the centred prompt ``zc`` of each prefix ending at arc
+        positions ``ends`` (prefixes start at arc positions ``starts`` on the polyline ``xy``
+        parametrised by ``s``). Returns relative residuals, complex factors a, prefix means
+        and the residual vectors."""
+        starts, stops = ends
+        m = self.points
+        u_arc = starts[:, None] + (stops - starts)[:, None] * np.linspace(0.0, 1.0, m)[None, :]
+        u = (np.interp(u_arc.ravel(), s, xy[:, 0])
+             + 1j * np.interp(u_arc.ravel(), s, xy[:, 1])).reshape(len(starts), m)
+        u_mean = u.mean(axis=1, keepdims=True)
+        uc = u - u_mean
+        a = np.sum(np.conj(uc) * zc, axis=1) / np.sum(np.abs(uc) ** 2, axis=1)
+        err = zc - a[:, None] * uc
+        res = np.sum(np.abs(err) ** 2, axis=1) / np.sum(np.abs(zc) ** 2)
+        return np.sqrt(np.maximum(res, 0.0)), a, u_mean[:, 0], err
+
+    def _lengths(self, demo):
         s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(demo, axis=0), axis=1))])
         lengths = np.arange(min(self.min_length, len(demo)), len(demo) + 1)
-        lengths = lengths[s[lengths - 1] > 0]
-        u_arc = s[lengths - 1, None] * np.linspace(0.0, 1.0, m)[None, :]
-        dz = demo[:, 0] + 1j * demo[:, 1]
-        u = np.interp(u_arc.ravel(), s, dz.real) + 1j * np.interp(u_arc.ravel(), s, dz.imag)
-        u = u.reshape(len(lengths), m)
-        uc = u - u.mean(axis=1, keepdims=True)
-        a = np.sum(np.conj(uc) * zc, axis=1) / np.sum(np.abs(uc) ** 2, axis=1)
-        res = np.sum(np.abs(zc - a[:, None] * uc) ** 2, axis=1) / zz
-        shift = z.mean() - a * u.mean(axis=1)
-        return lengths, np.sqrt(np.maximum(res, 0.0)), a, shift
+        return s, lengths[s[lengths - 1] > 0]
+
+    def scores(self, demo: np.ndarray, prompt: np.ndarray):
+        """Residual for every candidate prefix length; returns ``(lengths, residuals)``."""
+        _, zc = self._prompt(prompt)
+        s, lengths = self._lengths(demo)
+        return lengths, self._fit(demo, s, zc, (np.zeros(len(lengths)), s[lengths - 1]))[0]
 
     def align(self, demo: np.ndarray, prompt: np.ndarray) -> Alignment:
-        lengths, res, a, shift = self.scores(demo, prompt)
-        i = int(np.argmin(res))
-        T = Similarity(float(np.abs(a[i])), float(np.angle(a[i])),
-                       np.array([shift[i].real, shift[i].imag]))
-        L = int(lengths[i])
-        fit = T.apply(arc_length_resample(demo[:L], self.points))
-        misfit = np.linalg.norm(arc_length_resample(prompt, self.points) - fit, axis=1).mean()
-        residual = float(misfit / path_length(prompt))
-        return Alignment(T, residual, L, {
-            "alignment": self.name, "matched_length": int(lengths[i]), "scale": T.scale,
-            "heading_demo": 0.0, "heading_prompt": T.angle})
+        return self.align_many([demo], prompt)[0]
+
+    def align_many(self, demos: list[np.ndarray], prompt: np.ndarray) -> list[Alignment]:
+        """Align ``prompt`` to each of ``demos`` in one batch (a skill library's classify).
+
+        All demos are laid end to end on one arc-length axis, so a single interpolation serves
+        every candidate prefix of every demo. Coarse-to-fine over prefix lengths: every
+        ``stride``-th length, then every length around the three best coarse ones of each demo
+        (the residual varies smoothly with the length)."""
+        z, zc = self._prompt(prompt)
+        parts, offset, xy, arcs = [], 0.0, [], []
+        for d in demos:
+            s, lengths = self._lengths(d)
+            parts.append((offset, s, lengths))
+            xy.append(d)
+            arcs.append(s + offset)
+            offset += s[-1] + 1.0
+        xy, arcs = np.concatenate(xy), np.concatenate(arcs)
+
+        def fit(cands):
+            starts = np.concatenate([np.full(len(c), parts[i][0]) for i, c in enumerate(cands)])
+            stops = np.concatenate([parts[i][0] + parts[i][1][c - 1] for i, c in enumerate(cands)])
+            return self._fit(xy, arcs, zc, (starts, stops))
+
+        cands = [lengths for _, _, lengths in parts]
+        if self.stride > 1:
+            coarse = [c[::self.stride] if len(c) > 8 * self.stride else c for c in cands]
+            res = fit(coarse)[0]
+            refined, k = [], 0
+            for c, full in zip(coarse, cands):
+                r, k = res[k:k + len(c)], k + len(c)
+                if len(c) == len(full):
+                    refined.append(full)
+                    continue
+                best = c[np.argsort(r)[:3]]
+                near = np.unique((best[:, None] + np.arange(-self.stride, self.stride + 1)).ravel())
+                refined.append(np.intersect1d(near, full))
+            cands = refined
+        res, a, u_mean, err = fit(cands)
+        out, k, length = [], 0, path_length(prompt)
+        for c in cands:
+            i = k + int(np.argmin(res[k:k + len(c)]))
+            L = int(c[i - k])
+            k += len(c)
+            shift = z.mean() - a[i] * u_mean[i]
+            T = Similarity(float(np.abs(a[i])), float(np.angle(a[i])),
+                           np.array([shift.real, shift.imag]))
+            out.append(Alignment(T, float(np.abs(err[i]).mean() / length), L, {
+                "alignment": self.name, "matched_length": L, "scale": T.scale,
+                "heading_demo": 0.0, "heading_prompt": T.angle}))
+        return out
 
 
 ALIGNMENTS = {"paper": PaperAlignment, "procrustes": ProcrustesAlignment}

@@ -10,7 +10,7 @@ are closer than ``ambiguity_margin`` (a short, still featureless prompt fits man
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -30,6 +30,7 @@ class Classification:
     scores: dict[str, float]
     probabilities: dict[str, float]
     ambiguous: bool
+    alignments: dict = field(default_factory=dict, compare=False, repr=False)
 
 
 class SkillLibrary:
@@ -108,9 +109,14 @@ class SkillLibrary:
         """Score ``prompt`` (k, 2) against every skill."""
         if not self._skills:
             raise ValueError("the skill library is empty: add a skill first")
-        scores = {}
-        for name, model in self._skills.items():
-            scores[name] = float(model.align(prompt).residual)
+        prompt = next(iter(self._skills.values())).check_prompt(prompt)
+        models = list(self._skills.values())
+        if all(hasattr(m.alignment, "align_many") for m in models):  # one batch for all skills
+            found = models[0].alignment.align_many([m.demo for m in models], prompt)
+        else:
+            found = [m.alignment.align(m.demo, prompt) for m in models]
+        alignments = dict(zip(self._skills, found))
+        scores = {name: float(a.residual) for name, a in alignments.items()}
         names = list(scores)
         e = np.array([scores[n] for n in names])
         z = np.exp(-(e - e.min()) / self.temperature)
@@ -118,13 +124,14 @@ class SkillLibrary:
         order = np.argsort(e)
         ambiguous = len(e) > 1 and bool(e[order[1]] - e[order[0]] < self.ambiguity_margin)
         return Classification(names[order[0]], scores,
-                              {n: float(v) for n, v in zip(names, p)}, ambiguous)
+                              {n: float(v) for n, v in zip(names, p)}, ambiguous, alignments)
 
     def complete(self, prompt, max_steps: int | None = None,
                  stop: bool = True) -> tuple[str, Prediction]:
         """Classify ``prompt`` and predict its rest with the chosen skill."""
         c = self.classify(prompt)
-        pred = self._skills[c.skill].predict(prompt, max_steps=max_steps, stop=stop)
+        pred = self._skills[c.skill].predict(prompt, max_steps=max_steps, stop=stop,
+                                             alignment=c.alignments[c.skill])
         pred.info["classification"] = c
         return c.skill, pred
 

@@ -84,3 +84,23 @@ def test_make_alignment_errors():
         make_alignment({"name": "paper", "wobble": 1})
     with pytest.raises(ValueError, match="checkpoints"):
         make_alignment({"name": "paper", "checkpoints": 0})
+
+
+def test_batched_procrustes_equals_one_by_one(demos):
+    align = ProcrustesAlignment()
+    prompt = 2.0 * demos["alpha"][:80] @ rotation(0.4).T
+    batch = align.align_many(list(demos.values()), prompt)
+    for demo, found in zip(demos.values(), batch):
+        single = align.align_many([demo], prompt)[0]
+        assert found.matched_length == single.matched_length
+        assert found.residual == pytest.approx(single.residual, abs=1e-12)
+
+
+def test_coarse_to_fine_finds_the_full_search_optimum(demos):
+    coarse, full = ProcrustesAlignment(stride=4), ProcrustesAlignment(stride=1)
+    for demo in demos.values():
+        for k in (30, 77, 150):
+            prompt = 0.7 * demo[:k] + np.random.default_rng(k).normal(scale=3e-4, size=(k, 2))
+            a, b = coarse.align(demo, prompt), full.align(demo, prompt)
+            assert abs(a.matched_length - b.matched_length) <= 1
+            assert a.residual <= b.residual * 1.02 + 1e-9

@@ -160,7 +160,8 @@ def plot_errors(results: list[SimResult], path, dt: float) -> None:
         t_all = np.arange(len(case.target)) * dt
         t_pred0 = case.k * dt
         for d, ax in enumerate(row[:2]):
-            ax.plot(t_all, case.target[:, d], "--", color="0.35", lw=1.2, label="truth (moved demo)")
+            ax.plot(t_all, case.target[:, d], "--", color="0.35", lw=1.2,
+                    label="truth (moved demo)")
             ax.plot(t_all[:case.k], case.prompt[:, d], "k-", lw=2.2, label="prompt")
             for r in rs:
                 i = methods.index(r.method)

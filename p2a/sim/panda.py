@@ -1,0 +1,211 @@
+"""The Franka Panda with a pen: state, dynamic model and torque interface (NumPy)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .pybullet_adapter import PyBullet
+
+__all__ = ["Panda", "RobotModel", "PANDA_TORQUE_LIMITS"]
+
+#: Joint torque limits of the Panda arm, N·m (the URDF's ``effort``; Franka's datasheet).
+PANDA_TORQUE_LIMITS = np.array([87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0])
+
+
+@dataclass
+class RobotModel:
+    """One snapshot of the arm's state and dynamic model (all NumPy float64).
+
+    Attributes:
+        q, dq: arm joint positions / velocities, (7,).
+        M: arm inertia matrix with the fingers locked, (7, 7).
+        J: pen-tip geometric Jacobian [linear; angular], (6, 7).
+        Jdot_dq: J̇ q̇ with J̇ from a finite difference over one control step, (6,).
+        h: C(q, q̇) q̇ + g(q) from inverse dynamics at zero acceleration, (7,).
+        p: pen-tip position in the world, (3,).
+        R: pen (= hand) orientation in the world, (3, 3); its z axis points along the pen.
+    """
+
+    q: np.ndarray
+    dq: np.ndarray
+    M: np.ndarray
+    J: np.ndarray
+    Jdot_dq: np.ndarray
+    h: np.ndarray
+    p: np.ndarray
+    R: np.ndarray
+
+
+class Panda:
+    """Franka Panda (``franka_panda/panda.urdf``), fixed base, pure torque control, with a pen.
+
+    The pen is a rigid tip ``pen_offset`` metres along the hand's z axis (out of the
+    fingers). It never collides (contact with the board is defined geometrically by
+    :class:`~p2a.sim.whiteboard.Whiteboard`); with ``pen_visual`` a thin cylinder shows it.
+    The fingers are not part of the task controller: :meth:`apply` holds them with their
+    own gravity/Coriolis compensation plus a stiff PD, so the hand does not drift.
+
+    Args:
+        sim: the physics adapter.
+        base_position: robot base in the world, (3,).
+        pen_offset: hand frame → pen tip distance along the hand z axis, m.
+        q_home: arm posture used by :meth:`reset`, (7,).
+        finger_width: finger joint position to hold, m.
+        joint_noise: bound b of the joint-measurement noise ω_q ~ U(-b, b), rad.
+        seed: noise seed.
+
+    Example:
+        >>> from p2a.sim import PyBullet, Panda
+        >>> sim = PyBullet()
+        >>> robot = Panda(sim)
+        >>> m = robot.model()
+        >>> m.M.shape, m.J.shape
+        ((7, 7), (6, 7))
+        >>> robot.apply(m.h)            # gravity compensation for one step
+        >>> sim.step()
+        >>> sim.close()
+    """
+
+    ARM_JOINTS = (0, 1, 2, 3, 4, 5, 6)
+    FINGER_JOINTS = (9, 10)
+    HAND_LINK = 8
+    Q_HOME = np.array([0.0, -0.25, 0.0, -2.2, 0.0, 1.95, np.pi / 4])
+
+    def __init__(self, sim: PyBullet, base_position=(0.0, 0.0, 0.0), pen_offset: float = 0.16,
+                 q_home=None, finger_width: float = 0.01, finger_gains=(400.0, 4.0),
+                 joint_noise: float = 0.0, seed: int = 0, pen_visual: bool = False) -> None:
+        self.sim = sim
+        self.dt = sim.dt
+        self.base_position = np.asarray(base_position, float)
+        self.body = sim.load_urdf("franka_panda/panda.urdf", base_position=self.base_position)
+        sim.disable_collisions(self.body)
+        sim.set_link_damping(self.body, 0.0, 0.0)
+        self.joints = list(self.ARM_JOINTS + self.FINGER_JOINTS)
+        sim.disable_motors(self.body, self.joints)
+        self.torque_limits = PANDA_TORQUE_LIMITS.copy()
+        self.finger_limit = 20.0
+        self.pen_offset = float(pen_offset)
+        self.q_home = self.Q_HOME.copy() if q_home is None else np.asarray(q_home, float)
+        self.finger_width = float(finger_width)
+        self.finger_gains = tuple(float(g) for g in finger_gains)
+        self.joint_noise = float(joint_noise)
+        self._rng = np.random.default_rng(seed)
+        # PyBullet's Jacobian point: offset from the URDF link origin, in the axes of the
+        # link's inertial frame (checked against link velocities in tests/sim).
+        _, R_i = sim.link_inertial_offset(self.body, self.HAND_LINK)
+        self._tip_link = np.array([0.0, 0.0, self.pen_offset])
+        self._tip_local = R_i.T @ self._tip_link
+        self._zeros9 = [0.0] * 9
+        self._J_prev: np.ndarray | None = None
+        self._h_f = np.zeros(2)
+        self._q_f = np.zeros(2)
+        self._dq_f = np.zeros(2)
+        self._twin: PyBullet | None = None
+        self._twin_body = -1
+        self._pen_vis = sim.create_cylinder(0.004, 0.08) if pen_visual else None
+        self.reset()
+
+    # ------------------------------------------------------------------ state
+    def reset(self, q=None) -> None:
+        """Teleport the arm to ``q`` (7,) (default ``q_home``) at rest, fingers at ``finger_width``."""
+        q = self.q_home if q is None else np.asarray(q, float)
+        full = np.concatenate([q, [self.finger_width] * 2])
+        self.sim.reset_joints(self.body, self.joints, full)
+        self._J_prev = None
+
+    def state(self) -> tuple[np.ndarray, np.ndarray]:
+        """Arm joint positions and velocities, each (7,)."""
+        q, dq = self.sim.joint_states(self.body, self.joints)
+        return q[:7], dq[:7]
+
+    def model(self) -> RobotModel:
+        """Read the state and evaluate M, J, J̇q̇, h, pen pose (one call per control step)."""
+        sim, b = self.sim, self.body
+        q9, dq9 = sim.joint_states_lists(b, self.joints)
+        M = sim.mass_matrix(b, q9)
+        J = sim.jacobian(b, self.HAND_LINK, self._tip_local, q9)[:, :7]
+        h = sim.inverse_dynamics(b, q9, dq9, self._zeros9)
+        p_h, R = sim.link_frame(b, self.HAND_LINK)
+        q, dq = np.array(q9), np.array(dq9)
+        dq7 = dq[:7]
+        Jdot_dq = (np.zeros(6) if self._J_prev is None
+                   else ((J - self._J_prev) @ dq7) * (1.0 / self.dt))
+        self._J_prev = J
+        self._h_f, self._q_f, self._dq_f = h[7:], q[7:], dq[7:]
+        return RobotModel(q=q[:7], dq=dq7, M=M[:7, :7], J=J, Jdot_dq=Jdot_dq, h=h[:7],
+                          p=p_h + R @ self._tip_link, R=R)
+
+    def pen_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """True pen-tip position (3,) and orientation (3, 3) in the world."""
+        p_h, R = self.sim.link_frame(self.body, self.HAND_LINK)
+        return p_h + R @ self._tip_link, R
+
+    def update_pen_visual(self) -> None:
+        """Move the optional pen cylinder to the hand (for GUI / camera frames)."""
+        if self._pen_vis is not None:
+            p, R = self.pen_pose()
+            self.sim.set_base_pose(self._pen_vis, p - R[:, 2] * 0.04, R)
+
+    # ------------------------------------------------------------------ actuation
+    def saturate(self, tau) -> tuple[np.ndarray, bool]:
+        """Clip arm torques (7,) to the Panda limits; returns (clipped, whether any clipped)."""
+        tau = np.asarray(tau, float)
+        out = np.clip(tau, -self.torque_limits, self.torque_limits)
+        return out, bool(np.any(out != tau))
+
+    def apply(self, tau_arm) -> None:
+        """Send arm torques (7,) (clipped to the limits) plus the finger-holding torques."""
+        lim, fl = self.torque_limits, self.finger_limit
+        kp, kd = self.finger_gains
+        tau = np.empty(9)
+        tau[:7] = np.minimum(np.maximum(tau_arm, -lim), lim)
+        tau[7:] = self._h_f - kp * (self._q_f - self.finger_width) - kd * self._dq_f
+        tau[7:] = np.minimum(np.maximum(tau[7:], -fl), fl)
+        self.sim.set_torques(self.body, self.joints, tau.tolist())
+
+    def push_pen(self, force) -> None:
+        """An external world-frame force (3,) N on the pen tip for the next step (a hand)."""
+        p, _ = self.pen_pose()
+        self.sim.apply_external_force(self.body, self.HAND_LINK, force, p)
+
+    # ------------------------------------------------------------------ kinematics
+    def _twin_sim(self) -> PyBullet:
+        if self._twin is None:  # a kinematic copy in its own (never stepped) world
+            self._twin = PyBullet(gui=False, dt=self.dt)
+            self._twin_body = self._twin.load_urdf("franka_panda/panda.urdf",
+                                                   base_position=self.base_position)
+        return self._twin
+
+    def forward_kinematics(self, q) -> tuple[np.ndarray, np.ndarray]:
+        """Pen-tip position (3,) and orientation (3, 3) for arm joints ``q`` (7,)."""
+        twin = self._twin_sim()
+        full = np.concatenate([np.asarray(q, float), [self.finger_width] * 2])
+        twin.reset_joints(self._twin_body, self.joints, full)
+        p_h, R = twin.link_frame(self._twin_body, self.HAND_LINK)
+        return p_h + R @ self._tip_link, R
+
+    def measured_pen_position(self) -> np.ndarray:
+        """T(q + ω_q): pen tip from noisy joint readings, |ω_q| ≤ ``joint_noise`` (3,)."""
+        q, _ = self.state()
+        if self.joint_noise > 0:
+            q = q + self._rng.uniform(-self.joint_noise, self.joint_noise, size=7)
+        return self.forward_kinematics(q)[0]
+
+    def inverse_kinematics(self, p_tip, R) -> np.ndarray:
+        """Arm joints (7,) putting the pen tip at ``p_tip`` (3,) with orientation ``R`` (3, 3)."""
+        twin = self._twin_sim()
+        p_hand = np.asarray(p_tip, float) - np.asarray(R) @ self._tip_link
+        rest = np.concatenate([self.q_home, [self.finger_width] * 2])
+        q = rest.copy()
+        for _ in range(5):  # IK seeded from the twin's current posture, refined a few times
+            twin.reset_joints(self._twin_body, self.joints, q)
+            q = twin.inverse_kinematics(self._twin_body, self.HAND_LINK, p_hand, R, rest=rest)
+        return q[:7]
+
+    def close(self) -> None:
+        """Close the kinematic twin (the main world is owned by the caller)."""
+        if self._twin is not None:
+            self._twin.close()
+            self._twin = None

@@ -1,0 +1,218 @@
+"""Operators and their links to the robot: the teleoperation channel, its watchdog, the
+remote operator streaming velocities, the hand dragging the pen, and release detection."""
+
+from __future__ import annotations
+
+import heapq
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = ["Channel", "Packet", "Watchdog", "TeleOperator", "HandDrag", "ReleaseDetector"]
+
+
+@dataclass(order=True)
+class Packet:
+    """One command: arrives at ``arrival``; ``seq`` orders them; ``nu`` is (d,) m/s (master)."""
+
+    arrival: float
+    seq: int
+    sent: float = field(compare=False)
+    nu: np.ndarray = field(compare=False)
+
+
+class Channel:
+    """A lossy, delayed one-way link that can be cut.
+
+    Args:
+        latency: one-way delay, s.
+        jitter: uniform extra delay in [0, jitter], s (packets may arrive out of order).
+        loss: probability that a packet is dropped.
+        cut_time: from this time on nothing gets through (None: never cut).
+        seed: random seed.
+
+    Example:
+        >>> ch = Channel(latency=0.05, loss=0.0, cut_time=1.0)
+        >>> ch.send(0.0, [0.1, 0.0]); ch.send(1.2, [0.1, 0.0])
+        >>> [p.seq for p in ch.receive(0.5)], ch.receive(2.0)
+        ([0], [])
+    """
+
+    def __init__(self, latency: float = 0.05, jitter: float = 0.0, loss: float = 0.0,
+                 cut_time: float | None = None, seed: int = 0) -> None:
+        if latency < 0 or jitter < 0 or not 0.0 <= loss < 1.0:
+            raise ValueError("channel needs latency >= 0, jitter >= 0 and 0 <= loss < 1")
+        self.latency, self.jitter, self.loss = float(latency), float(jitter), float(loss)
+        self.cut_time = None if cut_time is None else float(cut_time)
+        self._rng = np.random.default_rng(seed)
+        self._queue: list[Packet] = []
+        self._seq = 0
+        self.sent = self.dropped = self.delivered = 0
+
+    def cut(self, t: float) -> None:
+        """Cut the link at time ``t`` (packets sent from then on are lost)."""
+        self.cut_time = float(t)
+
+    def send(self, t: float, nu) -> None:
+        """Send a velocity command at time ``t``."""
+        seq, self._seq = self._seq, self._seq + 1
+        self.sent += 1
+        if (self.cut_time is not None and t >= self.cut_time) or self._rng.random() < self.loss:
+            self.dropped += 1
+            return
+        delay = self.latency + (self._rng.uniform(0, self.jitter) if self.jitter else 0.0)
+        heapq.heappush(self._queue, Packet(t + delay, seq, t, np.asarray(nu, float)))
+
+    def receive(self, t: float) -> list[Packet]:
+        """Packets that have arrived by time ``t`` (in arrival order)."""
+        out = []
+        while self._queue and self._queue[0].arrival <= t + 1e-12:
+            out.append(heapq.heappop(self._queue))
+        self.delivered += len(out)
+        return out
+
+
+class Watchdog:
+    """Declares the link lost after ``timeout`` seconds without a packet.
+
+    Example:
+        >>> w = Watchdog(timeout=0.2); w.feed(1.0)
+        >>> w.check(1.1), w.check(1.25), w.fired_at
+        (False, True, 1.25)
+    """
+
+    def __init__(self, timeout: float = 0.2) -> None:
+        if timeout <= 0:
+            raise ValueError("watchdog timeout must be positive")
+        self.timeout = float(timeout)
+        self.last: float | None = None
+        self.fired_at: float | None = None
+
+    def feed(self, t: float) -> None:
+        self.last = float(t)
+
+    def check(self, t: float) -> bool:
+        """True (once fired, always) when armed and silent for longer than ``timeout``."""
+        if self.fired_at is None and self.last is not None and t - self.last > self.timeout:
+            self.fired_at = float(t)
+        return self.fired_at is not None
+
+
+class TeleOperator:
+    """A remote operator tracing an intended path (K, 2) sampled every ``dt``.
+
+    At each 20 Hz tick the operator sends a master-side velocity
+    ν = (v_ref + k_fb (p_ref − p_seen)) / γ, where v_ref is the chord velocity to the next
+    sample of the path (so that executing it for one period lands on that sample) and
+    ``p_seen`` is the pen position seen on the (delayed) video; the robot executes γ ν.
+    ``speed`` scales the drawing speed.
+
+    Example:
+        >>> op = TeleOperator([[0.0, 0.0], [0.01, 0.0], [0.02, 0.0]], dt=0.05, gain=10.0)
+        >>> op.command(0.05, [0.01, 0.0]).round(4).tolist()
+        [0.02, 0.0]
+    """
+
+    def __init__(self, path, dt: float = 0.05, gain: float = 10.0, feedback: float = 2.0,
+                 speed: float = 1.0) -> None:
+        self.path = np.asarray(path, float)
+        self.dt = float(dt) / float(speed)
+        self.gain = float(gain)
+        self.feedback = float(feedback)
+        chord = np.diff(self.path, axis=0) / self.dt
+        self.vel = np.vstack([chord, np.zeros((1, self.path.shape[1]))])
+
+    @property
+    def duration(self) -> float:
+        return (len(self.path) - 1) * self.dt
+
+    def reference(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """Where the operator means the pen to be at time ``t``, and how fast (each (2,))."""
+        x = np.clip(t / self.dt, 0, len(self.path) - 1)
+        i = min(int(x), len(self.path) - 2)
+        s = x - i
+        p = (1 - s) * self.path[i] + s * self.path[i + 1]
+        v = self.vel[i] if x < len(self.path) - 1 else self.vel[-1]
+        return p, v
+
+    def command(self, t: float, p_seen) -> np.ndarray:
+        """Master velocity ν (2,) at time ``t`` given the seen pen position (2,)."""
+        p, v = self.reference(t)
+        return (v + self.feedback * (p - np.asarray(p_seen, float)[:2])) / self.gain
+
+
+class HandDrag:
+    """A hand pulling the pen tip along a path (K, 2) (board frame), then letting go.
+
+    The hand is a spring–damper to a point moving along the path: F = k (p_ref − p) +
+    d (v_ref − v), clipped to ``max_force``; zero after ``release_time``.
+
+    Example:
+        >>> hand = HandDrag([[0.0, 0.0], [0.01, 0.0]], dt=0.05, release_time=1.0)
+        >>> hand.force(2.0, [0.0, 0.0], [0.0, 0.0]).tolist()
+        [0.0, 0.0]
+    """
+
+    def __init__(self, path, dt: float = 0.05, release_time: float | None = None,
+                 stiffness: float = 400.0, damping: float = 20.0, max_force: float = 20.0,
+                 speed: float = 1.0) -> None:
+        self.op = TeleOperator(path, dt, gain=1.0, feedback=0.0, speed=speed)
+        self.release_time = self.op.duration if release_time is None else float(release_time)
+        self.k, self.d, self.max_force = float(stiffness), float(damping), float(max_force)
+
+    def force(self, t: float, p, v) -> np.ndarray:
+        """Planar force (2,) N on the pen at time ``t`` for pen position / velocity (2,)."""
+        if t >= self.release_time:
+            return np.zeros(2)
+        p_r, v_r = self.op.reference(t)
+        f = self.k * (p_r - np.asarray(p)[:2]) + self.d * (v_r - np.asarray(v)[:2])
+        n = float(np.hypot(*f))
+        return f if n <= self.max_force else f * (self.max_force / n)
+
+
+class ReleaseDetector:
+    """Detects the operator letting go from the estimated external force on the pen.
+
+    τ_ext = M q̈ + h − τ (q̈ by finite differences), F_ext = (Jᵀ)⁺ τ_ext, low-pass filtered;
+    the pen is *held* once |F_xy| > ``on`` and *released* when it stays below ``off`` for
+    ``dwell`` seconds.
+
+    Example:
+        >>> det = ReleaseDetector(dt=1e-3)
+        >>> det.held, det.released_at
+        (False, None)
+    """
+
+    def __init__(self, dt: float = 1e-3, on: float = 1.0, off: float = 0.3,
+                 dwell: float = 0.03, cutoff_hz: float = 30.0) -> None:
+        self.dt = float(dt)
+        self.on, self.off, self.dwell = float(on), float(off), float(dwell)
+        self.alpha = 1.0 - np.exp(-2 * np.pi * cutoff_hz * self.dt)
+        self.force = np.zeros(3)
+        self.held = False
+        self.released_at: float | None = None
+        self._below = 0.0
+        self._prev = None
+
+    def update(self, t: float, M, J, h, dq, tau_applied, planar_axes) -> bool:
+        """Feed one control step (the model at the step's start and the torque applied during
+        it); returns True once the release has been detected.
+
+        The acceleration over a step is only known at the next one, so each call closes the
+        previous step: τ_ext,k−1 = M_k−1 (q̇_k − q̇_k−1)/dt + h_k−1 − τ_k−1.
+        ``planar_axes`` (3, 2): world directions of the board's u, v axes.
+        """
+        if self._prev is not None:
+            M0, J0, h0, dq0, tau0 = self._prev
+            tau_ext = M0 @ ((dq - dq0) / self.dt) + h0 - tau0
+            f = np.linalg.lstsq(J0[:3].T, tau_ext, rcond=None)[0]
+            self.force += self.alpha * (f - self.force)
+        self._prev = (M, J, h, np.array(dq), np.array(tau_applied))
+        f_xy = float(np.linalg.norm(self.force @ planar_axes))
+        if not self.held:
+            self.held = f_xy > self.on
+        elif self.released_at is None:
+            self._below = self._below + self.dt if f_xy < self.off else 0.0
+            if self._below >= self.dwell:
+                self.released_at = float(t)
+        return self.released_at is not None

@@ -21,6 +21,7 @@ gui:                      # p2a.gui.GuiConfig
   board_size: 0.2         # m, square, centred at the origin
   pen_speed: 0.04         # m/s: strokes are resampled to pen_speed * dt spacing
   dt: 0.05                # s: 20 Hz input rate
+  relative_speed: false   # true: prompt resampled at pen_speed x its scale found (docs/gui.md)
   live_rate: 20.0         # Hz: most live prediction updates while drawing a prompt
   live_max_steps: 80      # rollout guard while drawing
   max_steps: null         # rollout guard after the pen is lifted (null: the model's)

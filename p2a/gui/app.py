@@ -220,6 +220,8 @@ class DrawingApp:
             self._live_samples = 0
             self._next_live = 0.0
             self.set_status("drawing a prompt")
+        if self.drawing is not None:
+            self.view.start_fast()
         self._draw_stroke()
 
     def on_motion(self, event) -> None:
@@ -239,6 +241,7 @@ class DrawingApp:
         if event.inaxes is self.view.board and event.xdata is not None:
             s.add(event.xdata, event.ydata)
         self.drawing = None
+        self.view.stop_fast()
         pts = s.points(self.cfg.pen_speed, self.cfg.dt)
         if s.kind == "demo":
             if len(pts) < 2:
@@ -282,9 +285,7 @@ class DrawingApp:
         pend = s if s is not None and s.kind == "demo" else self.pending
         prm = s if s is not None and s.kind == "prompt" else self.prompt
         self.view.set_line(self.view.pending, None if pend is None else pend.raw_array)
-        self.view.set_line(
-            self.view.prompt, None if prm is None else prm.points(cfg.pen_speed, cfg.dt)
-        )
+        self.view.set_line(self.view.prompt, None if prm is None else prm.points(cfg.pen_speed, cfg.dt))
 
     # ------------------------------------------------------------------ prediction
     def _live_update(self) -> None:
@@ -298,6 +299,7 @@ class DrawingApp:
             return
         self._live_samples = n
         took = self.update_completion(final=False, stroke=s)
+        self.view.redraw(full=True)  # the panel and info changed too
         self._next_live = time.perf_counter() + max(1.0 / self.cfg.live_rate, took)
 
     def update_completion(self, final: bool = True, stroke: Stroke | None = None) -> float:
@@ -307,10 +309,10 @@ class DrawingApp:
             self.completion = None
             self._show_completion()
             return 0.0
-        pts = stroke.points(self.cfg.pen_speed, self.cfg.dt)
         steps = self.cfg.max_steps if final else self.cfg.live_max_steps
         t0 = time.perf_counter()
         try:
+            pts, speed = self._prompt_points(stroke)
             comp = self.completer.complete(
                 pts,
                 steps,
@@ -323,6 +325,8 @@ class DrawingApp:
             self._show_completion()
             self.set_status(str(exc), error=True)
             return time.perf_counter() - t0
+        if speed != 1.0:
+            comp.notes.append(f"prompt sampled at {speed:.2f} x pen speed (its scale)")
         self.completion = comp
         self._show_completion()
         cls = comp.classification
@@ -332,6 +336,31 @@ class DrawingApp:
             f"({comp.prediction.stop_reason})" + ("" if final else " ...")
         )
         return time.perf_counter() - t0
+
+    def _prompt_points(self, stroke: Stroke) -> tuple[np.ndarray, float]:
+        """The prompt as a trajectory, and the pen-speed factor used.
+
+        With ``relative_speed`` the prompt is resampled at ``pen_speed`` times the scale the
+        recognised skill's alignment finds (two passes), so a prompt drawn at 70 % size is
+        sampled like a 70 % copy of its demo rather than 1/0.7 times more densely.
+        """
+        cfg = self.cfg
+        pts = stroke.points(cfg.pen_speed, cfg.dt)
+        need = self.completer.required_prompt()
+        if not cfg.relative_speed or not self.library.names or len(pts) < need:
+            return pts, 1.0
+        best, factor = pts, 1.0
+        for _ in range(2):
+            lam = self.completer.scale_for(best)
+            if lam is None or not 0.05 < lam < 20.0:
+                break
+            if abs(lam - factor) < 1e-3 * factor:
+                break
+            trial = stroke.points(cfg.pen_speed * lam, cfg.dt)
+            if len(trial) < need:
+                break
+            best, factor = trial, lam
+        return best, factor
 
     def _show_completion(self) -> None:
         comp = self.completion
@@ -401,9 +430,7 @@ class DrawingApp:
             raise ValueError("no demo to train: draw one with the left mouse first")
         demo = self.pending.points(self.cfg.pen_speed, self.cfg.dt)
         if len(demo) < self.cfg.min_demo:
-            raise ValueError(
-                f"demo too short: {len(demo)} of {self.cfg.min_demo} samples; draw a longer one"
-            )
+            raise ValueError(f"demo too short: {len(demo)} of {self.cfg.min_demo} samples; draw a longer one")
         name = self.current
         self._add_skill(name, demo)
         self.pending = None
@@ -441,9 +468,7 @@ class DrawingApp:
         """Start teaching another skill (a second ``n`` discards an untrained demo)."""
         if self.pending is not None and not self._discard_armed:
             self._discard_armed = True
-            raise ValueError(
-                f"the demo of '{self.current}' is not trained: t trains it, n again discards it"
-            )
+            raise ValueError(f"the demo of '{self.current}' is not trained: t trains it, n again discards it")
         self.pending = None
         self._discard_armed = False
         self.current = self._auto_name()
@@ -456,9 +481,7 @@ class DrawingApp:
         self._rename_status()
 
     def _rename_status(self) -> None:
-        self.set_status(
-            f"rename '{self.current}' to: {self.rename_buffer}_   (Enter: ok, Esc: cancel)"
-        )
+        self.set_status(f"rename '{self.current}' to: {self.rename_buffer}_   (Enter: ok, Esc: cancel)")
 
     def _rename_key(self, key: str) -> None:
         if key == "escape":

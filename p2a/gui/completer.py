@@ -71,6 +71,18 @@ class Completer:
         except (KeyError, ValueError):
             return None
 
+    def scale_for(self, prompt) -> float | None:
+        """The scale (prompt / demo) the best-matching skill's alignment finds, or None."""
+        if not self.names:
+            return None
+        skill = self.library.classify(prompt).skill
+        model = self.skill_model(skill)
+        align = getattr(model, "align", None)
+        if not callable(align):
+            return None
+        scale = float(align(prompt).transform.scale)
+        return scale if np.isfinite(scale) else None
+
     def forget(self, name: str | None = None) -> None:
         """Drop cached baseline fits (of one skill, or all)."""
         for key in [k for k in self._cache if name is None or k[0] == name]:
@@ -84,9 +96,7 @@ class Completer:
         hit = self._cache.get(key)
         if hit is not None and hit[0] == stamp:
             return hit[1]
-        model = (
-            CartesianGP(window=self.baseline_window) if kind == "baseline" else ProcrustesReplay()
-        )
+        model = CartesianGP(window=self.baseline_window) if kind == "baseline" else ProcrustesReplay()
         model.fit(demo)
         self._cache[key] = (stamp, model)
         return model
@@ -120,9 +130,7 @@ class Completer:
         if demo is not None and (baseline or replay):
             if baseline:
                 try:
-                    out.baseline = self._fitted("baseline", skill, demo).predict(
-                        prompt, max_steps=horizon
-                    )
+                    out.baseline = self._fitted("baseline", skill, demo).predict(prompt, max_steps=horizon)
                 except ValueError as exc:
                     out.notes.append(f"baseline: {exc}")
             if replay:

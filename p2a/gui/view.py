@@ -87,17 +87,13 @@ class BoardView:
         self.pending = line(color=col["demo"], lw=2.2, solid_capstyle="round", zorder=4)
         self.prompt = line(color=col["prompt"], lw=2.6, solid_capstyle="round", zorder=6)
         self.completion = line(color=col["completion"], lw=2.0, ls="--", zorder=5)
-        self.band = Polygon(
-            np.zeros((0, 2)), closed=True, fc=col["band"], ec="none", alpha=0.18, zorder=3
-        )
+        self.band = Polygon(np.zeros((0, 2)), closed=True, fc=col["band"], ec="none", alpha=0.18, zorder=3)
         ax.add_patch(self.band)
         self.stop = line(color=col["stop"], marker="X", ms=10, ls="none", zorder=7)
         self.baseline = line(color=col["baseline"], lw=1.6, ls=":", zorder=5)
         self.replay = line(color=col["replay"], lw=1.6, ls="-.", zorder=5)
         self.aligned_demo = line(color=col["alignment"], lw=1.0, ls=(0, (1, 2)), zorder=3)
-        self.checkpoints = line(
-            color=col["alignment"], marker="o", mfc="none", ms=7, ls="none", zorder=7
-        )
+        self.checkpoints = line(color=col["alignment"], marker="o", mfc="none", ms=7, ls="none", zorder=7)
         self.partners = line(color=col["alignment"], marker="+", ms=9, ls="none", zorder=7)
         self.heading = ax.annotate(
             "",
@@ -118,6 +114,9 @@ class BoardView:
             weight="bold",
             zorder=9,
         )
+        self.dynamic = [self.pending, self.prompt, self.completion, self.band, self.stop, self.skill_label]
+        self._fast, self._bg = False, None
+        self.fig.canvas.mpl_connect("draw_event", self._on_draw)
         handles = [
             Line2D([], [], color=col["demo"], lw=2, label="demo"),
             Line2D([], [], color=col["prompt"], lw=2.4, label="prompt"),
@@ -213,9 +212,7 @@ class BoardView:
         if demo is not None:
             demo = np.asarray(demo)
             self.set_line(self.aligned_demo, T.apply(demo))
-            pairs = [
-                p for p in info.get("checkpoints", []) or [] if np.ndim(p) == 1 and len(p) == 2
-            ]
+            pairs = [p for p in info.get("checkpoints", []) or [] if np.ndim(p) == 1 and len(p) == 2]
             try:
                 ci = np.array([int(a) for a, _ in pairs], dtype=int)
                 pj = np.array([int(b) for _, b in pairs], dtype=int)
@@ -294,7 +291,47 @@ class BoardView:
         """Whether the canvas is on screen (TkAgg, QtAgg, ...) rather than Agg/PDF/SVG."""
         return getattr(self.fig.canvas, "required_interactive_framework", None) is not None
 
-    def redraw(self, force: bool = False) -> None:
-        """Ask for a redraw; off screen (Agg) nothing is shown, so only ``force`` draws."""
+    # ------------------------------------------------------------------ drawing
+    def start_fast(self) -> None:
+        """While a stroke is drawn, repaint only the board's moving parts (blitting).
+
+        Used on interactive canvases that can blit (TkAgg, QtAgg); a no-op elsewhere.
+        """
+        canvas = self.fig.canvas
+        if self._fast or not (self.interactive and getattr(canvas, "supports_blit", False)):
+            return
+        for a in self.dynamic:
+            a.set_animated(True)
+        self._fast, self._bg = True, None
+        canvas.draw_idle()  # the draw_event captures the background
+
+    def stop_fast(self) -> None:
+        if not self._fast:
+            return
+        for a in self.dynamic:
+            a.set_animated(False)
+        self._fast, self._bg = False, None
+        self.fig.canvas.draw_idle()
+
+    def _on_draw(self, event) -> None:
+        if self._fast:
+            self._bg = self.fig.canvas.copy_from_bbox(self.fig.bbox)
+            for a in self.dynamic:
+                self.fig.draw_artist(a)
+
+    def redraw(self, force: bool = False, full: bool = False) -> None:
+        """Ask for a redraw; off screen (Agg) nothing is shown, so only ``force`` draws.
+
+        While a stroke is drawn (``start_fast``) only the moving parts are repainted, unless
+        ``full`` (e.g. the library panel changed).
+        """
+        canvas = self.fig.canvas
+        if self._fast and not full:
+            if self._bg is not None:
+                canvas.restore_region(self._bg)
+                for a in self.dynamic:
+                    self.fig.draw_artist(a)
+                canvas.blit(self.fig.bbox)
+            return
         if force or self.interactive:
-            self.fig.canvas.draw_idle()
+            canvas.draw_idle()

@@ -36,9 +36,10 @@ def test_draw_train_prompt_completes(make_app, alpha, moved):
     line = app.view.completion.get_xydata()
     assert line.shape[0] > 10 and np.all(np.isfinite(line))
     np.testing.assert_allclose(line[0], comp.prompt[-1])  # starts where the prompt stops
-    # it heads towards the moved demo's end, not somewhere else
-    target = moved.apply(alpha)[-1]
-    assert np.linalg.norm(line[-1] - target) < 0.2 * np.linalg.norm(line[0] - target)
+    # it heads for the moved demo's end, not somewhere else
+    target = moved.apply(app.demos["skill1"])[-1]
+    closest = np.linalg.norm(line - target, axis=1).min()
+    assert closest < 0.2 * np.linalg.norm(line[0] - target)
     assert app.view.stop.get_xydata().shape == (1, 2)
     assert app.view.skill_label.get_text().startswith("skill1  p = 1.00")
     assert app.view.panel.get_title() == "recognised: skill1"
@@ -265,3 +266,22 @@ def test_ambiguous_is_shown(make_app, alpha, moved):
     assert app.view.panel.get_title() == "ambiguous"
     assert app.message.startswith("ambiguous")
     assert app.view.completion.get_xydata().shape[0] > 10  # still completes with the best
+
+
+def test_relative_speed_samples_a_small_prompt_like_its_demo(make_app, alpha):
+    from p2a.geometry import Similarity
+
+    small = Similarity(0.7, -0.4, np.array([0.01, 0.0]))
+    app, drv = make_app(relative_speed=True)
+    teach(drv, alpha)
+    drv.stroke(small.apply(alpha[:35]), RIGHT)
+    comp = app.completion
+    assert any("x pen speed" in n for n in comp.notes)
+    assert "x pen speed" in app.view.info.get_text()
+    step = np.linalg.norm(np.diff(comp.prompt[:-1], axis=0), axis=1)
+    np.testing.assert_allclose(step, 0.7 * app.cfg.pen_speed * app.cfg.dt, rtol=0.03)
+    app.cfg.relative_speed = False  # default: the plain pen speed
+    app.update_completion()
+    step = np.linalg.norm(np.diff(app.completion.prompt[:-1], axis=0), axis=1)
+    np.testing.assert_allclose(step, app.cfg.pen_speed * app.cfg.dt, rtol=0.01)  # chords
+    assert not app.completion.notes

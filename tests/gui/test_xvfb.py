@@ -52,11 +52,13 @@ SCRIPT = textwrap.dedent(
 
     def stroke(pts, button):
         mouse("button_press_event", pts[0], button)
+        assert app.view._fast == canvas.supports_blit  # blitting while drawing
         for i, p in enumerate(pts[1:]):
             mouse("motion_notify_event", p, button)
             if i % 10 == 0:
                 plt.pause(0.001)  # let the window's event loop run, as while drawing
         mouse("button_release_event", pts[-1], button)
+        assert not app.view._fast
 
     def key(k):
         canvas.callbacks.process("key_press_event", KeyEvent("key_press_event", canvas, k))
@@ -142,4 +144,6 @@ def test_real_window_under_xvfb(backend, tmp_path, xvfb_display):
     )
     assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-4000:]
     assert "OK" in res.stdout
+    if os.environ.get("P2A_KEEP_SCREENSHOT"):
+        shutil.copy(shot, os.environ["P2A_KEEP_SCREENSHOT"])
     assert shot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

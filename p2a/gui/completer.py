@@ -75,12 +75,11 @@ class Completer:
         """The scale (prompt / demo) the best-matching skill's alignment finds, or None."""
         if not self.names:
             return None
-        skill = self.library.classify(prompt).skill
-        model = self.skill_model(skill)
-        align = getattr(model, "align", None)
-        if not callable(align):
-            return None
-        scale = float(align(prompt).transform.scale)
+        cls = self.library.classify(prompt)
+        found = getattr(cls, "alignments", {}).get(cls.skill)
+        if found is None:
+            found = self.skill_model(cls.skill).align(prompt)
+        scale = float(found.transform.scale)
         return scale if np.isfinite(scale) else None
 
     def forget(self, name: str | None = None) -> None:
@@ -117,13 +116,10 @@ class Completer:
         if len(prompt) < need:
             raise ValueError(f"prompt too short: {len(prompt)} of {need} samples, keep drawing")
         lib = self.library
-        cls = lib.classify(prompt)
-        skill = cls.skill
-        model = self.skill_model(skill)
-        if model is not None and hasattr(model, "predict"):  # no second classification
-            pred = model.predict(prompt, max_steps=max_steps)
-        else:
-            skill, pred = lib.complete(prompt, max_steps=max_steps)
+        skill, pred = lib.complete(prompt, max_steps=max_steps)  # classifies once
+        cls = pred.info.get("classification") if isinstance(pred.info, dict) else None
+        if cls is None:
+            cls = lib.classify(prompt)
         out = Completion(prompt, skill, cls, pred)
         horizon = max(len(pred.positions), 1)
         demo = None if demos is None else demos.get(skill)

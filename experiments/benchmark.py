@@ -73,8 +73,17 @@ def gallery_ids(cases, cfg: DictConfig) -> list[str]:
     return ids
 
 
-def run(cfg: DictConfig, out: Path) -> dict:
-    """The benchmark job body (separate from Hydra so tests and notebooks can call it)."""
+def variant_of(choices: dict) -> str:
+    """``"alignment=paper,kernel=rbf_trained"`` for the kernel / alignment groups chosen."""
+    return ",".join(f"{g}={choices[g]}" for g in ("alignment", "kernel") if choices.get(g))
+
+
+def run(cfg: DictConfig, out: Path, variant: str = "") -> dict:
+    """The benchmark job body (separate from Hydra so tests and notebooks can call it).
+
+    ``variant`` (e.g. ``"kernel=rbf_trained"``) is appended to the method's name and label,
+    so variants of one model stay apart when jobs are merged.
+    """
     from p2a.bench.cases import skill_library_demos
     from p2a.bench.runner import build_library, run_classification, run_completion
     from p2a.bench.summary import write_csv, write_json, write_report
@@ -82,6 +91,9 @@ def run(cfg: DictConfig, out: Path) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     limits = _limit_threads(cfg.threads)
     method = instantiate(cfg.model)
+    if variant:
+        method.name = f"{method.name}[{variant}]"
+        method.label = f"{method.label} [{variant}]"
     (out / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
     write_json(out / "method.json", method.describe())
 
@@ -127,8 +139,9 @@ def run(cfg: DictConfig, out: Path) -> dict:
 
 @hydra.main(config_path="../conf", config_name="benchmark", version_base=None)
 def main(cfg: DictConfig) -> float:
-    out = Path(HydraConfig.get().runtime.output_dir)
-    return run(cfg, out)["median_shape_error"]
+    hc = HydraConfig.get()
+    variant = variant_of(dict(hc.runtime.choices))
+    return run(cfg, Path(hc.runtime.output_dir), variant)["median_shape_error"]
 
 
 if __name__ == "__main__":

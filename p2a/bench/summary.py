@@ -107,9 +107,15 @@ def stats(values) -> dict:
 
 
 def methods_in(rows) -> list[str]:
+    """Methods present, in table order; a variant ``name[...]`` follows its base method."""
     present = {r["method"] for r in rows}
-    first = [m for m in METHOD_ORDER if m in present]
-    return first + sorted(present - set(first))
+
+    def key(m):
+        base = m.split("[", 1)[0]
+        rank = METHOD_ORDER.index(base) if base in METHOD_ORDER else len(METHOD_ORDER)
+        return (rank, base, m != base, m)
+
+    return sorted(present, key=key)
 
 
 def _labels(rows) -> dict[str, str]:

@@ -128,3 +128,15 @@ def test_slurm_launcher_composes_when_submitit_is_installed():
     cfg = _cfg(["hydra/launcher=slurm"], hydra_cfg=True)
     assert "submitit" in cfg.hydra.launcher._target_.lower()
     assert cfg.hydra.launcher.cpus_per_task == 2
+
+
+def test_variants_get_their_own_method_name():
+    from experiments.benchmark import variant_of
+
+    assert variant_of({"model": "geogp", "kernel": None, "alignment": None}) == ""
+    assert variant_of({"kernel": "rbf_trained", "alignment": "paper"}) == \
+        "alignment=paper,kernel=rbf_trained"
+    from p2a.bench.summary import methods_in
+
+    rows = [{"method": m} for m in ("dmp", "geogp[kernel=x]", "geogp", "geogp_paper", "zz")]
+    assert methods_in(rows) == ["geogp_paper", "geogp", "geogp[kernel=x]", "dmp", "zz"]

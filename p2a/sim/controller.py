@@ -233,3 +233,4 @@ def _get_law(script: bool):
     if _law_scripted is None:
         _law_scripted = _scripted(_law)
     return _law_scripted
+

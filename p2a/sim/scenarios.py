@@ -189,6 +189,7 @@ def run_passive(scenario=None, sim=None, model=None, frame_hook=None) -> Takeove
         p_d = world.desired.copy()
         k = 0
         t_end = t_start + op.duration + 2 * sc["watchdog_timeout"] + 1.0
+        rec_k = None   # the robot samples its path at 20 Hz from the first command's arrival
         while world.t < t_end:
             t = world.t
             if k % tick == 0:
@@ -196,14 +197,16 @@ def run_passive(scenario=None, sim=None, model=None, frame_hook=None) -> Takeove
                 delay = ch.latency  # the operator watches a video as delayed as the channel
                 p_seen = next((p for (ts, p) in reversed(seen) if ts <= t - delay), seen[0][1])
                 if t - t_start <= op.duration:
-                    ch.send(t, op.command(t - t_start, p_seen))
-                if cmd is not None and t - cmd.arrival <= ttl and world.board.touching(
-                        world.robot.pen_pose()[0]):
-                    prompt.append(world.measured_uv())
+                    ch.send(t, op.command(t - t_start, p_seen, lag=2 * delay))
             for pkt in ch.receive(t):
                 if pkt.seq > last_seq:
                     cmd, last_seq = pkt, pkt.seq
                 dog.feed(t)
+                if rec_k is None:
+                    rec_k = k
+            if (rec_k is not None and (k - rec_k) % tick == 0 and cmd is not None
+                    and t - cmd.arrival <= ttl and world.board.touching(world.robot.pen_pose()[0])):
+                prompt.append(world.measured_uv())
             nu = gain * cmd.nu if (cmd is not None and t - cmd.arrival <= ttl) else np.zeros(2)
             nxt = p_d[:2] + nu * world.dt
             if not world.board.in_workspace(nxt)[0]:

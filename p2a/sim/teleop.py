@@ -104,7 +104,8 @@ class TeleOperator:
     At each 20 Hz tick the operator sends a master-side velocity
     ν = (v_ref + k_fb (p_ref − p_seen)) / γ, where v_ref is the chord velocity to the next
     sample of the path (so that executing it for one period lands on that sample) and
-    ``p_seen`` is the pen position seen on the (delayed) video; the robot executes γ ν.
+    ``p_seen`` is the pen position seen on the (delayed) video, compared with where the pen
+    was meant to be one round trip earlier; the robot executes γ ν.
     ``speed`` scales the drawing speed.
 
     Example:
@@ -135,10 +136,14 @@ class TeleOperator:
         v = self.vel[i] if x < len(self.path) - 1 else self.vel[-1]
         return p, v
 
-    def command(self, t: float, p_seen) -> np.ndarray:
-        """Master velocity ν (2,) at time ``t`` given the seen pen position (2,)."""
-        p, v = self.reference(t)
-        return (v + self.feedback * (p - np.asarray(p_seen, float)[:2])) / self.gain
+    def command(self, t: float, p_seen, lag: float = 0.0) -> np.ndarray:
+        """Master velocity ν (2,) at time ``t`` given the seen pen position (2,).
+
+        ``lag``: the round trip (command latency + video delay) the operator allows for,
+        i.e. ``p_seen`` is compared with where the pen was meant to be ``lag`` s ago."""
+        _, v = self.reference(t)
+        p_then, _ = self.reference(t - lag)
+        return (v + self.feedback * (p_then - np.asarray(p_seen, float)[:2])) / self.gain
 
 
 class HandDrag:

@@ -1,0 +1,19 @@
+# Active takeover (paper §IV-C): the operator drags the compliant arm along the start of a
+# skill and lets go; the skill is classified from the library and completed.
+name: active
+library:                     # skill name -> where its demonstration's centroid sits (u, v)
+  alpha: [-0.2, 0.02]
+  s: [-0.06, 0.0]
+skill: s                     # the skill the operator starts
+draw_demo: false
+intended: {scale: 1.2, angle_deg: -15.0, at: [0.15, 0.0]}
+release_fraction: 0.45       # the hand lets go after this fraction of the drawing time
+hand: {stiffness: 400.0, damping: 20.0, max_force: 20.0, speed: 1.0}
+release: {on: 1.0, off: 0.3, dwell: 0.03}   # N, N, s on the estimated external force
+release_timeout: 1.0         # give up (hold) if no release is detected this long after it
+sample_dt: 0.05
+max_std: null
+blend_samples: 10
+hold_time: 1.0
+ramp: 0.3
+truncate: null

@@ -1,0 +1,27 @@
+# The simulated world (p2a.sim.world.WorldConfig). Gains measured on this Panda model
+# (docs: DESIGN.md §4): rotational damping much above ~2 N·m·s/rad is unstable at 1 kHz.
+gui: false              # true: open the PyBullet window and draw the ink live
+realtime: false         # with gui: sleep so that the simulation runs in real time
+dt: 0.001               # 1 kHz torque control
+threads: 1              # torch intra-op threads (tiny tensors: 1 is fastest)
+board:
+  centre: [0.5, 0.0, 0.15]   # world position of the writing surface's centre (m)
+  size: [0.6, 0.4]           # along u (world y), along v (world -x)
+  margin: 0.02               # targets are clipped this far inside the edges
+  touch_tolerance: 0.001     # the pen inks while |height| <= this (geometric contact)
+robot:
+  pen_offset: 0.16           # hand frame -> pen tip along the hand z axis (m)
+  joint_noise: 1.0e-4        # bound of the joint-measurement noise (rad)
+  seed: 0
+controller:
+  K: [1500.0, 1500.0, 1500.0, 40.0, 40.0, 40.0]   # N/m x3, N·m/rad x3
+  D: [80.0, 80.0, 80.0, 2.0, 2.0, 2.0]            # N·s/m x3, N·m·s/rad x3
+  K_null: 10.0
+  D_null: 1.0
+  script: true               # TorchScript the per-step law (same numbers, less overhead)
+compliant:                   # hand guiding: no stiffness along the board, pen held on it
+  K: [0.0, 0.0, 1500.0, 40.0, 40.0, 40.0]
+  D: [25.0, 25.0, 80.0, 2.0, 2.0, 2.0]
+ink_spacing: 0.0002          # ink points closer than this are merged (m)
+settle: 0.3                  # hold after placing the arm / after each path (s)
+travel: {lift: 0.02, speed: 0.08}

@@ -1,0 +1,127 @@
+"""The task-space impedance controller on the simulated Panda."""
+
+import numpy as np
+import pytest
+import torch
+from scipy.spatial.transform import Rotation
+
+from p2a.sim import PANDA_TORQUE_LIMITS, orientation_error
+from p2a.sim.reference import PathReference
+
+
+def _random_state(world, seed=0):
+    rng = np.random.default_rng(seed)
+    r = world.robot
+    q = r.q_home + rng.normal(0, 0.15, 7)
+    dq = rng.normal(0, 0.3, 7)
+    world.sim.reset_joints(r.body, r.joints, list(q) + [0.01, 0.01], list(dq) + [0, 0])
+    r.model()
+    return r.model()
+
+
+def test_jacobian_matches_link_velocity(world):
+    """PyBullet's Jacobian point convention: J q̇ equals the pen tip's finite-difference velocity."""
+    r = world.robot
+    q = r.q_home + 0.1
+    dq = np.linspace(-0.3, 0.3, 7)
+    eps = 2e-3  # link poses come back as float32: keep the step large
+    p_plus = r.forward_kinematics(q + eps * dq)[0]
+    p_minus = r.forward_kinematics(q - eps * dq)[0]
+    world.sim.reset_joints(r.body, r.joints, list(q) + [0.01, 0.01])
+    m = r.model()
+    np.testing.assert_allclose(m.J[:3] @ dq, (p_plus - p_minus) / (2 * eps), atol=5e-5)
+    np.testing.assert_allclose(m.p, r.forward_kinematics(q)[0], atol=1e-7)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_orientation_error_matches_scipy(seed):
+    rng = np.random.default_rng(seed)
+    R_d = Rotation.random(random_state=seed).as_matrix()
+    rotvec = rng.normal(size=3)
+    rotvec *= rng.uniform(0.05, 2.5) / np.linalg.norm(rotvec)
+    R = R_d @ Rotation.from_rotvec(rotvec).as_matrix()
+    phi = orientation_error(torch.from_numpy(R), torch.from_numpy(R_d)).numpy()
+    # independent: R_dᵀR = Rot(u, θ) ⇒ ½(R_dᵀR − RᵀR_d)^∨ = sin θ · u
+    rv = Rotation.from_matrix(R_d.T @ R).as_rotvec()
+    theta = np.linalg.norm(rv)
+    np.testing.assert_allclose(phi, np.sin(theta) * rv / theta, atol=1e-12)
+
+
+def test_fast_law_equals_literal_law(world):
+    m = _random_state(world)
+    R_d = Rotation.from_rotvec([0.05, -0.1, 0.02]).as_matrix() @ m.R
+    ctrl = world.ctrl
+    ctrl.torque_limits = np.full(7, 1e9)
+    args = (m, m.p + [0.01, -0.02, 0.005], R_d, np.array([0.05, 0.0, 0.01]), np.array([0.2, -0.1, 0]))
+    literal = ctrl.terms(*args).tau.numpy()
+    np.testing.assert_allclose(ctrl.torque(*args), literal, rtol=1e-10, atol=1e-10)
+
+
+def test_null_space_torque_does_not_move_task_frame(world):
+    m = _random_state(world, seed=3)
+    t = world.ctrl.terms(m, m.p, m.R)
+    M, J = torch.from_numpy(m.M), torch.from_numpy(m.J)
+    tau0 = torch.from_numpy(np.random.default_rng(0).normal(0, 5.0, 7))
+    # task acceleration caused by N τ0 (dynamically consistent: J M⁻¹ N = 0)
+    acc = J @ torch.linalg.solve(M, t.N @ tau0)
+    assert float(acc.abs().max()) < 1e-9 * float(tau0.abs().max())
+    # and in simulation: gravity compensation + a strong null-space torque moves the joints
+    # but not the pen
+    r = world.robot
+    world.sim.reset_joints(r.body, r.joints, list(r.q_home) + [0.01, 0.01])
+    r._J_prev = None
+    p0 = r.model().p
+    for _ in range(200):
+        m = r.model()
+        tt = world.ctrl.terms(m, p0, m.R)
+        kick = torch.tensor([3.0, 0, 3.0, 0, 0, 0, 0], dtype=torch.float64)
+        N = tt.N.numpy()
+        # the law's task part with zero stiffness = J#ᵀh compensation only, plus N τ0
+        tau = m.J.T @ (tt.J_sharp.T.numpy() @ m.h - tt.Lambda.numpy() @ m.Jdot_dq) + N @ kick.numpy()
+        r.apply(tau)
+        world.sim.step()
+    m = r.model()
+    assert np.abs(m.q - r.q_home).max() > 0.02
+    assert np.linalg.norm(m.p - p0) < 5e-4
+
+
+def test_regulation_holds_within_1mm(world):
+    world.place([0.0, 0.0])
+    target = world.desired + [0.01, -0.01, 0.0]
+    world.ctrl.reset_stats()
+    for _ in range(1200):
+        world.step(target)
+    assert np.linalg.norm(world.pen_board() - target) < 1e-3
+    for _ in range(500):  # and it stays there
+        world.step(target)
+        assert np.linalg.norm(world.pen_board() - target) < 1e-3
+    assert world.ctrl.max_ratio < 1.0
+
+
+def test_circle_tracking_within_goal(world):
+    world.place([0.04, 0.0])
+    th = np.linspace(0, 2 * np.pi, 41)
+    knots = np.column_stack([0.04 * np.cos(th), 0.04 * np.sin(th), np.zeros_like(th)])
+    ref = PathReference(knots, dt=0.05, ramp=0.2, t0=world.t)    # 8 cm circle in ~2 s
+    world.ctrl.reset_stats()
+    err = world.follow(ref, "auto", settle=0.0, track=True)
+    rms_mm = np.sqrt(np.mean(err ** 2)) * 1e3
+    assert rms_mm < 2.0
+    assert world.ctrl.max_ratio < 1.0
+    assert len(world.ink.points("auto")) > 100
+
+
+def test_torque_limits_are_respected_and_reported(world):
+    world.place([0.0, 0.0])
+    world.ctrl.reset_stats()
+    far = world.board.to_world([[0.25, 0.15, 0.2]])[0]
+    sent = []
+    for _ in range(50):
+        m = world.robot.model()
+        tau = world.ctrl.torque(m, far, world.R_d)
+        sent.append(tau)
+        world.robot.apply(tau)
+        world.sim.step()
+    sent = np.array(sent)
+    assert world.ctrl.saturated_steps > 0 and world.ctrl.max_ratio > 1.0
+    assert np.all(np.abs(sent) <= PANDA_TORQUE_LIMITS + 1e-9)

@@ -1,0 +1,87 @@
+"""Channel, watchdog, operators and release detection."""
+
+import numpy as np
+import pytest
+
+from p2a.sim.teleop import Channel, HandDrag, ReleaseDetector, TeleOperator, Watchdog
+
+
+def test_channel_delays_drops_and_cuts():
+    ch = Channel(latency=0.05, loss=0.3, cut_time=1.0, seed=1)
+    for k in range(40):
+        ch.send(k * 0.05, [0.0, 0.0])
+    got = ch.receive(10.0)
+    assert all(p.sent < 1.0 for p in got)
+    assert all(abs(p.arrival - p.sent - 0.05) < 1e-12 for p in got)
+    assert 0 < ch.dropped < 40 and ch.sent == 40
+    assert len(got) < 20
+
+
+def test_channel_rejects_bad_settings():
+    with pytest.raises(ValueError):
+        Channel(loss=1.0)
+    with pytest.raises(ValueError):
+        Watchdog(timeout=0.0)
+
+
+@pytest.mark.parametrize("timeout, loss", [(0.1, 0.0), (0.25, 0.1)])
+def test_watchdog_fires_within_timeout_after_cut(timeout, loss):
+    dt, cut = 1e-3, 0.7
+    ch = Channel(latency=0.04, jitter=0.01, loss=loss, cut_time=cut, seed=0)
+    dog = Watchdog(timeout)
+    last_arrival = None
+    for k in range(3000):
+        t = k * dt
+        if k % 50 == 0:
+            ch.send(t, [0.0, 0.0])
+        for p in ch.receive(t):
+            dog.feed(t)
+            last_arrival = t
+        if dog.check(t):
+            break
+    assert dog.fired_at is not None
+    assert dog.fired_at > cut
+    assert dog.fired_at - last_arrival <= timeout + dt + 1e-9
+    # no false alarm before the cut despite losses (timeout > two lost packets)
+    assert dog.fired_at >= last_arrival + timeout
+
+
+def test_teleoperator_chord_velocity_reaches_the_samples():
+    path = np.array([[0.0, 0.0], [0.01, 0.0], [0.01, 0.02]])
+    op = TeleOperator(path, dt=0.05, gain=10.0, feedback=0.0)
+    nu = op.command(0.05, path[1])
+    np.testing.assert_allclose(path[1] + 10.0 * nu * 0.05, path[2])
+
+
+def test_hand_drag_lets_go():
+    hand = HandDrag([[0.0, 0.0], [0.02, 0.0]], dt=0.05, release_time=0.03, max_force=5.0)
+    f = hand.force(0.01, [0.0, 0.0], [0.0, 0.0])
+    assert 0 < np.linalg.norm(f) <= 5.0 + 1e-12
+    assert np.all(hand.force(0.04, [0.0, 0.0], [0.0, 0.0]) == 0)
+
+
+def test_release_is_detected_in_simulation(world):
+    world.place([0.0, 0.0])
+    world.set_compliant(True)
+    path = np.column_stack([np.linspace(0, 0.03, 21), np.zeros(21)])
+    hand = HandDrag(path, dt=0.05, release_time=0.6)
+    det = ReleaseDetector(dt=world.dt)
+    axes = world.board.R[:, :2]
+    t0 = world.t
+    held_by = None
+    for _ in range(1200):
+        pen = world.pen_board()
+        m = world.last_model
+        v = axes.T @ (m.J[:3] @ m.dq)
+        f = hand.force(world.t - t0, pen[:2], v)
+        m = world.step(np.array([pen[0], pen[1], 0.0]), push_uv=f, phase="prompt")
+        if det.held and held_by is None:
+            held_by = world.t - t0
+        if det.update(world.t, m.M, m.J, m.h, m.dq, world.last_tau, axes):
+            break
+    assert held_by is not None and held_by < 0.3
+    assert det.released_at is not None
+    delay = det.released_at - (t0 + 0.6)
+    assert 0.0 <= delay < 0.1
+    assert world.pen_board()[0] > 0.01          # the hand really moved the compliant arm
+    assert abs(world.pen_board()[2]) < 1e-3     # while the pen stayed on the board

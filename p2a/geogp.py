@@ -42,6 +42,7 @@ class GeoGPConfig:
     alignment: Any = "paper"             # "paper" | "procrustes" | {"name": ..., **params}
     heading_samples: int = 3             # samples in the start-heading chord
     renormalise: bool = False            # put predicted (cos, sin) back on the unit circle
+    retime: bool = False                 # roll out at the demo's pace, return at the prompt's
     stop_tolerance: float = 0.05         # δ_d as a fraction of the demo's largest radius
     stop_at_closest: bool = False        # once inside δ_d, stop at the closest approach to the end
     max_steps_factor: float = 1.5        # max_steps guard = factor × demo length
@@ -71,6 +72,7 @@ PRESETS: dict[str, dict] = {
         "standardise_targets": True,
         "renormalise": True,
         "stop_at_closest": True,
+        "retime": True,
     },
 }
 
@@ -198,22 +200,39 @@ class GeoGP:
         point, so closed shapes that start at their end are not stopped at once. With
         ``stop_at_closest`` the rollout goes on inside the δ_d ball while it still gets closer
         to the end point and stops at the closest approach (the paper stops on entering it).
-        ``max_steps`` (default max_steps_factor × demo length) guards the rollout.
+        ``max_steps`` caps the number of predicted samples; without it the rollout is
+        guarded at max_steps_factor × demo length (demo-pace steps).
+        With ``retime`` a prompt drawn faster or slower than the demo (k prompt samples
+        matched to L demo samples) is resampled to L samples at the demo prefix's arc-length
+        fractions before the rollout, so the GP's windows see the demo's pace, and the
+        prediction is resampled back to the prompt's pace (k/L samples per demo sample).
         ``alignment`` reuses an :class:`~p2a.geometry.Alignment` already found for this
         prompt (as :meth:`SkillLibrary.complete` does after classifying).
         """
         self._require_fit()
         c = self.config
         prompt = self.check_prompt(prompt)
-        if max_steps is None:
-            max_steps = int(np.ceil(c.max_steps_factor * len(self.demo)))
-        max_steps = positive_int(max_steps, "max_steps")
+        guard = int(np.ceil(c.max_steps_factor * len(self.demo)))  # in demo-pace steps
+        if max_steps is not None:
+            max_steps = positive_int(max_steps, "max_steps")
         found = alignment if alignment is not None else self.alignment.align(self.demo, prompt)
         T = found.transform
-        hist = self.frame.encode(T.inverse().apply(prompt))
-        positions, stds, pos_var, reason = self._rollout(hist, T, max_steps, stop)
+        local = T.inverse().apply(prompt)
+        k, L = len(prompt), found.matched_length
+        retimed = c.retime and L >= self.min_prompt
+        rate = k / L if retimed else 1.0
+        if retimed:  # also when k == L: the windows are sensitive to the sampling phase
+            local = _resample_like(local, self.demo[:L])
+        steps = guard if max_steps is None else int(np.ceil(max_steps / rate))
+        hist = self.frame.encode(local)
+        positions, stds, pos_var, reason = self._rollout(hist, T, steps, stop)
+        if retimed:
+            positions, stds, pos_var = _retime(prompt[-1], positions, stds, pos_var, rate)
+        if max_steps is not None and len(positions) > max_steps:  # retiming overshot the cap
+            positions, stds, pos_var = positions[:max_steps], stds[:max_steps], pos_var[:max_steps]
+            reason = "max_steps"
         info = dict(found.info)
-        info.update(residual=found.residual, matched_length=found.matched_length,
+        info.update(residual=found.residual, matched_length=found.matched_length, pace=rate,
                     delta_d=c.stop_tolerance * T.scale * self.frame.r_max,
                     delta_sigma=float(np.sqrt(3 * self.gp.noise_variance.mean())))
         return Prediction(positions, stds, reason, T, np.sqrt(np.cumsum(pos_var)), info)
@@ -311,3 +330,30 @@ class GeoGP:
         state = f"fitted on {len(self.demo)} samples" if self.fitted else "not fitted"
         return f"GeoGP({state}, alignment={self.alignment.name!r}, window={self.config.window})"
 
+
+def _resample_like(points: np.ndarray, reference: np.ndarray) -> np.ndarray:
+    """Resample ``points`` (k, 2) to ``len(reference)`` samples at the same arc-length
+    fractions as ``reference``'s samples: the curve keeps its shape and takes on the
+    reference's pace (the correspondence Procrustes alignment matched them by)."""
+    def arc(p):
+        return np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
+    s_ref, s_pts = arc(reference), arc(points)
+    u = s_ref / s_ref[-1] * s_pts[-1]
+    return np.stack([np.interp(u, s_pts, points[:, j]) for j in range(2)], axis=1)
+
+
+def _retime(start, positions, stds, pos_var, rate):
+    """A rollout at the demo's pace -> the prompt's pace (``rate`` samples per demo sample).
+    Index 0 is the prompt's last point; predicted step h sits at demo time h."""
+    H = len(positions)
+    n = int(np.floor(H * rate + 1e-9))
+    if H == 0 or n == 0:
+        return positions[:0], stds[:0], pos_var[:0]
+    t = np.arange(1, n + 1) / rate
+    idx = np.arange(H + 1)
+    path = np.vstack([start, positions])
+    out = np.stack([np.interp(t, idx, path[:, j]) for j in range(2)], axis=1)
+    sd = np.stack([np.interp(t, idx[1:], stds[:, j]) for j in range(stds.shape[1])], axis=1)
+    # pos_var holds per-step increments of a cumulative variance: interpolate the cumulative
+    cum = np.concatenate([[0.0], np.cumsum(pos_var)])
+    return out, sd, np.diff(np.concatenate([[0.0], np.interp(t, idx, cum)]))

@@ -169,3 +169,20 @@ def test_bad_demo_leaves_model_unchanged(demos):
         GeoGP().predict(demos["s"][:60])
     with pytest.raises(ValueError, match="max_steps"):
         model.predict(demos["s"][:60], max_steps=0)
+
+
+@pytest.mark.parametrize("speed", [0.5, 0.7, 1.0, 1.4, 2.0])
+def test_prompt_drawn_at_another_pace_still_completes(demos, speed):
+    """A prompt drawn slower or faster than the demo (resampled at another pen speed) is
+    retimed to the demo's pace for the rollout; the end point comes back within 5 mm and the
+    prediction is returned at the prompt's pace."""
+    from p2a.data import resample
+    demo = resample(demos["treble_clef"][::3], pen_speed=0.04)
+    T = Similarity(0.7, -0.4, np.array([0.01, 0.0]))
+    prompt = resample(T.apply(demo[:45]), pen_speed=0.028 * speed)
+    pred = GeoGP(preset="default").fit(demo).predict(prompt)
+    assert pred.stop_reason == "converged"
+    assert np.hypot(*(pred.positions[-1] - T.apply(demo[-1]))) < 0.005
+    step = np.median(np.linalg.norm(np.diff(pred.positions, axis=0), axis=1))
+    prompt_step = np.median(np.linalg.norm(np.diff(prompt, axis=0), axis=1))
+    assert 0.5 < step / prompt_step < 2.0

@@ -1,0 +1,26 @@
+# python -m experiments.perf — speed and memory of the prediction path (issue 6).
+defaults:
+  - _self_
+
+seed: 0
+repeats: 7                 # medians over this many repeats
+step:                      # (a) one rollout step, naive GPyTorch call vs the fast path
+  demo_length: 200
+  calls: 200
+latency:                   # (b) classify + complete on a library
+  skills: 30
+  demo_length: 200
+  prompt_length: 100
+fit:                       # (c) fit time
+  lengths: [200, 1000]
+  train: {optimizer: adam, iterations: 50, lr: 0.05}
+controller:                # (d) one 1 kHz control step vs a bare physics step
+  enabled: true
+  steps: 2000
+model:                     # GeoGP settings used throughout
+  preset: default
+output: perf.json
+
+hydra:
+  job:
+    chdir: false

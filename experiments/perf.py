@@ -1,0 +1,223 @@
+"""Speed and memory of p2a's prediction path, measured (issue 6).
+
+    python -m experiments.perf                     # writes perf.json into the Hydra run dir
+    python -m experiments.perf latency.skills=10 fit.lengths=[200]
+
+(a) one rollout step: a naive GPyTorch posterior call vs the cached fast path, same model;
+(b) takeover latency: ``classify`` + ``complete`` on a library of 200-sample demos with a
+    100-sample prompt, against a naive rollout (GPyTorch call per step) of the same length;
+(c) fit time for 200- and 1000-sample demos, with and without hyperparameter training;
+(d) the controller: one 1 kHz step (controller + physics) vs a bare physics step;
+(e) memory per skill in a library (resident-set growth and the arrays a skill holds).
+All numbers are medians over ``repeats``; ratios come from the same run.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import os
+import platform
+import time
+from pathlib import Path
+
+import hydra
+import numpy as np
+from omegaconf import DictConfig, OmegaConf
+
+from p2a import GeoGP, Similarity, SkillLibrary
+from p2a.data import demo_names, load_demo
+from p2a.geometry import arc_length_resample
+
+log = logging.getLogger(__name__)
+
+
+def median_time(fn, repeats: int, inner: int = 1) -> float:
+    """Median wall time of ``fn()`` in seconds (per inner call), after one warm-up."""
+    fn()
+    times = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        for _ in range(inner):
+            fn()
+        times.append((time.perf_counter() - t) / inner)
+    return float(np.median(times))
+
+
+def demo_of_length(i: int, n: int, rng) -> np.ndarray:
+    """Bundled demo i (cycled), arc-length resampled to n samples, slightly moved."""
+    names = demo_names()
+    base = arc_length_resample(load_demo(names[i % len(names)]), n)
+    T = Similarity(rng.uniform(0.8, 1.2), rng.uniform(-0.5, 0.5), rng.normal(scale=0.01, size=2))
+    return T.apply(base) + rng.normal(scale=1e-4, size=base.shape)
+
+
+class NaiveStep:
+    """The fast path's interface, answered by one GPyTorch posterior call per step."""
+
+    def __init__(self, gp):
+        self.gp = gp
+
+    def predict_one(self, x):
+        mean, var = self.gp.predict_gpytorch(x[None, :])
+        # back to the GP's standardised units, which the rollout expects
+        return (mean[0] - self.gp.y_mean) / self.gp.y_scale, var[0] / self.gp.y_scale ** 2
+
+
+def naive_predict(model: GeoGP, prompt, max_steps: int):
+    fast = model.gp.predictor
+    model.gp.predictor = _Swap(fast, NaiveStep(model.gp))
+    try:
+        return model.predict(prompt, max_steps=max_steps, stop=False)
+    finally:
+        model.gp.predictor = fast
+
+
+class _Swap:
+    """Keeps the fast predictor's attributes but answers predict_one the naive way."""
+
+    def __init__(self, fast, naive):
+        self._fast, self.predict_one = fast, naive.predict_one
+
+    def __getattr__(self, name):
+        return getattr(self._fast, name)
+
+
+def rss_bytes() -> int:
+    with open("/proc/self/statm") as f:
+        return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+
+
+def skill_array_bytes(model: GeoGP) -> int:
+    p = model.gp.predictor
+    arrays = [model.demo, p.X, p.Y, p._Xs, p._Linv] + [a for a in p._alpha] + \
+        [L for _, _, L, _ in p.groups]
+    tensors = [t for t in model.gp.model.train_inputs] + [model.gp.model.train_targets]
+    return int(sum(a.nbytes for a in arrays) + sum(t.numel() * t.element_size() for t in tensors))
+
+
+def bench_step(cfg, model_cfg, rng):
+    demo = demo_of_length(0, cfg.step.demo_length, rng)
+    model = GeoGP(model_cfg).fit(demo)
+    x = rng.random(model.gp.X.shape[1])
+    naive = NaiveStep(model.gp)
+    t_naive = median_time(lambda: naive.predict_one(x), cfg.repeats, cfg.step.calls // 10)
+    t_fast = median_time(lambda: model.gp.predictor.predict_one(x), cfg.repeats, cfg.step.calls)
+    prompt = demo[: cfg.step.demo_length // 2]
+    H = cfg.step.demo_length // 2
+    t_roll_fast = median_time(lambda: model.predict(prompt, max_steps=H, stop=False), cfg.repeats)
+    return {"train_points": int(len(model.gp.X)), "inputs": int(model.gp.X.shape[1]),
+            "naive_step_us": t_naive * 1e6, "fast_step_us": t_fast * 1e6,
+            "speedup": t_naive / t_fast,
+            "fast_rollout_step_us": t_roll_fast / H * 1e6}
+
+
+def bench_latency(cfg, model_cfg, rng):
+    c = cfg.latency
+    lib = SkillLibrary(model=model_cfg)
+    demos = [demo_of_length(i, c.demo_length, rng) for i in range(c.skills)]
+    for i, d in enumerate(demos):
+        lib.add(f"skill{i}", d)
+    target = demos[1]
+    prompt = Similarity(1.4, 0.6, np.array([0.2, -0.1])).apply(target[: c.prompt_length])
+    t_classify = median_time(lambda: lib.classify(prompt), cfg.repeats)
+    t_complete = median_time(lambda: lib.complete(prompt), cfg.repeats)
+    skill, pred = lib.complete(prompt)
+    H = max(pred.steps, 1)
+    model = lib[skill]
+    t_naive = median_time(lambda: naive_predict(model, prompt, H), max(3, cfg.repeats // 2))
+    return {"skills": c.skills, "demo_length": c.demo_length, "prompt_length": c.prompt_length,
+            "classified_as": skill, "expected": "skill1", "rollout_steps": pred.steps,
+            "classify_ms": t_classify * 1e3, "complete_ms": t_complete * 1e3,
+            "naive_rollout_one_skill_ms": t_naive * 1e3,
+            "speedup_vs_naive": t_naive / t_complete}
+
+
+def bench_fit(cfg, model_cfg, rng):
+    rows = []
+    train = OmegaConf.to_container(cfg.fit.train)
+    for n in cfg.fit.lengths:
+        demo = demo_of_length(2, int(n), rng)
+        fixed = median_time(lambda d=demo: GeoGP(model_cfg).fit(d), max(3, cfg.repeats // 2))
+        trained = median_time(lambda d=demo: GeoGP(model_cfg, train=train).fit(d), 1)
+        rows.append({"demo_length": int(n), "fit_s": fixed, "fit_trained_s": trained,
+                     "train": train})
+    return rows
+
+
+def bench_memory(cfg, model_cfg, rng):
+    c = cfg.latency
+    demos = [demo_of_length(i, c.demo_length, rng) for i in range(c.skills)]
+    lib = SkillLibrary(model=model_cfg)
+    lib.add("warm-up", demos[0])
+    before = rss_bytes()
+    for i, d in enumerate(demos):
+        lib.add(f"skill{i}", d)
+    grown = rss_bytes() - before
+    return {"skills": c.skills, "rss_per_skill_kib": grown / c.skills / 1024,
+            "arrays_per_skill_kib": skill_array_bytes(lib["skill0"]) / 1024}
+
+
+def bench_controller(cfg):
+    try:
+        from p2a.sim.perf import control_step_timings
+    except ImportError as exc:  # the simulator is an optional part of this benchmark
+        return {"skipped": f"p2a.sim not available: {exc}"}
+    return control_step_timings(steps=int(cfg.controller.steps), repeats=int(cfg.repeats))
+
+
+def markdown(results: dict) -> str:
+    a, b = results["step"], results["latency"]
+    lines = [
+        "| measure | value |", "|---|---|",
+        f"| (a) one step, naive GPyTorch call | {a['naive_step_us']:.0f} µs |",
+        f"| (a) one step, fast path | {a['fast_step_us']:.1f} µs ({a['speedup']:.0f}× faster) |",
+        f"| (a) one rollout step, all included | {a['fast_rollout_step_us']:.0f} µs |",
+        f"| (b) classify, {b['skills']} skills | {b['classify_ms']:.1f} ms |",
+        f"| (b) classify + complete ({b['rollout_steps']} steps) | {b['complete_ms']:.1f} ms |",
+        f"| (b) naive rollout of one skill, same length | {b['naive_rollout_one_skill_ms']:.0f} ms "
+        f"({b['speedup_vs_naive']:.0f}× slower than classify + complete) |",
+    ]
+    for r in results["fit"]:
+        lines.append(f"| (c) fit, {r['demo_length']}-sample demo | {r['fit_s'] * 1e3:.0f} ms; "
+                     f"with training ({r['train']['iterations']} {r['train']['optimizer']} steps) "
+                     f"{r['fit_trained_s']:.2f} s |")
+    d = results.get("controller", {})
+    if "control_step_us" in d:
+        lines.append(f"| (d) 1 kHz step: controller + physics | {d['control_step_us']:.0f} µs "
+                     f"(bare physics step {d['physics_step_us']:.0f} µs) |")
+        lines.append(f"| (d) real-time factor | {d['real_time_factor']:.1f} |")
+    m = results["memory"]
+    lines.append(f"| (e) memory per skill | {m['rss_per_skill_kib']:.0f} KiB resident "
+                 f"({m['arrays_per_skill_kib']:.0f} KiB of arrays) |")
+    return "\n".join(lines)
+
+
+@hydra.main(config_path="../conf", config_name="perf", version_base=None)
+def main(cfg: DictConfig) -> dict:
+    rng = np.random.default_rng(cfg.seed)
+    model_cfg = OmegaConf.to_container(cfg.model)
+    results = {"machine": {"cpu_count": os.cpu_count(), "python": platform.python_version(),
+                           "platform": platform.platform()}}
+    log.info("(a) rollout step")
+    results["step"] = bench_step(cfg, model_cfg, rng)
+    log.info("(b) takeover latency")
+    results["latency"] = bench_latency(cfg, model_cfg, rng)
+    log.info("(c) fit time")
+    results["fit"] = bench_fit(cfg, model_cfg, rng)
+    log.info("(e) memory")
+    results["memory"] = bench_memory(cfg, model_cfg, rng)
+    if cfg.controller.enabled:
+        log.info("(d) controller")
+        results["controller"] = bench_controller(cfg)
+    out_dir = Path(hydra.core.hydra_config.HydraConfig.get().runtime.output_dir)
+    (out_dir / cfg.output).write_text(json.dumps(results, indent=2))
+    table = markdown(results)
+    (out_dir / "perf.md").write_text(table + "\n")
+    print(table)
+    print(f"saved {out_dir / cfg.output}")
+    return results
+
+
+if __name__ == "__main__":
+    main()

@@ -165,15 +165,17 @@ def run_passive(scenario=None, sim=None, model=None, frame_hook=None) -> Takeove
     world = World(WorldConfig.from_config(sim), frame_hook=frame_hook)
     clipped = 0
     try:
+        start, n = world.board.clip(intended[:1])     # targets are clipped, never sent outside
+        clipped += n
         if sc["draw_demo"]:
-            world.place(demo[0])
             knots, n = world.board.clip(demo)
             clipped += n
+            world.place(knots[0])
             world.follow(PathReference(np.column_stack([knots, np.zeros(len(knots))]),
                                        dt=sc["sample_dt"], ramp=sc["ramp"], t0=world.t), "demo")
-            world.travel(intended[0])
+            world.travel(start[0])
         else:
-            world.place(intended[0])
+            world.place(start[0])
 
         # ---------------------------------------------------------- teleoperation
         op = TeleOperator(intended, dt=sc["sample_dt"], **sc["operator"])
@@ -280,9 +282,9 @@ def run_active(scenario=None, sim=None, model=None, frame_hook=None) -> Takeover
     fit_s = time.perf_counter() - t_fit
     intended = similarity(demos[sc["skill"]], **sc["intended"])
     world = World(WorldConfig.from_config(sim), frame_hook=frame_hook)
-    clipped = 0
     try:
-        world.place(intended[0])
+        start, clipped = world.board.clip(intended[:1])
+        world.place(start[0])
         hand_cfg = dict(sc["hand"])
         hand_speed = hand_cfg.pop("speed", 1.0)
         duration = (len(intended) - 1) * sc["sample_dt"] / hand_speed

@@ -5,7 +5,7 @@ import pytest
 import torch
 from scipy.spatial.transform import Rotation
 
-from p2a.sim import PANDA_TORQUE_LIMITS, orientation_error
+from p2a.sim import PANDA_TORQUE_LIMITS, TaskSpaceImpedance, orientation_error
 from p2a.sim.reference import PathReference
 
 
@@ -47,14 +47,21 @@ def test_orientation_error_matches_scipy(seed):
     np.testing.assert_allclose(phi, np.sin(theta) * rv / theta, atol=1e-12)
 
 
-def test_fast_law_equals_literal_law(world):
+@pytest.mark.parametrize("backend, script", [("torch", True), ("torch", False), ("numpy", False)])
+def test_fast_law_equals_literal_law(world, backend, script):
     m = _random_state(world)
     R_d = Rotation.from_rotvec([0.05, -0.1, 0.02]).as_matrix() @ m.R
-    ctrl = world.ctrl
-    ctrl.torque_limits = np.full(7, 1e9)
+    ctrl = TaskSpaceImpedance(q0=world.robot.q_home + 0.05, torque_limits=np.full(7, 1e9),
+                              backend=backend, script=script, K_null=7.0, D_null=0.5)
     args = (m, m.p + [0.01, -0.02, 0.005], R_d, np.array([0.05, 0.0, 0.01]), np.array([0.2, -0.1, 0]))
     literal = ctrl.terms(*args).tau.numpy()
     np.testing.assert_allclose(ctrl.torque(*args), literal, rtol=1e-10, atol=1e-10)
+    # the literal terms are the paper's: N = I − Jᵀ J#ᵀ, J# = M⁻¹ Jᵀ Λ, Λ = (J M⁻¹ Jᵀ)⁻¹
+    t = ctrl.terms(*args)
+    M, J = torch.from_numpy(m.M), torch.from_numpy(m.J)
+    Lam = torch.linalg.inv(J @ torch.linalg.inv(M) @ J.mT)
+    torch.testing.assert_close(t.Lambda, Lam)
+    torch.testing.assert_close(J @ t.J_sharp, torch.eye(6, dtype=torch.float64))
 
 
 def test_null_space_torque_does_not_move_task_frame(world):

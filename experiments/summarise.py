@@ -22,15 +22,37 @@ from omegaconf import DictConfig, OmegaConf
 log = logging.getLogger(__name__)
 
 
+def _rel(path) -> str:
+    p = Path(path).resolve()
+    try:
+        return str(p.relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return str(p)
+
+
 def commands_used(inputs: list[Path]) -> list[str]:
-    """The command lines recorded in the jobs' ``.hydra/overrides.yaml``."""
-    out = []
-    for p in sorted({q for root in inputs for q in Path(root).rglob("overrides.yaml")}):
-        try:
-            ov = OmegaConf.to_container(OmegaConf.load(p))
-        except Exception:  # noqa: BLE001 - a broken file just is not listed
-            continue
-        out.append("python -m experiments.benchmark " + " ".join(str(o) for o in ov))
+    """The command lines that made the inputs: one per multirun (from its ``multirun.yaml``),
+    one per single run outside a multirun (from its ``.hydra/overrides.yaml``)."""
+    out, sweeps = [], []
+    for root in inputs:
+        root = Path(root)
+        here = [root / "multirun.yaml"] if (root / "multirun.yaml").is_file() else []
+        for p in sorted({*here, *root.rglob("multirun.yaml")}):
+            try:
+                ov = OmegaConf.load(p).hydra.overrides.task
+            except Exception:  # noqa: BLE001 - a broken file just is not listed
+                continue
+            sweeps.append(p.parent.resolve())
+            out.append("python -m experiments.benchmark -m " + " ".join(str(o) for o in ov))
+    for root in inputs:
+        for p in sorted(Path(root).rglob("overrides.yaml")):
+            if any(s in p.resolve().parents for s in sweeps):
+                continue
+            try:
+                ov = OmegaConf.to_container(OmegaConf.load(p))
+            except Exception:  # noqa: BLE001
+                continue
+            out.append("python -m experiments.benchmark " + " ".join(str(o) for o in ov))
     return out
 
 
@@ -66,7 +88,7 @@ def run(inputs: list, out: Path, title: str = "LASA benchmark", snippet: bool = 
         cmds = commands_used(roots)
         text = markdown(agg, title).split("\n", 1)[1]
         block = "\n".join(["```bash", *cmds, "python -m experiments.summarise inputs=["
-                           + ",".join(str(r) for r in inputs) + "]", "```"])
+                           + ",".join(_rel(r) for r in inputs) + "]", "```"])
         (out / "readme_snippet.md").write_text(
             f"## {title}\n\nMade with:\n\n{block}\n{text}")
     return {"rows": len(rows), "files": [str(p) for p in case_files], "aggregate": agg}

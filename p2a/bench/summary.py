@@ -313,8 +313,8 @@ def markdown(agg: dict, title: str = "Benchmark summary") -> str:
         for half, checks in agg["goals"].items():
             for c in checks:
                 met = {True: "yes", False: "**no**", None: "n/a"}[c["ok"]]
-                lines.append(f"| {half} | {c['what']} | {_num(c['value'])} | "
-                             f"{_num(c['bound'])} | {met} |")
+                lines.append(f"| {half} | {c['what']} | {_num(c['value'], 4)} | "
+                             f"{_num(c['bound'], 4)} | {met} |")
         lines.append("")
     return "\n".join(lines)
 

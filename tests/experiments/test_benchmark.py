@@ -71,7 +71,7 @@ def test_two_job_joblib_multirun_then_summarise(tmp_path):
     assert "dev half" in text and "test half" in text
     assert (out / "error_vs_fraction.png").is_file() and (out / "gallery.png").is_file()
     snippet = (out / "readme_snippet.md").read_text()
-    assert "python -m experiments.benchmark model=procrustes_replay" in snippet
+    assert "python -m experiments.benchmark -m model=procrustes_replay,dmp" in snippet
 
 
 def _cfg(overrides, hydra_cfg=False):

@@ -6,7 +6,7 @@ defaults:
   - model: geogp
   - kernel: null        # conf/kernel/*: overrides GeoGP default's GP settings when chosen
   - alignment: null     # conf/alignment/*: overrides GeoGP default's alignment when chosen
-  - override hydra/launcher: joblib
+  - override hydra/launcher: local   # joblib, 2 processes; hydra/launcher=slurm on SLURM
   - _self_
 
 benchmark:
@@ -49,7 +49,5 @@ hydra:
   sweep:
     dir: multirun/benchmark/${now:%Y-%m-%d_%H-%M-%S}
     subdir: ${hydra.job.num}_${hydra:runtime.choices.model}_shard${benchmark.shard.index}
-  launcher:
-    n_jobs: 2
   job:
     chdir: false

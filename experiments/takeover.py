@@ -47,7 +47,7 @@ def main(cfg: DictConfig) -> float | None:
     video = Video(cfg.video_every, cfg.video_size) if cfg.video else None
     try:
         result = runners[name](scenario, sim=sim, model=model, frame_hook=video)
-    except (ValueError, FileNotFoundError, KeyError) as e:
+    except (ValueError, TypeError, FileNotFoundError, KeyError) as e:
         print(f"error: {e}", file=sys.stderr)
         sys.exit(2)
     metrics = _jsonable(result.metrics)

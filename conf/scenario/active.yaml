@@ -9,7 +9,7 @@ draw_demo: false
 intended: {scale: 1.2, angle_deg: -15.0, at: [0.15, 0.0]}
 release_fraction: 0.45       # the hand lets go after this fraction of the drawing time
 hand: {stiffness: 400.0, damping: 20.0, max_force: 20.0, speed: 1.0}
-release: {on: 1.0, off: 0.3, dwell: 0.03}   # N, N, s on the estimated external force
+release: {hold_force: 1.0, release_force: 0.3, dwell: 0.03}   # N, N, s (estimated external force)
 release_timeout: 1.0         # give up (hold) if no release is detected this long after it
 sample_dt: 0.05
 max_std: null

@@ -18,9 +18,8 @@ rows live. Only the null-space part N g of gravity is left to τ0 (it moves no t
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import warnings
+from dataclasses import dataclass
 
 import numpy as np
 import torch

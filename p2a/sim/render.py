@@ -38,6 +38,8 @@ def board_png(path, result, title: str | None = None) -> Path:
     ax.plot(*result.intended.T, color="0.55", lw=1.0, ls="--", label="intended shape")
     if len(result.prediction):
         ax.plot(*result.prediction.T, color="orange", lw=1.0, ls=":", label="commanded continuation")
+    for j, s in enumerate(result.ink.strokes("travel")):
+        ax.plot(*s.T, color=INK_COLOURS["travel"], lw=1.0, label="other ink" if j == 0 else None)
     for phase, label in (("prompt", "prompt ink (operator)"), ("auto", "autonomous ink (robot)")):
         for j, s in enumerate(result.ink.strokes(phase)):
             ax.plot(*s.T, color=INK_COLOURS[phase], lw=1.8, label=label if j == 0 else None)
@@ -82,11 +84,12 @@ class Video:
         >>> w.close()
     """
 
-    def __init__(self, every: float = 0.1, size=(320, 240), distance: float = 1.1,
-                 yaw: float = 60.0, pitch: float = -40.0) -> None:
+    def __init__(self, every: float = 0.1, size=(320, 240), distance: float = 1.25,
+                 yaw: float = 55.0, pitch: float = -32.0, target_height: float = 0.18) -> None:
         self.every = float(every)
         self.size = tuple(int(s) for s in size)
         self.distance, self.yaw, self.pitch = float(distance), float(yaw), float(pitch)
+        self.target_height = float(target_height)
         self.frames: list[np.ndarray] = []
         self._next = 0.0
 
@@ -95,8 +98,9 @@ class Video:
             return
         self._next = world.t + self.every
         world.robot.update_pen_visual()
-        rgb, V, P = world.sim.camera_image(world.board.centre, self.distance, self.yaw,
-                                           self.pitch, *self.size)
+        target = world.board.centre + world.board.R[:, 2] * self.target_height
+        rgb, V, P = world.sim.camera_image(target, self.distance, self.yaw, self.pitch,
+                                           *self.size)
         for phase in ("demo", "prompt", "auto"):
             pts = world.ink.points(phase)
             if len(pts):

@@ -38,7 +38,7 @@ ACTIVE = dict(
     name="active", library={"alpha": [-0.2, 0.02], "s": [-0.06, 0.0]}, skill="s",
     draw_demo=False, intended=dict(scale=1.2, angle_deg=-15.0, at=[0.15, 0.0]),
     release_fraction=0.45, hand=dict(stiffness=400.0, damping=20.0, max_force=20.0, speed=1.0),
-    release=dict(on=1.0, off=0.3, dwell=0.03), release_timeout=1.0, sample_dt=0.05,
+    release=dict(hold_force=1.0, release_force=0.3, dwell=0.03), release_timeout=1.0, sample_dt=0.05,
     max_std=None, blend_samples=10, hold_time=1.0, ramp=0.3, truncate=None,
 )
 
@@ -236,7 +236,7 @@ def run_passive(scenario=None, sim=None, model=None, frame_hook=None) -> Takeove
         try:
             pred = gp.predict(prompt_arr)
         except ValueError as e:
-            world.hold(sc["hold_time"])
+            world.hold(sc["hold_time"], "auto")
             msg = (f"channel lost after {len(prompt_arr)} prompt samples: no skill recognisable "
                    f"yet ({e}); holding position")
             metrics.update(takeover_latency_ms=None, tracking_rms_mm=None)
@@ -246,7 +246,7 @@ def run_passive(scenario=None, sim=None, model=None, frame_hook=None) -> Takeove
         predict_s = time.perf_counter() - w
         knots, stop, n_clip = _continuation(world, pred, prompt_arr[-1], sc)
         clipped += n_clip
-        world.hold(math.ceil(predict_s / world.dt) * world.dt)  # the arm holds while predicting
+        world.hold(math.ceil(predict_s / world.dt) * world.dt, "auto")  # holds while predicting
         t_first = world.t
         metrics.update(takeover_latency_ms=(t_first - t_fire) * 1e3, predict_ms=predict_s * 1e3,
                        prediction_stop_reason=str(pred.stop_reason),
@@ -315,7 +315,7 @@ def run_active(scenario=None, sim=None, model=None, frame_hook=None) -> Takeover
         metrics = dict(scenario="active", skill_true=sc["skill"], prompt_samples=len(prompt_arr),
                        model_fit_s=fit_s, release_time_s=release_time)
         if det.released_at is None:
-            world.hold(sc["hold_time"])
+            world.hold(sc["hold_time"], "auto")
             return _finish(world, metrics, clipped, wall0, demos, intended, prompt_arr,
                            np.zeros((0, 2)), None, "release not detected; holding position",
                            {}, stop="hold: release not detected")
@@ -329,7 +329,7 @@ def run_active(scenario=None, sim=None, model=None, frame_hook=None) -> Takeover
                 raise ValueError(f"ambiguous between skills {c.probabilities}")
             pred = lib[c.skill].predict(prompt_arr)
         except ValueError as e:
-            world.hold(sc["hold_time"])
+            world.hold(sc["hold_time"], "auto")
             msg = (f"released after {len(prompt_arr)} prompt samples: no skill recognisable "
                    f"yet ({e}); holding position")
             return _finish(world, metrics, clipped, wall0, demos, intended, prompt_arr,
@@ -338,7 +338,7 @@ def run_active(scenario=None, sim=None, model=None, frame_hook=None) -> Takeover
         predict_s = time.perf_counter() - w
         knots, stop, n_clip = _continuation(world, pred, prompt_arr[-1], sc)
         clipped += n_clip
-        world.hold(math.ceil(predict_s / world.dt) * world.dt)
+        world.hold(math.ceil(predict_s / world.dt) * world.dt, "auto")
         metrics.update(skill=c.skill, probabilities={k_: float(v) for k_, v in
                                                      c.probabilities.items()},
                        scores={k_: float(v) for k_, v in c.scores.items()},

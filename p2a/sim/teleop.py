@@ -179,8 +179,8 @@ class ReleaseDetector:
     """Detects the operator letting go from the estimated external force on the pen.
 
     τ_ext = M q̈ + h − τ (q̈ by finite differences), F_ext = (Jᵀ)⁺ τ_ext, low-pass filtered;
-    the pen is *held* once |F_xy| > ``on`` and *released* when it stays below ``off`` for
-    ``dwell`` seconds.
+    the pen is *held* once |F_xy| > ``hold_force`` and *released* when it stays below
+    ``release_force`` for ``dwell`` seconds.
 
     Example:
         >>> det = ReleaseDetector(dt=1e-3)
@@ -188,10 +188,10 @@ class ReleaseDetector:
         (False, None)
     """
 
-    def __init__(self, dt: float = 1e-3, on: float = 1.0, off: float = 0.3,
+    def __init__(self, dt: float = 1e-3, hold_force: float = 1.0, release_force: float = 0.3,
                  dwell: float = 0.03, cutoff_hz: float = 30.0) -> None:
         self.dt = float(dt)
-        self.on, self.off, self.dwell = float(on), float(off), float(dwell)
+        self.on, self.off, self.dwell = float(hold_force), float(release_force), float(dwell)
         self.alpha = 1.0 - np.exp(-2 * np.pi * cutoff_hz * self.dt)
         self.force = np.zeros(3)
         self.held = False

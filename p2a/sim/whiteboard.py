@@ -113,7 +113,8 @@ class Ink:
         self.colours = colours or {}
         self._strokes: dict[str, list[list[np.ndarray]]] = {}
         self._last: np.ndarray | None = None
-        self._last_world: np.ndarray | None = None
+        self._line_from: np.ndarray | None = None
+        self.gui_spacing = 2e-3
         self._phase: str | None = None
 
     def record(self, p_world, phase: str) -> None:
@@ -130,10 +131,14 @@ class Ink:
         strokes = self._strokes.setdefault(phase, [])
         if new_stroke:
             strokes.append([])
-        elif self.sim is not None and self.sim.gui:
-            self.sim.draw_line(self._last_world, p_world, self.colours.get(phase, (0, 0, 1)))
+            self._line_from = np.array(p_world)
+        elif self.sim is not None and self.sim.gui and \
+                np.linalg.norm(p_world - self._line_from) >= self.gui_spacing:
+            # GUI debug lines are slow: draw the live ink in segments of gui_spacing
+            self.sim.draw_line(self._line_from, p_world, self.colours.get(phase, (0, 0, 1)))
+            self._line_from = np.array(p_world)
         strokes[-1].append(uv)
-        self._last, self._last_world, self._phase = uv, np.array(p_world), phase
+        self._last, self._phase = uv, phase
 
     @property
     def phases(self) -> list[str]:

@@ -42,7 +42,8 @@ def test_channel_lost_before_a_skill_is_recognisable_holds():
     assert m["stop_reason"].startswith("hold")
     assert "no skill recognisable" in r.message and "\n" not in r.message
     assert m["takeover_latency_ms"] is None
-    assert len(r.ink.points("auto")) == 0
+    auto = r.ink.points("auto")          # the arm holds: at most a blot where it stopped
+    assert len(auto) == 0 or np.ptp(auto, axis=0).max() < 2e-3
 
 
 def test_too_uncertain_prediction_holds():

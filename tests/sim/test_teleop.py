@@ -34,7 +34,7 @@ def test_watchdog_fires_within_timeout_after_cut(timeout, loss):
         t = k * dt
         if k % 50 == 0:
             ch.send(t, [0.0, 0.0])
-        for p in ch.receive(t):
+        for _pkt in ch.receive(t):
             dog.feed(t)
             last_arrival = t
         if dog.check(t):

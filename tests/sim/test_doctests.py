@@ -1,0 +1,16 @@
+"""The runnable examples in the p2a.sim docstrings."""
+
+import doctest
+import importlib
+
+import pytest
+
+MODULES = ["pybullet_adapter", "panda", "controller", "whiteboard", "reference", "teleop",
+           "world", "render", "scenarios", "__init__"]
+
+
+@pytest.mark.parametrize("name", MODULES)
+def test_docstring_examples(name):
+    mod = importlib.import_module("p2a.sim" if name == "__init__" else f"p2a.sim.{name}")
+    result = doctest.testmod(mod, optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
+    assert result.failed == 0

@@ -19,6 +19,7 @@ controller:
   K_null: 10.0
   D_null: 1.0
   script: true               # TorchScript the per-step law (same numbers, less overhead)
+  backend: torch             # torch (the law as specified) | numpy (same law, for speed comparison)
 compliant:                   # hand guiding: no stiffness along the board, pen held on it
   K: [0.0, 0.0, 1500.0, 40.0, 40.0, 40.0]
   D: [25.0, 25.0, 80.0, 2.0, 2.0, 2.0]

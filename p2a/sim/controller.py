@@ -212,11 +212,10 @@ def _law(x, mK_null, D_null, q0, K, D, W):
     R_d φ̃ = vee(½(R R_dᵀ − R_d Rᵀ)) = W·vec(R R_dᵀ). ``x``: the buffer of
     :meth:`TaskSpaceImpedance._pack` (``acc`` = ẍ_d − J̇q̇, ``pe`` = p − p_d).
     """
-    M = x[0:49].view(7, 7)
-    J = x[49:91].view(6, 7)
-    h, q, dq, pe = x[91:98], x[98:105], x[105:112], x[112:115]
-    acc, xd_dot = x[115:121], x[121:127]
-    R, R_d = x[133:142].view(3, 3), x[142:151].view(3, 3)
+    parts = x.split([49, 42, 7, 7, 7, 3, 6, 6, 6, 9, 9])   # one op, views into x
+    M, J = parts[0].view(7, 7), parts[1].view(6, 7)
+    h, q, dq, pe, acc, xd_dot = parts[2], parts[3], parts[4], parts[5], parts[6], parts[7]
+    R, R_dT = parts[9].view(3, 3), parts[10].view(3, 3).mT
     Jt = J.mT
     tau0 = torch.addcmul(mK_null * (q - q0), D_null, dq, value=-1.0)
     # one solve gives M⁻¹Jᵀ and M⁻¹(h − τ0); J·[M⁻¹Jᵀ | M⁻¹(h − τ0)] = [Λ⁻¹ | Xᵀ(h − τ0)]
@@ -224,7 +223,7 @@ def _law(x, mK_null, D_null, q0, K, D, W):
     JX = J @ torch.cholesky_solve(B, torch.linalg.cholesky_ex(M)[0])
     b = (acc + JX[:, 6]).unsqueeze(1)
     Lam_b = torch.cholesky_solve(b, torch.linalg.cholesky_ex(JX[:, :6])[0]).squeeze(1)
-    phi = W @ (R @ R_d.mT).reshape(9)
+    phi = W @ (R @ R_dT).reshape(9)
     x_err = torch.cat((pe, phi))
     xdot_err = torch.addmv(xd_dot, J, dq, beta=-1.0)
     G = torch.addcmul(K * x_err, D, xdot_err)

@@ -32,7 +32,7 @@ class WorldConfig:
     robot: dict = field(default_factory=lambda: dict(pen_offset=0.16, joint_noise=1e-4, seed=0))
     controller: dict = field(default_factory=lambda: dict(
         K=[1500.0, 1500.0, 1500.0, 40.0, 40.0, 40.0], D=[80.0, 80.0, 80.0, 2.0, 2.0, 2.0],
-        K_null=10.0, D_null=1.0, script=True))
+        K_null=10.0, D_null=1.0, script=True, backend="torch"))
     compliant: dict = field(default_factory=lambda: dict(
         K=[0.0, 0.0, 1500.0, 40.0, 40.0, 40.0], D=[25.0, 25.0, 80.0, 2.0, 2.0, 2.0]))
     ink_spacing: float = 2e-4

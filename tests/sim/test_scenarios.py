@@ -97,3 +97,9 @@ def test_app_reports_bad_input_in_one_line(tmp_path):
     assert "Traceback" not in out.stderr
     errors = [ln for ln in out.stderr.splitlines() if ln.startswith("error:")]
     assert len(errors) == 1
+
+
+def test_release_before_a_skill_is_recognisable_holds():
+    r = run_active(dict(release_fraction=0.04))
+    assert r.metrics["stop_reason"].startswith("hold")
+    assert "no skill recognisable" in r.message

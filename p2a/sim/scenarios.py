@@ -123,7 +123,10 @@ def _ink_error_mm(world: World, intended: np.ndarray) -> float:
 def _base_metrics(world: World, wall_total: float) -> dict:
     sim_time = world.t
     return dict(
+        # simulated time / wall time spent in the 1 kHz loop (control + physics + ink)
         real_time_factor=sim_time / max(world.wall, 1e-9),
+        # the same over the whole job (GeoGP fit and prediction, world set-up included)
+        real_time_factor_total=sim_time / max(wall_total, 1e-9),
         real_time_factor_cpu=sim_time / max(world.cpu, 1e-9),
         step_us=1e6 * world.wall / max(world.steps, 1),
         sim_time_s=sim_time, wall_time_s=wall_total,

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 
@@ -132,14 +133,16 @@ class World:
 
     # ------------------------------------------------------------------ one step
     def step(self, p_b, v_b=None, a_b=None, phase: str = "travel", push_uv=None,
-             world=False):
-        """One control step to the desired pen position ``p_b`` (3,) (board frame, or world
-        with ``world=True``), velocity / acceleration likewise; ``push_uv`` (2,) is a hand's
-        planar force on the pen (N, board axes). Returns the model read at the step's start."""
+             world_targets=None):
+        """One control step to the desired pen position ``p_b`` (3,) in the board frame
+        (velocity / acceleration likewise); ``push_uv`` (2,) is a hand's planar force on the
+        pen (N, board axes); ``world_targets`` = the same three already mapped to the world.
+        Returns the model read at the step's start."""
         w0, c0 = time.perf_counter(), time.process_time()
         b = self.board
-        if world:
-            p_w, v_w, a_w = p_b, v_b, a_b
+        p_b = np.asarray(p_b, dtype=float)
+        if world_targets is not None:
+            p_w, v_w, a_w = world_targets
         else:
             p_w = b.centre + b.R @ p_b
             v_w = None if v_b is None else b.R @ v_b
@@ -152,12 +155,14 @@ class World:
         self.sim.step()
         self.ink.record(m.p, phase)
         if self._track is not None:
-            self._track.append(float(np.linalg.norm(m.p - p_w)))
-        p_db = p_b if not world else b.to_board(p_b)
-        d = float(np.linalg.norm(p_db - self.desired))
-        if d > self.max_command_step and self.steps > 0 and phase != "travel":
-            self.max_command_step = d
-        self.desired = np.array(p_db, float)
+            e = m.p - p_w
+            self._track.append(math.sqrt(float(e @ e)))
+        if phase != "travel" and self.steps > 0:
+            d = p_b - self.desired
+            d = math.sqrt(float(d @ d))
+            if d > self.max_command_step:
+                self.max_command_step = d
+        self.desired = p_b
         self.last_model, self.last_tau = m, tau
         self.t += self.dt
         self.steps += 1
@@ -172,8 +177,9 @@ class World:
     def hold(self, duration: float, phase: str = "travel") -> None:
         """Keep the last desired pen position for ``duration`` seconds."""
         p = self.desired.copy()
+        pw = self.board.centre + self.board.R @ p
         for _ in range(int(round(duration / self.dt))):
-            self.step(p, phase=phase)
+            self.step(p, phase=phase, world_targets=(pw, None, None))
 
     # ------------------------------------------------------------------ paths
     def follow(self, ref: PathReference, phase: str, settle: float | None = None,
@@ -191,7 +197,7 @@ class World:
             b = self.board
             Pw, Vw, Aw = b.centre + P @ b.R.T, V @ b.R.T, A @ b.R.T
             for k in range(len(times)):
-                self.step(Pw[k], Vw[k], Aw[k], phase=phase, world=True)
+                self.step(P[k], phase=phase, world_targets=(Pw[k], Vw[k], Aw[k]))
         self.hold(settle, phase)
         return self.stop_tracking() if track else np.zeros(0)
 

@@ -4,6 +4,10 @@ defaults:
   - model: geogp          # conf/model/*: any GeoGP entry (geogp, geogp_paper)
   - _self_
 
+# Strokes are resampled by arc length (pen speed), so a prompt's sample count carries no tempo:
+# the GUI aligns without the default preset's tempo prior (p2a.geometry.ProcrustesAlignment).
+alignment: {name: procrustes, pace_range: null, pace_weight: 0.0}
+
 backend: null             # matplotlib backend: TkAgg, QtAgg, ...; null = matplotlib's choice
 session: null             # session file to load at start
 demos: []                 # bundled demos to teach at start (p2a.data.demo_names())

@@ -101,8 +101,10 @@ class ProcrustesReplay:
     (True, True)
     """
 
-    def __init__(self, points: int = 64, min_prompt: int = 3):
-        self.alignment = ProcrustesAlignment(points=points)
+    def __init__(self, points: int = 64, min_prompt: int = 3, pace_range: float | None = None,
+                 pace_weight: float = 0.0):
+        self.alignment = ProcrustesAlignment(points=points, pace_range=pace_range,
+                                             pace_weight=pace_weight)
         self.min_prompt = positive_int(min_prompt, "min_prompt", minimum=2)
         self.demo = None
 

@@ -68,7 +68,8 @@ class GeoGPConfig:
 PRESETS: dict[str, dict] = {
     "paper": {},
     "default": {
-        "alignment": "procrustes",
+        # tempo prior for time-sampled prompts (20 Hz streams): chosen on the LASA dev half
+        "alignment": {"name": "procrustes", "pace_range": 1.5, "pace_weight": 0.3},
         "standardise_targets": True,
         "renormalise": True,
         "stop_at_closest": True,

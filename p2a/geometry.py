@@ -204,6 +204,10 @@ class PaperAlignment:
 class ProcrustesAlignment:
     """Similarity from the best-matching demonstration prefix (2-D Umeyama, no reflection).
 
+    With ``pace_range`` ρ only prefixes of k/ρ … k·ρ samples are candidates for a k-sample
+    prompt: a tempo prior for prompts sampled in time (20 Hz streams), which keeps a short,
+    featureless prefix blown up many times from matching a long prompt.
+
     The prompt and every candidate demo prefix are resampled by arc length to the same
     ``points`` samples; for each prefix the least-squares similarity has a closed form (in
     complex numbers, ``a = Σ conj(u) z / Σ |u|²`` for centred demo points u and prompt points
@@ -217,10 +221,28 @@ class ProcrustesAlignment:
 
     name = "procrustes"
 
-    def __init__(self, points: int = 64, min_length: int = 3, stride: int = 4):
+    def __init__(self, points: int = 64, min_length: int = 3, stride: int = 4,
+                 pace_range: float | None = None, pace_weight: float = 0.0):
         self.points = positive_int(points, "procrustes points", minimum=3)
         self.min_length = positive_int(min_length, "min_length", minimum=2)
         self.stride = positive_int(stride, "stride")
+        if pace_range is not None and positive(pace_range, "pace_range") < 1:
+            raise ValueError(f"pace_range must be >= 1, got {pace_range!r}")
+        self.pace_range = None if pace_range is None else float(pace_range)
+        self.pace_weight = float(pace_weight)
+        if not np.isfinite(self.pace_weight) or self.pace_weight < 0:
+            raise ValueError(f"pace_weight must be >= 0, got {pace_weight!r}")
+
+    def _paced(self, lengths: np.ndarray, k: int) -> np.ndarray:
+        """Prefix lengths within a factor ``pace_range`` of the prompt's k samples (a prompt
+        sampled in time at the demo's rate and drawn at up to that many times its tempo);
+        the nearest length if none is."""
+        if self.pace_range is None:
+            return lengths
+        keep = lengths[(lengths >= k / self.pace_range) & (lengths <= k * self.pace_range)]
+        if len(keep):
+            return keep
+        return lengths[[int(np.argmin(np.abs(np.log(lengths / k))))]]
 
     def _prompt(self, prompt):
         z = arc_length_resample(prompt, self.points)
@@ -272,16 +294,21 @@ class ProcrustesAlignment:
         parts, offset, xy, arcs = [], 0.0, [], []
         for d in demos:
             s, lengths = self._lengths(d)
-            parts.append((offset, s, lengths))
+            parts.append((offset, s, self._paced(lengths, len(prompt))))
             xy.append(d)
             arcs.append(s + offset)
             offset += s[-1] + 1.0
         xy, arcs = np.concatenate(xy), np.concatenate(arcs)
 
+        k_prompt = len(prompt)
+
         def fit(cands):
             starts = np.concatenate([np.full(len(c), parts[i][0]) for i, c in enumerate(cands)])
             stops = np.concatenate([parts[i][0] + parts[i][1][c - 1] for i, c in enumerate(cands)])
-            return self._fit(xy, arcs, zc, (starts, stops))
+            res, a, u_mean, err = self._fit(xy, arcs, zc, (starts, stops))
+            if self.pace_weight:  # tempo prior: penalise prefixes far from the prompt's pace
+                res = res + self.pace_weight * np.log(np.concatenate(cands) / k_prompt) ** 2
+            return res, a, u_mean, err
 
         cands = [lengths for _, _, lengths in parts]
         if self.stride > 1:
@@ -306,7 +333,10 @@ class ProcrustesAlignment:
             shift = z.mean() - a[i] * u_mean[i]
             T = Similarity(float(np.abs(a[i])), float(np.angle(a[i])),
                            np.array([shift.real, shift.imag]))
-            out.append(Alignment(T, float(np.abs(err[i]).mean() / length), L, {
+            residual = float(np.abs(err[i]).mean() / length)
+            out.append(Alignment(T, residual, L, {
+                "objective": float(res[i]),
+                "score": residual + self.pace_weight * float(np.log(L / k_prompt)) ** 2,
                 "alignment": self.name, "matched_length": L, "scale": T.scale,
                 "heading_demo": 0.0, "heading_prompt": T.angle}))
         return out

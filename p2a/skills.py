@@ -116,7 +116,7 @@ class SkillLibrary:
         else:
             found = [m.alignment.align(m.demo, prompt) for m in models]
         alignments = dict(zip(self._skills, found))
-        scores = {name: float(a.residual) for name, a in alignments.items()}
+        scores = {name: float(a.info.get("score", a.residual)) for name, a in alignments.items()}
         names = list(scores)
         e = np.array([scores[n] for n in names])
         z = np.exp(-(e - e.min()) / self.temperature)

@@ -104,3 +104,19 @@ def test_coarse_to_fine_finds_the_full_search_optimum(demos):
             a, b = coarse.align(demo, prompt), full.align(demo, prompt)
             assert abs(a.matched_length - b.matched_length) <= 1
             assert a.residual <= b.residual * 1.02 + 1e-9
+
+
+def test_tempo_prior_keeps_prefixes_near_the_prompt_pace(demos):
+    demo = demos["spiral"]
+    prompt = 1.3 * demo[:120]
+    free = ProcrustesAlignment().align(demo, prompt)
+    paced = ProcrustesAlignment(pace_range=1.5, pace_weight=0.3).align(demo, prompt)
+    assert free.matched_length == paced.matched_length == 120
+    assert paced.info["score"] == pytest.approx(paced.residual, abs=1e-12)
+    # a prompt of 120 samples cannot match a prefix shorter than 80 or longer than 180
+    lengths, _ = ProcrustesAlignment().scores(demo, prompt)
+    kept = ProcrustesAlignment(pace_range=1.5)._paced(lengths, 120)
+    assert kept.min() >= 80 and kept.max() <= 180
+    for bad in ({"pace_range": 0.5}, {"pace_range": 0}, {"pace_weight": -1}):
+        with pytest.raises(ValueError, match="pace"):
+            ProcrustesAlignment(**bad)

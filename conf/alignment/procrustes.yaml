@@ -1,4 +1,6 @@
 # Similarity of the best-matching demo prefix (2-D Umeyama; p2a.geometry.ProcrustesAlignment).
 name: procrustes
 points: 64
-min_fraction: 0.05
+min_length: 3
+stride: 4
+pace_range: null

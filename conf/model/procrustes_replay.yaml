@@ -8,3 +8,5 @@ horizon: model          # a replay ends where the demo ends
 model:
   _target_: p2a.ProcrustesReplay
   points: 64
+  pace_range: 1.5     # the same tempo prior as GeoGP's default preset, so the two share
+  pace_weight: 0.3    # their alignment and differ only in what follows it

@@ -23,7 +23,8 @@ def test_config_builds_a_gui_config():
     cfg = cfg_for("gui.pen_speed=0.05")
     gui = GuiConfig.from_any(cfg.gui)
     assert gui.pen_speed == 0.05 and gui.board_size == 0.2
-    assert model_fields(cfg.model) == {"preset": "default"}
+    assert model_fields(cfg.model) == {"preset": "default", "alignment": {
+        "name": "procrustes", "pace_range": None, "pace_weight": 0.0}}  # no tempo prior in the GUI
     assert model_fields(cfg_for("model=geogp_paper").model) == {"preset": "paper"}
     with pytest.raises(ValueError, match="needs a GeoGP"):
         model_fields(cfg_for("model=cartesian_gp").model)

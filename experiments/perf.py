@@ -160,7 +160,7 @@ def bench_memory(cfg, model_cfg, rng):
 
 def bench_controller(cfg):
     try:
-        from p2a.sim.perf import control_step_timings
+        from p2a.sim.timing import control_step_timings
     except ImportError as exc:  # the simulator is an optional part of this benchmark
         return {"skipped": f"p2a.sim not available: {exc}"}
     return control_step_timings(steps=int(cfg.controller.steps), repeats=int(cfg.repeats))
@@ -182,11 +182,11 @@ def markdown(results: dict) -> str:
         lines.append(f"| (c) fit, {r['demo_length']}-sample demo | {r['fit_s'] * 1e3:.0f} ms; "
                      f"with training ({r['train']['iterations']} {r['train']['optimizer']} steps) "
                      f"{r['fit_trained_s']:.2f} s |")
-    d = results.get("controller", {})
-    if "control_step_us" in d:
-        lines.append(f"| (d) 1 kHz step: controller + physics | {d['control_step_us']:.0f} µs "
-                     f"(bare physics step {d['physics_step_us']:.0f} µs) |")
-        lines.append(f"| (d) real-time factor | {d['real_time_factor']:.1f} |")
+    for backend, d in results.get("controller", {}).get("backends", {}).items():
+        lines.append(f"| (d) 1 kHz step, {backend} controller + physics | "
+                     f"{d['control_step_us']:.0f} µs (law alone {d['control_law_us']:.0f} µs, "
+                     f"bare physics step {d['physics_step_us']:.0f} µs); real-time factor "
+                     f"{d['real_time_factor']:.1f} |")
     m = results["memory"]
     lines.append(f"| (e) memory per skill | {m['rss_per_skill_kib']:.0f} KiB resident "
                  f"({m['arrays_per_skill_kib']:.0f} KiB of arrays) |")

@@ -64,6 +64,16 @@ class NaiveStep:
         return (mean[0] - self.gp.y_mean) / self.gp.y_scale, var[0] / self.gp.y_scale ** 2
 
 
+def love_step(gp, x):
+    """GPyTorch's own fast path: one posterior call with ``fast_pred_var`` (LOVE variances)."""
+    import gpytorch
+    import torch
+    m = gp.Yn.shape[1]
+    with torch.no_grad(), gpytorch.settings.fast_pred_var():
+        post = gp.model(torch.as_tensor(x[None, :]).expand(m, 1, len(x)))
+        return post.mean.numpy(), post.variance.numpy()
+
+
 def naive_predict(model: GeoGP, prompt, max_steps: int):
     fast = model.gp.predictor
     model.gp.predictor = _Swap(fast, NaiveStep(model.gp))
@@ -102,6 +112,7 @@ def bench_step(cfg, model_cfg, rng):
     x = rng.random(model.gp.X.shape[1])
     naive = NaiveStep(model.gp)
     t_naive = median_time(lambda: naive.predict_one(x), cfg.repeats, cfg.step.calls // 10)
+    t_love = median_time(lambda: love_step(model.gp, x), cfg.repeats, cfg.step.calls // 10)
     t_fast = median_time(lambda: model.gp.predictor.predict_one(x), cfg.repeats, cfg.step.calls)
     prompt = demo[: cfg.step.demo_length // 2]
     H = cfg.step.demo_length // 2
@@ -109,6 +120,7 @@ def bench_step(cfg, model_cfg, rng):
     return {"train_points": int(len(model.gp.X)), "inputs": int(model.gp.X.shape[1]),
             "naive_step_us": t_naive * 1e6, "fast_step_us": t_fast * 1e6,
             "speedup": t_naive / t_fast,
+            "naive_fast_pred_var_step_us": t_love * 1e6, "speedup_vs_fast_pred_var": t_love / t_fast,
             "fast_rollout_step_us": t_roll_fast / H * 1e6}
 
 
@@ -171,7 +183,9 @@ def markdown(results: dict) -> str:
     lines = [
         "| measure | value |", "|---|---|",
         f"| (a) one step, naive GPyTorch call | {a['naive_step_us']:.0f} µs |",
-        f"| (a) one step, fast path | {a['fast_step_us']:.1f} µs ({a['speedup']:.0f}× faster) |",
+        f"| (a) one step, GPyTorch with fast_pred_var | {a['naive_fast_pred_var_step_us']:.0f} µs |",
+        f"| (a) one step, fast path | {a['fast_step_us']:.1f} µs ({a['speedup']:.0f}× faster than "
+        f"naive, {a['speedup_vs_fast_pred_var']:.0f}× than fast_pred_var) |",
         f"| (a) one rollout step, all included | {a['fast_rollout_step_us']:.0f} µs |",
         f"| (b) classify, {b['skills']} skills | {b['classify_ms']:.1f} ms |",
         f"| (b) classify + complete ({b['rollout_steps']} steps) | {b['complete_ms']:.1f} ms |",

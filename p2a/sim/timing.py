@@ -31,31 +31,32 @@ def control_step_timings(steps: int = 2000, repeats: int = 5,
     """
     out: dict = {"steps": steps, "repeats": repeats, "backends": {}}
     for backend in backends:
-        cfg = WorldConfig()
-        cfg.controller = {**cfg.controller, "backend": backend}
-        world = World(cfg)
-        try:
-            world.place([0.0, 0.0])
-            dt = world.dt
-            control = _median_per_step(lambda n: world.hold(n * dt, phase="prompt"), steps, repeats)
-            m = world.robot.model()
-
-            def law(n):
-                for _ in range(n):
-                    world.ctrl.torque(m, m.p, world.R_d)
-
-            law_only = _median_per_step(law, steps, repeats)
-
-            def physics(n):
-                for _ in range(n):
-                    world.sim.step()
-
-            bare = _median_per_step(physics, steps, repeats)
-        finally:
-            world.close()
-        out["backends"][backend] = {"control_step_us": control * 1e6,
-                                    "control_law_us": law_only * 1e6,
-                                    "physics_step_us": bare * 1e6,
-                                    "real_time_factor": dt / control}
+        out["backends"][backend] = _time_backend(backend, steps, repeats)
     out.update(out["backends"][backends[0]])
     return out
+
+
+def _time_backend(backend: str, steps: int, repeats: int) -> dict:
+    cfg = WorldConfig()
+    cfg.controller = {**cfg.controller, "backend": backend}
+    world = World(cfg)
+    try:
+        world.place([0.0, 0.0])
+        dt = world.dt
+        control = _median_per_step(lambda n: world.hold(n * dt, phase="prompt"), steps, repeats)
+        m = world.robot.model()
+
+        def law(n):
+            for _ in range(n):
+                world.ctrl.torque(m, m.p, world.R_d)
+
+        def physics(n):
+            for _ in range(n):
+                world.sim.step()
+
+        law_only = _median_per_step(law, steps, repeats)
+        bare = _median_per_step(physics, steps, repeats)
+    finally:
+        world.close()
+    return {"control_step_us": control * 1e6, "control_law_us": law_only * 1e6,
+            "physics_step_us": bare * 1e6, "real_time_factor": dt / control}

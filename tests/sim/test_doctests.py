@@ -6,7 +6,7 @@ import importlib
 import pytest
 
 MODULES = ["pybullet_adapter", "panda", "controller", "whiteboard", "reference", "teleop",
-           "world", "render", "scenarios", "__init__"]
+           "world", "render", "scenarios", "timing", "__init__"]
 
 
 @pytest.mark.parametrize("name", MODULES)

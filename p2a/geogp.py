@@ -83,7 +83,9 @@ _HYDRA_KEYS = ("_target_", "_recursive_", "_convert_", "_partial_")
 def config_from(spec=None, **overrides) -> GeoGPConfig:
     """A :class:`GeoGPConfig` from a preset name, a dict / OmegaConf node, or keywords.
 
-    A dict may name a ``preset`` to start from; Hydra's ``_target_``-style keys are ignored.
+    A dict may name a ``preset`` to start from; Hydra's ``_target_``-style keys are ignored,
+    ``None`` values mean "not set", and an entry of the ``conf/model`` group (which wraps the
+    model as ``{name, label, ..., model: {_target_: p2a.GeoGP, ...}}``) gives its ``model``.
     """
     spec = _plain(spec)
     if isinstance(spec, GeoGPConfig):
@@ -94,7 +96,10 @@ def config_from(spec=None, **overrides) -> GeoGPConfig:
         spec = {"preset": spec}
     if not isinstance(spec, dict):
         raise ValueError(f"GeoGP config must be a preset name or a mapping, got {type(spec).__name__}")
-    spec = {k: v for k, v in {**spec, **_plain(overrides)}.items() if k not in _HYDRA_KEYS}
+    if isinstance(spec.get("model"), dict):  # a conf/model group entry
+        spec = spec["model"]
+    spec = {k: v for k, v in {**spec, **_plain(overrides)}.items()
+            if k not in _HYDRA_KEYS and v is not None}
     preset = spec.pop("preset", None)
     if preset is not None:
         if preset not in PRESETS:

@@ -190,3 +190,19 @@ def test_prompt_drawn_at_another_pace_still_completes(demos, speed, pace_range):
     step = np.median(np.linalg.norm(np.diff(pred.positions, axis=0), axis=1))
     prompt_step = np.median(np.linalg.norm(np.diff(prompt, axis=0), axis=1))
     assert 0.5 < step / prompt_step < 2.0
+
+
+def test_from_config_takes_the_hydra_model_group(demos):
+    """GeoGP.from_config(cfg.model) with the project's own conf/model entries."""
+    from pathlib import Path
+
+    from hydra import compose, initialize_config_dir
+
+    conf = str(Path(__file__).resolve().parents[1] / "conf")
+    with initialize_config_dir(config_dir=conf, version_base=None):
+        default = compose(config_name="benchmark", overrides=["model=geogp"])
+        paper = compose(config_name="benchmark", overrides=["model=geogp_paper"])
+        matern = compose(config_name="benchmark", overrides=["model=geogp", "kernel=matern52_trained"])
+    assert GeoGP.from_config(default.model).config == config_from("default")
+    assert GeoGP.from_config(paper.model).config == config_from("paper")
+    assert GeoGP.from_config(matern.model).config.kernel != "rbf"

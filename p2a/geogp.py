@@ -19,9 +19,10 @@ from typing import Any
 import numpy as np
 
 from p2a import checkpoint
+from p2a.config import plain
 from p2a.features import FEATURE_KINDS, FeatureFrame, dataset, step_features
 from p2a.geometry import PaperAlignment, make_alignment, polar_features, start_heading
-from p2a.gp import GPModelSet, TrainSettings, _plain
+from p2a.gp import GPModelSet, TrainSettings
 from p2a.prediction import Prediction
 from p2a.validation import as_trajectory, positive, positive_int, require_moving
 
@@ -87,7 +88,7 @@ def config_from(spec=None, **overrides) -> GeoGPConfig:
     ``None`` values mean "not set", and an entry of the ``conf/model`` group (which wraps the
     model as ``{name, label, ..., model: {_target_: p2a.GeoGP, ...}}``) gives its ``model``.
     """
-    spec = _plain(spec)
+    spec = plain(spec)
     if isinstance(spec, GeoGPConfig):
         spec = asdict(spec)
     if spec is None:
@@ -98,7 +99,7 @@ def config_from(spec=None, **overrides) -> GeoGPConfig:
         raise ValueError(f"GeoGP config must be a preset name or a mapping, got {type(spec).__name__}")
     if isinstance(spec.get("model"), dict):  # a conf/model group entry
         spec = spec["model"]
-    spec = {k: v for k, v in {**spec, **_plain(overrides)}.items()
+    spec = {k: v for k, v in {**spec, **plain(overrides)}.items()
             if k not in _HYDRA_KEYS and v is not None}
     preset = spec.pop("preset", None)
     if preset is not None:
@@ -134,7 +135,7 @@ class GeoGP:
             extra = {} if align == "paper" else {k: v for k, v in align.items() if k != "name"}
             self.alignment = PaperAlignment(heading_samples=c.heading_samples, **extra)
         else:
-            self.alignment = make_alignment(_plain(align))
+            self.alignment = make_alignment(plain(align))
         self.demo: np.ndarray | None = None
 
     @classmethod

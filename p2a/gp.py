@@ -20,6 +20,7 @@ import numpy as np
 import scipy.linalg
 import torch
 
+from p2a.config import plain
 from p2a.validation import positive, positive_int
 
 KERNELS = {
@@ -30,22 +31,11 @@ KERNELS = {
 }
 
 
-def _plain(spec):
-    """OmegaConf nodes -> plain containers (so that config from Hydra and dicts look the same)."""
-    try:
-        from omegaconf import DictConfig, ListConfig, OmegaConf
-        if isinstance(spec, (DictConfig, ListConfig)):
-            return OmegaConf.to_container(spec, resolve=True)
-    except ImportError:  # pragma: no cover - omegaconf comes with hydra-core
-        pass
-    return spec
-
-
 def make_kernel(spec, ard_num_dims: int, batch_shape: torch.Size) -> gpytorch.kernels.Kernel:
     """Base kernel (no output scale) from ``"rbf"``, ``"matern52"``, ``{"name": ...}`` or a
     Hydra ``{"_target_": "gpytorch.kernels.SomeKernel", ...}`` node. ARD over the inputs
     unless the node says otherwise."""
-    spec = _plain(spec)
+    spec = plain(spec)
     if isinstance(spec, gpytorch.kernels.Kernel):
         return copy.deepcopy(spec)
     if isinstance(spec, str):
@@ -101,7 +91,7 @@ class TrainSettings:
 
     @classmethod
     def parse(cls, spec) -> TrainSettings | None:
-        spec = _plain(spec)
+        spec = plain(spec)
         if spec in (None, False):
             return None
         if spec is True:
@@ -236,7 +226,7 @@ class GPModelSet:
 
     def __init__(self, kernel="rbf", lengthscale: float = 1.0, outputscale: float = 1.0,
                  noise: float = 0.01, train=None, standardise: bool = False):
-        self.kernel_spec = _plain(kernel)
+        self.kernel_spec = plain(kernel)
         self.lengthscale = positive(lengthscale, "lengthscale")
         self.outputscale = positive(outputscale, "outputscale")
         self.noise = positive(noise, "noise")

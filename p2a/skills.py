@@ -15,8 +15,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from p2a import checkpoint
+from p2a.config import plain
 from p2a.geogp import GeoGP, config_from
-from p2a.gp import _plain
 from p2a.prediction import Prediction
 from p2a.validation import positive
 
@@ -48,7 +48,7 @@ class SkillLibrary:
     """
 
     def __init__(self, model=None, temperature: float = 0.005, ambiguity_margin: float = 0.003):
-        model = _plain(model)
+        model = plain(model)
         self.model_config = config_from("default" if model is None else model)
         self.temperature = positive(temperature, "temperature")
         self.ambiguity_margin = positive(ambiguity_margin, "ambiguity_margin")
@@ -57,7 +57,7 @@ class SkillLibrary:
     @classmethod
     def from_config(cls, cfg) -> SkillLibrary:
         """From a dict / OmegaConf node with keys ``model``, ``temperature``, ``ambiguity_margin``."""
-        cfg = _plain(cfg) or {}
+        cfg = plain(cfg) or {}
         if not isinstance(cfg, dict):
             raise ValueError(f"SkillLibrary config must be a mapping, got {type(cfg).__name__}")
         unknown = sorted(set(cfg) - {"model", "temperature", "ambiguity_margin", "_target_"})

@@ -16,17 +16,9 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
+from p2a.config import plain
+
 HORIZONS = ("model", "demo")
-
-
-def _plain(node):
-    try:
-        from omegaconf import DictConfig, ListConfig, OmegaConf
-    except ImportError:  # pragma: no cover - omegaconf ships with hydra-core
-        return node
-    if isinstance(node, (DictConfig, ListConfig)):
-        return OmegaConf.to_container(node, resolve=True)
-    return node
 
 
 def _drop_none(node):
@@ -61,8 +53,8 @@ class Method:
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
-        self.model = _drop_none(_plain(self.model))
-        self.library = _drop_none(_plain(self.library))
+        self.model = _drop_none(plain(self.model))
+        self.library = _drop_none(plain(self.library))
         if not isinstance(self.model, dict) or "_target_" not in self.model:
             raise ValueError(f"method {self.name!r}: model must be a node with _target_, "
                              f"got {self.model!r}")

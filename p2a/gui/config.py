@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field, fields
 
+from p2a.config import plain
+
 DEFAULT_COLOURS = {
     "demo": "#1f77b4",  # the demo being drawn
     "skills": ["#4c72b0", "#55a868", "#8172b2", "#ccb974", "#64b5cd", "#dd8452"],
@@ -32,14 +34,7 @@ def model_fields(node) -> dict | None:
         return None
     if isinstance(node, str):
         return {"preset": node}
-    try:
-        from omegaconf import DictConfig, OmegaConf
-
-        if isinstance(node, DictConfig):
-            node = OmegaConf.to_container(node, resolve=True)
-    except ImportError:  # pragma: no cover - hydra-core is a dependency
-        pass
-    node = dict(node)
+    node = dict(plain(node))
     inner = node.get("model")
     if isinstance(inner, dict):  # a conf/model group entry wrapping the model
         target = inner.get("_target_", "p2a.GeoGP")
@@ -110,14 +105,7 @@ class GuiConfig:
             return cls()
         if isinstance(cfg, cls):
             return cfg
-        try:
-            from omegaconf import DictConfig, OmegaConf
-
-            if isinstance(cfg, DictConfig):
-                cfg = OmegaConf.to_container(cfg, resolve=True)
-        except ImportError:  # pragma: no cover - hydra-core is a dependency
-            pass
-        cfg = dict(cfg)
+        cfg = dict(plain(cfg))
         known = {f.name for f in fields(cls)}
         unknown = sorted(set(cfg) - known)
         if unknown:

@@ -21,7 +21,7 @@ import numpy as np
 from p2a import checkpoint
 from p2a.config import plain
 from p2a.features import FEATURE_KINDS, FeatureFrame, dataset, step_features
-from p2a.geometry import PaperAlignment, make_alignment, polar_features, start_heading
+from p2a.geometry import PaperAlignment, arc_length, make_alignment, polar_features, start_heading
 from p2a.gp import GPModelSet, TrainSettings
 from p2a.prediction import Prediction
 from p2a.validation import as_trajectory, positive, positive_int, require_moving
@@ -342,9 +342,7 @@ def _resample_like(points: np.ndarray, reference: np.ndarray) -> np.ndarray:
     """Resample ``points`` (k, 2) to ``len(reference)`` samples at the same arc-length
     fractions as ``reference``'s samples: the curve keeps its shape and takes on the
     reference's pace (the correspondence Procrustes alignment matched them by)."""
-    def arc(p):
-        return np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
-    s_ref, s_pts = arc(reference), arc(points)
+    s_ref, s_pts = arc_length(reference), arc_length(points)
     u = s_ref / s_ref[-1] * s_pts[-1]
     return np.stack([np.interp(u, s_pts, points[:, j]) for j in range(2)], axis=1)
 

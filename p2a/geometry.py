@@ -72,9 +72,14 @@ def path_length(points: np.ndarray) -> float:
     return float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())
 
 
+def arc_length(points: np.ndarray) -> np.ndarray:
+    """Cumulative arc length ``(T,)`` of a ``(T, 2)`` polyline, starting at 0."""
+    return np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
+
+
 def arc_length_resample(points: np.ndarray, n: int) -> np.ndarray:
     """Resample a ``(T, 2)`` polyline to ``n`` points equally spaced along its length."""
-    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
+    s = arc_length(points)
     if s[-1] <= 0:
         return np.repeat(points[:1], n, axis=0)
     u = np.linspace(0.0, s[-1], n)
@@ -270,7 +275,7 @@ class ProcrustesAlignment:
         return np.sqrt(np.maximum(res, 0.0)), a, u_mean[:, 0], err
 
     def _lengths(self, demo):
-        s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(demo, axis=0), axis=1))])
+        s = arc_length(demo)
         lengths = np.arange(min(self.min_length, len(demo)), len(demo) + 1)
         return s, lengths[s[lengths - 1] > 0]
 
@@ -362,6 +367,6 @@ def make_alignment(spec) -> PaperAlignment | ProcrustesAlignment:
         raise ValueError(f"bad parameters for alignment {spec['name']!r}: {exc}") from None
 
 
-__all__ = ["Similarity", "rotation", "path_length", "arc_length_resample", "start_heading",
-           "polar_features", "wrap_angle", "Alignment", "PaperAlignment",
+__all__ = ["Similarity", "rotation", "path_length", "arc_length", "arc_length_resample",
+           "start_heading", "polar_features", "wrap_angle", "Alignment", "PaperAlignment",
            "ProcrustesAlignment", "make_alignment", "as_trajectory"]

@@ -35,6 +35,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from p2a.geometry import arc_length
+
 
 @dataclass
 class PeerPrediction:
@@ -102,7 +104,7 @@ class DMPPeer:
         span_demo = np.linalg.norm(demo[-1] - demo[0])
         span_prompt = np.linalg.norm(goal - prompt[0])
         scale = span_prompt / span_demo if span_demo > 0 and span_prompt > 0 else 1.0
-        s_demo = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(demo, axis=0), axis=1))])
+        s_demo = arc_length(demo)
         s_prompt = np.linalg.norm(np.diff(prompt, axis=0), axis=1).sum() / scale
         return int(min(np.searchsorted(s_demo, s_prompt), len(demo) - 2))
 

@@ -7,12 +7,12 @@ folder and renamed over the target, so a crash never leaves a half-written check
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 import torch
+
+from p2a.atomic import atomic_open
 
 FORMAT = "p2a"
 VERSION = 1
@@ -48,17 +48,8 @@ def save(path, kind: str, state: dict) -> None:
     if not path.parent.exists():
         raise ValueError(f"folder {path.parent} does not exist")
     payload = {"format": FORMAT, "kind": kind, "version": VERSION, "state": state}
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            torch.save(payload, f)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    with atomic_open(path) as f:
+        torch.save(payload, f)
 
 
 def load(path, kind: str) -> dict:

@@ -20,11 +20,11 @@ Example:
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
+
+from p2a.atomic import atomic_open
 
 __all__ = [
     "DEFAULT_DT",
@@ -272,21 +272,12 @@ def save_trajectory(path, positions, dt: float = DEFAULT_DT, *, decimals: int | 
     t = dt * np.arange(pos.shape[0])
     data = np.column_stack([t, pos])
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            if path.suffix.lower() == ".npy":
-                np.save(fh, data, allow_pickle=False)
-            else:
-                fmt = "%.17g" if decimals is None else f"%.{int(decimals)}f"
-                np.savetxt(fh, data, fmt=fmt, delimiter=",", header="t,x,y", comments="")
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    with atomic_open(path) as fh:
+        if path.suffix.lower() == ".npy":
+            np.save(fh, data, allow_pickle=False)
+        else:
+            fmt = "%.17g" if decimals is None else f"%.{int(decimals)}f"
+            np.savetxt(fh, data, fmt=fmt, delimiter=",", header="t,x,y", comments="")
 
 
 # --------------------------------------------------------------------------- bundled demos

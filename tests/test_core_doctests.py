@@ -5,7 +5,7 @@ import importlib
 
 import pytest
 
-MODULES = ["validation", "config", "geometry", "features", "gp", "prediction", "geogp", "baselines",
+MODULES = ["validation", "config", "atomic", "geometry", "features", "gp", "prediction", "geogp", "baselines",
            "skills", "metrics", "checkpoint", "data"]
 
 

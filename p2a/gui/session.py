@@ -13,13 +13,13 @@ in the same folder, then ``os.replace``).
 
 from __future__ import annotations
 
-import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import torch
+
+from p2a.atomic import atomic_open
 
 FORMAT = "p2a.gui.session"
 VERSION = 1
@@ -42,29 +42,15 @@ class Session:
 
 
 def library_payload(library) -> dict:
-    """The SkillLibrary's checkpoint payload (what ``library.save`` writes) as a plain dict."""
-    for name in ("state_dict", "state"):
-        fn = getattr(library, name, None)
-        if callable(fn):
-            return fn()
-    with tempfile.TemporaryDirectory() as d:
-        path = os.path.join(d, "library.pt")
-        library.save(path)
-        return torch.load(path, weights_only=True)
+    """The SkillLibrary's checkpoint state (configs, demos, GP state) as a plain dict."""
+    return library.state()
 
 
 def library_from_payload(payload: dict):
-    """Rebuild a SkillLibrary from :func:`library_payload`'s dict."""
+    """Rebuild a SkillLibrary from :func:`library_payload`'s dict (``ValueError`` if invalid)."""
     from p2a import SkillLibrary
 
-    for name in ("from_state_dict", "from_state"):
-        fn = getattr(SkillLibrary, name, None)
-        if callable(fn):
-            return fn(payload)
-    with tempfile.TemporaryDirectory() as d:
-        path = os.path.join(d, "library.pt")
-        torch.save(payload, path)
-        return SkillLibrary.load(path)
+    return SkillLibrary.from_state(payload)
 
 
 def _tensor(a) -> torch.Tensor:
@@ -84,17 +70,8 @@ def save_session(path, session: Session) -> None:
         "meta": dict(session.meta),
     }
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            torch.save(payload, fh)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    with atomic_open(path) as fh:
+        torch.save(payload, fh)
 
 
 def _array(v, what: str) -> np.ndarray:

@@ -330,8 +330,7 @@ class GPModelSet:
                     return covar(a, b).to_dense().numpy()
 
             kind = ("module", kernel_fn)
-        ls = hp.get("lengthscale", np.ones((m, self.X.shape[1])))
-        ls = np.broadcast_to(ls, (m, self.X.shape[1])) if ls.size else np.ones((m, self.X.shape[1]))
+        ls = np.broadcast_to(hp.get("lengthscale", np.ones((m, 1))), (m, self.X.shape[1]))
         return CachedPredictor(self.X, self.Yn, ls, hp["outputscale"], hp["noise"], kind)
 
     # ------------------------------------------------------------------ hyperparameters

@@ -55,8 +55,9 @@ def test_prediction_is_equivariant(models, demos, which, T, frac, wobble):
 def test_self_consistency_moved_exact_prefix(demos):
     """A moved, rotated, scaled exact prefix (30–60 %) gives the rest back.
 
-    Measured with the default preset on the six bundled demos, prefixes 30/40/50/60 %: median
-    shape error 0.42 % of the continuation's path length, worst 2.7 %."""
+    Measured (``python -m experiments.core_checks``) with the default preset on the six bundled
+    demos, prefixes 30/40/50/60 %: median shape error 0.42 % of the continuation's path length,
+    worst 2.7 %."""
     errors = []
     T = Similarity(2.3, -1.1, np.array([0.4, 0.9]))
     for demo in demos.values():
@@ -109,10 +110,10 @@ def test_geogp_beats_cartesian_gp_under_transforms(demos, kind, name, preset):
     """The paper's §IV-A: under translation, rotation and scaling the Cartesian GP fails where
     GeoGP does not. Both get the true horizon; GeoGP's mean error must be ≥ 5× lower.
 
-    Measured (mean distance to the truth, half prompts): alpha, paper preset 1.0–1.7 mm vs
-    Cartesian 47–70 mm; treble clef, default preset 2.1–3.3 mm vs 58–202 mm. (The paper preset
-    on the long treble clef reaches 18–29 mm, only ~3× better: its predicted cos/sin drift off
-    the unit circle; the default preset puts them back.)"""
+    Measured (``python -m experiments.core_checks``; mean distance to the truth, half prompts):
+    alpha, paper preset 1.0–1.7 mm vs Cartesian 64–122 mm; s 0.7–1.1 mm vs 34–182 mm; treble
+    clef, default preset 2.1–3.3 mm vs 54–208 mm. (The paper preset on the long treble clef
+    drifts: its predicted cos/sin leave the unit circle; the default preset puts them back.)"""
     demo = demos[name]
     T = {"translation": Similarity(1.0, 0.0, np.array([0.15, -0.1])),
          "rotation": Similarity(1.0, np.pi / 3, np.zeros(2)),

@@ -43,8 +43,11 @@ DEFAULT_DT = 0.05
 BOARD_SIZE = 0.2
 """Side of the square board the bundled demos are drawn on, metres (centred at the origin)."""
 
-DEMO_DIR = Path(__file__).resolve().parent.parent / "data" / "demos"
-"""Folder of the bundled demonstrations (``<repo>/data/demos``)."""
+_HERE = Path(__file__).resolve().parent
+DEMO_DIR = next((d for d in (_HERE / "_demos", _HERE.parent / "data" / "demos") if d.is_dir()),
+                _HERE.parent / "data" / "demos")
+"""Folder of the bundled demonstrations: ``<repo>/data/demos`` in a source checkout, the
+wheel's ``p2a/_demos`` (the same files, see pyproject.toml) in a regular install."""
 
 
 # --------------------------------------------------------------------------- validation
@@ -286,8 +289,8 @@ def save_trajectory(path, positions, dt: float = DEFAULT_DT, *, decimals: int | 
 def _demo_dir() -> Path:
     if not DEMO_DIR.is_dir():
         raise FileNotFoundError(
-            f"bundled demos not found at {DEMO_DIR}; p2a must run from a source checkout "
-            "(pip install -e .) that contains data/demos"
+            f"bundled demos not found at {DEMO_DIR}: the install lacks p2a/_demos and this is "
+            "not a source checkout with data/demos"
         )
     return DEMO_DIR
 

@@ -21,7 +21,7 @@ import numpy as np
 from p2a import checkpoint
 from p2a.config import plain
 from p2a.features import FEATURE_KINDS, FeatureFrame, dataset, step_features
-from p2a.geometry import PaperAlignment, arc_length, make_alignment, polar_features, start_heading
+from p2a.geometry import arc_length, make_alignment, polar_features, start_heading
 from p2a.gp import GPModelSet, TrainSettings
 from p2a.prediction import Prediction
 from p2a.validation import as_trajectory, positive, positive_int, require_moving
@@ -129,13 +129,11 @@ class GeoGP:
     def __init__(self, config=None, **fields_):
         self.config = config_from(config, **fields_)
         c = self.config
-        align = c.alignment
-        if align == "paper" or (isinstance(align, dict) and align.get("name") == "paper"
-                                and "heading_samples" not in align):
-            extra = {} if align == "paper" else {k: v for k, v in align.items() if k != "name"}
-            self.alignment = PaperAlignment(heading_samples=c.heading_samples, **extra)
-        else:
-            self.alignment = make_alignment(plain(align))
+        spec = plain(c.alignment)
+        spec = {"name": spec} if isinstance(spec, str) else spec
+        if isinstance(spec, dict) and spec.get("name") == "paper":
+            spec = {"heading_samples": c.heading_samples, **spec}  # the model's heading count
+        self.alignment = make_alignment(spec)
         self.demo: np.ndarray | None = None
 
     @classmethod

@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from p2a.atomic import atomic_open
+from p2a.validation import as_trajectory, positive
 
 __all__ = [
     "DEFAULT_DT",
@@ -51,33 +52,6 @@ wheel's ``p2a/_demos`` (the same files, see pyproject.toml) in a regular install
 
 
 # --------------------------------------------------------------------------- validation
-
-
-def _as_points(points, name: str = "points") -> np.ndarray:
-    """Return ``points`` as a float64 ``(T, 2)`` array or raise ``ValueError``."""
-    if hasattr(points, "detach"):  # torch tensor
-        points = points.detach().cpu().numpy()
-    try:
-        arr = np.asarray(points, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be numeric array-like of shape (T, 2): {exc}") from None
-    if arr.ndim != 2 or arr.shape[1] != 2:
-        raise ValueError(f"{name} must have shape (T, 2), got {arr.shape}")
-    if arr.shape[0] < 2:
-        raise ValueError(f"{name} needs at least 2 points, got {arr.shape[0]}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} contains NaN or inf")
-    return arr
-
-
-def _check_positive(value, name: str) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a positive number, got {value!r}") from None
-    if not np.isfinite(v) or v <= 0.0:
-        raise ValueError(f"{name} must be positive and finite, got {value!r}")
-    return v
 
 
 def _check_times(times, n: int) -> np.ndarray:
@@ -132,8 +106,8 @@ def resample(points, times=None, *, pen_speed=None, dt: float = DEFAULT_DT) -> n
     """
     if (times is None) == (pen_speed is None):
         raise ValueError("give exactly one of times or pen_speed (got both or neither)")
-    pts = _as_points(points)
-    dt = _check_positive(dt, "dt")
+    pts = as_trajectory(points, "points")
+    dt = positive(dt, "dt")
     if times is not None:
         t = _check_times(times, pts.shape[0])
         n = int(np.floor((t[-1] - t[0]) / dt + 1e-9)) + 1
@@ -145,7 +119,7 @@ def resample(points, times=None, *, pen_speed=None, dt: float = DEFAULT_DT) -> n
         tq[-1] = min(tq[-1], t[-1])
         return np.column_stack([np.interp(tq, t, pts[:, 0]), np.interp(tq, t, pts[:, 1])])
 
-    speed = _check_positive(pen_speed, "pen_speed")
+    speed = positive(pen_speed, "pen_speed")
     step = speed * dt
     seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
     keep = np.concatenate([[True], seg > 0.0])  # drop repeated points
@@ -240,7 +214,7 @@ def load_trajectory(path, *, return_times: bool = False):
     if not path.is_file():
         raise ValueError(f"cannot read trajectory file {path}: no such file")
     pos, t = _read_npy(path) if path.suffix.lower() == ".npy" else _read_csv(path)
-    pos = _as_points(pos, name=f"trajectory in {path}")
+    pos = as_trajectory(pos, f"trajectory in {path}")
     if t is not None:
         try:
             t = _check_times(t, pos.shape[0])
@@ -269,8 +243,8 @@ def save_trajectory(path, positions, dt: float = DEFAULT_DT, *, decimals: int | 
         >>> load_trajectory(f, return_times=True)[1]
         array([0. , 0.1])
     """
-    pos = _as_points(positions, name="positions")
-    dt = _check_positive(dt, "dt")
+    pos = as_trajectory(positions, "positions")
+    dt = positive(dt, "dt")
     path = Path(path)
     t = dt * np.arange(pos.shape[0])
     data = np.column_stack([t, pos])

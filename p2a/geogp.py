@@ -236,11 +236,16 @@ class GeoGP:
         if max_steps is not None and len(positions) > max_steps:  # retiming overshot the cap
             positions, stds, pos_var = positions[:max_steps], stds[:max_steps], pos_var[:max_steps]
             reason = "max_steps"
+        delta_d, delta_sigma = self._thresholds(T)
         info = dict(found.info)
         info.update(residual=found.residual, matched_length=found.matched_length, pace=rate,
-                    delta_d=c.stop_tolerance * T.scale * self.frame.r_max,
-                    delta_sigma=float(np.sqrt(3 * self.gp.noise_variance.mean())))
+                    delta_d=delta_d, delta_sigma=delta_sigma)
         return Prediction(positions, stds, reason, T, np.sqrt(np.cumsum(pos_var)), info)
+
+    def _thresholds(self, T) -> tuple[float, float]:
+        """δ_d (prompt units) and δ_σ = √3 σn (the GP's units) for the similarity ``T``."""
+        return (self.config.stop_tolerance * T.scale * self.frame.r_max,
+                float(np.sqrt(3 * self.gp.noise_variance.mean())))
 
     def _rollout(self, hist: np.ndarray, T, max_steps: int, stop: bool):
         """Roll the features forward from ``hist`` (k, 3). Positions are decoded with scalar
@@ -249,9 +254,8 @@ class GeoGP:
         c, w, gp = self.config, self.config.window, self.gp
         scale_pos = T.scale * self.frame.r_max
         end = T.apply(self.demo[-1])
-        delta_d = c.stop_tolerance * scale_pos
+        delta_d, delta_sigma = self._thresholds(T)
         noise = gp.noise_variance
-        delta_sigma = np.sqrt(3 * noise.mean())
         prompt_pts = T.apply(self.frame.decode(hist))
         armed = bool(np.any(np.linalg.norm(prompt_pts - end, axis=1) > 2 * delta_d))
         zeta0 = step_features(hist, c.features)

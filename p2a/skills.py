@@ -10,7 +10,7 @@ are closer than ``ambiguity_margin`` (a short, still featureless prompt fits man
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
@@ -109,8 +109,8 @@ class SkillLibrary:
         """Score ``prompt`` (k, 2) against every skill."""
         if not self._skills:
             raise ValueError("the skill library is empty: add a skill first")
-        prompt = next(iter(self._skills.values())).check_prompt(prompt)
-        models = list(self._skills.values())
+        models = list(self._skills.values())  # all built from one config: one alignment
+        prompt = models[0].check_prompt(prompt)
         if all(hasattr(m.alignment, "align_many") for m in models):  # one batch for all skills
             found = models[0].alignment.align_many([m.demo for m in models], prompt)
         else:
@@ -137,7 +137,6 @@ class SkillLibrary:
 
     # ------------------------------------------------------------------ checkpoints
     def state(self) -> dict:
-        from dataclasses import asdict
         return {"config": {"model": checkpoint.plain_config(asdict(self.model_config)),
                            "temperature": self.temperature,
                            "ambiguity_margin": self.ambiguity_margin},

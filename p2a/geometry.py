@@ -82,6 +82,8 @@ def arc_length_resample(points: np.ndarray, n: int) -> np.ndarray:
     s = arc_length(points)
     if s[-1] <= 0:
         return np.repeat(points[:1], n, axis=0)
+    keep = np.concatenate([[True], np.diff(s) > 0])  # repeated samples: interp needs rising s
+    s, points = s[keep], points[keep]
     u = np.linspace(0.0, s[-1], n)
     return np.stack([np.interp(u, s, points[:, 0]), np.interp(u, s, points[:, 1])], axis=1)
 

@@ -33,6 +33,8 @@ import io
 
 import numpy as np
 
+from p2a.geometry import arc_length_resample, path_length
+
 DT = 0.05
 """Nominal sample period (s) of a prepared demonstration."""
 
@@ -128,14 +130,9 @@ def resample_time(points: np.ndarray, n: int) -> np.ndarray:
 def resample_arclength(points: np.ndarray, n: int) -> np.ndarray:
     """Resample a ``(T, 2)`` path to ``n`` points equally spaced along its length."""
     points = np.asarray(points, dtype=float)
-    seg = np.linalg.norm(np.diff(points, axis=0), axis=1)
-    s = np.concatenate([[0.0], np.cumsum(seg)])
-    if s[-1] <= 0:
+    if path_length(points) <= 0:
         raise ValueError("path has zero length")
-    keep = np.concatenate([[True], seg > 0])
-    s, pts = s[keep], points[keep]
-    s_new = np.linspace(0.0, s[-1], n)
-    return np.column_stack([np.interp(s_new, s, pts[:, d]) for d in range(2)])
+    return arc_length_resample(points, n)
 
 
 def prepare(raw: np.ndarray, n_samples: int = 200, unit_scale: float = 0.004,

@@ -42,10 +42,6 @@ def _progress(items, enabled: bool, desc: str):
     return tqdm(items, desc=desc, unit="case", dynamic_ncols=True, mininterval=1.0)
 
 
-def _path_length(points: np.ndarray) -> float:
-    return float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())
-
-
 def score(truth: np.ndarray, positions: np.ndarray, n_shape: int = 100,
           last=None) -> dict:
     """The benchmark metrics of one prediction (see the module docstring).
@@ -61,7 +57,7 @@ def score(truth: np.ndarray, positions: np.ndarray, n_shape: int = 100,
         if last is None:
             raise ValueError("the model predicted no samples")
         positions = np.asarray(last, dtype=float).reshape(1, 2)
-    length = _path_length(truth)
+    length = metrics.path_length(truth)
     end = metrics.endpoint_error(truth, positions)
     return {
         "E": metrics.path_error(truth, positions),

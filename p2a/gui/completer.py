@@ -52,13 +52,7 @@ class Completer:
     # ------------------------------------------------------------------ helpers
     def required_prompt(self) -> int:
         """Fewest prompt samples any skill's model accepts (at least ``min_prompt``)."""
-        need = self.min_prompt
-        for name in self.names:
-            model = self.skill_model(name)
-            mp = getattr(model, "min_prompt", None)
-            if isinstance(mp, int):
-                need = max(need, mp)
-        return need
+        return max([self.min_prompt] + [self.library[n].min_prompt for n in self.names])
 
     @property
     def names(self) -> list[str]:
@@ -76,10 +70,7 @@ class Completer:
         if not self.names:
             return None
         cls = self.library.classify(prompt)
-        found = getattr(cls, "alignments", {}).get(cls.skill)
-        if found is None:
-            found = self.skill_model(cls.skill).align(prompt)
-        scale = float(found.transform.scale)
+        scale = float(cls.alignments[cls.skill].transform.scale)
         return scale if np.isfinite(scale) else None
 
     def forget(self, name: str | None = None) -> None:
@@ -117,10 +108,7 @@ class Completer:
             raise ValueError(f"prompt too short: {len(prompt)} of {need} samples, keep drawing")
         lib = self.library
         skill, pred = lib.complete(prompt, max_steps=max_steps)  # classifies once
-        cls = pred.info.get("classification") if isinstance(pred.info, dict) else None
-        if cls is None:
-            cls = lib.classify(prompt)
-        out = Completion(prompt, skill, cls, pred)
+        out = Completion(prompt, skill, pred.info["classification"], pred)
         horizon = max(len(pred.positions), 1)
         demo = None if demos is None else demos.get(skill)
         if demo is not None and (baseline or replay):

@@ -136,11 +136,7 @@ class DrawingApp:
 
     def _library_demo(self, name):
         model = self.completer.skill_model(name)
-        demo = getattr(model, "demo", None)
-        if demo is None:
-            fn = getattr(self.library, "demo", None)
-            demo = fn(name) if callable(fn) else None
-        return None if demo is None else np.asarray(demo, dtype=np.float64)
+        return None if model is None else np.asarray(model.demo, dtype=np.float64)
 
     @property
     def order(self) -> list[str]:

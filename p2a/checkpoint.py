@@ -55,8 +55,12 @@ def save(path, kind: str, state: dict) -> None:
 def load(path, kind: str) -> dict:
     """Read a checkpoint of ``kind`` and return its state; ``ValueError`` on anything else."""
     path = Path(path)
-    if not path.is_file():
+    if path.is_dir():
+        raise ValueError(f"checkpoint {path} is a directory, not a checkpoint file")
+    if not path.exists():
         raise ValueError(f"checkpoint {path} does not exist")
+    if not path.is_file():
+        raise ValueError(f"checkpoint {path} is not a regular file")
     if path.stat().st_size == 0:
         raise ValueError(f"checkpoint {path} is empty")
     try:

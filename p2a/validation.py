@@ -5,18 +5,41 @@ from __future__ import annotations
 import numpy as np
 
 
+def _real_dtype(arr: np.ndarray, name: str) -> None:
+    """Refuse what NumPy would cast to float silently or with only a warning."""
+    if arr.dtype.kind == "c":
+        raise ValueError(f"{name} is complex ({arr.dtype}); positions must be real numbers")
+    if arr.dtype.kind == "b":
+        raise ValueError(f"{name} is boolean; positions must be real numbers")
+
+
 def as_trajectory(points, name: str = "trajectory", min_len: int = 2) -> np.ndarray:
     """Return ``points`` as a float64 ``(T, 2)`` array, or raise ``ValueError``.
 
-    Accepts anything ``np.asarray`` understands, torch tensors included.
+    Accepts anything ``np.asarray`` understands, torch tensors included; complex and
+    boolean arrays are refused rather than cast.
 
     >>> as_trajectory([[0, 0], [1, 0]]).shape
     (2, 2)
+    >>> as_trajectory([[0j, 0], [1, 0]])
+    Traceback (most recent call last):
+    ...
+    ValueError: trajectory is complex (complex128); positions must be real numbers
     """
     if hasattr(points, "detach"):  # torch.Tensor
         points = points.detach().cpu().numpy()
     try:
-        arr = np.array(points, dtype=np.float64)
+        raw = np.asarray(points)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be a numeric (T, 2) array: {exc}") from None
+    _real_dtype(raw, name)
+    if raw.dtype == object:
+        for v in raw.flat:
+            if isinstance(v, (bool, np.bool_, complex, np.complexfloating)):
+                raise ValueError(f"{name} holds a {type(v).__name__} value ({v!r}); "
+                                 "positions must be real numbers")
+    try:
+        arr = np.array(raw, dtype=np.float64)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"{name} must be a numeric (T, 2) array: {exc}") from None
     if arr.ndim != 2 or arr.shape[1] != 2:
@@ -38,7 +61,10 @@ def require_moving(points: np.ndarray, name: str = "prompt", rel_tol: float = 1e
 
 
 def positive(value, name: str) -> float:
-    """Return ``value`` as a float after checking that it is finite and > 0."""
+    """Return ``value`` as a float after checking that it is finite and > 0 (a bool or a
+    complex number is not a positive number)."""
+    if isinstance(value, (bool, np.bool_, complex, np.complexfloating)):
+        raise ValueError(f"{name} must be a positive number, got {value!r}")
     try:
         v = float(value)
     except (TypeError, ValueError):

@@ -3,12 +3,19 @@
 #   python -m experiments.takeover scenario=active      # drag and release, alpha / s library
 #   python -m experiments.takeover sim.gui=true         # watch it in the PyBullet window
 #   python -m experiments.takeover video=true           # also write takeover.gif
+# Every value is checked before anything is simulated (p2a.sim.settings).
 defaults:
   - sim: panda
   - scenario: passive
   - _self_
 
 model: default               # GeoGP preset name or field dict (p2a.GeoGP.from_config)
+goals:                       # a run that misses one is never "completed" (null: not judged)
+  ink_error_mm: 5.0          # mean distance of the ink to the intended shape
+  tracking_rms_mm: 2.0       # pen tip vs the commanded path, autonomous part
+  takeover_latency_ms: 50.0  # watchdog firing / release -> first autonomous motion
+  ink_coverage: 0.95         # share of the intended continuation inked ...
+  coverage_tolerance_mm: 2.0 # ... within this distance
 video: false                 # GIF of the arm from TinyRenderer camera images
 video_every: 0.1             # s between frames
 video_size: [320, 240]

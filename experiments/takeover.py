@@ -4,8 +4,11 @@
     python -m experiments.takeover scenario=active    # drag, release, classify, complete
     python -m experiments.takeover sim.gui=true       # PyBullet window with live ink
 
-Writes metrics.json, takeover.png (and takeover.gif with video=true) and the resolved
-config (config.yaml) into the Hydra run directory.
+Every setting is checked before anything is simulated (a bad one: one ``error:`` line, exit
+status 2). Writes metrics.json (with ``outcome`` completed / held / aborted, ``reason`` and
+the goals missed), takeover.png (and takeover.gif with video=true) and the resolved config
+into the Hydra run directory; prints one line with the outcome. Exit status 0 for completed
+or held, 1 for aborted.
 """
 
 from __future__ import annotations
@@ -19,58 +22,101 @@ import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
+#: exit status per outcome
+EXIT = {"completed": 0, "held": 0, "aborted": 1}
+
 
 def _jsonable(v):
     if isinstance(v, float) and not math.isfinite(v):
         return None
     if isinstance(v, dict):
         return {k: _jsonable(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_jsonable(x) for x in v]
+    if hasattr(v, "item") and getattr(v, "ndim", 1) == 0:   # NumPy scalars
+        return _jsonable(v.item())
     return v
+
+
+def _settings(cfg: DictConfig) -> dict:
+    """The app's settings as plain containers, every value checked (``SettingError``)."""
+    from p2a.sim.settings import boolean, check, number, text, vector
+    from p2a.sim.setup import prepare
+
+    c = OmegaConf.to_container(cfg, resolve=True)
+    app = {k: v for k, v in c.items() if k not in ("scenario", "sim", "model", "goals")}
+    check(app, dict(video=boolean, video_every=number(0, lo_open=True),
+                    video_size=vector(2, number(16)), video_file=text, picture=text,
+                    hydra=None), "")
+    scenario = dict(c["scenario"])
+    name = scenario.get("name", "passive")
+    setup = prepare(name, scenario, c["sim"], c.get("goals"), c.get("model"))
+    return dict(app=app, name=name, scenario=scenario, sim=c["sim"], model=c.get("model"),
+                goals=c.get("goals"), setup=setup)
+
+
+def console_line(name: str, m: dict) -> str:
+    """One line: outcome, reason, goals missed, then the measurements."""
+    def f(k, fmt="{:.2f}"):
+        return "n/a" if m.get(k) is None else fmt.format(m[k])
+
+    line = f"{name}: {m['outcome']} — {m['reason']}"
+    missed = m.get("goals_missed") or []
+    if missed and "missed:" not in m["reason"]:
+        line += " | missed: " + "; ".join(missed)
+    line += (f" | ink {f('ink_error_mm')} mm, coverage {f('ink_coverage')} | tracking "
+             f"{f('tracking_rms_mm')} mm RMS | takeover {f('takeover_latency_ms', '{:.0f}')} ms"
+             f" | RTF {f('real_time_factor', '{:.1f}')} | torque {f('max_torque_ratio')} of limit")
+    if m.get("false_alarms"):
+        line += f" | watchdog false alarms {m['false_alarms']}"
+    if m.get("packets_rejected"):
+        line += f" | rejected {m['packets_rejected']} bad packets"
+    if m.get("skill"):
+        line += " | skill " + m["skill"] + " " + json.dumps(
+            {k: round(v, 3) for k, v in m["probabilities"].items()})
+    return line
+
+
+def run(cfg: DictConfig, out: Path):
+    """Check the settings, run the scenario, write its files into ``out``; returns the
+    :class:`~p2a.sim.report.TakeoverResult`. Raises ``SettingError`` before any simulation."""
+    from p2a.atomic import atomic_open
+    from p2a.sim.render import Video, board_png
+    from p2a.sim.scenarios import run_active, run_passive
+
+    s = _settings(cfg)
+    out.mkdir(parents=True, exist_ok=True)
+    OmegaConf.save(cfg, out / "config.yaml", resolve=True)
+    app = s["app"]
+    video = Video(app["video_every"], app["video_size"]) if app["video"] else None
+    runner = {"passive": run_passive, "active": run_active}[s["name"]]
+    result = runner(s["scenario"], sim=s["sim"], model=s["model"], frame_hook=video,
+                    goals=s["goals"])
+    metrics = _jsonable(result.metrics)
+    with atomic_open(out / "metrics.json") as fh:
+        fh.write(json.dumps(metrics, indent=2).encode())
+    board_png(out / app["picture"], result)
+    if video is not None and video.frames:
+        video.save(out / app["video_file"])
+    result.metrics = metrics
+    return result
 
 
 @hydra.main(config_path="../conf", config_name="takeover", version_base=None)
 def main(cfg: DictConfig) -> float | None:
-    from p2a.sim.render import Video, board_png
-    from p2a.sim.scenarios import run_active, run_passive
+    from p2a.sim.settings import SettingError
 
     out = Path(HydraConfig.get().runtime.output_dir)
-    OmegaConf.save(cfg, out / "config.yaml", resolve=True)
-    scenario = OmegaConf.to_container(cfg.scenario, resolve=True)
-    sim = OmegaConf.to_container(cfg.sim, resolve=True)
-    model = OmegaConf.to_container(cfg.model, resolve=True) if OmegaConf.is_config(cfg.model) \
-        else cfg.model
-    name = scenario.pop("name", "passive")
-    runners = {"passive": run_passive, "active": run_active}
-    if name not in runners:
-        print(f"error: unknown scenario {name!r} (choose passive or active)", file=sys.stderr)
-        sys.exit(2)
-    video = Video(cfg.video_every, cfg.video_size) if cfg.video else None
     try:
-        result = runners[name](scenario, sim=sim, model=model, frame_hook=video)
-    except (ValueError, TypeError, FileNotFoundError, KeyError) as e:
+        result = run(cfg, out)
+    except SettingError as e:
         print(f"error: {e}", file=sys.stderr)
         sys.exit(2)
-    metrics = _jsonable(result.metrics)
-    (out / "metrics.json").write_text(json.dumps(metrics, indent=2))
-    board_png(out / cfg.picture, result)
-    if video is not None and video.frames:
-        video.save(out / cfg.video_file)
-    m = metrics
-
-    def f(k, fmt="{:.2f}"):
-        return "n/a" if m.get(k) is None else fmt.format(m[k])
-
-    line = (f"{name}: ink_error {f('ink_error_mm')} mm | tracking {f('tracking_rms_mm')} mm RMS"
-            f" | takeover {f('takeover_latency_ms', '{:.0f}')} ms | RTF "
-            f"{f('real_time_factor', '{:.1f}')} | torque {f('max_torque_ratio')} of limit"
-            f" | stop: {m['stop_reason']}")
-    if "skill" in m:
-        line += " | skill " + m["skill"] + " " + json.dumps(
-            {k: round(v, 3) for k, v in m["probabilities"].items()})
-    print(line)
-    if result.message:
-        print(result.message)
+    m = result.metrics
+    print(console_line(m["scenario"], m))
     print(f"outputs: {out}")
+    if EXIT[m["outcome"]]:
+        sys.exit(EXIT[m["outcome"]])
     return m.get("ink_error_mm")
 
 

@@ -1,5 +1,6 @@
 # Active takeover (paper §IV-C): the operator drags the compliant arm along the start of a
 # skill and lets go; the skill is classified from the library and completed.
+# Defaults and allowed values: p2a/sim/settings.py (ACTIVE); every value is checked at start.
 name: active
 library:                     # skill name -> where its demonstration's centroid sits (u, v)
   alpha: [-0.2, 0.02]
@@ -17,3 +18,5 @@ blend_samples: 10
 hold_time: 1.0
 ramp: 0.3
 truncate: null
+infeasible: prefix           # a continuation the arm cannot execute: prefix (then hold) | refuse
+checkpoint: null             # load the SkillLibrary from this file instead of fitting it

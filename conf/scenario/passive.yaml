@@ -1,4 +1,5 @@
 # Passive takeover (paper §IV-B): teleoperation is lost part-way, GeoGP completes the skill.
+# Defaults and allowed values: p2a/sim/settings.py (PASSIVE); every value is checked at start.
 name: passive
 demo: treble_clef            # bundled demo, p2a.data.load_demo
 demo_at: [-0.13, 0.0]        # where the demonstration's centroid sits on the board (u, v)
@@ -8,13 +9,24 @@ intended:                    # the moved / rotated / scaled shape the operator d
   angle_deg: 25.0
   at: [0.13, 0.0]
 operator: {gain: 10.0, feedback: 2.0, speed: 1.0}   # gamma, visual feedback (1/s), pace
-channel: {latency: 0.05, jitter: 0.01, loss: 0.05, seed: 0}
-cut_fraction: 0.4            # the link is cut after this fraction of the drawing time
-watchdog_timeout: 0.2        # s of silence before the link is declared lost
+channel:                     # s, s, probability, seed, probability of a NaN payload
+  {latency: 0.05, jitter: 0.01, loss: 0.05, seed: 0, corrupt: 0.0}
+cut_fraction: 0.4            # the link is cut after this fraction of the drawing time (null: never)
+watchdog:                    # p2a.sim.link.Watchdog, armed from the start
+  timeout: 0.2               # s of silence: the floor of the learnt timeout
+  connect_timeout: 1.0       # s to wait for the first packets
+  adaptive: true             # learn the timeout from loss rate, send period and delay spread
+  false_alarm: 1.0e-5        # allowed probability, per packet, of a silence that long on a live link
+  max_timeout: 1.0           # s, the learnt timeout's ceiling
+  window: 200                # packets the statistics look back on
+  min_packets: 3             # packets seen before the timeout is learnt
 command_ttl: 0.1             # a received velocity command is used for at most this long (s)
+done_time: 0.25              # s the operator sends "finished" messages after the last command
 sample_dt: 0.05              # 20 Hz: commands, measured prompt, prediction
 max_std: null                # hold where the per-step posterior std exceeds this (null: GeoGP's delta_sigma)
 blend_samples: 10            # samples over which the held pose blends into the prediction
-hold_time: 1.0               # s to hold when there is nothing to execute
+hold_time: 1.0               # s to hold (and listen for the operator) when there is nothing to execute
 ramp: 0.3                    # s to start from / come to rest
 truncate: null               # execute at most this many predicted samples (tests)
+infeasible: prefix           # a continuation the arm cannot execute: prefix (then hold) | refuse
+checkpoint: null             # load the fitted GeoGP from this file instead of fitting it on the demo

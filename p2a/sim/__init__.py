@@ -7,10 +7,16 @@ Layout (only :mod:`p2a.sim.pybullet_adapter` imports pybullet):
 * :class:`TaskSpaceImpedance` — the paper's controller (torch float64).
 * :class:`Whiteboard`, :class:`Ink` — the task: board frame, workspace, ink.
 * :class:`PathReference` — smooth desired paths through 20 Hz knots.
-* :mod:`p2a.sim.teleop` — :class:`Channel`, :class:`Watchdog`, :class:`TeleOperator`,
-  :class:`HandDrag`, :class:`ReleaseDetector`.
-* :class:`World` — all of it stepped at 1 kHz; :mod:`p2a.sim.scenarios` — ``run_passive``,
-  ``run_active``; :mod:`p2a.sim.render` — board PNG and GIF.
+* :mod:`p2a.sim.link` — :class:`Channel`, :class:`Watchdog` (armed from the start, adaptive,
+  recoverable) and :func:`simulate_link` (the link without physics);
+  :mod:`p2a.sim.teleop` — :class:`TeleOperator`, :class:`HandDrag`, :class:`ReleaseDetector`.
+* :class:`World` — all of it stepped at 1 kHz, with the torque-saturation reflex.
+* :mod:`p2a.sim.reach` — :func:`check_path`: board, IK residuals and joint limits before
+  motion; :mod:`p2a.sim.continuation` — the autonomous path after a takeover.
+* :mod:`p2a.sim.settings` / :mod:`p2a.sim.setup` — every scenario setting, checked first;
+  :mod:`p2a.sim.outcome` — goals, ink coverage, the verdict completed / held / aborted.
+* :mod:`p2a.sim.scenarios` — ``run_passive``, ``run_active``; :mod:`p2a.sim.render` — board
+  PNG and GIF.
 
 Example:
     >>> from p2a.sim import World
@@ -21,16 +27,20 @@ Example:
 """
 
 from .controller import ControlTerms, TaskSpaceImpedance, orientation_error
+from .link import Channel, Watchdog, simulate_link
+from .outcome import Goals
 from .panda import PANDA_TORQUE_LIMITS, Panda, RobotModel
 from .pybullet_adapter import PyBullet
+from .reach import Reach, check_path
 from .reference import PathReference
 from .scenarios import TakeoverResult, run_active, run_passive
-from .teleop import Channel, HandDrag, ReleaseDetector, TeleOperator, Watchdog
+from .settings import SettingError
+from .teleop import HandDrag, ReleaseDetector, TeleOperator
 from .whiteboard import Ink, Whiteboard, distance_to_polyline
 from .world import World, WorldConfig
 
 __all__ = ["PyBullet", "Panda", "RobotModel", "PANDA_TORQUE_LIMITS", "TaskSpaceImpedance",
            "orientation_error", "ControlTerms", "Whiteboard", "Ink", "distance_to_polyline",
-           "PathReference", "Channel", "Watchdog", "TeleOperator", "HandDrag",
+           "PathReference", "Channel", "Watchdog", "simulate_link", "TeleOperator", "HandDrag",
            "ReleaseDetector", "World", "WorldConfig", "run_passive", "run_active",
-           "TakeoverResult"]
+           "TakeoverResult", "Goals", "SettingError", "Reach", "check_path"]

@@ -109,6 +109,9 @@ class TaskSpaceImpedance:
         self._np = None
         self.max_ratio = 0.0       # max |τ_i| / τ_max,i seen (before saturation)
         self.saturated_steps = 0   # control steps in which at least one joint was clipped
+        self.last_ratio = 0.0      # the last step's max |τ_i| / τ_max,i, its joint (0-based)
+        self.last_joint = 0
+        self.last_saturated = False
 
     def set_gains(self, K, D) -> None:
         """Replace the task stiffness / damping diagonals (6,), e.g. for a compliant mode."""
@@ -196,7 +199,9 @@ class TaskSpaceImpedance:
                 tau = self._law(self._pack(m, p_d, R_d, v_d, a_d), self._mK_null, self.D_null,
                                 self.q0, self.K, self.D, _W).numpy()
         ratio = np.abs(tau) / self.torque_limits
-        r = float(ratio.max())
+        j = int(ratio.argmax())
+        r = float(ratio[j])
+        self.last_ratio, self.last_joint, self.last_saturated = r, j, r > 1.0
         if r > self.max_ratio:
             self.max_ratio = r
         if r > 1.0:

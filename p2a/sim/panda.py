@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -85,6 +86,10 @@ class Panda:
         self.joints = list(self.ARM_JOINTS + self.FINGER_JOINTS)
         sim.disable_motors(self.body, self.joints)
         self.torque_limits = PANDA_TORQUE_LIMITS.copy()
+        info = sim.joint_info(self.body)
+        #: arm joint position limits (7, 2) [lower, upper], rad (the URDF's)
+        self.joint_limits = np.array([[info[j]["lower"], info[j]["upper"]]
+                                      for j in self.ARM_JOINTS])
         self.finger_limit = 20.0
         self.pen_offset = float(pen_offset)
         self.q_home = self.Q_HOME.copy() if q_home is None else np.asarray(q_home, float)
@@ -203,6 +208,42 @@ class Panda:
             twin.reset_joints(self._twin_body, self.joints, q)
             q = twin.inverse_kinematics(self._twin_body, self.HAND_LINK, p_hand, R, rest=rest)
         return q[:7]
+
+    def ik_path(self, points, R, q_start=None, iterations: int = 40, tolerance: float = 1e-6,
+                damping: float = 1e-3, max_step: float = 0.2) -> tuple[np.ndarray, np.ndarray]:
+        """Joints along a pen-tip path: damped least squares on the kinematic twin.
+
+        Each point (K, 3) is solved from the previous solution (from ``q_start``, default the
+        arm's current joints), so the joints follow one continuous branch as the arm would.
+        Returns joints (K, 7) and the residual (K,): position error (m) plus orientation
+        error (rad, |sin| of the angle) left after at most ``iterations`` steps.
+        """
+        twin = self._twin_sim()
+        body = self._twin_body
+        R = np.asarray(R, float)
+        q = (self.state()[0] if q_start is None else np.asarray(q_start, float)).copy()
+        fingers = [self.finger_width] * 2
+        P = np.atleast_2d(np.asarray(points, float))
+        Q, res = np.empty((len(P), 7)), np.empty(len(P))
+        lam2 = damping * damping * np.eye(6)
+        for k, p in enumerate(P):
+            for _ in range(iterations):
+                q9 = list(q) + fingers
+                twin.reset_joints(body, self.joints, q9)
+                p_h, R_h = twin.link_frame(body, self.HAND_LINK)
+                A = R @ R_h.T         # rotation taking the hand to the goal: its axis·sin
+                e = np.concatenate([p - (p_h + R_h @ self._tip_link),
+                                    0.5 * np.array([A[2, 1] - A[1, 2], A[0, 2] - A[2, 0],
+                                                    A[1, 0] - A[0, 1]])])
+                err = math.sqrt(float(e @ e))
+                if err < tolerance:
+                    break
+                J = twin.jacobian(body, self.HAND_LINK, self._tip_local, q9)[:, :7]
+                dq = J.T @ np.linalg.solve(J @ J.T + lam2, e)
+                n = float(np.abs(dq).max())
+                q = q + (dq if n <= max_step else dq * (max_step / n))
+            Q[k], res[k] = q, err
+        return Q, res
 
     def close(self) -> None:
         """Close the kinematic twin (the main world is owned by the caller)."""

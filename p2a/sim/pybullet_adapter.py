@@ -6,12 +6,43 @@ panda-gym's thin adapter): robot, task and scenarios only see NumPy arrays.
 
 from __future__ import annotations
 
+import contextlib
+import os
+import sys
+
 import numpy as np
-import pybullet as pb
-import pybullet_data
-from pybullet_utils.bullet_client import BulletClient
 
 __all__ = ["PyBullet"]
+
+
+@contextlib.contextmanager
+def _silenced():
+    """Point the process's stdout / stderr (file descriptors 1, 2) at /dev/null for a while:
+    PyBullet's C code prints its build time on import and ``argv[0]=`` on every connect."""
+    for stream in (sys.stdout, sys.stderr):
+        with contextlib.suppress(Exception):
+            stream.flush()
+    try:
+        saved = [os.dup(1), os.dup(2)]
+    except OSError:          # no such descriptors: nothing to silence
+        yield
+        return
+    null = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(null, 1)
+        os.dup2(null, 2)
+        yield
+    finally:
+        os.dup2(saved[0], 1)
+        os.dup2(saved[1], 2)
+        for fd in (*saved, null):
+            os.close(fd)
+
+
+with _silenced():
+    import pybullet as pb
+    import pybullet_data
+    from pybullet_utils.bullet_client import BulletClient
 
 
 class PyBullet:
@@ -39,7 +70,8 @@ class PyBullet:
         self.gui = bool(gui)
         self.dt = float(dt)
         mode = pb.GUI if self.gui else pb.DIRECT
-        self._c = BulletClient(connection_mode=mode)
+        with _silenced():
+            self._c = BulletClient(connection_mode=mode)
         self._id = self._c._client  # hot-path calls go to pybullet directly with this id
         self._c.setAdditionalSearchPath(pybullet_data.getDataPath())
         self._c.setTimeStep(self.dt)
@@ -139,8 +171,9 @@ class PyBullet:
     def reset_joints(self, body: int, joints, q, dq=None) -> None:
         """Teleport joint positions (and velocities, default zero)."""
         dq = np.zeros(len(q)) if dq is None else dq
-        for j, qi, dqi in zip(joints, q, dq):
-            self._c.resetJointState(body, j, float(qi), float(dqi))
+        pb.resetJointStatesMultiDof(body, list(joints), [[float(x)] for x in q],
+                                    targetVelocities=[[float(x)] for x in dq],
+                                    physicsClientId=self._id)
 
     def joint_states(self, body: int, joints) -> tuple[np.ndarray, np.ndarray]:
         """Positions and velocities, each (n,)."""

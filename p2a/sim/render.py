@@ -50,10 +50,12 @@ def board_png(path, result, title: str | None = None) -> Path:
         def f(k, fmt="{:.2f}"):
             v = m.get(k)
             return "n/a" if v is None else fmt.format(v)
-        title = (f"{m.get('scenario', '')}: ink error {f('ink_error_mm')} mm, tracking "
-                 f"{f('tracking_rms_mm')} mm RMS, takeover {f('takeover_latency_ms', '{:.0f}')} ms"
-                 f" — {m.get('stop_reason', '')}")
-        if "skill" in m:
+        reason = str(m.get("reason", ""))
+        reason = reason if len(reason) <= 110 else reason[:107] + "..."
+        title = (f"{m.get('scenario', '')}: {m.get('outcome', '')} — {reason}\nink error "
+                 f"{f('ink_error_mm')} mm, coverage {f('ink_coverage')}, tracking "
+                 f"{f('tracking_rms_mm')} mm RMS, takeover {f('takeover_latency_ms', '{:.0f}')} ms")
+        if m.get("skill"):
             probs = ", ".join(f"{k} {v:.2f}" for k, v in m["probabilities"].items())
             title += f"\nskill: {m['skill']} ({probs})"
     ax.set_title(title, fontsize=9)

@@ -1,101 +1,13 @@
-"""Operators and their links to the robot: the teleoperation channel, its watchdog, the
-remote operator streaming velocities, the hand dragging the pen, and release detection."""
+"""The operators: the remote operator streaming velocities, the hand dragging the pen, and
+release detection. The link they talk over (channel, watchdog) is :mod:`p2a.sim.link`."""
 
 from __future__ import annotations
 
-import heapq
-from dataclasses import dataclass, field
-
 import numpy as np
 
+from .link import Channel, Packet, Watchdog
+
 __all__ = ["Channel", "Packet", "Watchdog", "TeleOperator", "HandDrag", "ReleaseDetector"]
-
-
-@dataclass(order=True)
-class Packet:
-    """One command: arrives at ``arrival``; ``seq`` orders them; ``nu`` is (d,) m/s (master)."""
-
-    arrival: float
-    seq: int
-    sent: float = field(compare=False)
-    nu: np.ndarray = field(compare=False)
-
-
-class Channel:
-    """A lossy, delayed one-way link that can be cut.
-
-    Args:
-        latency: one-way delay, s.
-        jitter: uniform extra delay in [0, jitter], s (packets may arrive out of order).
-        loss: probability that a packet is dropped.
-        cut_time: from this time on nothing gets through (None: never cut).
-        seed: random seed.
-
-    Example:
-        >>> ch = Channel(latency=0.05, loss=0.0, cut_time=1.0)
-        >>> ch.send(0.0, [0.1, 0.0]); ch.send(1.2, [0.1, 0.0])
-        >>> [p.seq for p in ch.receive(0.5)], ch.receive(2.0)
-        ([0], [])
-    """
-
-    def __init__(self, latency: float = 0.05, jitter: float = 0.0, loss: float = 0.0,
-                 cut_time: float | None = None, seed: int = 0) -> None:
-        if latency < 0 or jitter < 0 or not 0.0 <= loss < 1.0:
-            raise ValueError("channel needs latency >= 0, jitter >= 0 and 0 <= loss < 1")
-        self.latency, self.jitter, self.loss = float(latency), float(jitter), float(loss)
-        self.cut_time = None if cut_time is None else float(cut_time)
-        self._rng = np.random.default_rng(seed)
-        self._queue: list[Packet] = []
-        self._seq = 0
-        self.sent = self.dropped = self.delivered = 0
-
-    def cut(self, t: float) -> None:
-        """Cut the link at time ``t`` (packets sent from then on are lost)."""
-        self.cut_time = float(t)
-
-    def send(self, t: float, nu) -> None:
-        """Send a velocity command at time ``t``."""
-        seq, self._seq = self._seq, self._seq + 1
-        self.sent += 1
-        if (self.cut_time is not None and t >= self.cut_time) or self._rng.random() < self.loss:
-            self.dropped += 1
-            return
-        delay = self.latency + (self._rng.uniform(0, self.jitter) if self.jitter else 0.0)
-        heapq.heappush(self._queue, Packet(t + delay, seq, t, np.asarray(nu, float)))
-
-    def receive(self, t: float) -> list[Packet]:
-        """Packets that have arrived by time ``t`` (in arrival order)."""
-        out = []
-        while self._queue and self._queue[0].arrival <= t + 1e-12:
-            out.append(heapq.heappop(self._queue))
-        self.delivered += len(out)
-        return out
-
-
-class Watchdog:
-    """Declares the link lost after ``timeout`` seconds without a packet.
-
-    Example:
-        >>> w = Watchdog(timeout=0.2); w.feed(1.0)
-        >>> w.check(1.1), w.check(1.25), w.fired_at
-        (False, True, 1.25)
-    """
-
-    def __init__(self, timeout: float = 0.2) -> None:
-        if timeout <= 0:
-            raise ValueError("watchdog timeout must be positive")
-        self.timeout = float(timeout)
-        self.last: float | None = None
-        self.fired_at: float | None = None
-
-    def feed(self, t: float) -> None:
-        self.last = float(t)
-
-    def check(self, t: float) -> bool:
-        """True (once fired, always) when armed and silent for longer than ``timeout``."""
-        if self.fired_at is None and self.last is not None and t - self.last > self.timeout:
-            self.fired_at = float(t)
-        return self.fired_at is not None
 
 
 class TeleOperator:

@@ -40,6 +40,13 @@ class WorldConfig:
     threads: int | None = 1           # torch intra-op threads (tiny tensors: 1 is fastest)
     settle: float = 0.3               # s of holding after placing the robot / after a path
     travel: dict = field(default_factory=lambda: dict(lift=0.02, speed=0.08))
+    # torque saturation for longer than saturation_ms stops the arm (joint-space braking with
+    # time constant stop_time, gravity compensated), as libfranka's reflexes do
+    safety: dict = field(default_factory=lambda: dict(saturation_ms=20.0, stop_time=0.05))
+    # reachability of a path: IK residual tolerance (m), joint-limit margin (rad), how
+    # densely the path is checked (m of path between checked points)
+    reach: dict = field(default_factory=lambda: dict(tolerance=1e-3, joint_margin=0.02,
+                                                     spacing=0.004))
 
     @classmethod
     def from_config(cls, cfg) -> WorldConfig:
@@ -95,6 +102,8 @@ class World:
         self.desired = np.zeros(3)         # last desired pen position, board frame
         self.max_command_step = 0.0        # largest jump of the desired path in one step, m
         self._track = None                 # list of (desired, actual) while tracking
+        self.reflex: dict | None = None    # set when sustained saturation stopped the arm
+        self._saturated_for = 0.0          # s of consecutive saturated steps
 
     # ------------------------------------------------------------------ basics
     def close(self) -> None:
@@ -148,7 +157,11 @@ class World:
             v_w = None if v_b is None else b.R @ v_b
             a_w = None if a_b is None else b.R @ a_b
         m = self.robot.model()
-        tau = self.ctrl.torque(m, p_w, self.R_d, v_w, a_w)
+        if self.reflex is None:
+            tau = self.ctrl.torque(m, p_w, self.R_d, v_w, a_w)
+            self._watch_saturation(phase)
+        else:
+            tau = self._brake(m)
         self.robot.apply(tau)
         if push_uv is not None:
             self.robot.push_pen(b.R[:, :2] @ np.asarray(push_uv, float))
@@ -174,6 +187,27 @@ class World:
             time.sleep(self.dt)
         return m
 
+    def _watch_saturation(self, phase: str) -> None:
+        if not self.ctrl.last_saturated:
+            self._saturated_for = 0.0
+            return
+        self._saturated_for += self.dt
+        limit = float(self.cfg.safety["saturation_ms"]) * 1e-3
+        if self._saturated_for > limit + 1e-12:
+            self.reflex = dict(t=self.t, phase=phase, saturated_ms=self._saturated_for * 1e3,
+                               joint=int(self.ctrl.last_joint) + 1,
+                               torque_ratio=float(self.ctrl.last_ratio))
+
+    def _brake(self, m) -> np.ndarray:
+        """Joint-space braking: q̈ = −q̇ / stop_time with gravity and Coriolis compensated."""
+        tau = m.h - m.M @ m.dq / float(self.cfg.safety["stop_time"])
+        return np.clip(tau, -self.robot.torque_limits, self.robot.torque_limits)
+
+    @property
+    def stopped(self) -> bool:
+        """Whether a safety reflex has stopped the arm (it then ignores desired poses)."""
+        return self.reflex is not None
+
     def hold(self, duration: float, phase: str = "travel") -> None:
         """Keep the last desired pen position for ``duration`` seconds."""
         p = self.desired.copy()
@@ -198,6 +232,8 @@ class World:
             Pw, Vw, Aw = b.centre + P @ b.R.T, V @ b.R.T, A @ b.R.T
             for k in range(len(times)):
                 self.step(P[k], phase=phase, world_targets=(Pw[k], Vw[k], Aw[k]))
+                if self.reflex is not None:
+                    break
         self.hold(settle, phase)
         return self.stop_tracking() if track else np.zeros(0)
 

@@ -6,6 +6,8 @@ import importlib
 import pytest
 
 MODULES = ["pybullet_adapter", "panda", "controller", "whiteboard", "reference", "teleop",
+           "link", "reach", "outcome", "settings", "setup", "continuation", "report", "passive",
+           "active",
            "world", "render", "scenarios", "timing", "__init__"]
 
 

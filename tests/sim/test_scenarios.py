@@ -1,10 +1,4 @@
-"""Short, headless versions of both takeover scenarios and of the Hydra app."""
-
-import json
-import os
-import subprocess
-import sys
-from pathlib import Path
+"""Short, headless versions of both takeover scenarios: each ends in a true outcome."""
 
 import numpy as np
 import pytest
@@ -14,23 +8,34 @@ pytest.importorskip("p2a.geogp")
 from p2a.sim.render import board_png  # noqa: E402
 from p2a.sim.scenarios import run_active, run_passive  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[2]
-KEYS = {"ink_error_mm", "tracking_rms_mm", "takeover_latency_ms", "real_time_factor",
-        "max_torque_ratio", "stop_reason"}
+KEYS = {"outcome", "reason", "goals_missed", "ink_coverage", "ink_error_mm", "tracking_rms_mm",
+        "takeover_latency_ms", "real_time_factor", "max_torque_ratio", "stop_reason"}
 SHORT = dict(demo="s", draw_demo=False, cut_fraction=0.35, truncate=12)
+
+
+def _held_still(r, tol=2e-3):
+    auto = r.ink.points("auto")
+    return len(auto) == 0 or np.ptp(auto, axis=0).max() < tol
 
 
 def test_short_passive_takeover(tmp_path):
     r = run_passive(SHORT)
     m = r.metrics
     assert KEYS <= set(m)
-    assert m["stop_reason"] == "truncated"
+    # a truncated continuation is not a completed skill
+    assert m["outcome"] == "held" and m["stop_reason"] == "truncated"
+    assert "truncate=12" in m["reason"] and "\n" not in m["reason"]
+    assert "coverage" in " ".join(m["goals_missed"]) and 0 < m["ink_coverage"] < 0.95
     assert m["ink_error_mm"] < 5.0
     assert m["tracking_rms_mm"] < 2.0
     assert 0 < m["takeover_latency_ms"] < 2000
-    assert m["watchdog_delay_ms"] <= 1e3 * 0.2 + 60 + 1   # timeout + latency + jitter + 1 step
+    assert m["takeover_true"] is True and m["false_alarms"] == 0
+    # the firing came one learnt timeout after the last packet: timeout + latency + jitter + 1 step
+    assert 0 < m["watchdog_delay_ms"] <= m["watchdog_timeout_ms"] + 60 + 1
+    assert m["watchdog_timeout_ms"] >= 200                   # the configured floor
     assert m["max_torque_ratio"] < 1.0 and m["saturated_steps"] == 0
     assert m["max_command_step_mm"] < 0.5                   # no jump at the takeover
+    assert m["reach"]["kind"] == "ok" and m["reach"]["checked"] >= 2
     assert len(r.ink.points("auto")) > 10
     png = board_png(tmp_path / "b.png", r)
     assert png.stat().st_size > 10_000
@@ -39,67 +44,90 @@ def test_short_passive_takeover(tmp_path):
 def test_channel_lost_before_a_skill_is_recognisable_holds():
     r = run_passive(dict(SHORT, cut_fraction=0.03))
     m = r.metrics
-    assert m["stop_reason"].startswith("hold")
-    assert "no skill recognisable" in r.message and "\n" not in r.message
+    assert m["outcome"] == "held" and m["stop_reason"].startswith("hold")
+    assert "no skill recognisable" in m["reason"] and "\n" not in m["reason"]
     assert m["takeover_latency_ms"] is None
-    auto = r.ink.points("auto")          # the arm holds: at most a blot where it stopped
-    assert len(auto) == 0 or np.ptp(auto, axis=0).max() < 2e-3
+    assert _held_still(r)           # the arm holds: at most a blot where it stopped
+
+
+def test_dead_link_is_detected_not_a_normal_finish():
+    r = run_passive(dict(SHORT, cut_fraction=0.0))
+    m = r.metrics
+    assert m["outcome"] == "held" and m["stop_reason"] == "hold: link dead"
+    assert "dead from the start" in m["reason"]
+    assert m["packets_dropped"] == m["packets_sent"] > 0
+    assert 1000 <= m["watchdog_delay_ms"] <= 1002       # the connect timeout
+    assert m["ink_coverage"] < 0.05 and len(r.ink.points("auto")) == 0
+    prompt_ink = r.ink.points("prompt")           # the arm never moved: one blot at the start
+    assert len(prompt_ink) == 0 or np.ptp(prompt_ink, axis=0).max() < 1e-3
 
 
 def test_too_uncertain_prediction_holds():
     r = run_passive(dict(SHORT, max_std=1e-12, truncate=None))
-    assert r.metrics["stop_reason"] == "uncertain"
-    auto = r.ink.points("auto")
-    if len(auto):   # holding: the pen stays where it was
-        assert np.ptp(auto, axis=0).max() < 2e-3
+    assert r.metrics["outcome"] == "held" and r.metrics["stop_reason"] == "uncertain"
+    assert _held_still(r)
 
 
-def test_targets_outside_the_board_are_clipped_and_reported():
-    r = run_passive(dict(SHORT, intended=dict(scale=1.0, angle_deg=0.0, at=[0.27, 0.0]),
-                         truncate=None, cut_fraction=0.3))
+def test_continuation_off_the_board_is_cut_before_the_edge_not_clipped():
+    r = run_passive(dict(SHORT, truncate=None, intended=dict(scale=1.5, angle_deg=90.0,
+                                                              at=[0.25, 0.0])))
     m = r.metrics
-    assert m["clipped_targets"] > 0
+    assert m["outcome"] == "held" and m["stop_reason"] == "off_board"
+    assert "leaves the board" in m["reason"] and "feasible prefix" in m["reason"]
+    assert m["reach"]["feasible"] < m["reach"]["total"]
+    # every commanded knot lies in the drawable area and the arm never ran along the margin
     half = r.board.half
-    pts = r.ink.points()
-    assert np.all(np.abs(pts) <= half + 1e-3)
+    assert np.all(np.abs(r.prediction) <= half + 1e-9)
+    auto = r.ink.points("auto")
+    along_margin = np.any(np.abs(auto) > half - 1e-3, axis=1)
+    assert along_margin.sum() < 0.05 * len(auto)
+
+
+def test_refuse_policy_executes_nothing_of_an_infeasible_path():
+    r = run_passive(dict(SHORT, truncate=None, infeasible="refuse",
+                         intended=dict(scale=1.5, angle_deg=90.0, at=[0.25, 0.0])))
+    assert r.metrics["outcome"] == "held" and r.metrics["stop_reason"] == "refused"
+    assert "refused" in r.metrics["reason"]
+    assert len(r.ink.points("auto")) == 0
+
+
+def test_nan_packets_are_rejected_and_reported():
+    r = run_passive(dict(SHORT, channel=dict(corrupt=0.2)))
+    m = r.metrics
+    assert m["packets_rejected"] > 0
+    assert m["stop_reason"] == "truncated" and m["takeover_true"] is True
+    assert np.all(np.isfinite(r.ink.points()))
+
+
+def test_corrupt_checkpoint_aborts_before_anything_moves(tmp_path):
+    path = tmp_path / "skill.pt"
+    path.write_bytes(b"PK\x03\x04 half a checkpoint")
+    r = run_passive(dict(SHORT, checkpoint=str(path)))
+    m = r.metrics
+    assert m["outcome"] == "aborted" and "corrupt" in m["reason"]
+    assert m["sim_time_s"] == 0.0 and len(r.ink.points()) == 0
 
 
 def test_short_active_takeover():
     r = run_active(dict(truncate=12, release_fraction=0.45))
     m = r.metrics
     assert KEYS <= set(m) and {"skill", "probabilities"} <= set(m)
+    assert m["outcome"] == "held" and m["stop_reason"] == "truncated"
     assert m["skill"] == "s"
     assert abs(sum(m["probabilities"].values()) - 1.0) < 1e-6
     assert 0 <= m["release_detection_ms"] < 100
     assert m["ink_error_mm"] < 5.0 and m["tracking_rms_mm"] < 2.0
 
 
-def test_app_writes_metrics_picture_and_config(tmp_path):
-    env = dict(os.environ, MPLBACKEND="Agg")
-    cmd = [sys.executable, "-m", "experiments.takeover", f"hydra.run.dir={tmp_path}",
-           "scenario.demo=s", "scenario.draw_demo=false", "scenario.cut_fraction=0.35",
-           "scenario.truncate=5"]
-    out = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
-    assert out.returncode == 0, out.stderr[-2000:]
-    m = json.loads((tmp_path / "metrics.json").read_text())
-    assert KEYS <= set(m)
-    assert (tmp_path / "takeover.png").stat().st_size > 10_000
-    assert (tmp_path / "config.yaml").exists()
-    assert "passive: ink_error" in out.stdout
-
-
-def test_app_reports_bad_input_in_one_line(tmp_path):
-    env = dict(os.environ, MPLBACKEND="Agg")
-    cmd = [sys.executable, "-m", "experiments.takeover", f"hydra.run.dir={tmp_path}",
-           "scenario.demo=no_such_demo"]
-    out = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
-    assert out.returncode == 2
-    assert "Traceback" not in out.stderr
-    errors = [ln for ln in out.stderr.splitlines() if ln.startswith("error:")]
-    assert len(errors) == 1
-
-
 def test_release_before_a_skill_is_recognisable_holds():
     r = run_active(dict(release_fraction=0.04))
+    assert r.metrics["outcome"] == "held"
     assert r.metrics["stop_reason"].startswith("hold")
     assert "no skill recognisable" in r.message
+
+
+def test_settings_are_checked_before_anything_is_simulated():
+    with pytest.raises(ValueError, match=r"scenario\.channel\.loss=-0.1 must be in \[0, 1\)"):
+        run_passive(dict(channel=dict(loss=-0.1)))
+    with pytest.raises(ValueError, match=r"scenario\.skill=heart is not in the library"):
+        run_active(dict(skill="heart"))

@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from p2a.sim.link import Packet, simulate_link
 from p2a.sim.teleop import Channel, HandDrag, ReleaseDetector, TeleOperator, Watchdog
 
 
@@ -24,26 +25,94 @@ def test_channel_rejects_bad_settings():
         Watchdog(timeout=0.0)
 
 
+@pytest.mark.parametrize("adaptive", [False, True])
 @pytest.mark.parametrize("timeout, loss", [(0.1, 0.0), (0.25, 0.1)])
-def test_watchdog_fires_within_timeout_after_cut(timeout, loss):
+def test_watchdog_fires_within_timeout_after_cut(timeout, loss, adaptive):
     dt, cut = 1e-3, 0.7
     ch = Channel(latency=0.04, jitter=0.01, loss=loss, cut_time=cut, seed=0)
-    dog = Watchdog(timeout)
+    dog = Watchdog(timeout, adaptive=adaptive)
+    dog.arm(0.0)
     last_arrival = None
     for k in range(3000):
         t = k * dt
         if k % 50 == 0:
             ch.send(t, [0.0, 0.0])
-        for _pkt in ch.receive(t):
-            dog.feed(t)
+        for pkt in ch.receive(t):
+            dog.feed(t, pkt.seq, pkt.sent)
             last_arrival = t
         if dog.check(t):
             break
     assert dog.fired_at is not None
     assert dog.fired_at > cut
-    assert dog.fired_at - last_arrival <= timeout + dt + 1e-9
-    # no false alarm before the cut despite losses (timeout > two lost packets)
-    assert dog.fired_at >= last_arrival + timeout
+    assert dog.fired_at - last_arrival <= dog.timeout_at_fire + dt + 1e-9
+    # no false alarm before the cut despite losses
+    assert dog.fired_at >= last_arrival + dog.timeout_at_fire
+    assert dog.timeout_at_fire >= timeout           # the configured value is the floor
+    if not adaptive:
+        assert dog.timeout_at_fire == timeout
+    assert dog.false_alarms == 0 and len(dog.events) == 1
+
+
+def test_watchdog_is_armed_from_the_start():
+    """A link that never delivers is noticed after the connect timeout (nothing to feed it)."""
+    dog = Watchdog(0.2, connect_timeout=0.5)
+    dog.arm(1.0)
+    assert not dog.check(1.4)
+    assert dog.check(1.51) and dog.fired_at == pytest.approx(1.51)
+
+
+def test_watchdog_learns_a_longer_timeout_on_a_jittery_lossy_link():
+    ch = Channel(latency=0.05, jitter=0.1, loss=0.05, seed=3)
+    dog = Watchdog(0.2)
+    dog.arm(0.0)
+    for k in range(200):
+        ch.send(k * 0.05, [0.0, 0.0])
+    for pkt in ch.receive(20.0):
+        dog.feed(pkt.arrival, pkt.seq, pkt.sent)
+    # four lost packets in a row (p^4 ~ 6e-6) plus the delay spread
+    assert 0.28 < dog.timeout < 0.45
+
+
+def test_watchdog_recovers_when_packets_return():
+    dog = Watchdog(0.2, adaptive=False)
+    dog.arm(0.0)
+    dog.feed(0.05)
+    assert dog.check(0.3)
+    dog.recover(0.32)
+    dog.feed(0.32)
+    assert not dog.check(0.4) and dog.fired_at is None
+    assert dog.false_alarms == 1 and dog.events[0]["recovered_at"] == pytest.approx(0.32)
+    dog.disarm()
+    assert not dog.check(5.0)
+
+
+def test_channel_marks_corrupt_packets_invalid_without_changing_losses():
+    clean = Channel(loss=0.2, seed=4)
+    dirty = Channel(loss=0.2, seed=4, corrupt=0.5)
+    for ch in (clean, dirty):
+        for k in range(100):
+            ch.send(k * 0.05, [0.1, 0.0])
+    a, b = clean.receive(10.0), dirty.receive(10.0)
+    assert [p.seq for p in a] == [p.seq for p in b]
+    assert all(p.valid for p in a)
+    assert 20 < sum(not p.valid for p in b) < 80
+    assert Packet(0.0, 0, 0.0, np.zeros(2), done=True).valid
+
+
+def test_link_only_false_alarms_are_rare_at_5_percent_loss():
+    """The goal's condition (5 % loss, 0.1 s jitter), fewer seeds than the faults app's 200."""
+    runs = [simulate_link(7.0, 7.0, channel=dict(latency=0.05, jitter=0.1, loss=0.05, seed=s))
+            for s in range(40)]
+    assert sum(r.false_alarms > 0 for r in runs) == 0
+    assert all(r.takeover_true and r.detection_delay < 0.6 for r in runs)
+
+
+def test_link_only_recovers_a_false_alarm_before_commit():
+    # a link that drops 40 % with a short fixed timeout fires while up; packets come back
+    r = simulate_link(5.0, None, channel=dict(latency=0.05, loss=0.4, seed=1),
+                      watchdog=dict(timeout=0.06, adaptive=False), commit_delay=0.5)
+    assert r.false_alarms > 0 and r.recovered == r.false_alarms
+    assert r.fired_at is None and not r.takeover_true
 
 
 def test_teleoperator_chord_velocity_reaches_the_samples():

@@ -1,0 +1,135 @@
+"""Active takeover (paper §IV-C): the operator drags the compliant arm along the start of a
+skill and lets go; the release is detected from the estimated external force, the skill
+classified from a library, the continuation checked against the board and the arm, and the
+arm completes what it can."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from .continuation import execute, plan_takeover
+from .outcome import Stop
+from .report import TakeoverResult, finish, reach_metrics, reflex_stop
+from .setup import prepare
+from .teleop import HandDrag, ReleaseDetector
+from .world import World
+
+__all__ = ["run_active"]
+
+
+def _library(setup):
+    from p2a import SkillLibrary
+
+    sc = setup.scenario
+    t = time.perf_counter()
+    if sc["checkpoint"]:
+        lib = SkillLibrary.load(sc["checkpoint"])
+        if sc["skill"] not in lib:
+            raise ValueError(f"checkpoint {sc['checkpoint']} has no skill {sc['skill']!r} "
+                             f"(it holds {', '.join(lib.names)})")
+    else:
+        lib = SkillLibrary(model=setup.model)
+        for name, d in setup.demos.items():
+            lib.add(name, d)
+    return lib, time.perf_counter() - t
+
+
+def run_active(scenario=None, sim=None, model=None, frame_hook=None,
+               goals=None) -> TakeoverResult:
+    """Drag and release → classify the skill → complete it. See the module docstring.
+
+    Args:
+        scenario: overrides of :data:`p2a.sim.settings.ACTIVE`.
+        sim, model, frame_hook, goals: as for :func:`~p2a.sim.passive.run_passive`.
+    """
+    setup = prepare("active", scenario, sim, goals, model)
+    wall0 = time.perf_counter()
+    metrics = dict(scenario="active", skill_true=setup.skill)
+    try:
+        lib, fit_s = _library(setup)
+    except ValueError as e:
+        return finish(setup, None, metrics, Stop("aborted", f"could not load the skills: {e}"),
+                      "aborted", wall0)
+    metrics["model_fit_s"] = fit_s
+    world = World(setup.world, frame_hook=frame_hook)
+    try:
+        return _run(setup, world, lib, metrics, wall0)
+    finally:
+        world.close()
+
+
+def _run(setup, world, lib, metrics, wall0) -> TakeoverResult:
+    sc, intended = setup.scenario, setup.intended
+    world.place(intended[0])
+    hand_cfg = dict(sc["hand"])
+    hand_speed = hand_cfg.pop("speed", 1.0)
+    duration = (len(intended) - 1) * sc["sample_dt"] / hand_speed
+    release_time = world.t + sc["release_fraction"] * duration
+    hand = HandDrag(intended, dt=sc["sample_dt"], release_time=release_time - world.t,
+                    speed=hand_speed, **hand_cfg)
+    det = ReleaseDetector(dt=world.dt, **sc["release"])
+    world.set_compliant(True)
+    t_start = world.t
+    tick = max(int(round(sc["sample_dt"] / world.dt)), 1)
+    prompt, k = [], 0
+    axes = world.board.R[:, :2]
+    while world.t < release_time + sc["release_timeout"] and not world.stopped:
+        t = world.t
+        pen = world.pen_board()
+        m = world.last_model
+        v_uv = (axes.T @ (m.J[:3] @ m.dq)) if m is not None else np.zeros(2)
+        f = hand.force(t - t_start, pen[:2], v_uv)
+        if k % tick == 0 and det.held and world.board.touching(world.robot.pen_pose()[0]):
+            prompt.append(world.measured_uv())
+        p_d = np.array([pen[0], pen[1], 0.0])   # no stiffness in u, v: p_d follows the pen
+        m = world.step(p_d, phase="prompt", push_uv=f)
+        k += 1
+        if det.update(world.t, m.M, m.J, m.h, m.dq, world.last_tau, axes):
+            break
+    world.set_compliant(False)
+    prompt_arr = np.array(prompt) if prompt else np.zeros((0, 2))
+    metrics.update(prompt_samples=len(prompt_arr), release_time_s=release_time)
+    progress = int(round(sc["release_fraction"] * (len(intended) - 1)))
+    here = world.pen_board()[:2]
+    if world.stopped:
+        return finish(setup, world, metrics, reflex_stop(world), "reflex", wall0, prompt_arr,
+                      takeover_at=here, progress=progress)
+    if det.released_at is None:
+        world.hold(sc["hold_time"], "auto")
+        return finish(setup, world, metrics, Stop("held", "release not detected; holding"),
+                      "hold: release not detected", wall0, prompt_arr, takeover_at=here,
+                      progress=progress)
+    metrics["release_detection_ms"] = (det.released_at - release_time) * 1e3
+    world.desired = world.pen_board() * [1, 1, 0]      # hold where the operator left it
+
+    def predict(p):
+        c = lib.classify(p)
+        if c.ambiguous:
+            raise ValueError(f"ambiguous between skills {c.probabilities}")
+        info = dict(skill=c.skill, ambiguous=bool(c.ambiguous),
+                    probabilities={k_: float(v) for k_, v in c.probabilities.items()},
+                    scores={k_: float(v) for k_, v in c.scores.items()})
+        return lib[c.skill].predict(p), info
+
+    plan = plan_takeover(world, predict, prompt_arr, sc)
+    world.hold(plan.commit_at - world.t, "auto")       # the arm holds while the computer thinks
+    if not plan.executable:
+        world.hold(sc["hold_time"], "auto")
+        reason = f"released: {plan.reason}"
+        stop_reason = (plan.continuation.stop if plan.continuation is not None
+                       else "hold: no skill recognisable")
+        return finish(setup, world, metrics, Stop("held", reason), stop_reason, wall0,
+                      prompt_arr, takeover_at=world.desired[:2], progress=progress)
+    cont = plan.continuation
+    metrics.update(plan.extra, takeover_latency_ms=(world.t - plan.t_fire) * 1e3,
+                   predict_ms=plan.predict_ms, plan_ms=plan.plan_ms,
+                   prediction_stop_reason=str(plan.prediction.stop_reason),
+                   prediction_samples=int(len(plan.prediction.positions)),
+                   executed_samples=cont.samples, reach=reach_metrics(cont))
+    metrics["tracking_rms_mm"] = execute(world, cont, sc)
+    stop = reflex_stop(world) if world.stopped else Stop("held" if cont.partial else "done",
+                                                          cont.reason)
+    return finish(setup, world, metrics, stop, "reflex" if world.stopped else cont.stop, wall0,
+                  prompt_arr, cont.knots[:, :2], cont.knots[0, :2], progress)

@@ -1,0 +1,218 @@
+"""Passive takeover (paper §IV-B): teleoperation is lost, GeoGP completes the skill.
+
+An operator streams velocities over a lossy, delayed channel that may be cut; a watchdog,
+armed from the start, notices the silence; GeoGP predicts the rest from the measured pen
+path; the continuation is checked against the board and the arm; the arm executes what it
+can. If packets come back before the arm has started, control returns to the operator and the
+firing is logged as a false alarm.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from .continuation import execute, plan_takeover
+from .link import Channel, Watchdog
+from .outcome import Stop
+from .reference import PathReference
+from .report import TakeoverResult, finish, reach_metrics, reflex_stop
+from .setup import prepare
+from .teleop import TeleOperator
+from .world import World
+
+__all__ = ["run_passive"]
+
+
+def _model(setup):
+    from p2a import GeoGP
+
+    sc = setup.scenario
+    t = time.perf_counter()
+    if sc["checkpoint"]:
+        gp = GeoGP.load(sc["checkpoint"])
+    else:
+        gp = GeoGP.from_config("default" if setup.model is None else setup.model)
+        gp.fit(setup.demos["demo"])
+    return gp, time.perf_counter() - t
+
+
+def run_passive(scenario=None, sim=None, model=None, frame_hook=None,
+                goals=None) -> TakeoverResult:
+    """Teleoperation lost → GeoGP completes the skill. See the module docstring.
+
+    Args:
+        scenario: overrides of :data:`p2a.sim.settings.PASSIVE` (dict / OmegaConf).
+        sim: overrides of :class:`~p2a.sim.world.WorldConfig`.
+        model: GeoGP preset name or field dict (default: the project default, "default").
+        frame_hook: called with the world after every step (video capture).
+        goals: overrides of :class:`~p2a.sim.outcome.Goals`.
+
+    Every setting is checked first (:class:`~p2a.sim.settings.SettingError`).
+
+    Example:
+        >>> r = run_passive({"demo": "s", "draw_demo": False, "truncate": 5})  # doctest: +SKIP
+        >>> r.metrics["outcome"], r.metrics["stop_reason"]                      # doctest: +SKIP
+        ('held', 'truncated')
+    """
+    setup = prepare("passive", scenario, sim, goals, model)
+    sc = setup.scenario
+    wall0 = time.perf_counter()
+    metrics = dict(scenario="passive", demo=sc["demo"])
+    try:
+        gp, fit_s = _model(setup)
+    except ValueError as e:
+        return finish(setup, None, metrics, Stop("aborted", f"could not load the skill: {e}"),
+                      "aborted", wall0)
+    metrics["model_fit_s"] = fit_s
+    world = World(setup.world, frame_hook=frame_hook)
+    try:
+        return _run(setup, world, gp, metrics, wall0)
+    finally:
+        world.close()
+
+
+def _draw_demo(world, demo, sc) -> None:
+    world.place(demo[0])
+    knots = np.column_stack([demo, np.zeros(len(demo))])
+    world.follow(PathReference(knots, dt=sc["sample_dt"], ramp=sc["ramp"], t0=world.t), "demo")
+
+
+def _run(setup, world, gp, metrics, wall0) -> TakeoverResult:
+    sc, intended = setup.scenario, setup.intended
+    if sc["draw_demo"]:
+        _draw_demo(world, setup.demos["demo"], sc)
+        if not world.stopped:
+            world.travel(intended[0])
+    else:
+        world.place(intended[0])
+    if world.stopped:
+        return finish(setup, world, metrics, reflex_stop(world), "reflex", wall0)
+
+    op = TeleOperator(intended, dt=sc["sample_dt"], **sc["operator"])
+    t_start = world.t
+    cut = None if sc["cut_fraction"] is None else t_start + sc["cut_fraction"] * op.duration
+    ch = Channel(cut_time=cut, **sc["channel"])
+    dog = Watchdog(**sc["watchdog"])
+    dog.arm(t_start)
+    gain, ttl = op.gain, float(sc["command_ttl"])
+    tick = max(int(round(sc["sample_dt"] / world.dt)), 1)
+    seen: list[tuple[float, np.ndarray]] = []
+    prompt: list[np.ndarray] = []
+    cmd, last_seq, rec_k = None, -1, None
+    rejected = blocked = k = 0
+    finished = committed = False
+    plan = None
+    p_d = world.desired.copy()
+    t_end = (t_start + op.duration + sc["done_time"] + dog.connect_timeout + dog.max_timeout
+             + sc["hold_time"] + 1.0)
+
+    def predict(p):
+        pred = gp.predict(p)
+        return pred, dict(scale=float(pred.transform.scale),
+                          angle_deg=float(np.degrees(pred.transform.angle)))
+
+    while world.t < t_end:
+        t = world.t
+        if k % tick == 0:
+            seen.append((t, world.pen_board()[:2]))
+            delay = ch.latency  # the operator watches a video as delayed as the channel
+            p_seen = next((p for (ts, p) in reversed(seen) if ts <= t - delay), seen[0][1])
+            if t - t_start <= op.duration:
+                ch.send(t, op.command(t - t_start, p_seen, lag=2 * delay))
+            elif t - t_start <= op.duration + sc["done_time"]:
+                ch.send(t, np.zeros(2), done=True)
+        for pkt in ch.receive(t):
+            if not pkt.valid:
+                rejected += 1
+                continue
+            if dog.fired_at is not None:      # back before the takeover committed
+                dog.recover(t)
+                plan = None
+            if pkt.done:
+                finished = True
+                dog.disarm()
+                continue
+            dog.feed(t, pkt.seq, pkt.sent)
+            if pkt.seq > last_seq:
+                cmd, last_seq = pkt, pkt.seq
+            if rec_k is None:
+                rec_k = k
+        if finished:
+            break
+        live = dog.fired_at is None and cmd is not None and t - cmd.arrival <= ttl
+        if (live and (k - rec_k) % tick == 0
+                and world.board.touching(world.robot.pen_pose()[0])):
+            prompt.append(world.measured_uv())
+        nu = gain * cmd.nu if live else np.zeros(2)
+        nxt = p_d[:2] + nu * world.dt
+        if not world.board.in_workspace(nxt)[0]:   # a virtual wall at the drawable edge
+            blocked += 1
+            nxt, nu = p_d[:2], np.zeros(2)
+        p_d = np.array([nxt[0], nxt[1], 0.0])
+        world.step(p_d, np.array([nu[0], nu[1], 0.0]), phase="prompt")
+        k += 1
+        if world.stopped:
+            break
+        if dog.fired_at is None:
+            if dog.check(world.t):
+                p_arr = np.array(prompt) if prompt else np.zeros((0, 2))
+                plan = plan_takeover(world, predict, p_arr, sc)
+        elif plan is not None and plan.executable and world.t >= plan.commit_at - 1e-9:
+            committed = True
+            break
+        elif plan is not None and world.t >= max(plan.commit_at, plan.t_fire + sc["hold_time"]):
+            break                                   # nothing to do and nobody came back
+
+    prompt_arr = np.array(prompt) if prompt else np.zeros((0, 2))
+    fires = [e["t"] for e in dog.events]
+    metrics.update(
+        cut_time_s=cut, prompt_samples=len(prompt_arr), packets_sent=ch.sent,
+        packets_dropped=ch.dropped, packets_rejected=rejected, operator_blocked_ms=blocked,
+        false_alarms=sum(cut is None or f < cut for f in fires),
+        watchdog_recoveries=dog.false_alarms, takeover_true=None,
+        watchdog_events=[{k_: (None if v is None else round(v, 4)) for k_, v in e.items()}
+                         for e in dog.events],
+        watchdog_timeout_ms=(dog.timeout_at_fire or dog.timeout) * 1e3)
+    progress = 0 if cmd is None else int(round((cmd.sent - t_start) / op.dt))
+    here = world.desired[:2].copy()
+    if world.stopped:
+        return finish(setup, world, metrics, reflex_stop(world), "reflex", wall0, prompt_arr,
+                      takeover_at=here, progress=progress)
+    if finished:
+        return finish(setup, world, metrics, Stop("done", "the operator finished the skill; no "
+                                                  "takeover needed"), "operator finished",
+                      wall0, prompt_arr)
+    if plan is None:
+        return finish(setup, world, metrics, Stop("held", "run ended without a decision"),
+                      "hold: undecided", wall0, prompt_arr, takeover_at=here, progress=progress)
+    if cut is not None and plan.t_fire >= cut:
+        metrics["watchdog_delay_ms"] = (plan.t_fire - cut) * 1e3
+    if not committed:
+        if cmd is None:
+            reason = (f"link dead from the start: no packet in {dog.connect_timeout:g} s; "
+                      "holding at the start")
+        else:
+            reason = f"link lost: {plan.reason}"
+        stop_reason = ("hold: link dead" if cmd is None else plan.continuation.stop
+                       if plan.continuation else "hold: no skill recognisable")
+        return finish(setup, world, metrics, Stop("held", reason), stop_reason, wall0,
+                      prompt_arr, takeover_at=here, progress=progress)
+
+    cont = plan.continuation
+    metrics.update(takeover_true=cut is not None and plan.t_fire >= cut,
+                   takeover_latency_ms=(world.t - plan.t_fire) * 1e3,
+                   predict_ms=plan.predict_ms, plan_ms=plan.plan_ms,
+                   prediction_stop_reason=str(plan.prediction.stop_reason),
+                   prediction_samples=int(len(plan.prediction.positions)),
+                   executed_samples=cont.samples, reach=reach_metrics(cont), **plan.extra)
+    metrics["tracking_rms_mm"] = execute(world, cont, sc)
+    metrics["packets_after_takeover"] = sum(p.valid for p in ch.receive(world.t))
+    if world.stopped:
+        stop = reflex_stop(world)
+    else:
+        stop = Stop("held" if cont.partial else "done", cont.reason)
+    return finish(setup, world, metrics, stop, "reflex" if world.stopped else cont.stop, wall0,
+                  prompt_arr, cont.knots[:, :2], cont.knots[0, :2], progress)
+

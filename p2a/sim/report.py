@@ -1,0 +1,111 @@
+"""The result of a takeover scenario: its metrics (ink, coverage, tracking, timing) and the
+honest verdict, plus what the picture needs."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .outcome import Stop, ink_coverage, judge, takeover_index
+from .whiteboard import Ink, Whiteboard, distance_to_polyline
+
+__all__ = ["TakeoverResult", "finish", "reflex_stop", "reach_metrics"]
+
+
+@dataclass
+class TakeoverResult:
+    """Outcome of one scenario: ``metrics`` (JSON-ready) and the curves for the picture.
+
+    ``metrics["outcome"]`` is ``completed``, ``held`` or ``aborted`` (see
+    :mod:`p2a.sim.outcome`), ``metrics["reason"]`` one line saying why.
+    """
+
+    metrics: dict
+    board: object
+    ink: object
+    demos: dict                 # name -> (T, 2) demonstration as placed on the board
+    intended: np.ndarray        # (K, 2) the shape the operator was drawing
+    prompt: np.ndarray          # (k, 2) measured prompt the prediction saw
+    prediction: np.ndarray      # (H, 2) continuation sent to the arm (may be empty)
+    takeover_at: np.ndarray | None
+    message: str = ""
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def outcome(self) -> str:
+        return self.metrics["outcome"]
+
+
+def reflex_stop(world) -> Stop:
+    """The stop of a run that a safety reflex ended."""
+    r = world.reflex
+    return Stop("aborted", f"torque saturated for {r['saturated_ms']:.0f} ms (joint {r['joint']}, "
+                f"{r['torque_ratio']:.1f}x its limit) during {r['phase']}; the arm was stopped "
+                "with damping")
+
+
+def reach_metrics(cont) -> dict:
+    """The reach check of a continuation, JSON-ready."""
+    r = cont.reach
+    return dict(kind=r.kind, feasible=r.feasible, total=r.total, checked=r.checked,
+                max_residual_mm=r.max_residual_mm)
+
+
+def _base_metrics(world, wall_total: float) -> dict:
+    if world is None:
+        return dict(real_time_factor=None, real_time_factor_total=None, step_us=None,
+                    sim_time_s=0.0, wall_time_s=wall_total, max_torque_ratio=None,
+                    saturated_steps=None, max_command_step_mm=None)
+    sim_time = world.t
+    return dict(
+        # simulated time / wall time spent in the 1 kHz loop (control + physics + ink)
+        real_time_factor=sim_time / max(world.wall, 1e-9),
+        # the same over the whole job (GeoGP fit and prediction, world set-up included)
+        real_time_factor_total=sim_time / max(wall_total, 1e-9),
+        real_time_factor_cpu=sim_time / max(world.cpu, 1e-9),
+        step_us=1e6 * world.wall / max(world.steps, 1),
+        sim_time_s=sim_time, wall_time_s=wall_total,
+        max_torque_ratio=world.ctrl.max_ratio, saturated_steps=world.ctrl.saturated_steps,
+        max_command_step_mm=world.max_command_step * 1e3,
+    )
+
+
+def finish(setup, world, metrics: dict, stop: Stop, stop_reason: str, wall0: float,
+           prompt=None, prediction=None, takeover_at=None, progress: int = 0) -> TakeoverResult:
+    """Measure the ink, judge the run and pack the result.
+
+    ``takeover_at`` (2,): where the arm took over (None: nobody did — the whole intended shape
+    is the part to cover); ``progress``: the index of the intended shape the operator had
+    reached, to find the takeover point on a shape that crosses itself.
+    """
+    goals = setup.goals
+    metrics.update(_base_metrics(world, time.perf_counter() - wall0))
+    if world is not None:
+        board, ink = world.board, world.ink
+    else:
+        board = Whiteboard(None, **setup.world.board)
+        ink = Ink(board)
+    pts = ink.points("prompt", "auto")
+    intended = setup.intended
+    start = 0 if takeover_at is None else takeover_index(intended, takeover_at, progress)
+    metrics.update(
+        ink_error_mm=float(distance_to_polyline(pts, intended).mean() * 1e3) if len(pts)
+        else float("nan"),
+        ink_coverage=ink_coverage(pts, intended[start:], goals.coverage_tolerance_mm * 1e-3),
+        continuation_from=int(start), ink_points=int(len(pts)), stop_reason=stop_reason)
+    if world is not None and world.reflex is not None:
+        metrics["reflex"] = dict(world.reflex)
+    metrics.setdefault("takeover_latency_ms", None)
+    metrics.setdefault("tracking_rms_mm", None)
+    verdict = judge(stop, metrics, goals)
+    metrics.update(outcome=verdict.outcome, reason=verdict.reason,
+                   goals_missed=list(verdict.missed), goals=goals.as_dict())
+    empty = np.zeros((0, 2))
+    return TakeoverResult(
+        metrics=metrics, board=board, ink=ink, demos=dict(setup.demos), intended=intended,
+        prompt=empty if prompt is None else np.asarray(prompt),
+        prediction=empty if prediction is None else np.asarray(prediction),
+        takeover_at=None if takeover_at is None else np.asarray(takeover_at, float),
+        message=verdict.reason)

@@ -1,0 +1,67 @@
+"""The takeover app: fails fast with one line, writes an honest outcome, clean console."""
+
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+SHORT = ["scenario.demo=s", "scenario.draw_demo=false", "scenario.cut_fraction=0.35",
+         "scenario.truncate=5"]
+
+
+def _app(tmp_path, *args, timeout=300):
+    env = dict(os.environ, MPLBACKEND="Agg")
+    cmd = [sys.executable, "-m", "experiments.takeover", f"hydra.run.dir={tmp_path}", *args]
+    return subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=timeout)
+
+
+def test_app_writes_metrics_picture_and_config(tmp_path):
+    out = _app(tmp_path, *SHORT)
+    assert out.returncode == 0, out.stderr[-2000:]
+    m = json.loads((tmp_path / "metrics.json").read_text())
+    assert m["outcome"] == "held" and m["stop_reason"] == "truncated"
+    assert {"reason", "goals_missed", "ink_coverage", "false_alarms", "takeover_true"} <= set(m)
+    assert (tmp_path / "takeover.png").stat().st_size > 10_000
+    assert (tmp_path / "config.yaml").exists()
+    lines = out.stdout.splitlines()
+    assert lines[0].startswith("passive: held — executed ") and "(truncate=5)" in lines[0]
+    assert "missed: coverage" in lines[0]
+    assert "converged" not in out.stdout and "completed" not in out.stdout
+    # nothing else on the console: no pybullet build banner, no argv[0]= lines
+    assert len(lines) == 2 and lines[1].startswith("outputs:")
+    assert out.stderr.strip() == ""
+
+
+@pytest.mark.parametrize("override, message", [
+    ("scenario.channel.loss=-0.1", "scenario.channel.loss=-0.1 must be in [0, 1)"),
+    ("scenario.demo=no_such_demo", "scenario.demo=no_such_demo is not a bundled demo"),
+    ("scenario.watchdog.timeout=0", "scenario.watchdog.timeout=0 must be > 0"),
+    ("sim.safety.saturation_ms=-5", "sim.safety.saturation_ms=-5 must be > 0"),
+    ("goals.ink_coverage=1.5", "goals.ink_coverage=1.5 must be in [0, 1]"),
+    ("scenario.intended.at=[0.5,0.0]", "scenario.intended.at=[0.5,0.0] puts the intended"),
+    ("scenario.infeasible=drag", "scenario.infeasible=drag must be one of prefix, refuse"),
+])
+def test_app_reports_bad_input_in_one_line_before_simulating(tmp_path, override, message):
+    t = time.perf_counter()
+    out = _app(tmp_path, override)
+    assert out.returncode == 2
+    assert "Traceback" not in out.stderr
+    errors = [ln for ln in out.stderr.splitlines() if ln.startswith("error:")]
+    assert len(errors) == 1 and message in errors[0], out.stderr
+    assert not (tmp_path / "metrics.json").exists()        # nothing was simulated
+    assert time.perf_counter() - t < 60
+
+
+def test_app_exit_status_is_nonzero_for_an_aborted_run(tmp_path):
+    bad = tmp_path / "skill.pt"
+    bad.write_bytes(b"PK\x03\x04 cut short")
+    out = _app(tmp_path / "run", *SHORT, f"scenario.checkpoint={bad}")
+    assert out.returncode == 1, out.stderr[-2000:]
+    m = json.loads((tmp_path / "run" / "metrics.json").read_text())
+    assert m["outcome"] == "aborted" and "corrupt" in m["reason"]
+    assert out.stdout.startswith("passive: aborted — could not load the skill")

@@ -10,9 +10,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from p2a.config import plain
 from p2a.geometry import ProcrustesAlignment, Similarity
 from p2a.gp import GPModelSet
 from p2a.prediction import Prediction
+from p2a.uncertainty import TubeInputs, load_calibration
 from p2a.validation import as_trajectory, positive, positive_int, require_moving
 
 
@@ -38,8 +40,10 @@ class CartesianGP:
 
     def __init__(self, window: int = 10, kernel="rbf", lengthscale: float = 0.1,
                  outputscale: float = 1.0, noise: float = 0.01, train=False,
-                 stop_tolerance: float = 0.05, max_steps_factor: float = 1.5):
+                 stop_tolerance: float = 0.05, max_steps_factor: float = 1.5,
+                 calibration="cartesian_gp"):
         self.window = positive_int(window, "window")
+        self.calibration = load_calibration(plain(calibration))
         self.gp_settings = dict(kernel=kernel, lengthscale=lengthscale, outputscale=outputscale,
                                 noise=noise, train=train)
         GPModelSet(**self.gp_settings)  # validate now
@@ -87,8 +91,11 @@ class CartesianGP:
                 reason = "converged"
                 break
         std = np.asarray(stds).reshape(-1, 2)
-        return Prediction(np.asarray(out).reshape(-1, 2), std, reason, Similarity(),
-                          np.linalg.norm(std, axis=1), {"alignment": "none"})
+        positions = np.asarray(out).reshape(-1, 2)
+        # no alignment, so no misfit; the spread is the per-step std as a random walk
+        spread = np.sqrt(np.cumsum(np.sum(std ** 2, axis=1)))
+        return Prediction(positions, std, reason, Similarity(), {"alignment": "none"},
+                          TubeInputs.build(prompt, positions, 0.0, spread), self.calibration)
 
 
 class ProcrustesReplay:
@@ -102,7 +109,8 @@ class ProcrustesReplay:
     """
 
     def __init__(self, points: int = 64, min_prompt: int = 3, pace_range: float | None = None,
-                 pace_weight: float = 0.0):
+                 pace_weight: float = 0.0, calibration="procrustes_replay"):
+        self.calibration = load_calibration(plain(calibration))
         self.alignment = ProcrustesAlignment(points=points, pace_range=pace_range,
                                              pace_weight=pace_weight)
         self.min_prompt = positive_int(min_prompt, "min_prompt", minimum=2)
@@ -127,5 +135,7 @@ class ProcrustesReplay:
             if len(rest) > max_steps:
                 rest, reason = rest[:max_steps], "max_steps"
         info = dict(found.info, residual=found.residual)
-        return Prediction(rest.reshape(-1, 2), np.zeros((len(rest), 2)), reason,
-                          found.transform, None, info)
+        rest = rest.reshape(-1, 2)
+        return Prediction(rest, np.zeros((len(rest), 2)), reason, found.transform, info,
+                          TubeInputs.build(prompt, rest, found.residual, np.zeros(len(rest))),
+                          self.calibration)

@@ -12,8 +12,9 @@ invariant, predict(s·R·prompt + t) = s·R·predict(prompt) + t.
 
 from __future__ import annotations
 
+import copy
 import math
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass, field, fields
 from typing import Any
 
 import numpy as np
@@ -21,33 +22,86 @@ import numpy as np
 from p2a import checkpoint
 from p2a.config import plain
 from p2a.features import FEATURE_KINDS, FeatureFrame, dataset, step_features
-from p2a.geometry import arc_length, make_alignment, polar_features, start_heading
+from p2a.geometry import Similarity, arc_length, make_alignment, polar_features, start_heading
 from p2a.gp import GPModelSet, TrainSettings
 from p2a.prediction import Prediction
+from p2a.uncertainty import TubeInputs, load_calibration
 from p2a.validation import as_trajectory, positive, positive_int, require_moving
+
+#: The one preset table: every GeoGP setting of each named preset. ``default`` is the
+#: project's best settings (what ``GeoGP()`` builds; chosen on the development halves of the
+#: LASA benchmark and of the shape corpus, see docs/benchmark.md); ``paper`` is the paper's
+#: §IV-A exactly, for reproduction. :class:`GeoGPConfig`'s field defaults are read from the
+#: ``default`` row, so no default is written twice.
+PRESETS: dict[str, dict] = {
+    "default": {
+        "window": 10,
+        "features": "xi",                 # "xi" (3w inputs) | "xi+dxi" (6w inputs)
+        "kernel": "rbf",                  # name, {"name": ...} or a {"_target_": ...} node
+        "ard": False,                     # one lengthscale per output (True: per input dim)
+        "lengthscale": 1.0,               # the start value when train has no prior
+        "outputscale": 1.0,
+        "noise": 0.01,                    # σn², the start value when trained
+        # hyperparameters from the demo: MAP under a lengthscale prior (p2a.gp.TrainSettings)
+        "train": True,
+        "standardise_targets": True,      # the GP sees increments scaled to unit variance
+        # Procrustes with a tempo prior for time-sampled prompts (20 Hz streams)
+        "alignment": {"name": "procrustes", "pace_range": 1.5, "pace_weight": 0.3},
+        "heading_samples": 3,             # samples in the start-heading chord
+        "renormalise": True,              # put predicted (cos, sin) back on the unit circle
+        "retime": True,                   # roll out at the demo's pace, return at the prompt's
+        "stop_tolerance": 0.05,           # δ_d as a fraction of the demo's largest radius
+        "stop_at_closest": True,          # inside δ_d, stop at the closest approach to the end
+        "stop_phase": 0.9,                # arm the end test once the rollout's nearest demo
+                                          # window is this far through the demo (None: never)
+        "max_steps_factor": 1.5,          # max_steps guard = factor × demo length
+        "min_prompt": None,               # fewest prompt samples accepted (None: window)
+        "calibration": "default",         # tube calibration (p2a.uncertainty): name or dict
+    },
+}
+PRESETS["paper"] = {
+    **PRESETS["default"],
+    "ard": True, "train": False, "standardise_targets": False, "alignment": "paper",
+    "renormalise": False, "retime": False, "stop_at_closest": False, "stop_phase": None,
+    "calibration": "paper",
+}
+
+_D = PRESETS["default"]
+
+
+def _default(name):
+    value = _D[name]
+    if isinstance(value, (dict, list)):
+        return field(default_factory=lambda: copy.deepcopy(value))
+    return field(default=value)
 
 
 @dataclass
 class GeoGPConfig:
-    """Every GeoGP setting. The defaults are the paper's (§IV-A): w = 10, ξ features (3w
-    inputs), ARD RBF with ℓ = 1, σf² = 1, σn² = 0.01 fixed, heading + checkpoint alignment."""
+    """Every GeoGP setting; the defaults are :data:`PRESETS` ``["default"]`` (commented
+    there). ``GeoGPConfig(**PRESETS["paper"])`` is the paper's §IV-A: w = 10, ξ features
+    (3w inputs), ARD RBF with ℓ = 1, σf² = 1, σn² = 0.01 fixed, heading + checkpoint
+    alignment, stop on entering δ_d."""
 
-    window: int = 10
-    features: str = "xi"                 # "xi" (3w inputs) | "xi+dxi" (6w inputs)
-    kernel: Any = "rbf"                  # name, {"name": ...} or a {"_target_": ...} node
-    lengthscale: float = 1.0
-    outputscale: float = 1.0
-    noise: float = 0.01                  # σn²
-    train: Any = False                   # False | True | {optimizer, iterations, lr, noise_floor}
-    standardise_targets: bool = False    # GP sees increments scaled to unit variance
-    alignment: Any = "paper"             # "paper" | "procrustes" | {"name": ..., **params}
-    heading_samples: int = 3             # samples in the start-heading chord
-    renormalise: bool = False            # put predicted (cos, sin) back on the unit circle
-    retime: bool = False                 # roll out at the demo's pace, return at the prompt's
-    stop_tolerance: float = 0.05         # δ_d as a fraction of the demo's largest radius
-    stop_at_closest: bool = False        # once inside δ_d, stop at the closest approach to the end
-    max_steps_factor: float = 1.5        # max_steps guard = factor × demo length
-    min_prompt: int | None = None        # fewest prompt samples accepted (default: window)
+    window: int = _default("window")
+    features: str = _default("features")
+    kernel: Any = _default("kernel")
+    ard: bool = _default("ard")
+    lengthscale: float = _default("lengthscale")
+    outputscale: float = _default("outputscale")
+    noise: float = _default("noise")
+    train: Any = _default("train")
+    standardise_targets: bool = _default("standardise_targets")
+    alignment: Any = _default("alignment")
+    heading_samples: int = _default("heading_samples")
+    renormalise: bool = _default("renormalise")
+    retime: bool = _default("retime")
+    stop_tolerance: float = _default("stop_tolerance")
+    stop_at_closest: bool = _default("stop_at_closest")
+    stop_phase: float | None = _default("stop_phase")
+    max_steps_factor: float = _default("max_steps_factor")
+    min_prompt: int | None = _default("min_prompt")
+    calibration: Any = _default("calibration")
 
     def __post_init__(self):
         self.window = positive_int(self.window, "window")
@@ -59,24 +113,12 @@ class GeoGPConfig:
         TrainSettings.parse(self.train)
         self.heading_samples = positive_int(self.heading_samples, "heading_samples")
         self.stop_tolerance = positive(self.stop_tolerance, "stop_tolerance")
+        if self.stop_phase is not None and not 0.0 <= float(self.stop_phase) <= 1.0:
+            raise ValueError(f"stop_phase must be in [0, 1] or None, got {self.stop_phase!r}")
         self.max_steps_factor = positive(self.max_steps_factor, "max_steps_factor")
         if self.min_prompt is not None:
             self.min_prompt = positive_int(self.min_prompt, "min_prompt", minimum=2)
 
-
-#: Named settings. ``paper`` is the paper exactly; ``default`` is the project's best default
-#: (chosen on the development half of the benchmark, see docs/benchmark.md).
-PRESETS: dict[str, dict] = {
-    "paper": {},
-    "default": {
-        # tempo prior for time-sampled prompts (20 Hz streams): chosen on the LASA dev half
-        "alignment": {"name": "procrustes", "pace_range": 1.5, "pace_weight": 0.3},
-        "standardise_targets": True,
-        "renormalise": True,
-        "stop_at_closest": True,
-        "retime": True,
-    },
-}
 
 _HYDRA_KEYS = ("_target_", "_recursive_", "_convert_", "_partial_")
 
@@ -89,8 +131,8 @@ def config_from(spec=None, **overrides) -> GeoGPConfig:
     model as ``{name, label, ..., model: {_target_: p2a.GeoGP, ...}}``) gives its ``model``.
     """
     spec = plain(spec)
-    if isinstance(spec, GeoGPConfig):
-        spec = asdict(spec)
+    if isinstance(spec, GeoGPConfig):  # complete already: its None values are settings
+        return GeoGPConfig(**{**copy.deepcopy(asdict(spec)), **plain(overrides)})
     if spec is None:
         spec = {}
     if isinstance(spec, str):
@@ -134,6 +176,7 @@ class GeoGP:
         if isinstance(spec, dict) and spec.get("name") == "paper":
             spec = {"heading_samples": c.heading_samples, **spec}  # the model's heading count
         self.alignment = make_alignment(spec)
+        self.calibration = load_calibration(plain(c.calibration))
         self.demo: np.ndarray | None = None
 
     @classmethod
@@ -165,7 +208,7 @@ class GeoGP:
         xi = frame.encode(demo)
         X, Y = dataset(xi, c.window, c.features)
         gp = GPModelSet(c.kernel, c.lengthscale, c.outputscale, c.noise, c.train,
-                        c.standardise_targets).fit(X, Y, raw_state=_gp_state)
+                        c.standardise_targets, c.ard).fit(X, Y, raw_state=_gp_state)
         self.demo, self.frame, self.gp = demo, frame, gp
         return self
 
@@ -220,9 +263,18 @@ class GeoGP:
         guard = int(np.ceil(c.max_steps_factor * len(self.demo)))  # in demo-pace steps
         if max_steps is not None:
             max_steps = positive_int(max_steps, "max_steps")
-        found = alignment if alignment is not None else self.alignment.align(self.demo, prompt)
-        T = found.transform
-        local = T.inverse().apply(prompt)
+        # Work relative to the prompt's first sample: a far-off prompt then loses no digits
+        # to its offset, which a long rollout would amplify (equivariance to 1e-6).
+        origin = prompt[0].copy()
+        shift = Similarity(1.0, 0.0, origin)
+        rel = prompt - origin
+        if alignment is None:
+            found = self.alignment.align(self.demo, rel)
+            T_rel = found.transform
+        else:
+            found = alignment
+            T_rel = shift.inverse().compose(found.transform)
+        local = T_rel.inverse().apply(rel)
         k, L = len(prompt), found.matched_length
         retimed = c.retime and L >= self.min_prompt
         rate = k / L if retimed else 1.0
@@ -230,17 +282,19 @@ class GeoGP:
             local = _resample_like(local, self.demo[:L])
         steps = guard if max_steps is None else int(np.ceil(max_steps / rate))
         hist = self.frame.encode(local)
-        positions, stds, pos_var, reason = self._rollout(hist, T, steps, stop)
+        positions, stds, pos_var, reason = self._rollout(hist, T_rel, steps, stop)
         if retimed:
-            positions, stds, pos_var = _retime(prompt[-1], positions, stds, pos_var, rate)
+            positions, stds, pos_var = _retime(rel[-1], positions, stds, pos_var, rate)
         if max_steps is not None and len(positions) > max_steps:  # retiming overshot the cap
             positions, stds, pos_var = positions[:max_steps], stds[:max_steps], pos_var[:max_steps]
             reason = "max_steps"
+        T = shift.compose(T_rel)
         delta_d, delta_sigma = self._thresholds(T)
         info = dict(found.info)
         info.update(residual=found.residual, matched_length=found.matched_length, pace=rate,
-                    delta_d=delta_d, delta_sigma=delta_sigma)
-        return Prediction(positions, stds, reason, T, np.sqrt(np.cumsum(pos_var)), info)
+                    delta_d=delta_d, delta_sigma=delta_sigma, calibration=self.calibration.name)
+        inputs = TubeInputs.build(rel, positions, found.residual, np.sqrt(np.cumsum(pos_var)))
+        return Prediction(positions + origin, stds, reason, T, info, inputs, self.calibration)
 
     def _thresholds(self, T) -> tuple[float, float]:
         """δ_d (prompt units) and δ_σ = √3 σn (the GP's units) for the similarity ``T``."""
@@ -269,9 +323,14 @@ class GeoGP:
         y_scale, y_mean = gp.y_scale, gp.y_mean
         prev = hist[-1].copy()
         reason, best_d, h = "max_steps", np.inf, 0
-        predict_one = gp.predictor.predict_one
+        # the end test waits until the rollout is stop_phase through the demo (by its
+        # nearest training window), so a path passing near its end point early goes on
+        phase_at = None if c.stop_phase is None else c.stop_phase * (len(self.demo) - 1)
+        in_phase = phase_at is None
+        predict_one = gp.predictor.predict_one_nearest
         while h < max_steps:
-            mean_m, var_m = predict_one(zeta[n - w:n].ravel())
+            mean_m, var_m, nearest = predict_one(zeta[n - w:n].ravel())
+            in_phase = in_phase or nearest + w >= phase_at
             nxt = prev + mean_m * y_scale + y_mean
             c_, s_ = 2 * nxt[1] - 1, 2 * nxt[2] - 1
             if c.renormalise:
@@ -295,7 +354,7 @@ class GeoGP:
             if e_d > 2 * delta_d:
                 armed = True
             e_sigma = math.sqrt(float(np.sum(var_m + noise)))
-            if stop and armed and e_sigma >= delta_sigma and e_d <= delta_d:
+            if stop and armed and in_phase and e_sigma >= delta_sigma and e_d <= delta_d:
                 if not c.stop_at_closest:
                     reason = "converged"
                     break

@@ -75,12 +75,25 @@ class _IndependentExactGP(gpytorch.models.ExactGP):
 
 @dataclass
 class TrainSettings:
-    """Hyperparameter training by exact marginal log likelihood."""
+    """Hyperparameter training by exact marginal log likelihood (type-II maximum a posteriori).
 
-    optimizer: str = "adam"      # "adam" | "lbfgs"
-    iterations: int = 100
-    lr: float = 0.05
+    The defaults are what ``GeoGP()`` uses. A one-shot fit sees a single demonstration, so
+    left to itself the likelihood interpolates it (noise at its floor, lengthscales drifting
+    off); ``lengthscale_prior`` puts a log-normal prior on every lengthscale, centred on
+    that many times the median nearest-neighbour distance between training inputs (the
+    spacing the data actually has) with log-std ``prior_sigma``; None leaves it unregularised.
+    The hyperparameters are learned on at most ``subset`` training points in a few evenly
+    spread runs (the GP is then conditioned on all of them), which keeps the fit fast for
+    long demonstrations.
+    """
+
+    optimizer: str = "lbfgs"     # "adam" | "lbfgs"
+    iterations: int = 10
+    lr: float = 1.0
     noise_floor: float = 1e-4    # lower bound on σn² so the noise cannot collapse
+    subset: int | None = 400     # most training points used to learn the hyperparameters
+    lengthscale_prior: float | None = 6.0   # prior median ℓ / median nearest-neighbour distance
+    prior_sigma: float = 0.25    # log-std of the lengthscale prior
 
     def __post_init__(self):
         if self.optimizer not in ("adam", "lbfgs"):
@@ -88,6 +101,11 @@ class TrainSettings:
         self.iterations = positive_int(self.iterations, "train iterations")
         self.lr = positive(self.lr, "train lr")
         self.noise_floor = positive(self.noise_floor, "noise_floor")
+        if self.subset is not None:
+            self.subset = positive_int(self.subset, "train subset", minimum=2)
+        if self.lengthscale_prior is not None:
+            self.lengthscale_prior = positive(self.lengthscale_prior, "lengthscale_prior")
+        self.prior_sigma = positive(self.prior_sigma, "prior_sigma")
 
     @classmethod
     def parse(cls, spec) -> TrainSettings | None:
@@ -105,6 +123,28 @@ class TrainSettings:
             except TypeError as exc:
                 raise ValueError(f"bad train settings: {exc}") from None
         raise ValueError(f"train must be a bool or a dict, got {spec!r}")
+
+
+def _blocks(n: int, size: int | None, count: int = 4) -> np.ndarray:
+    """Indices of ``count`` evenly spread runs of consecutive points, ``size`` in all (all
+    ``n`` if fewer). Runs, not a stride: a strided subset of a demonstration's windows is
+    sparser than the data, and the likelihood then prefers lengthscales too long for it."""
+    if size is None or n <= size:
+        return np.arange(n)
+    run = max(size // count, 2)
+    starts = np.round(np.linspace(0, n - run, count)).astype(int)
+    return np.unique((starts[:, None] + np.arange(run)[None, :]).ravel())
+
+
+def input_spacing(X: np.ndarray) -> float:
+    """Median distance from each input (N, D) to its nearest other input: the scale the
+    lengthscale prior is measured in (for a demonstration's windows, about one step)."""
+    from scipy.spatial import cKDTree
+
+    d, _ = cKDTree(X).query(X, k=2)
+    d = d[:, 1]
+    d = d[d > 0]
+    return float(np.median(d)) if len(d) else 1.0
 
 
 def _sq_dist(a: np.ndarray, b: np.ndarray, block: int = 2**22) -> np.ndarray:
@@ -196,9 +236,15 @@ class CachedPredictor:
     def predict_one(self, x) -> tuple[np.ndarray, np.ndarray]:
         """One input ``x`` (D,) -> mean (m,) and latent variance (m,): the rollout path, a few
         array operations whatever the number of outputs."""
+        mean, var, _ = self.predict_one_nearest(x)
+        return mean, var
+
+    def predict_one_nearest(self, x) -> tuple[np.ndarray, np.ndarray, int]:
+        """:meth:`predict_one` plus the index of the training input most similar to ``x``
+        under the (first output's) kernel: where in the training data the input lies."""
         if self.kind[0] == "module":
             mean, var = self.predict(np.asarray(x)[None, :])
-            return mean[0], var[0]
+            return mean[0], var[0], int(np.argmax(self._kernel(np.asarray(x)[None, :], self.X, 0)))
         diff = self._Xs - x[None, None, :] / self._ls
         k = self._sf2[:, None] * self._from_d2(np.einsum("gnd,gnd->gn", diff, diff))   # (G, N)
         v = np.einsum("gij,gj->gi", self._Linv, k)
@@ -208,14 +254,16 @@ class CachedPredictor:
         for gi, cols in enumerate(self._cols):
             mean[cols] = k[gi] @ self._alpha[gi]
             var[cols] = pv[gi]
-        return mean, var
+        return mean, var, int(np.argmax(k[0]))
 
 
 class GPModelSet:
     """m independent exact GPs (one per output) sharing inputs, built on GPyTorch.
 
     Hyperparameters (ℓ, σf², σn²) are fixed at the given values unless ``train`` asks for
-    exact-marginal-likelihood training. ``standardise`` rescales each target to zero mean and
+    exact-marginal-likelihood training (:class:`TrainSettings`; it then starts from the
+    lengthscale prior's median when there is one). ``ard``: one lengthscale per input
+    dimension, else one per output. ``standardise`` rescales each target to zero mean and
     unit variance before the GP sees it (predictions come back in the original units).
 
     >>> X = np.random.default_rng(0).random((30, 4)); Y = np.c_[X.sum(1), X[:, 0], -X[:, 1]]
@@ -225,8 +273,9 @@ class GPModelSet:
     """
 
     def __init__(self, kernel="rbf", lengthscale: float = 1.0, outputscale: float = 1.0,
-                 noise: float = 0.01, train=None, standardise: bool = False):
+                 noise: float = 0.01, train=None, standardise: bool = False, ard: bool = True):
         self.kernel_spec = plain(kernel)
+        self.ard = bool(ard)
         self.lengthscale = positive(lengthscale, "lengthscale")
         self.outputscale = positive(outputscale, "outputscale")
         self.noise = positive(noise, "noise")
@@ -255,29 +304,18 @@ class GPModelSet:
         else:
             self.y_mean, self.y_scale = np.zeros(m), np.ones(m)
         Yn = (Y - self.y_mean) / self.y_scale
-        batch = torch.Size([m])
         tx = torch.as_tensor(X, dtype=torch.float64).expand(m, *X.shape).contiguous()
         ty = torch.as_tensor(Yn.T.copy(), dtype=torch.float64)
-        floor = self.train_settings.noise_floor if self.train_settings else 1e-8
-        likelihood = gpytorch.likelihoods.GaussianLikelihood(
-            batch_shape=batch, noise_constraint=gpytorch.constraints.GreaterThan(floor))
-        model = _IndependentExactGP(tx, ty, likelihood, make_kernel(
-            self.kernel_spec, X.shape[1], batch), m).double()
-        likelihood.double()
-        base = model.covar_module.base_kernel
+        model, likelihood = self._model(tx, ty)
         if raw_state is not None:
             try:
                 model.load_state_dict(raw_state)
             except (RuntimeError, KeyError) as exc:
                 raise ValueError(f"stored GP state does not fit this model: {exc}") from None
         else:
-            if getattr(base, "has_lengthscale", False):
-                base.lengthscale = torch.full_like(base.lengthscale, self.lengthscale)
-            model.covar_module.outputscale = torch.full((m,), self.outputscale, dtype=torch.float64)
-            likelihood.noise = torch.full((m, 1), max(self.noise, floor * 1.0001),
-                                          dtype=torch.float64)
+            self._initialise(model, likelihood, X)
             if self.train_settings is not None:
-                self._train(model, likelihood)
+                self._train(model, X, Yn)
         model.eval()
         likelihood.eval()
         self.model, self.likelihood = model, likelihood
@@ -285,19 +323,59 @@ class GPModelSet:
         self.predictor = self._build_predictor()
         return self
 
-    def _train(self, model, likelihood):
+    def _model(self, tx, ty, prior=None):
+        m = ty.shape[0]
+        floor = self.train_settings.noise_floor if self.train_settings else 1e-8
+        likelihood = gpytorch.likelihoods.GaussianLikelihood(
+            batch_shape=torch.Size([m]), noise_constraint=gpytorch.constraints.GreaterThan(floor))
+        kernel = make_kernel(self.kernel_spec, tx.shape[-1] if self.ard else None, torch.Size([m]))
+        if prior is not None and getattr(kernel, "has_lengthscale", False):
+            kernel.register_prior("lengthscale_prior", prior, lambda k: k.lengthscale,
+                                  lambda k, v: k._set_lengthscale(v))
+        model = _IndependentExactGP(tx, ty, likelihood, kernel, m).double()
+        likelihood.double()
+        return model, likelihood
+
+    def _prior_median(self, X) -> float | None:
         s = self.train_settings
-        model.train()
+        if s is None or s.lengthscale_prior is None:
+            return None
+        return s.lengthscale_prior * input_spacing(X)
+
+    def _initialise(self, model, likelihood, X):
+        m = model.train_targets.shape[0]
+        base = model.covar_module.base_kernel
+        start = self._prior_median(X) or self.lengthscale
+        if getattr(base, "has_lengthscale", False):
+            base.lengthscale = torch.full_like(base.lengthscale, start)
+        model.covar_module.outputscale = torch.full((m,), self.outputscale, dtype=torch.float64)
+        floor = self.train_settings.noise_floor if self.train_settings else 1e-8
+        likelihood.noise = torch.full((m, 1), max(self.noise, floor * 1.0001), dtype=torch.float64)
+
+    def _train(self, model, X, Yn):
+        """MAP hyperparameters on an evenly spaced subset of the data, copied into ``model``
+        (which is conditioned on all of it and carries no prior, so checkpoints stay plain)."""
+        s = self.train_settings
+        idx = _blocks(len(X), s.subset)
+        m = Yn.shape[1]
+        tx = torch.as_tensor(X[idx], dtype=torch.float64).expand(m, len(idx), X.shape[1]).contiguous()
+        ty = torch.as_tensor(Yn[idx].T.copy(), dtype=torch.float64)
+        median = self._prior_median(X)
+        prior = None if median is None else gpytorch.priors.LogNormalPrior(
+            torch.tensor(float(np.log(median)), dtype=torch.float64),
+            torch.tensor(s.prior_sigma, dtype=torch.float64))
+        sub, likelihood = self._model(tx, ty, prior)
+        sub.load_state_dict(model.state_dict(), strict=False)
+        sub.train()
         likelihood.train()
-        mll = gpytorch.mlls.ExactMarginalLogLikelihood(likelihood, model)
-        x, y = model.train_inputs[0], model.train_targets
-        params = list(model.parameters())  # likelihood is a submodule of the ExactGP
+        mll = gpytorch.mlls.ExactMarginalLogLikelihood(likelihood, sub)
+        params = list(sub.parameters())  # likelihood is a submodule of the ExactGP
         with gpytorch.settings.max_cholesky_size(10**6):
             if s.optimizer == "adam":
                 opt = torch.optim.Adam(params, lr=s.lr)
                 for _ in range(s.iterations):
                     opt.zero_grad()
-                    loss = -mll(model(x), y).sum()
+                    loss = -mll(sub(tx), ty).sum()
                     loss.backward()
                     opt.step()
             else:
@@ -306,19 +384,23 @@ class GPModelSet:
 
                 def closure():
                     opt.zero_grad()
-                    loss = -mll(model(x), y).sum()
+                    loss = -mll(sub(tx), ty).sum()
                     loss.backward()
                     return loss
 
                 opt.step(closure)
+        learned = {k: v.detach() for k, v in sub.named_parameters()}
+        with torch.no_grad():
+            for k, v in model.named_parameters():
+                v.copy_(learned[k])
 
     def _build_predictor(self) -> CachedPredictor:
         base = self.model.covar_module.base_kernel
         hp = self.hyperparameters()
         m = self.Yn.shape[1]
-        if type(base) is gpytorch.kernels.RBFKernel and base.ard_num_dims is not None:
+        if type(base) is gpytorch.kernels.RBFKernel:
             kind = ("rbf", None)
-        elif type(base) is gpytorch.kernels.MaternKernel and base.ard_num_dims is not None:
+        elif type(base) is gpytorch.kernels.MaternKernel:
             kind = ("matern", float(base.nu))
         else:
             covar = self.model.covar_module

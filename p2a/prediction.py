@@ -7,8 +7,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from p2a.geometry import Similarity
+from p2a.uncertainty import TubeCalibration, TubeInputs
 
 STOP_REASONS = ("converged", "max_steps")
+ONE_SIGMA = 0.6827
 
 
 @dataclass
@@ -16,12 +18,13 @@ class Prediction:
     """A predicted continuation of a prompt.
 
     ``positions`` (H, 2): the continuation after the prompt's last sample, in the prompt's
-    frame. ``std`` (H, d): per-step posterior std of the model's outputs (d = 3 feature
-    increments for GeoGP, 2 coordinates for CartesianGP, zeros for replay). ``position_std``
-    (H,): an approximate positional 1σ in the prompt's units, for plotting bands.
-    ``stop_reason``: ``"converged"`` (the stopping rule fired, or a replay ran out) or
-    ``"max_steps"``. ``transform``: the similarity found, demo frame -> prompt frame.
-    ``info``: strategy details (alignment, checkpoints, matched length, thresholds).
+    frame. ``std`` (H, m): per-step posterior std of the model's own outputs (m = 3 feature
+    increments for GeoGP, 2 coordinates for CartesianGP, zeros for replay) — model internals,
+    not a positional uncertainty: use :meth:`tube`. ``stop_reason``: ``"converged"`` (the
+    stopping rule fired, or a replay ran out) or ``"max_steps"``. ``transform``: the
+    similarity found, demo frame -> prompt frame. ``info``: strategy details (alignment,
+    checkpoints, matched length, thresholds). ``tube_inputs`` and ``calibration`` make the
+    tube (:mod:`p2a.uncertainty`).
 
     >>> p = Prediction(np.zeros((3, 2)), np.zeros((3, 3)), "max_steps", Similarity())
     >>> p.steps
@@ -32,12 +35,9 @@ class Prediction:
     std: np.ndarray
     stop_reason: str
     transform: Similarity
-    position_std: np.ndarray | None = None
     info: dict = field(default_factory=dict)
-
-    def __post_init__(self):
-        if self.position_std is None:
-            self.position_std = np.zeros(len(self.positions))
+    tube_inputs: TubeInputs | None = None
+    calibration: TubeCalibration | None = None
 
     @property
     def steps(self) -> int:
@@ -50,3 +50,26 @@ class Prediction:
         if not len(self.positions):
             raise ValueError("empty prediction has no stop point")
         return self.positions[-1]
+
+    def tube(self, level: float = 0.95) -> np.ndarray:
+        """Calibrated half-widths (H,) in the prompt's units: the true continuation of a
+        prompt drawn by another person lies within them at the nominal ``level``, read both
+        ways — each predicted sample within its half-width of the true path, and each true
+        sample within the half-width of some predicted sample (measured on held-out people's
+        demonstrations, docs/uncertainty.md)."""
+        if self.tube_inputs is None or self.calibration is None:
+            raise ValueError("this prediction carries no calibrated tube")
+        return self.calibration.half_width(self.tube_inputs, level)
+
+    @property
+    def position_std(self) -> np.ndarray:
+        """The tube at one-sigma coverage (H,), prompt units (for plotting bands)."""
+        return self.tube(ONE_SIGMA)
+
+    def truncated(self, n: int, reason: str = "max_steps") -> Prediction:
+        """The first ``n`` samples, with ``reason`` as the stop reason if any were cut."""
+        if n >= self.steps:
+            return self
+        inputs = None if self.tube_inputs is None else self.tube_inputs.sliced(n)
+        return Prediction(self.positions[:n], self.std[:n], reason, self.transform,
+                          self.info, inputs, self.calibration)

@@ -16,7 +16,8 @@ similarities = st.builds(
 def models(demos):
     demo = demos["treble_clef"]
     return {
-        "paper": GeoGP().fit(demo),
+        "paper": GeoGP(preset="paper").fit(demo),
+        "default": GeoGP().fit(demo),
         "procrustes": GeoGP(preset="default").fit(demo),
         "trained": GeoGP(preset="default", train={"iterations": 20, "lr": 0.1}).fit(demo),
         "xi+dxi": GeoGP(features="xi+dxi", alignment="paper").fit(demo),
@@ -30,7 +31,7 @@ def continuation_error(demo, k, T, pred):
 
 
 # --------------------------------------------------------------------------- equivariance
-@pytest.mark.parametrize("which", ["paper", "procrustes", "trained", "xi+dxi"])
+@pytest.mark.parametrize("which", ["paper", "default", "procrustes", "trained", "xi+dxi"])
 @settings(max_examples=12, deadline=None, derandomize=True,
           suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(T=similarities, frac=st.floats(0.2, 0.7), wobble=st.floats(0.0, 0.003))
@@ -130,7 +131,11 @@ def test_geogp_beats_cartesian_gp_under_transforms(demos, kind, name, preset):
 
 # --------------------------------------------------------------------------- config and input
 def test_presets_and_config():
-    assert config_from("paper") == config_from({})
+    from p2a import SkillLibrary
+    best = config_from("default")
+    assert best == config_from({}) == GeoGP().config == SkillLibrary().model_config
+    assert config_from("paper") != best and config_from("paper").train is False
+    assert GeoGP(config_from("paper")).config.stop_phase is None   # None is a setting here
     assert config_from("default").alignment["name"] == "procrustes"
     cfg = config_from({"_target_": "p2a.GeoGP", "preset": "default", "window": 8})
     assert cfg.window == 8 and cfg.standardise_targets == PRESETS["default"]["standardise_targets"]

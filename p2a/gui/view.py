@@ -183,7 +183,7 @@ class BoardView:
         pred = comp.prediction
         path = comp.path
         self.set_line(self.completion, path)
-        sigma = np.concatenate([[0.0], np.asarray(pred.position_std, dtype=float).reshape(-1)])
+        sigma = np.concatenate([[0.0], np.asarray(pred.tube(0.95), dtype=float).reshape(-1)])  # 95 % tube
         if len(path) >= 2 and len(sigma) == len(path) and np.all(np.isfinite(sigma)):
             self.band.set_xy(band_polygon(path, sigma))
             self.band.set_visible(True)

@@ -1,0 +1,24 @@
+# Tube calibration (p2a.uncertainty): fit on the LASA dev half, report the test half once.
+#   python -m experiments.calibrate                         # all four methods, writes run dir
+#   python -m experiments.calibrate write_bundled=true docs=true   # refresh p2a/_calibration + docs/
+methods:                     # calibration name -> how the benchmark builds and calls the model
+  default:  {model: {_target_: p2a.GeoGP}, horizon: model}
+  paper:    {model: {_target_: p2a.GeoGP, preset: paper}, horizon: model}
+  cartesian_gp: {model: {_target_: p2a.CartesianGP}, horizon: demo}
+  procrustes_replay: {model: {_target_: p2a.ProcrustesReplay, pace_range: 1.5, pace_weight: 0.3}, horizon: model}
+only: null                   # a list of method names to run (null: all)
+calibrate:                   # the dev half: what the calibration is fitted on
+  fractions: [0.2, 0.3, 0.4, 0.5, 0.6]
+  jitter: [0.0, 0.0005]
+evaluate:                    # the test half, the issue's protocol
+  fractions: [0.3, 0.5]
+  jitter: [0.0005]
+  levels: [0.5, 0.8, 0.95]
+seed: 0
+write_bundled: false         # also write p2a/_calibration/<name>.json (the shipped calibrations)
+docs: false                  # also write docs/uncertainty_*.png and docs/uncertainty.md
+hydra:
+  run:
+    dir: outputs/calibrate/${now:%Y-%m-%d_%H-%M-%S}
+  job:
+    chdir: false

@@ -1,0 +1,65 @@
+"""The exact-prefix study on the shape corpus (p2a.bench.exact_prefix), one table per half.
+
+    python -m experiments.corpus_check                 # GeoGP() on both halves
+    python -m experiments.corpus_check half=dev        # the half settings are chosen on
+
+Writes rows.csv and summary.json into the run dir and prints a markdown table by kind.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import hydra
+from hydra.core.hydra_config import HydraConfig
+from omegaconf import DictConfig, OmegaConf
+
+
+def run(cfg: DictConfig, out: Path) -> dict:
+    from hydra.utils import instantiate
+
+    from p2a.bench.exact_prefix import exact_prefix_rows, summarise
+    from p2a.corpus import KINDS, corpus
+
+    node = OmegaConf.to_container(cfg.model, resolve=True)
+    shapes = corpus(seed=int(cfg.seed), half=cfg.half)
+    rows = exact_prefix_rows(lambda: instantiate(node, _convert_="all"), shapes,
+                             list(cfg.fractions), seed=int(cfg.seed))
+    with open(out / "rows.csv", "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    summary = {"all": summarise(rows)}
+    for half in ("dev", "test"):
+        part = [r for r in rows if r["half"] == half]
+        if part:
+            summary[half] = summarise(part)
+    for kind in KINDS:
+        part = [r for r in rows if r["kind"] == kind]
+        if part:
+            summary[kind] = summarise(part)
+    (out / "summary.json").write_text(json.dumps(summary, indent=1))
+    print("| set | cases | median shape error | worst | worst stop | ≤ 2 % | stop ≤ 3 % |")
+    print("|---|---|---|---|---|---|---|")
+    for name, s in summary.items():
+        print(f"| {name} | {s['cases']} | {100 * s['median_shape_error']:.3f} % | "
+              f"{100 * s['worst_shape_error']:.2f} % | {100 * s['worst_stop_error']:.2f} % | "
+              f"{s['within_2pct']} | {s['stop_within_3pct']} |")
+    bad = [r for r in rows if not (r["shape_error"] <= 0.02 and r["stop_error"] <= 0.03)]
+    for r in bad:
+        print(f"missed: {r['shape']} ({r['kind']}, {r['half']}) f={r['fraction']:g}: shape "
+              f"{100 * r['shape_error']:.1f} %, stop {100 * r['stop_error']:.1f} %, {r['stop_reason']}")
+    return summary
+
+
+@hydra.main(config_path="../conf", config_name="corpus_check", version_base=None)
+def main(cfg: DictConfig) -> None:
+    out = Path(HydraConfig.get().runtime.output_dir)
+    run(cfg, out)
+    print(f"outputs: {out}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,71 @@
+"""The exact-prefix study: does a model give its own demonstration back from any moved start?
+
+For each shape of the corpus (:mod:`p2a.corpus`) the model is fitted on the shape; the prompt
+is its exact first 30 / 50 / 70 % (by arc length), moved by a random similarity (rotation,
+log-uniform scale 0.3–3, shift). Scored: the shape error of the continuation (÷ its path
+length) and where the stop lands (distance from the true end ÷ the continuation's length).
+
+Example::
+
+    >>> from p2a import ProcrustesReplay
+    >>> from p2a.corpus import corpus
+    >>> rows = exact_prefix_rows(ProcrustesReplay, corpus(kinds="short")[:1], fractions=[0.5])
+    >>> rows[0]["shape_error"] < 1e-6
+    True
+"""
+
+from __future__ import annotations
+
+import time
+import zlib
+
+import numpy as np
+
+from p2a.bench.cases import cut_index
+from p2a.geometry import Similarity, path_length
+from p2a.metrics import shape_error
+
+
+def _similarity(seed: int, name: str, fraction: float) -> Similarity:
+    rng = np.random.default_rng([seed, zlib.crc32(f"{name}/{fraction:g}".encode())])
+    return Similarity(float(np.exp(rng.uniform(np.log(0.3), np.log(3.0)))),
+                      float(rng.uniform(-np.pi, np.pi)), rng.uniform(-1.0, 1.0, 2))
+
+
+def exact_prefix_rows(make_model, shapes, fractions=(0.3, 0.5, 0.7), seed: int = 0,
+                      min_prompt: int = 12) -> list[dict]:
+    """One row per (shape, fraction): ``shape_error``, ``stop_error`` (both ÷ the true
+    continuation's path length), ``steps``, ``horizon``, ``stop_reason``, ``fit_s``."""
+    rows = []
+    for shape in shapes:
+        demo = shape.points
+        t0 = time.perf_counter()
+        model = make_model().fit(demo)
+        fit_s = time.perf_counter() - t0
+        for f in fractions:
+            T = _similarity(seed, shape.name, f)
+            k = cut_index(demo, float(f), min_prompt)
+            pred = model.predict(T.apply(demo[:k]))
+            truth = T.apply(demo[k:])
+            length = path_length(truth)
+            if pred.steps:
+                err = shape_error(truth, pred.positions)
+                stop = float(np.linalg.norm(pred.positions[-1] - truth[-1]) / length)
+            else:
+                err = stop = float("nan")
+            rows.append({"shape": shape.name, "kind": shape.kind, "half": shape.half,
+                         "fraction": float(f), "shape_error": float(err), "stop_error": stop,
+                         "steps": pred.steps, "horizon": len(truth),
+                         "stop_reason": pred.stop_reason, "fit_s": fit_s})
+    return rows
+
+
+def summarise(rows: list[dict]) -> dict:
+    """Median and worst shape error, worst stop error, and how many rows meet the goals
+    (shape error ≤ 2 %, stop within 3 %)."""
+    e = np.array([r["shape_error"] for r in rows], float)
+    s = np.array([r["stop_error"] for r in rows], float)
+    e, s = np.where(np.isfinite(e), e, 1.0), np.where(np.isfinite(s), s, 1.0)
+    return {"cases": len(rows), "median_shape_error": float(np.median(e)),
+            "worst_shape_error": float(e.max()), "worst_stop_error": float(s.max()),
+            "within_2pct": int(np.sum(e <= 0.02)), "stop_within_3pct": int(np.sum(s <= 0.03))}

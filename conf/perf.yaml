@@ -13,11 +13,10 @@ latency:                   # (b) classify + complete on a library
   prompt_length: 100
 fit:                       # (c) fit time
   lengths: [200, 1000]
-  train: {optimizer: adam, iterations: 50, lr: 0.05}
 controller:                # (d) one 1 kHz control step vs a bare physics step
   enabled: true
   steps: 2000
-model:                     # GeoGP settings used throughout
+model:                     # GeoGP settings used throughout (GeoGP(): the best preset)
   preset: default
 output: perf.json
 

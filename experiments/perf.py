@@ -6,7 +6,7 @@
 (a) one rollout step: a naive GPyTorch posterior call vs the cached fast path, same model;
 (b) takeover latency: ``classify`` + ``complete`` on a library of 200-sample demos with a
     100-sample prompt, against a naive rollout (GPyTorch call per step) of the same length;
-(c) fit time for 200- and 1000-sample demos, with and without hyperparameter training;
+(c) fit time for 200- and 1000-sample demos, as configured (hyperparameters by MAP) and fixed;
 (d) the controller: one 1 kHz step (controller + physics) vs a bare physics step;
 (e) memory per skill in a library (resident-set growth and the arrays a skill holds).
 All numbers are medians over ``repeats``; ratios come from the same run.
@@ -146,14 +146,18 @@ def bench_latency(cfg, model_cfg, rng):
 
 
 def bench_fit(cfg, model_cfg, rng):
+    """The model's own fit (by default hyperparameters by MAP, p2a.gp.TrainSettings) and the
+    same with the hyperparameters fixed at their start values."""
     rows = []
-    train = OmegaConf.to_container(cfg.fit.train)
     for n in cfg.fit.lengths:
         demo = demo_of_length(2, int(n), rng)
-        fixed = median_time(lambda d=demo: GeoGP(model_cfg).fit(d), max(3, cfg.repeats // 2))
-        trained = median_time(lambda d=demo: GeoGP(model_cfg, train=train).fit(d), 1)
-        rows.append({"demo_length": int(n), "fit_s": fixed, "fit_trained_s": trained,
-                     "train": train})
+        GeoGP(model_cfg).fit(demo)  # warm-up (first GPyTorch calls)
+        fit = median_time(lambda d=demo: GeoGP(model_cfg).fit(d), max(3, cfg.repeats // 2))
+        fixed = median_time(lambda d=demo: GeoGP(model_cfg, train=False).fit(d),
+                            max(3, cfg.repeats // 2))
+        rows.append({"demo_length": int(n), "fit_s": fit, "fit_fixed_s": fixed,
+                     "train": OmegaConf.to_container(OmegaConf.create(
+                         {"train": GeoGP(model_cfg).config.train}))["train"]})
     return rows
 
 
@@ -193,9 +197,8 @@ def markdown(results: dict) -> str:
         f"({b['speedup_vs_naive']:.0f}× slower than classify + complete) |",
     ]
     for r in results["fit"]:
-        lines.append(f"| (c) fit, {r['demo_length']}-sample demo | {r['fit_s'] * 1e3:.0f} ms; "
-                     f"with training ({r['train']['iterations']} {r['train']['optimizer']} steps) "
-                     f"{r['fit_trained_s']:.2f} s |")
+        lines.append(f"| (c) fit, {r['demo_length']}-sample demo | {r['fit_s'] * 1e3:.0f} ms "
+                     f"(hyperparameters by MAP); {r['fit_fixed_s'] * 1e3:.0f} ms fixed |")
     for backend, d in results.get("controller", {}).get("backends", {}).items():
         lines.append(f"| (d) 1 kHz step, {backend} controller + physics | "
                      f"{d['control_step_us']:.0f} µs (law alone {d['control_law_us']:.0f} µs, "

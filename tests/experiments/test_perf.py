@@ -13,7 +13,7 @@ ROOT = Path(__file__).resolve().parents[2]
 def test_perf_small_run_writes_json(tmp_path):
     out = tmp_path / "perf"
     args = [f"hydra.run.dir={out}", "repeats=2", "step.calls=20", "latency.skills=4",
-            "fit.lengths=[120]", "fit.train.iterations=3", "controller.steps=200"]
+            "fit.lengths=[120]", "controller.steps=200"]
     env = dict(os.environ, MPLBACKEND="Agg")
     proc = subprocess.run([sys.executable, "-m", "experiments.perf", *args], cwd=ROOT, env=env,
                           capture_output=True, text=True, timeout=300)
@@ -23,6 +23,6 @@ def test_perf_small_run_writes_json(tmp_path):
     assert a["fast_step_us"] > 0 and a["naive_step_us"] > a["fast_step_us"]
     assert b["classified_as"] == b["expected"] and b["rollout_steps"] > 0
     assert 0 < b["classify_ms"] and 0 < b["complete_ms"] and math.isfinite(b["speedup_vs_naive"])
-    assert res["fit"][0]["demo_length"] == 120 and res["fit"][0]["fit_trained_s"] > 0
+    assert res["fit"][0]["demo_length"] == 120 and res["fit"][0]["fit_fixed_s"] > 0
     assert res["memory"]["arrays_per_skill_kib"] > 0
     assert "(a) one step" in (out / "perf.md").read_text()

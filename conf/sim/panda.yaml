@@ -33,3 +33,4 @@ reach:                       # checked before any autonomous motion (p2a.sim.rea
   tolerance: 0.001           # m, largest IK residual accepted
   joint_margin: 0.02         # rad kept from every joint limit
   spacing: 0.004             # m of path between points put through IK
+  min_singular: 0.06         # smallest singular value of the pen-tip Jacobian (stretched arm: ~0)

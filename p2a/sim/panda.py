@@ -210,13 +210,15 @@ class Panda:
         return q[:7]
 
     def ik_path(self, points, R, q_start=None, iterations: int = 40, tolerance: float = 1e-6,
-                damping: float = 1e-3, max_step: float = 0.2) -> tuple[np.ndarray, np.ndarray]:
+                damping: float = 1e-3, max_step: float = 0.2):
         """Joints along a pen-tip path: damped least squares on the kinematic twin.
 
         Each point (K, 3) is solved from the previous solution (from ``q_start``, default the
         arm's current joints), so the joints follow one continuous branch as the arm would.
-        Returns joints (K, 7) and the residual (K,): position error (m) plus orientation
-        error (rad, |sin| of the angle) left after at most ``iterations`` steps.
+        Returns joints (K, 7), the residual (K,) — position error (m) plus orientation error
+        (rad, |sin| of the angle) left after at most ``iterations`` steps — and the smallest
+        singular value of the pen-tip Jacobian (K,) at the solution (near 0: a singularity,
+        where the task-space inertia and so the torques blow up).
         """
         twin = self._twin_sim()
         body = self._twin_body
@@ -224,7 +226,7 @@ class Panda:
         q = (self.state()[0] if q_start is None else np.asarray(q_start, float)).copy()
         fingers = [self.finger_width] * 2
         P = np.atleast_2d(np.asarray(points, float))
-        Q, res = np.empty((len(P), 7)), np.empty(len(P))
+        Q, res, sigma = np.empty((len(P), 7)), np.empty(len(P)), np.empty(len(P))
         lam2 = damping * damping * np.eye(6)
         for k, p in enumerate(P):
             for _ in range(iterations):
@@ -242,8 +244,11 @@ class Panda:
                 dq = J.T @ np.linalg.solve(J @ J.T + lam2, e)
                 n = float(np.abs(dq).max())
                 q = q + (dq if n <= max_step else dq * (max_step / n))
-            Q[k], res[k] = q, err
-        return Q, res
+            q9 = list(q) + fingers
+            twin.reset_joints(body, self.joints, q9)
+            J = twin.jacobian(body, self.HAND_LINK, self._tip_local, q9)[:, :7]
+            Q[k], res[k], sigma[k] = q, err, np.linalg.svd(J, compute_uv=False)[-1]
+        return Q, res, sigma
 
     def close(self) -> None:
         """Close the kinematic twin (the main world is owned by the caller)."""

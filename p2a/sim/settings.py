@@ -191,7 +191,7 @@ _SIM_RULES = dict(
     compliant=dict(K=vector(6, NONNEG), D=vector(6, NONNEG)),
     ink_spacing=POSITIVE, settle=NONNEG, travel=dict(lift=POSITIVE, speed=POSITIVE),
     safety=dict(saturation_ms=POSITIVE, stop_time=number(0.002, lo_open=False)),
-    reach=dict(tolerance=POSITIVE, joint_margin=NONNEG, spacing=POSITIVE),
+    reach=dict(tolerance=POSITIVE, joint_margin=NONNEG, spacing=POSITIVE, min_singular=NONNEG),
 )
 _GOAL_RULES = dict(ink_error_mm=optional(POSITIVE), tracking_rms_mm=optional(POSITIVE),
                    takeover_latency_ms=optional(POSITIVE), ink_coverage=optional(number(0, 1)),

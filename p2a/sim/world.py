@@ -44,9 +44,10 @@ class WorldConfig:
     # time constant stop_time, gravity compensated), as libfranka's reflexes do
     safety: dict = field(default_factory=lambda: dict(saturation_ms=20.0, stop_time=0.05))
     # reachability of a path: IK residual tolerance (m), joint-limit margin (rad), how
-    # densely the path is checked (m of path between checked points)
+    # densely the path is checked (m of path between checked points), the smallest singular
+    # value of the pen-tip Jacobian accepted (>= 0.116 everywhere on the default board)
     reach: dict = field(default_factory=lambda: dict(tolerance=1e-3, joint_margin=0.02,
-                                                     spacing=0.004))
+                                                     spacing=0.004, min_singular=0.06))
 
     @classmethod
     def from_config(cls, cfg) -> WorldConfig:

@@ -27,11 +27,14 @@ def test_reach_finds_where_the_arm_cannot_follow():
     with World(dict(board=dict(size=[0.8, 1.0]))) as w:      # the board reaches past the arm
         w.place([0.0, 0.0])
         v = np.linspace(0.0, -0.45, 46)                      # towards world x = 0.95 m
-        r = check_path(w, np.column_stack([np.zeros_like(v), v]))
-    assert r.kind == "unreachable" and 10 < r.feasible < 46
-    assert "IK residual" in r.reason
-    # the feasible prefix ends before the first knot that failed
-    assert r.max_residual_mm < 1.0
+        path = np.column_stack([np.zeros_like(v), v])
+        stretched = check_path(w, path)
+        beyond = check_path(w, path, min_singular=0.0)
+    # first the arm nears full stretch (torques blow up there), then it cannot reach at all
+    assert stretched.kind == "singular" and "singularity" in stretched.reason
+    assert beyond.kind == "unreachable" and "IK residual" in beyond.reason
+    assert 10 < stretched.feasible < beyond.feasible < 46
+    assert beyond.max_residual_mm < 1.0        # the feasible prefix is reached exactly
 
 
 def test_reach_reports_joint_limits(world):

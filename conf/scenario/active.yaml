@@ -13,7 +13,11 @@ hand: {stiffness: 400.0, damping: 20.0, max_force: 20.0, speed: 1.0}
 release: {hold_force: 1.0, release_force: 0.3, dwell: 0.03}   # N, N, s (estimated external force)
 release_timeout: 1.0         # give up (hold) if no release is detected this long after it
 sample_dt: 0.05
-max_std: null
+gate:                        # the tube gates the robot (p2a.sim.gate); skill size = demo bbox diagonal x found scale
+  level: 0.95                # the calibrated tube used
+  slow_fraction: 0.15        # slow down where its half-width exceeds this fraction of the skill's size ...
+  max_fraction: 0.3          # ... down to min_speed at this fraction, and hold where it exceeds it
+  min_speed: 0.3
 blend_samples: 10
 hold_time: 1.0
 ramp: 0.3

@@ -23,7 +23,11 @@ watchdog:                    # p2a.sim.link.Watchdog, armed from the start
 command_ttl: 0.1             # a received velocity command is used for at most this long (s)
 done_time: 0.25              # s the operator sends "finished" messages after the last command
 sample_dt: 0.05              # 20 Hz: commands, measured prompt, prediction
-max_std: null                # hold where the per-step posterior std exceeds this (null: GeoGP's delta_sigma)
+gate:                        # the tube gates the robot (p2a.sim.gate); skill size = demo bbox diagonal x found scale
+  level: 0.95                # the calibrated tube used
+  slow_fraction: 0.15        # slow down where its half-width exceeds this fraction of the skill's size ...
+  max_fraction: 0.3          # ... down to min_speed at this fraction, and hold where it exceeds it
+  min_speed: 0.3
 blend_samples: 10            # samples over which the held pose blends into the prediction
 hold_time: 1.0               # s to hold (and listen for the operator) when there is nothing to execute
 ramp: 0.3                    # s to start from / come to rest

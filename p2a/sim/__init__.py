@@ -12,7 +12,8 @@ Layout (only :mod:`p2a.sim.pybullet_adapter` imports pybullet):
   :mod:`p2a.sim.teleop` — :class:`TeleOperator`, :class:`HandDrag`, :class:`ReleaseDetector`.
 * :class:`World` — all of it stepped at 1 kHz, with the torque-saturation reflex.
 * :mod:`p2a.sim.reach` — :func:`check_path`: board, IK residuals and joint limits before
-  motion; :mod:`p2a.sim.continuation` — the autonomous path after a takeover.
+  motion; :mod:`p2a.sim.gate` — the prediction's calibrated tube slows and stops the arm;
+  :mod:`p2a.sim.continuation` — the autonomous path after a takeover.
 * :mod:`p2a.sim.settings` / :mod:`p2a.sim.setup` — every scenario setting, checked first;
   :mod:`p2a.sim.outcome` — goals, ink coverage, the verdict completed / held / aborted.
 * :mod:`p2a.sim.scenarios` — ``run_passive``, ``run_active``; :mod:`p2a.sim.render` — board

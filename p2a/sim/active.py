@@ -11,7 +11,7 @@ import numpy as np
 
 from .continuation import execute, plan_takeover
 from .outcome import Stop
-from .report import TakeoverResult, finish, reach_metrics, reflex_stop
+from .report import TakeoverResult, finish, gate_metrics, reach_metrics, reflex_stop
 from .setup import prepare
 from .teleop import HandDrag, ReleaseDetector
 from .world import World
@@ -111,10 +111,16 @@ def _run(setup, world, lib, metrics, wall0) -> TakeoverResult:
         info = dict(skill=c.skill, ambiguous=bool(c.ambiguous),
                     probabilities={k_: float(v) for k_, v in c.probabilities.items()},
                     scores={k_: float(v) for k_, v in c.scores.items()})
-        return lib[c.skill].predict(p), info
+        skill = lib[c.skill]
+        return skill.predict(p), skill.demo, info
 
     plan = plan_takeover(world, predict, prompt_arr, sc)
     world.hold(plan.commit_at - world.t, "auto")       # the arm holds while the computer thinks
+    if plan.prediction is not None:
+        metrics.update(plan.extra, predict_ms=plan.predict_ms, plan_ms=plan.plan_ms,
+                       prediction_stop_reason=str(plan.prediction.stop_reason),
+                       prediction_samples=int(len(plan.prediction.positions)),
+                       **gate_metrics(plan.continuation))
     if not plan.executable:
         world.hold(sc["hold_time"], "auto")
         reason = f"released: {plan.reason}"
@@ -123,10 +129,7 @@ def _run(setup, world, lib, metrics, wall0) -> TakeoverResult:
         return finish(setup, world, metrics, Stop("held", reason), stop_reason, wall0,
                       prompt_arr, takeover_at=world.desired[:2], progress=progress)
     cont = plan.continuation
-    metrics.update(plan.extra, takeover_latency_ms=(world.t - plan.t_fire) * 1e3,
-                   predict_ms=plan.predict_ms, plan_ms=plan.plan_ms,
-                   prediction_stop_reason=str(plan.prediction.stop_reason),
-                   prediction_samples=int(len(plan.prediction.positions)),
+    metrics.update(takeover_latency_ms=(world.t - plan.t_fire) * 1e3,
                    executed_samples=cont.samples, reach=reach_metrics(cont))
     metrics["tracking_rms_mm"] = execute(world, cont, sc)
     stop = reflex_stop(world) if world.stopped else Stop("held" if cont.partial else "done",

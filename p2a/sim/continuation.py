@@ -6,10 +6,11 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
+from .gate import Gate, GateDecision, retime, skill_size
 from .reach import Reach, check_path
 from .reference import PathReference
 
@@ -21,18 +22,22 @@ class Continuation:
     """What the arm will execute after a takeover.
 
     Attributes:
-        knots: (K, 3) board knots (u, v, h), the held pen first; K = 1 means stay put.
-        stop: why it ends: ``"end"`` (the prediction's end), ``"uncertain"``, ``"truncated"``,
-            ``"off_board"``, ``"unreachable"``, ``"joint_limit"`` or ``"refused"``.
+        knots: (K, 3) board knots (u, v, h), the held pen first, one per sample period;
+            K = 1 means stay put.
+        stop: why it ends: ``"end"`` (the prediction's end), ``"gated"`` (the tube grew too
+            wide), ``"truncated"``, ``"off_board"``, ``"unreachable"``, ``"singular"``,
+            ``"joint_limit"`` or ``"refused"``.
         reason: one line saying so.
         planned: knots planned before the reach check cut them.
         reach: the reach check of the planned knots.
+        gate: the tube gate's decision (None when there was nothing to gate).
+        speed: (K − 1,) speed of each knot-to-knot segment, 1 = the prediction's own pace.
 
     Example:
         >>> c = Continuation(np.zeros((1, 3)), "refused", "refused", 5,
         ...                  Reach(0, 5, "off_board", "leaves the board", 0.0, 0))
-        >>> c.samples
-        0
+        >>> c.samples, c.slowed
+        (0, 0)
     """
 
     knots: np.ndarray
@@ -40,6 +45,8 @@ class Continuation:
     reason: str
     planned: int
     reach: Reach
+    gate: GateDecision | None = None
+    speed: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     @property
     def samples(self) -> int:
@@ -50,58 +57,77 @@ class Continuation:
     def partial(self) -> bool:
         return self.stop != "end"
 
+    @property
+    def slowed(self) -> int:
+        """Executed samples the gate slowed down."""
+        return int(np.count_nonzero(self.speed < 1.0))
 
-def _blend(hold: np.ndarray, prompt_last, P: np.ndarray, blend_samples: int) -> np.ndarray:
+    def timed(self, dt: float) -> np.ndarray:
+        """The knots retimed so that slowed segments take longer, one knot per ``dt``."""
+        return retime(self.knots, self.speed, dt)
+
+
+def _blend(hold: np.ndarray, prompt_last, P: np.ndarray, blend_samples: int):
     """Drop predicted samples already passed and blend the offset between the held pen and
-    the prediction out over ``blend_samples`` (a smoothstep), so the arm does not jump."""
+    the prediction out over ``blend_samples`` (a smoothstep), so the arm does not jump.
+    Returns the blended samples and the index in ``P`` of the first one kept."""
     path = np.vstack([prompt_last, P])
     near = int(np.argmin(np.linalg.norm(path[: min(len(path), 12)] - hold, axis=1)))
-    P = path[near + 1:] if near + 1 < len(path) else path[-1:]
+    first = near if near + 1 < len(path) else len(P) - 1
+    P = P[first:]
     offset = hold - path[near]
     w = 1.0 - np.clip(np.arange(1, len(P) + 1) / max(int(blend_samples), 1), 0.0, 1.0)
-    return P + offset * (w * w * (3 - 2 * w))[:, None]
+    return P + offset * (w * w * (3 - 2 * w))[:, None], first
 
 
-def plan_continuation(world, pred, prompt_last, sc: dict) -> Continuation:
-    """Knots for the autonomous path, checked against the board and the arm before any motion.
+def _hold_only(world, stop: str, reason: str, gate=None) -> Continuation:
+    knots = np.array([[*world.desired[:2], 0.0]])
+    return Continuation(knots, stop, reason, 1, check_path(world, knots), gate)
 
-    ``sc``: scenario settings (``max_std``, ``truncate``, ``blend_samples``, ``infeasible``);
-    ``max_std`` None: the model's ``delta_sigma``.
-    With ``infeasible="prefix"`` a path the arm cannot execute is cut before its first bad
-    knot; with ``"refuse"`` nothing of it is executed.
+
+def plan_continuation(world, pred, prompt_last, sc: dict, size: float) -> Continuation:
+    """Knots for the autonomous path, gated by the prediction's tube and checked against the
+    board and the arm before any motion.
+
+    ``size``: the skill's size on the board (:func:`~p2a.sim.gate.skill_size`);
+    ``sc``: scenario settings (``gate``, ``truncate``, ``blend_samples``, ``infeasible``).
+    The gate (:class:`~p2a.sim.gate.Gate`) slows the arm where the tube is wide and ends the
+    path where it is too wide. With ``infeasible="prefix"`` a path the arm cannot execute is
+    cut before its first bad knot; with ``"refuse"`` nothing of it is executed.
     """
     P = np.asarray(pred.positions, float)
-    stop, reason = "end", "executed the whole continuation"
-    cut_at = None
-    if len(P):
-        std = np.linalg.norm(np.asarray(pred.std, float), axis=1)
-        limit = sc.get("max_std")
-        limit = pred.info.get("delta_sigma", np.inf) if limit is None else float(limit)
-        bad = np.nonzero(std > limit)[0]
-        if len(bad):
-            P, stop = P[:bad[0]], "uncertain"
-            cut_at = f"the prediction is too uncertain after it (posterior std > {limit:.3g})"
+    gate = Gate(**sc["gate"])
+    try:
+        decision = gate.decide(pred.tube(gate.level), size) if len(P) else None
+    except ValueError as e:       # no calibrated tube: no measure of trust, nothing to execute
+        return _hold_only(world, "gated", f"nothing to execute: {e}; holding")
+    stop, reason, cut_at = "end", "executed the whole continuation", None
+    speed = np.ones(len(P)) if decision is None else decision.speed
+    if decision is not None and decision.held:
+        P, stop = P[:decision.executable], "gated"
+        cut_at = f"held where the prediction stops being trusted: {decision.reason}"
     if sc.get("truncate") and len(P) > int(sc["truncate"]):
         P, stop = P[: int(sc["truncate"])], "truncated"
         cut_at = f"truncate={sc['truncate']}"
+    if len(P) == 0:
+        return _hold_only(world, stop, f"nothing to execute ({cut_at}); holding", decision)
     hold = world.desired[:2].copy()
-    P = _blend(hold, prompt_last, P, sc["blend_samples"]) if len(P) else np.zeros((0, 2))
+    P, first = _blend(hold, prompt_last, P, sc["blend_samples"])
+    speed = speed[first:first + len(P)]
     knots = np.column_stack([np.vstack([hold, P]), np.zeros(len(P) + 1)])
     if cut_at:
-        reason = (f"executed {len(P)} predicted samples and held ({cut_at})" if len(P)
-                  else f"nothing to execute ({cut_at}); holding")
-    if len(P) == 0:
-        return Continuation(knots, stop, reason, 1, check_path(world, knots))
+        reason = (f"executed {len(P)} predicted samples and held ({cut_at})" if stop != "gated"
+                  else f"{cut_at}; executed {len(P)} samples")
     reach = check_path(world, knots)
     if reach.ok:
-        return Continuation(knots, stop, reason, len(knots), reach)
+        return Continuation(knots, stop, reason, len(knots), reach, decision, speed)
     if sc.get("infeasible", "prefix") == "refuse" or reach.feasible < 2:
         return Continuation(knots[:1], "refused", f"refused the continuation: it "
-                            f"{reach.reason}; holding", len(knots), reach)
+                            f"{reach.reason}; holding", len(knots), reach, decision)
     n = reach.feasible
     return Continuation(knots[:n], reach.kind, f"continuation {reach.reason}: executed the "
                         f"feasible prefix ({n - 1} of {len(knots) - 1} samples) and held",
-                        len(knots), reach)
+                        len(knots), reach, decision, speed[:n - 1])
 
 
 @dataclass
@@ -126,18 +152,19 @@ class Plan:
 
 
 def plan_takeover(world, predict, prompt: np.ndarray, sc: dict) -> Plan:
-    """Predict (``predict(prompt)`` -> (prediction, extra dict); ``ValueError``: nothing
-    recognisable), plan and check the continuation. Wall time spent is charged to the
-    simulation: the arm may start at ``commit_at`` = now + that time, on the 1 ms grid."""
+    """Predict (``predict(prompt)`` -> (prediction, the skill's demonstration (T, 2), extra
+    dict); ``ValueError``: nothing recognisable), plan, gate and check the continuation. Wall
+    time spent is charged to the simulation: the arm may start at ``commit_at`` = now + that
+    time, on the 1 ms grid."""
     t_fire = world.t
     w = time.perf_counter()
     try:
-        pred, extra = predict(prompt)
+        pred, demo, extra = predict(prompt)
     except ValueError as e:
         return Plan(t_fire, t_fire, None, f"no skill recognisable after {len(prompt)} prompt "
                     f"samples ({e}); holding")
     predict_s = time.perf_counter() - w
-    cont = plan_continuation(world, pred, prompt[-1], sc)
+    cont = plan_continuation(world, pred, prompt[-1], sc, skill_size(demo, pred.transform.scale))
     plan_s = time.perf_counter() - w - predict_s
     wait = math.ceil((predict_s + plan_s) / world.dt - 1e-9) * world.dt
     return Plan(t_fire, t_fire + wait, cont, cont.reason, pred, extra, predict_s * 1e3,
@@ -145,7 +172,9 @@ def plan_takeover(world, predict, prompt: np.ndarray, sc: dict) -> Plan:
 
 
 def execute(world, cont: Continuation, sc: dict) -> float:
-    """Run the continuation (phase ``"auto"``); returns the tracking RMS in mm."""
-    ref = PathReference(cont.knots, dt=sc["sample_dt"], ramp=sc["ramp"], t0=world.t)
+    """Run the continuation (phase ``"auto"``), slowed where the gate says; returns the
+    tracking RMS in mm."""
+    ref = PathReference(cont.timed(sc["sample_dt"]), dt=sc["sample_dt"], ramp=sc["ramp"],
+                        t0=world.t)
     err = world.follow(ref, "auto", track=True)
     return float(np.sqrt(np.mean(err ** 2)) * 1e3) if len(err) else float("nan")

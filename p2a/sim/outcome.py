@@ -3,8 +3,8 @@ continuation, and the verdict ``completed`` / ``held`` / ``aborted`` with its re
 
 * ``completed`` — the continuation was executed to its end and every goal was met.
 * ``held`` — the arm stopped safely and holds, without a verified completion: the path was
-  refused or cut short (off the board, unreachable, uncertain), no skill was recognisable,
-  the link was lost before anything could be done, or a goal was missed.
+  refused or cut short (off the board, unreachable, the tube too wide), no skill was
+  recognisable, the link was lost before anything could be done, or a goal was missed.
 * ``aborted`` — a fault stopped the run: a safety reflex (sustained torque saturation), a
   corrupt checkpoint, data the library refused.
 """

@@ -17,7 +17,7 @@ from .continuation import execute, plan_takeover
 from .link import Channel, Watchdog
 from .outcome import Stop
 from .reference import PathReference
-from .report import TakeoverResult, finish, reach_metrics, reflex_stop
+from .report import TakeoverResult, finish, gate_metrics, reach_metrics, reflex_stop
 from .setup import prepare
 from .teleop import TeleOperator
 from .world import World
@@ -110,8 +110,8 @@ def _run(setup, world, gp, metrics, wall0) -> TakeoverResult:
 
     def predict(p):
         pred = gp.predict(p)
-        return pred, dict(scale=float(pred.transform.scale),
-                          angle_deg=float(np.degrees(pred.transform.angle)))
+        return pred, gp.demo, dict(scale=float(pred.transform.scale),
+                                   angle_deg=float(np.degrees(pred.transform.angle)))
 
     while world.t < t_end:
         t = world.t
@@ -189,6 +189,11 @@ def _run(setup, world, gp, metrics, wall0) -> TakeoverResult:
                       "hold: undecided", wall0, prompt_arr, takeover_at=here, progress=progress)
     if cut is not None and plan.t_fire >= cut:
         metrics["watchdog_delay_ms"] = (plan.t_fire - cut) * 1e3
+    if plan.prediction is not None:
+        metrics.update(prediction_stop_reason=str(plan.prediction.stop_reason),
+                       prediction_samples=int(len(plan.prediction.positions)),
+                       predict_ms=plan.predict_ms, plan_ms=plan.plan_ms,
+                       **gate_metrics(plan.continuation), **plan.extra)
     if not committed:
         if cmd is None:
             reason = (f"link dead from the start: no packet in {dog.connect_timeout:g} s; "
@@ -203,10 +208,7 @@ def _run(setup, world, gp, metrics, wall0) -> TakeoverResult:
     cont = plan.continuation
     metrics.update(takeover_true=cut is not None and plan.t_fire >= cut,
                    takeover_latency_ms=(world.t - plan.t_fire) * 1e3,
-                   predict_ms=plan.predict_ms, plan_ms=plan.plan_ms,
-                   prediction_stop_reason=str(plan.prediction.stop_reason),
-                   prediction_samples=int(len(plan.prediction.positions)),
-                   executed_samples=cont.samples, reach=reach_metrics(cont), **plan.extra)
+                   executed_samples=cont.samples, reach=reach_metrics(cont))
     metrics["tracking_rms_mm"] = execute(world, cont, sc)
     metrics["packets_after_takeover"] = sum(p.valid for p in ch.receive(world.t))
     if world.stopped:

@@ -11,7 +11,7 @@ import numpy as np
 from .outcome import Stop, ink_coverage, judge, takeover_index
 from .whiteboard import Ink, Whiteboard, distance_to_polyline
 
-__all__ = ["TakeoverResult", "finish", "reflex_stop", "reach_metrics"]
+__all__ = ["TakeoverResult", "finish", "reflex_stop", "reach_metrics", "gate_metrics"]
 
 
 @dataclass
@@ -51,6 +51,19 @@ def reach_metrics(cont) -> dict:
     r = cont.reach
     return dict(kind=r.kind, feasible=r.feasible, total=r.total, checked=r.checked,
                 max_residual_mm=r.max_residual_mm)
+
+
+def gate_metrics(cont) -> dict:
+    """What the tube gate did to a continuation, JSON-ready: ``gated_steps`` = predicted
+    samples it slowed or cut off, ``gate_reason`` ("" when it did nothing)."""
+    g = cont.gate
+    if g is None:
+        return dict(gated_steps=0, gate_slowed=0, gate_cut=0,
+                    gate_reason=cont.reason if cont.stop == "gated" else "")
+    cut = len(g.fraction) - g.executable
+    return dict(gated_steps=cont.slowed + cut, gate_slowed=cont.slowed, gate_cut=cut,
+                gate_reason=g.reason, tube_fraction_max=float(np.max(g.fraction)),
+                tube_fraction_first=float(g.fraction[0]))
 
 
 def _base_metrics(world, wall_total: float) -> dict:
@@ -99,6 +112,8 @@ def finish(setup, world, metrics: dict, stop: Stop, stop_reason: str, wall0: flo
         metrics["reflex"] = dict(world.reflex)
     metrics.setdefault("takeover_latency_ms", None)
     metrics.setdefault("tracking_rms_mm", None)
+    metrics.setdefault("gated_steps", 0)
+    metrics.setdefault("gate_reason", "")
     verdict = judge(stop, metrics, goals)
     metrics.update(outcome=verdict.outcome, reason=verdict.reason,
                    goals_missed=list(verdict.missed), goals=goals.as_dict())

@@ -128,7 +128,9 @@ VEC2 = vector(2)
 # ---------------------------------------------------------------------------- defaults
 _COMMON = dict(
     sample_dt=0.05,            # 20 Hz: commands, measured prompt, prediction
-    max_std=None,              # hold where the per-step posterior std exceeds this
+    # the tube gates the robot (p2a.sim.gate): slow down where the tube's half-width exceeds
+    # slow_fraction of the skill's size, hold where it exceeds max_fraction
+    gate=dict(level=0.95, slow_fraction=0.15, max_fraction=0.3, min_speed=0.3),
     blend_samples=10,          # samples over which the held pose blends into the prediction
     hold_time=1.0,             # s to hold when there is nothing to execute
     ramp=0.3,                  # s to start from / come to rest
@@ -158,7 +160,9 @@ ACTIVE = dict(
 SCENARIOS = {"passive": PASSIVE, "active": ACTIVE}
 
 _COMMON_RULES = dict(
-    sample_dt=POSITIVE, max_std=optional(POSITIVE), blend_samples=integer(1), hold_time=NONNEG,
+    sample_dt=POSITIVE, blend_samples=integer(1), hold_time=NONNEG,
+    gate=dict(level=number(0, 1, lo_open=True, hi_open=True), slow_fraction=POSITIVE,
+              max_fraction=POSITIVE, min_speed=number(0, 1, lo_open=True)),
     ramp=NONNEG, truncate=optional(integer(1)), infeasible=choice("prefix", "refuse"),
     checkpoint=optional(text), draw_demo=boolean,
     intended=dict(scale=POSITIVE, angle_deg=FINITE, at=VEC2),
@@ -243,6 +247,10 @@ def resolve_scenario(name: str, overrides=None, prefix: str = "scenario") -> dic
         raise SettingError(f"{prefix}.name", name, f"must be one of {', '.join(SCENARIOS)}")
     sc = resolve(SCENARIOS[name], overrides, prefix)
     check(sc, _RULES[name], prefix)
+    g = sc["gate"]
+    if g["slow_fraction"] > g["max_fraction"]:
+        raise SettingError(f"{prefix}.gate.slow_fraction", g["slow_fraction"],
+                           f"must not exceed gate.max_fraction={g['max_fraction']:g}")
     if name == "active":
         lib = sc["library"]
         if not isinstance(lib, dict) or not lib:

@@ -62,10 +62,33 @@ def test_dead_link_is_detected_not_a_normal_finish():
     assert len(prompt_ink) == 0 or np.ptp(prompt_ink, axis=0).max() < 1e-3
 
 
-def test_too_uncertain_prediction_holds():
-    r = run_passive(dict(SHORT, max_std=1e-12, truncate=None))
-    assert r.metrics["outcome"] == "held" and r.metrics["stop_reason"] == "uncertain"
-    assert _held_still(r)
+def test_gated_run_holds_where_the_tube_is_too_wide():
+    r = run_passive(dict(SHORT, truncate=None, gate=dict(slow_fraction=1e-9, max_fraction=1e-9)))
+    m = r.metrics
+    assert m["outcome"] == "held" and m["stop_reason"] == "gated"
+    assert "tube" in m["reason"] and m["gate_reason"] in m["reason"]
+    assert m["gated_steps"] == m["gate_cut"] == m["prediction_samples"] > 0
+    assert _held_still(r)                 # it never draws past where it stops trusting itself
+
+
+def test_gate_cuts_the_path_where_the_tube_crosses_the_limit():
+    # the limit between the first and the largest half-width: some is drawn, then it holds
+    probe = run_passive(dict(SHORT, truncate=None, gate=dict(slow_fraction=1e3, max_fraction=1e3)))
+    lo, hi = probe.metrics["tube_fraction_first"], probe.metrics["tube_fraction_max"]
+    limit = lo + 0.3 * (hi - lo)
+    r = run_passive(dict(SHORT, truncate=None, gate=dict(slow_fraction=limit / 2,
+                                                         max_fraction=limit)))
+    m = r.metrics
+    assert m["stop_reason"] == "gated" and m["outcome"] == "held"
+    assert 0 < m["executed_samples"] < probe.metrics["executed_samples"]
+    assert m["gate_slowed"] > 0 and m["gated_steps"] == m["gate_slowed"] + m["gate_cut"]
+    assert m["tracking_rms_mm"] < 2.0 and np.all(np.abs(r.ink.points()) <= r.board.half + 1e-3)
+
+
+def test_ungated_run_is_not_slowed_or_cut():
+    r = run_passive(dict(SHORT, gate=dict(slow_fraction=1e3, max_fraction=1e3)))
+    m = r.metrics
+    assert m["gated_steps"] == 0 and m["gate_reason"] == "" and m["stop_reason"] == "truncated"
 
 
 def test_continuation_off_the_board_is_cut_before_the_edge_not_clipped():

@@ -27,6 +27,10 @@ def test_defaults_pass_and_overrides_merge():
     ("passive", {"watchdog": {"false_alarm": 0}}, "false_alarm=0 must be in (0, 1)"),
     ("active", {"library": {"zorro": [0, 0]}}, "scenario.library=zorro is not a bundled demo"),
     ("active", {"release": {"release_force": 2.0}}, "must be below release.hold_force=1"),
+    ("passive", {"gate": {"slow_fraction": 0.5}},
+     "scenario.gate.slow_fraction=0.5 must not exceed gate.max_fraction=0.3"),
+    ("active", {"gate": {"level": 1.0}}, "scenario.gate.level=1.0 must be in (0, 1)"),
+    ("passive", {"max_std": 0.1}, "scenario.max_std=0.1 is not a setting"),
 ])
 def test_bad_settings_name_key_and_value(name, over, msg):
     with pytest.raises(SettingError) as e:

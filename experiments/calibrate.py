@@ -21,7 +21,7 @@ import numpy as np
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
-NEUTRAL = {"name": "uncalibrated", "coef": [0.0] * 6, "levels": [0.5], "quantiles": [1.0]}
+NEUTRAL = {"name": "uncalibrated", "coef": [0.0] * 4, "levels": [0.5], "quantiles": [1.0]}
 
 
 def collect(method, cases) -> list[dict]:

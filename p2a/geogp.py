@@ -57,13 +57,15 @@ PRESETS: dict[str, dict] = {
         "max_steps_factor": 1.5,          # max_steps guard = factor × demo length
         "min_prompt": None,               # fewest prompt samples accepted (None: window)
         "calibration": "default",         # tube calibration (p2a.uncertainty): name or dict
+        # smooth a prompt whose sample noise exceeds threshold × its step (None: never)
+        "denoise": {"threshold": 0.1, "window": 9, "order": 3},
     },
 }
 PRESETS["paper"] = {
     **PRESETS["default"],
     "ard": True, "train": False, "standardise_targets": False, "alignment": "paper",
     "renormalise": False, "retime": False, "stop_at_closest": False, "stop_phase": None,
-    "calibration": "paper",
+    "calibration": "paper", "denoise": None,
 }
 
 _D = PRESETS["default"]
@@ -102,6 +104,7 @@ class GeoGPConfig:
     max_steps_factor: float = _default("max_steps_factor")
     min_prompt: int | None = _default("min_prompt")
     calibration: Any = _default("calibration")
+    denoise: Any = _default("denoise")
 
     def __post_init__(self):
         self.window = positive_int(self.window, "window")
@@ -256,6 +259,9 @@ class GeoGP:
         prediction is resampled back to the prompt's pace (k/L samples per demo sample).
         ``alignment`` reuses an :class:`~p2a.geometry.Alignment` already found for this
         prompt (as :meth:`SkillLibrary.complete` does after classifying).
+        With ``denoise`` a prompt whose sample noise (beyond the matched demo prefix's own
+        roughness, :func:`prompt_noise`) exceeds a fraction of its step is smoothed
+        (Savitzky–Golay) before the rollout; exact and clean prompts are used as they are.
         """
         self._require_fit()
         c = self.config
@@ -276,6 +282,7 @@ class GeoGP:
             T_rel = shift.inverse().compose(found.transform)
         local = T_rel.inverse().apply(rel)
         k, L = len(prompt), found.matched_length
+        local, noise = _denoise(local, self.demo[:max(L, 3)], c.denoise)
         retimed = c.retime and L >= self.min_prompt
         rate = k / L if retimed else 1.0
         if retimed:  # also when k == L: the windows are sensitive to the sampling phase
@@ -397,6 +404,42 @@ class GeoGP:
     def __repr__(self):
         state = f"fitted on {len(self.demo)} samples" if self.fitted else "not fitted"
         return f"GeoGP({state}, alignment={self.alignment.name!r}, window={self.config.window})"
+
+
+def prompt_noise(points: np.ndarray, reference: np.ndarray) -> float:
+    """Sample noise std (per coordinate) of ``points`` (k, 2) beyond the roughness of the
+    smooth ``reference`` it was matched to (both in the demo frame): i.i.d. noise of std σ
+    adds 6σ² per coordinate to the variance of second differences. Compared per unit of
+    step length squared, so a prompt drawn at another pace is judged alike."""
+    def rough(x):
+        if len(x) < 4:
+            return 0.0, 0.0
+        d1 = np.linalg.norm(np.diff(x, axis=0), axis=1)
+        d2 = np.sum(np.diff(x, 2, axis=0) ** 2, axis=1)
+        return float(np.mean(d2)), float(np.median(d1))
+    rp, sp = rough(points)
+    rr, sr = rough(reference)
+    if sp <= 0 or sr <= 0:
+        return 0.0
+    excess = rp - rr * (sp / sr) ** 4   # curvature part scales with step⁴
+    return float(np.sqrt(max(excess, 0.0) / 12.0))
+
+
+def _denoise(local: np.ndarray, reference: np.ndarray, spec) -> tuple[np.ndarray, float]:
+    """Savitzky–Golay smoothing of a prompt whose sample noise exceeds ``spec["threshold"]``
+    of its step length (exact or clean prompts are left exactly as they are)."""
+    if not spec:
+        return local, 0.0
+    sigma = prompt_noise(local, reference)
+    step = float(np.median(np.linalg.norm(np.diff(local, axis=0), axis=1)))
+    if step <= 0 or sigma <= spec["threshold"] * step:
+        return local, sigma
+    from scipy.signal import savgol_filter
+
+    n = min(int(spec["window"]) | 1, len(local) - (1 - len(local) % 2))
+    if n <= spec["order"]:
+        return local, sigma
+    return savgol_filter(local, n, int(spec["order"]), axis=0, mode="interp"), sigma
 
 
 def _resample_like(points: np.ndarray, reference: np.ndarray) -> np.ndarray:

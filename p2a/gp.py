@@ -90,7 +90,7 @@ class TrainSettings:
     optimizer: str = "lbfgs"     # "adam" | "lbfgs"
     iterations: int = 10
     lr: float = 1.0
-    noise_floor: float = 1e-4    # lower bound on σn² so the noise cannot collapse
+    noise_floor: float = 1e-3    # lower bound on σn² (standardised targets): robustness off the demo
     subset: int | None = 400     # most training points used to learn the hyperparameters
     lengthscale_prior: float | None = 6.0   # prior median ℓ / median nearest-neighbour distance
     prior_sigma: float = 0.25    # log-std of the lengthscale prior

@@ -13,8 +13,7 @@ all invariant under moving, turning and scaling the prompt:
 * ``horizon`` — arc length predicted so far, over the prompt's path length.
 
 The tube's scale is ``σ_h = P · exp(β · x_h)`` with x_h = [1, log(misfit + ε), log(spread + ε),
-log(horizon + ε), and the products log misfit · log horizon and log² horizon], P the prompt's
-path length (so σ moves, turns and scales with the prompt). β is a least-
+log(horizon + ε)], P the prompt's path length (so σ moves, turns and scales with the prompt). β is a least-
 squares fit of log distance-to-truth on held-out demonstrations (other people's), and the
 half-width at a level is ``q(level) · σ_h``, where q is a split-conformal quantile of the
 normalised distances on the same data, chosen so that both ways of reading coverage agree
@@ -22,7 +21,7 @@ with the level on average: each predicted sample within its half-width of the tr
 each true sample within the half-width of some predicted sample. The calibration is stored
 with the model (and its checkpoint); `experiments.calibrate` makes the bundled ones.
 
->>> cal = TubeCalibration("demo", np.array([-3.0, 0, 0, 0.5, 0, 0]), np.array([0.5, 0.95]),
+>>> cal = TubeCalibration("demo", np.array([-3.0, 0, 0, 0.5]), np.array([0.5, 0.95]),
 ...                       np.array([1.0, 2.0]))
 >>> inputs = TubeInputs(path_length=0.2, misfit=0.01, spread=np.zeros(3),
 ...                     horizon=np.array([0.1, 0.5, 1.0]))
@@ -40,7 +39,7 @@ import numpy as np
 
 FEATURES = ("misfit", "spread", "horizon")
 EPS = {"misfit": 1e-3, "spread": 1e-3, "horizon": 1e-2}
-N_COEF = 6   # intercept, the three logs, misfit × horizon, horizon²
+N_COEF = 4   # intercept and the three logs
 LEVEL_GRID = np.round(np.arange(0.05, 0.991, 0.01), 2)
 
 
@@ -57,13 +56,12 @@ class TubeInputs:
     horizon: np.ndarray
 
     def design(self) -> np.ndarray:
-        """The regression design (H, 6): [1, log misfit, log spread, log horizon, log misfit ×
-        log horizon, log² horizon]."""
+        """The regression design (H, 4): [1, log misfit, log spread, log horizon]."""
         H = len(self.horizon)
         m = np.full(H, np.log(max(float(self.misfit), 0.0) + EPS["misfit"]))
         sp = np.log(np.maximum(np.asarray(self.spread, float), 0.0) + EPS["spread"])
         hz = np.log(np.maximum(np.asarray(self.horizon, float), 0.0) + EPS["horizon"])
-        return np.stack([np.ones(H), m, sp, hz, m * hz, hz * hz], axis=1).reshape(H, N_COEF)
+        return np.stack([np.ones(H), m, sp, hz], axis=1).reshape(H, N_COEF)
 
     def sliced(self, n: int) -> TubeInputs:
         return TubeInputs(self.path_length, self.misfit, self.spread[:n], self.horizon[:n])

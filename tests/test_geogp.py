@@ -212,3 +212,20 @@ def test_from_config_takes_the_hydra_model_group(demos):
     assert GeoGP.from_config(default.model).config == config_from("default")
     assert GeoGP.from_config(paper.model).config == config_from("paper")
     assert GeoGP.from_config(matern.model).config.kernel != "rbf"
+
+
+def test_prompt_noise_is_measured_and_only_noisy_prompts_are_smoothed(demos):
+    """The noise estimate recovers injected i.i.d. noise, is ~0 on an exact prefix (which is
+    then predicted exactly as without denoising), and a noisy prompt is smoothed."""
+    from p2a.geogp import prompt_noise
+    demo = demos["treble_clef"]
+    rng = np.random.default_rng(0)
+    for sigma in (0.0002, 0.0005, 0.001):
+        noisy = demo[:134] + sigma * rng.standard_normal((134, 2))
+        assert prompt_noise(noisy, demo[:134]) == pytest.approx(sigma, rel=0.2)
+    assert prompt_noise(demo[:134], demo[:134]) < 1e-5
+    on, off = GeoGP().fit(demo), GeoGP(denoise=False).fit(demo)
+    exact = Similarity(0.8, 0.4, np.array([0.1, 0.0])).apply(demo[:134])
+    assert np.array_equal(on.predict(exact).positions, off.predict(exact).positions)
+    noisy = exact + 0.0005 * rng.standard_normal(exact.shape)
+    assert not np.array_equal(on.predict(noisy).positions, off.predict(noisy).positions)

@@ -11,10 +11,9 @@ import numpy as np
 
 from .continuation import execute, plan_takeover
 from .outcome import Stop
-from .report import TakeoverResult, finish, gate_metrics, reach_metrics, reflex_stop
+from .report import TakeoverResult, finish, gate_metrics, reach_metrics, reflex_stop, run_in_world
 from .setup import prepare
 from .teleop import HandDrag, ReleaseDetector
-from .world import World
 
 __all__ = ["run_active"]
 
@@ -45,19 +44,8 @@ def run_active(scenario=None, sim=None, model=None, frame_hook=None,
         sim, model, frame_hook, goals: as for :func:`~p2a.sim.passive.run_passive`.
     """
     setup = prepare("active", scenario, sim, goals, model)
-    wall0 = time.perf_counter()
-    metrics = dict(scenario="active", skill_true=setup.skill)
-    try:
-        lib, fit_s = _library(setup)
-    except ValueError as e:
-        return finish(setup, None, metrics, Stop("aborted", f"could not load the skills: {e}"),
-                      "aborted", wall0)
-    metrics["model_fit_s"] = fit_s
-    world = World(setup.world, frame_hook=frame_hook)
-    try:
-        return _run(setup, world, lib, metrics, wall0)
-    finally:
-        world.close()
+    return run_in_world(setup, dict(scenario="active", skill_true=setup.skill), _library, _run,
+                        frame_hook, "skills")
 
 
 def _run(setup, world, lib, metrics, wall0) -> TakeoverResult:

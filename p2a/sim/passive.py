@@ -17,10 +17,9 @@ from .continuation import execute, plan_takeover
 from .link import Channel, Watchdog
 from .outcome import Stop
 from .reference import PathReference
-from .report import TakeoverResult, finish, gate_metrics, reach_metrics, reflex_stop
+from .report import TakeoverResult, finish, gate_metrics, reach_metrics, reflex_stop, run_in_world
 from .setup import prepare
 from .teleop import TeleOperator
-from .world import World
 
 __all__ = ["run_passive"]
 
@@ -57,20 +56,8 @@ def run_passive(scenario=None, sim=None, model=None, frame_hook=None,
         ('held', 'truncated')
     """
     setup = prepare("passive", scenario, sim, goals, model)
-    sc = setup.scenario
-    wall0 = time.perf_counter()
-    metrics = dict(scenario="passive", demo=sc["demo"])
-    try:
-        gp, fit_s = _model(setup)
-    except ValueError as e:
-        return finish(setup, None, metrics, Stop("aborted", f"could not load the skill: {e}"),
-                      "aborted", wall0)
-    metrics["model_fit_s"] = fit_s
-    world = World(setup.world, frame_hook=frame_hook)
-    try:
-        return _run(setup, world, gp, metrics, wall0)
-    finally:
-        world.close()
+    return run_in_world(setup, dict(scenario="passive", demo=setup.scenario["demo"]), _model,
+                        _run, frame_hook, "skill")
 
 
 def _draw_demo(world, demo, sc) -> None:

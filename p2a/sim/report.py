@@ -85,6 +85,26 @@ def _base_metrics(world, wall_total: float) -> dict:
     )
 
 
+def run_in_world(setup, metrics: dict, load, body, frame_hook, what: str) -> TakeoverResult:
+    """The frame both scenarios share: ``load(setup)`` -> (model, fit seconds), where a
+    ``ValueError`` ends the run ``aborted`` naming ``what`` could not be loaded; then
+    ``body(setup, world, model, metrics, wall0)`` in a fresh world, closed afterwards."""
+    from .world import World
+
+    wall0 = time.perf_counter()
+    try:
+        model, fit_s = load(setup)
+    except ValueError as e:
+        return finish(setup, None, metrics, Stop("aborted", f"could not load the {what}: {e}"),
+                      "aborted", wall0)
+    metrics["model_fit_s"] = fit_s
+    world = World(setup.world, frame_hook=frame_hook)
+    try:
+        return body(setup, world, model, metrics, wall0)
+    finally:
+        world.close()
+
+
 def finish(setup, world, metrics: dict, stop: Stop, stop_reason: str, wall0: float,
            prompt=None, prediction=None, takeover_at=None, progress: int = 0) -> TakeoverResult:
     """Measure the ink, judge the run and pack the result.

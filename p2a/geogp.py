@@ -318,7 +318,10 @@ class GeoGP:
         delta_d, delta_sigma = self._thresholds(T)
         noise = gp.noise_variance
         prompt_pts = T.apply(self.frame.decode(hist))
-        armed = bool(np.any(np.linalg.norm(prompt_pts - end, axis=1) > 2 * delta_d))
+        end_test = EndTest(
+            delta_d, delta_sigma, armed=bool(np.any(np.linalg.norm(prompt_pts - end, axis=1) > 2 * delta_d)),
+            phase_at=None if c.stop_phase is None else c.stop_phase * (len(self.demo) - 1),
+            window=w, at_closest=c.stop_at_closest, enabled=stop)
         zeta0 = step_features(hist, c.features)
         zeta = np.empty((len(hist) + max_steps, zeta0.shape[1]))
         zeta[:len(hist)] = zeta0
@@ -329,15 +332,10 @@ class GeoGP:
         ex, ey = end
         y_scale, y_mean = gp.y_scale, gp.y_mean
         prev = hist[-1].copy()
-        reason, best_d, h = "max_steps", np.inf, 0
-        # the end test waits until the rollout is stop_phase through the demo (by its
-        # nearest training window), so a path passing near its end point early goes on
-        phase_at = None if c.stop_phase is None else c.stop_phase * (len(self.demo) - 1)
-        in_phase = phase_at is None
+        reason, h = "max_steps", 0
         predict_one = gp.predictor.predict_one_nearest
         while h < max_steps:
             mean_m, var_m, nearest = predict_one(zeta[n - w:n].ravel())
-            in_phase = in_phase or nearest + w >= phase_at
             nxt = prev + mean_m * y_scale + y_mean
             c_, s_ = 2 * nxt[1] - 1, 2 * nxt[2] - 1
             if c.renormalise:
@@ -357,21 +355,11 @@ class GeoGP:
             stds[h] = sd
             pos_var[h] = scale_pos ** 2 * (sd[0] ** 2 + nxt[0] ** 2 * 2 * (sd[1] ** 2 + sd[2] ** 2))
             h += 1
-            e_d = math.hypot(px - ex, py - ey)
-            if e_d > 2 * delta_d:
-                armed = True
-            e_sigma = math.sqrt(float(np.sum(var_m + noise)))
-            if stop and armed and in_phase and e_sigma >= delta_sigma and e_d <= delta_d:
-                if not c.stop_at_closest:
-                    reason = "converged"
-                    break
-                if e_d >= best_d:  # moving away again: the previous step was the closest
+            verdict = end_test.step(math.hypot(px - ex, py - ey),
+                                    math.sqrt(float(np.sum(var_m + noise))), nearest)
+            if verdict != EndTest.GO:
+                if verdict == EndTest.STOP_BEFORE:
                     h -= 1
-                    reason = "converged"
-                    break
-                best_d = e_d
-            elif best_d < np.inf:  # left the ball (or σ fell below its floor) after entering
-                h -= 1
                 reason = "converged"
                 break
         return out[:h].copy(), stds[:h].copy(), pos_var[:h].copy(), reason
@@ -404,6 +392,49 @@ class GeoGP:
     def __repr__(self):
         state = f"fitted on {len(self.demo)} samples" if self.fitted else "not fitted"
         return f"GeoGP({state}, alignment={self.alignment.name!r}, window={self.config.window})"
+
+
+class EndTest:
+    """The stopping rule, one :meth:`step` per predicted sample (DESIGN.md §2).
+
+    Stop once E_σ ≥ δ_σ and E_d ≤ δ_d, where E_d is the distance to the demo's end point
+    mapped into the prompt frame, but only when the test is *armed* — the path has been more
+    than 2 δ_d from the end point, so closed shapes that start at their end are not stopped
+    at once — and *in phase*: the rollout's nearest training window is ``phase_at`` samples
+    through the demo (None: always), so a path passing near its end point early goes on.
+    With ``at_closest`` the rollout goes on inside the δ_d ball while it still approaches the
+    end point and stops at the closest approach. ``enabled=False`` never stops.
+
+    >>> t = EndTest(1.0, 0.0, armed=True, phase_at=None, window=2, at_closest=True)
+    >>> [t.step(d, 1.0, 0) for d in (3.0, 0.8, 0.5, 0.6)]
+    [0, 0, 0, -1]
+    """
+
+    GO, STOP, STOP_BEFORE = 0, 1, -1   # go on; stop after this sample; stop before it
+
+    def __init__(self, delta_d: float, delta_sigma: float, *, armed: bool, phase_at,
+                 window: int, at_closest: bool, enabled: bool = True):
+        self.delta_d, self.delta_sigma = delta_d, delta_sigma
+        self.armed, self.phase_at, self.window = armed, phase_at, window
+        self.in_phase = phase_at is None
+        self.at_closest, self.enabled = at_closest, enabled
+        self.best = math.inf
+
+    def step(self, e_d: float, e_sigma: float, nearest: int) -> int:
+        """The verdict for a sample at distance ``e_d`` from the end, with predictive std
+        norm ``e_sigma``, whose window's nearest training window is ``nearest``."""
+        self.in_phase = self.in_phase or nearest + self.window >= self.phase_at
+        self.armed = self.armed or e_d > 2 * self.delta_d
+        if (self.enabled and self.armed and self.in_phase and e_sigma >= self.delta_sigma
+                and e_d <= self.delta_d):
+            if not self.at_closest:
+                return self.STOP
+            if e_d >= self.best:  # moving away again: the previous sample was the closest
+                return self.STOP_BEFORE
+            self.best = e_d
+        elif self.best < math.inf:  # left the ball (or σ fell below its floor) after entering
+            return self.STOP_BEFORE
+        return self.GO
 
 
 def prompt_noise(points: np.ndarray, reference: np.ndarray) -> float:

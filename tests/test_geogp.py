@@ -229,3 +229,23 @@ def test_prompt_noise_is_measured_and_only_noisy_prompts_are_smoothed(demos):
     assert np.array_equal(on.predict(exact).positions, off.predict(exact).positions)
     noisy = exact + 0.0005 * rng.standard_normal(exact.shape)
     assert not np.array_equal(on.predict(noisy).positions, off.predict(noisy).positions)
+
+
+def test_end_test_arms_waits_for_phase_and_stops_at_the_closest_approach():
+    """The stopping rule on its own: unarmed it never stops; out of phase it goes on;
+    at_closest stops before the first sample that moves away; enabled=False never stops."""
+    from p2a.geogp import EndTest
+    GO, STOP, BEFORE = EndTest.GO, EndTest.STOP, EndTest.STOP_BEFORE
+    t = EndTest(1.0, 0.5, armed=False, phase_at=None, window=2, at_closest=False)
+    assert t.step(0.5, 1.0, 0) == GO              # not yet armed: a closed shape's start
+    assert t.step(2.5, 1.0, 0) == GO and t.armed  # left 2 δ_d: armed
+    assert t.step(0.9, 1.0, 0) == STOP
+    t = EndTest(1.0, 0.5, armed=True, phase_at=10, window=2, at_closest=False)
+    assert t.step(0.5, 1.0, 3) == GO              # near the end point, but early in the demo
+    assert t.step(0.5, 1.0, 8) == STOP            # 8 + window reaches the phase
+    t = EndTest(1.0, 0.5, armed=True, phase_at=None, window=2, at_closest=True)
+    assert [t.step(d, 1.0, 0) for d in (0.9, 0.4, 0.45)] == [GO, GO, BEFORE]
+    t = EndTest(1.0, 0.5, armed=True, phase_at=None, window=2, at_closest=True)
+    assert [t.step(d, 1.0, 0) for d in (0.9, 1.5)] == [GO, BEFORE]   # left the ball
+    t = EndTest(1.0, 0.5, armed=True, phase_at=None, window=2, at_closest=False, enabled=False)
+    assert t.step(0.1, 1.0, 0) == GO

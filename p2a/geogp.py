@@ -316,7 +316,6 @@ class GeoGP:
         scale_pos = T.scale * self.frame.r_max
         end = T.apply(self.demo[-1])
         delta_d, delta_sigma = self._thresholds(T)
-        noise = gp.noise_variance
         prompt_pts = T.apply(self.frame.decode(hist))
         end_test = EndTest(
             delta_d, delta_sigma, armed=bool(np.any(np.linalg.norm(prompt_pts - end, axis=1) > 2 * delta_d)),
@@ -326,16 +325,18 @@ class GeoGP:
         zeta = np.empty((len(hist) + max_steps, zeta0.shape[1]))
         zeta[:len(hist)] = zeta0
         n = len(hist)
-        out, stds, pos_var = np.empty((max_steps, 2)), np.empty((max_steps, 3)), np.empty(max_steps)
+        out = np.empty((max_steps, 2))
         ox, oy = T.apply(self.frame.origin)
         turn = self.frame.heading + T.angle
         ex, ey = end
         y_scale, y_mean = gp.y_scale, gp.y_mean
         prev = hist[-1].copy()
         reason, h = "max_steps", 0
-        predict_one = gp.predictor.predict_one_nearest
+        mean_one = gp.predictor.mean_one_nearest
+        inputs = np.empty((max_steps, w * zeta.shape[1]))
         while h < max_steps:
-            mean_m, var_m, nearest = predict_one(zeta[n - w:n].ravel())
+            inputs[h] = zeta[n - w:n].ravel()
+            mean_m, nearest = mean_one(inputs[h])
             nxt = prev + mean_m * y_scale + y_mean
             c_, s_ = 2 * nxt[1] - 1, 2 * nxt[2] - 1
             if c.renormalise:
@@ -351,18 +352,29 @@ class GeoGP:
             th = math.atan2(s_, c_) + turn
             px, py = ox + r * math.cos(th), oy + r * math.sin(th)
             out[h] = px, py
-            sd = np.sqrt(var_m) * y_scale
-            stds[h] = sd
-            pos_var[h] = scale_pos ** 2 * (sd[0] ** 2 + nxt[0] ** 2 * 2 * (sd[1] ** 2 + sd[2] ** 2))
             h += 1
-            verdict = end_test.step(math.hypot(px - ex, py - ey),
-                                    math.sqrt(float(np.sum(var_m + noise))), nearest)
+            # E_σ = ‖σ_latent² + σn²‖ ≥ ‖σn‖ = δ_σ for every sample (the latent variance is
+            # ≥ 0), so the σ part of the rule never binds (δ_σ is passed as E_σ, its lower
+            # bound, so no rounding can make it bind) and the variances can wait.
+            verdict = end_test.step(math.hypot(px - ex, py - ey), delta_sigma, nearest)
             if verdict != EndTest.GO:
                 if verdict == EndTest.STOP_BEFORE:
                     h -= 1
                 reason = "converged"
                 break
-        return out[:h].copy(), stds[:h].copy(), pos_var[:h].copy(), reason
+        stds, pos_var = self._position_variance(inputs[:h], zeta[len(hist):len(hist) + h, 0],
+                                                scale_pos)
+        return out[:h].copy(), stds, pos_var, reason
+
+    def _position_variance(self, inputs: np.ndarray, radii: np.ndarray, scale_pos: float):
+        """Per predicted sample: the features' predictive std (h, 3) and the position's
+        variance (h,) in prompt units, σ_r² + r̃²·2(σ_c² + σ_s²) scaled (linearised decode)."""
+        if len(inputs) == 0:
+            return np.empty((0, 3)), np.empty(0)
+        _, var = self.gp.predictor.predict(inputs)
+        sd = np.sqrt(var) * self.gp.y_scale
+        pos_var = scale_pos ** 2 * (sd[:, 0] ** 2 + radii ** 2 * 2 * (sd[:, 1] ** 2 + sd[:, 2] ** 2))
+        return sd, pos_var
 
     # ------------------------------------------------------------------ checkpoints
     def state(self) -> dict:

@@ -147,15 +147,13 @@ def input_spacing(X: np.ndarray) -> float:
     return float(np.median(d)) if len(d) else 1.0
 
 
-def _sq_dist(a: np.ndarray, b: np.ndarray, block: int = 2**22) -> np.ndarray:
-    """Squared distances from explicit differences (in row blocks to bound memory): the
-    expansion |a|² + |b|² − 2ab loses ~1e-8 in sqrt(d²) near d = 0, which Matérn ν = ½ shows."""
-    rows = max(1, block // max(1, b.size))
-    out = np.empty((len(a), len(b)))
-    for i in range(0, len(a), rows):
-        diff = a[i:i + rows, None, :] - b[None, :, :]
-        out[i:i + rows] = np.einsum("ijk,ijk->ij", diff, diff)
-    return out
+def _sq_dist(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Squared distances (len(a), len(b)) from explicit differences (scipy's cdist, in C):
+    the expansion |a|² + |b|² − 2ab loses ~1e-8 in sqrt(d²) near d = 0, which Matérn ν = ½
+    shows."""
+    from scipy.spatial.distance import cdist
+
+    return cdist(a, b, "sqeuclidean")
 
 
 class CachedPredictor:
@@ -242,19 +240,35 @@ class CachedPredictor:
     def predict_one_nearest(self, x) -> tuple[np.ndarray, np.ndarray, int]:
         """:meth:`predict_one` plus the index of the training input most similar to ``x``
         under the (first output's) kernel: where in the training data the input lies."""
+        mean, nearest, k = self._mean_one(x)
         if self.kind[0] == "module":
-            mean, var = self.predict(np.asarray(x)[None, :])
-            return mean[0], var[0], int(np.argmax(self._kernel(np.asarray(x)[None, :], self.X, 0)))
+            _, var = self.predict(np.asarray(x)[None, :])
+            return mean, var[0], nearest
+        v = np.matmul(self._Linv, k[:, :, None])[:, :, 0]   # batched BLAS gemv, not einsum's loop
+        pv = np.maximum(self._sf2 - np.einsum("gi,gi->g", v, v), 0.0)
+        var = np.empty(self.Y.shape[1])
+        for gi, cols in enumerate(self._cols):
+            var[cols] = pv[gi]
+        return mean, var, nearest
+
+    def mean_one_nearest(self, x) -> tuple[np.ndarray, int]:
+        """The posterior mean (m,) at one input ``x`` (D,) and the nearest training input's
+        index, without the variance: a rollout step, whose variances are then computed for
+        all its inputs at once by :meth:`predict` (one triangular solve instead of a
+        memory-bound N×N product per step)."""
+        mean, nearest, _ = self._mean_one(x)
+        return mean, nearest
+
+    def _mean_one(self, x):
+        if self.kind[0] == "module":
+            mean, _ = self.predict(np.asarray(x)[None, :])
+            return mean[0], int(np.argmax(self._kernel(np.asarray(x)[None, :], self.X, 0))), None
         diff = self._Xs - x[None, None, :] / self._ls
         k = self._sf2[:, None] * self._from_d2(np.einsum("gnd,gnd->gn", diff, diff))   # (G, N)
-        v = np.einsum("gij,gj->gi", self._Linv, k)
-        pv = np.maximum(self._sf2 - np.einsum("gi,gi->g", v, v), 0.0)
-        m = self.Y.shape[1]
-        mean, var = np.empty(m), np.empty(m)
+        mean = np.empty(self.Y.shape[1])
         for gi, cols in enumerate(self._cols):
             mean[cols] = k[gi] @ self._alpha[gi]
-            var[cols] = pv[gi]
-        return mean, var, int(np.argmax(k[0]))
+        return mean, int(np.argmax(k[0])), k
 
 
 class GPModelSet:

@@ -7,7 +7,11 @@ For each method: complete every LASA dev-half case (another person's demo, rando
 cut at several fractions, clean and jittered), fit the tube's log-scale model and its
 conformal quantiles (:func:`p2a.uncertainty.fit_calibration`), then measure coverage both
 ways and sharpness on the test half (random similarity, 0.5 mm jitter, f = 0.3 and 0.5).
-Writes calibration JSONs, ``tube.json`` (the numbers) and the reliability / sharpness
+Methods that align (misfit > 0) get a second, low-misfit regime below the 2 % quantile of the
+cross-person dev misfits, fitted on everything below it: those cross-person prompts and
+repeats of the dev demonstrations (:mod:`p2a.bench.repeats`); its coverage is reported on
+the test half's repeats that fall in it (the others get the cross-person tube, conservatively
+wide for them). Writes calibration JSONs, ``tube.json`` (the numbers) and the reliability / sharpness
 figures into the run dir.
 """
 
@@ -44,30 +48,57 @@ def evaluate(cal, records, levels) -> dict:
     over the median distance of predicted samples to the truth."""
     from p2a.uncertainty import _point_to_polyline, scores
 
-    A, B, widths, dists = [], [], [], []
+    A, B, RA, RB, widths, dists = [], [], [], [], [], []
     for r in records:
-        sigma = cal.sigma(r["inputs"])
+        sigma, regime = cal.sigma(r["inputs"]), cal.regime(r["inputs"])
         a, b = scores(r["positions"], sigma, r["truth"])
         A.append(a)
         B.append(b)
+        RA.append(np.full(len(a), regime))
+        RB.append(np.full(len(b), regime))
         if len(r["positions"]):
-            widths.append(cal.quantile(0.95) * sigma)
+            widths.append(cal.quantile(0.95, regime) * sigma)
             dists.append(_point_to_polyline(np.asarray(r["positions"]), np.asarray(r["truth"])))
-    A, B = np.concatenate(A), np.concatenate(B)
+    A, B, RA, RB = (np.concatenate(v) for v in (A, B, RA, RB))
+
+    def inside(level):
+        q = np.array([cal.quantile(level, b) for b in range(len(cal.coef))])
+        return float(np.mean(A <= q[RA])), float(np.mean(B <= q[RB]))
+
     grid = np.round(np.arange(0.05, 0.991, 0.01), 2)
-    curve = [[float(lv), float(np.mean(A <= cal.quantile(lv))), float(np.mean(B <= cal.quantile(lv)))]
-             for lv in grid]
+    curve = [[float(lv), *inside(lv)] for lv in grid]
     out = {"levels": {}, "curve": curve}
     for lv in levels:
-        q = cal.quantile(lv)
-        out["levels"][f"{lv:g}"] = {"predicted_inside": float(np.mean(A <= q)),
-                                    "truth_inside": float(np.mean(B <= q))}
+        a, b = inside(lv)
+        out["levels"][f"{lv:g}"] = {"predicted_inside": a, "truth_inside": b}
     w, d = np.concatenate(widths), np.concatenate(dists)
     out["median_half_width_95"] = float(np.median(w))
     out["median_distance"] = float(np.median(d))
     out["sharpness_ratio"] = float(np.median(w) / np.median(d))
     out["cases"] = len(records)
+    out["regime_counts"] = np.bincount([cal.regime(r["inputs"]) for r in records],
+                                       minlength=len(cal.coef)).tolist()
     return out
+
+
+def repeats(cfg, half: str):
+    """Repeat cases (:mod:`p2a.bench.repeats`) of one half: each LASA shape's reference demo
+    and each corpus shape."""
+    from p2a.bench import lasa
+    from p2a.bench.repeats import repeat_cases
+    from p2a.corpus import corpus
+
+    node = cfg.repeats
+    demos = [(f"lasa/{n}", lasa.load_shape(n)[0]) for n in lasa.split_halves()[half]]
+    demos += [(f"corpus/{s.name}", s.points) for s in corpus(half=half)
+              if s.kind not in node.skip_kinds]
+    return repeat_cases(demos, list(node.fractions), list(node.jitter_steps),
+                        seed=int(cfg.seed), half=half)
+
+
+def misfit_edge(records, quantile: float) -> float:
+    """The regime edge: this quantile of the cross-person dev prompts' misfits."""
+    return float(np.quantile([r["inputs"].misfit for r in records], quantile))
 
 
 def figures(results: dict, out: Path) -> list[Path]:
@@ -117,29 +148,48 @@ def run(cfg: DictConfig, out: Path) -> dict:
                       jitter=list(cfg.evaluate.jitter), seed=int(cfg.seed))
     methods = OmegaConf.to_container(cfg.methods, resolve=True)
     only = cfg.only
+    rep_dev, rep_test = (repeats(cfg, h) if cfg.repeats.enabled else [] for h in ("dev", "test"))
     results = {}
     for name, spec in methods.items():
         if only is not None and name not in only:
             continue
         node = {**spec["model"], "calibration": NEUTRAL}
         method = Method(name, node, horizon=spec.get("horizon", "model"))
-        cal = fit_calibration(collect(method, dev), name, {
-            "fitted_on": "LASA dev half, other people's demos", "cases": len(dev),
+        cross = collect(method, dev)
+        edges, low = [], []
+        if rep_dev and spec.get("regimes", True):
+            edges = [misfit_edge(cross, float(cfg.repeats.edge_quantile))]
+            low = [r for r in collect(method, rep_dev) if r["inputs"].misfit < edges[0]]
+        cal = fit_calibration(cross + low, name, {
+            "fitted_on": "LASA dev half, other people's demos"
+                         + (f"; below misfit {edges[0]:.2e} also repeats of the dev demos "
+                            "(LASA references, corpus)" if edges else ""),
+            "cases": len(dev), "repeat_cases": len(low),
             "fractions": list(cfg.calibrate.fractions), "jitter": list(cfg.calibrate.jitter),
-            "model": spec["model"]})
+            "model": spec["model"]}, misfit_edges=edges)
+        levels = list(cfg.evaluate.levels)
         results[name] = {"calibration": cal.to_dict(),
-                         "test": evaluate(cal, collect(method, test), list(cfg.evaluate.levels))}
+                         "test": evaluate(cal, collect(method, test), levels)}
+        if rep_test and edges:  # the low regime's own population: test repeats that fall in it
+            rec = collect(method, rep_test)
+            low_test = [r for r in rec if cal.regime(r["inputs"]) == 0]
+            results[name]["repeats"] = evaluate(cal, low_test, levels) | {
+                "repeat_cases": len(rec), "in_low_regime": len(low_test)}
         (out / f"{name}.json").write_text(json.dumps(cal.to_dict(), indent=1))
         if cfg.write_bundled:
             bundled = Path(__file__).resolve().parents[1] / "p2a" / "_calibration" / f"{name}.json"
             bundled.write_text(json.dumps(cal.to_dict(), indent=1) + "\n")
-        t = results[name]["test"]
-        print(f"{name}: " + " | ".join(
-            f"{lv}: pred {v['predicted_inside']:.3f} truth {v['truth_inside']:.3f}"
-            for lv, v in t["levels"].items())
-            + f" | 95% half-width / distance {t['sharpness_ratio']:.2f}")
+        for part in ("test", "repeats"):
+            if part not in results[name]:
+                continue
+            t = results[name][part]
+            print(f"{name} [{part}, regimes {t['regime_counts']}]: " + " | ".join(
+                f"{lv}: pred {v['predicted_inside']:.3f} truth {v['truth_inside']:.3f}"
+                for lv, v in t["levels"].items())
+                + f" | 95% half-width / distance {t['sharpness_ratio']:.2f}")
     (out / "tube.json").write_text(json.dumps(
-        {n: r["test"] | {"curve": None} for n, r in results.items()}, indent=1))
+        {n: {part: v | {"curve": None} for part, v in r.items() if part != "calibration"}
+         for n, r in results.items()}, indent=1))
     if results:
         paths = figures(results, out)
         if cfg.docs:

@@ -2,18 +2,16 @@
 #   python -m experiments.calibrate                         # all four methods, writes run dir
 #   python -m experiments.calibrate write_bundled=true docs=true   # refresh p2a/_calibration + docs/
 methods:                     # calibration name -> how the benchmark builds and calls the model
-  default:  {model: {_target_: p2a.GeoGP}, horizon: model}
+  default:  {model: {_target_: p2a.GeoGP}, horizon: model, repeat: true}   # also default_repeat
   paper:    {model: {_target_: p2a.GeoGP, preset: paper}, horizon: model}
-  cartesian_gp: {model: {_target_: p2a.CartesianGP}, horizon: demo, regimes: false}   # no alignment, no misfit
+  cartesian_gp: {model: {_target_: p2a.CartesianGP}, horizon: demo}
   procrustes_replay: {model: {_target_: p2a.ProcrustesReplay, pace_range: 1.5, pace_weight: 0.3}, horizon: model}
 only: null                   # a list of method names to run (null: all)
 calibrate:                   # the dev half: what the calibration is fitted on
-  fractions: [0.2, 0.3, 0.4, 0.5, 0.6]
+  fractions: [0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.6]
   jitter: [0.0, 0.0005]
-repeats:                     # the low-misfit regime: each demo moved as its own prompt (p2a.bench.repeats)
-  enabled: true
-  edge_quantile: 0.02        # regime edge: this quantile of the cross-person dev misfits
-  fractions: [0.2, 0.3, 0.4, 0.5, 0.6]
+repeats:                     # <name>_repeat: each demo moved as its own prompt (p2a.bench.repeats)
+  fractions: [0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.6]
   jitter_steps: [0.0, 0.1, 0.25]   # i.i.d. noise, × the demo's mean sample spacing
   skip_kinds: [long]         # the corpus's 1000-sample demos: slow, and no different here
 evaluate:                    # the test half, the issue's protocol

@@ -8,7 +8,10 @@ defaults:
 
 mode: matrix                 # matrix | link
 quick: false
-model: default
+model:                       # GeoGP preset name or field dict (p2a.GeoGP.from_config)
+  preset: default
+  calibration: default_repeat   # the operator repeats the demonstrated skill: the tube
+                                # calibrated on repeats (experiments.calibrate), not strangers
 goals: {}                    # overrides of the takeover goals (p2a.sim.outcome.Goals)
 sim: {}                      # world overrides for every case
 seed: 0                      # channel and joint-noise seed of every case
@@ -20,8 +23,10 @@ seed: 0                      # channel and joint-noise seed of every case
 cases:
   nominal: {scenario: passive, expect: [completed]}
   nominal_active: {scenario: active, expect: [completed]}
+  # 20 % loss: the pen lags the lost commands, bending the prompt by up to 0.7 mm at the cut,
+  # and the continuation drifts from it (docs/faults.md): completing is not guaranteed
   loss_20: {scenario: passive, set: {channel: {loss: 0.2, latency: 0.1, jitter: 0.05}},
-            expect: [completed]}
+            expect: [completed, held]}
   loss_40_latency_300ms: {scenario: passive, set: {channel: {loss: 0.4, latency: 0.3, jitter: 0.1}},
                           expect: [completed, held]}
   early_cut: {scenario: passive, set: {cut_fraction: 0.15}, expect: [completed, held]}

@@ -9,7 +9,10 @@ defaults:
   - scenario: passive
   - _self_
 
-model: default               # GeoGP preset name or field dict (p2a.GeoGP.from_config)
+model:                       # GeoGP preset name or field dict (p2a.GeoGP.from_config)
+  preset: default
+  calibration: default_repeat   # the operator repeats the demonstrated skill: the tube
+                                # calibrated on repeats (experiments.calibrate), not strangers
 goals:                       # a run that misses one is never "completed" (null: not judged)
   ink_error_mm: 5.0          # mean distance of the ink to the intended shape
   tracking_rms_mm: 2.0       # pen tip vs the commanded path, autonomous part

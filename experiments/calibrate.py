@@ -7,12 +7,15 @@ For each method: complete every LASA dev-half case (another person's demo, rando
 cut at several fractions, clean and jittered), fit the tube's log-scale model and its
 conformal quantiles (:func:`p2a.uncertainty.fit_calibration`), then measure coverage both
 ways and sharpness on the test half (random similarity, 0.5 mm jitter, f = 0.3 and 0.5).
-Methods that align (misfit > 0) get a second, low-misfit regime below the 2 % quantile of the
-cross-person dev misfits, fitted on everything below it: those cross-person prompts and
-repeats of the dev demonstrations (:mod:`p2a.bench.repeats`); its coverage is reported on
-the test half's repeats that fall in it (the others get the cross-person tube, conservatively
-wide for them). Writes calibration JSONs, ``tube.json`` (the numbers) and the reliability / sharpness
-figures into the run dir.
+
+A second population: the demonstrator repeating their own skill, as the takeover's operator
+does (:mod:`p2a.bench.repeats`: each dev demo — LASA references and the corpus — moved as its
+own prompt, jittered). Another person's prompt can match the demo as closely as a repeat does
+and still go elsewhere (on the LASA dev half some match to a misfit below 7e-4, as closely as
+the passive takeover's prompt at 5e-4, and then leave the shape), so no prompt statistic tells
+the two apart: which population a tube is for is a choice. Methods with ``repeat: true`` also
+get ``<name>_repeat``, fitted on dev repeats and measured on test repeats. Writes calibration
+JSONs, ``tube.json`` (the numbers) and the reliability / sharpness figures into the run dir.
 """
 
 from __future__ import annotations
@@ -48,37 +51,64 @@ def evaluate(cal, records, levels) -> dict:
     over the median distance of predicted samples to the truth."""
     from p2a.uncertainty import _point_to_polyline, scores
 
-    A, B, RA, RB, widths, dists = [], [], [], [], [], []
+    A, B, widths, dists = [], [], [], []
     for r in records:
-        sigma, regime = cal.sigma(r["inputs"]), cal.regime(r["inputs"])
+        sigma = cal.sigma(r["inputs"])
         a, b = scores(r["positions"], sigma, r["truth"])
         A.append(a)
         B.append(b)
-        RA.append(np.full(len(a), regime))
-        RB.append(np.full(len(b), regime))
         if len(r["positions"]):
-            widths.append(cal.quantile(0.95, regime) * sigma)
+            widths.append(cal.quantile(0.95) * sigma)
             dists.append(_point_to_polyline(np.asarray(r["positions"]), np.asarray(r["truth"])))
-    A, B, RA, RB = (np.concatenate(v) for v in (A, B, RA, RB))
-
-    def inside(level):
-        q = np.array([cal.quantile(level, b) for b in range(len(cal.coef))])
-        return float(np.mean(A <= q[RA])), float(np.mean(B <= q[RB]))
-
+    A, B = np.concatenate(A), np.concatenate(B)
     grid = np.round(np.arange(0.05, 0.991, 0.01), 2)
-    curve = [[float(lv), *inside(lv)] for lv in grid]
+    curve = [[float(lv), float(np.mean(A <= cal.quantile(lv))), float(np.mean(B <= cal.quantile(lv)))]
+             for lv in grid]
     out = {"levels": {}, "curve": curve}
     for lv in levels:
-        a, b = inside(lv)
-        out["levels"][f"{lv:g}"] = {"predicted_inside": a, "truth_inside": b}
+        q = cal.quantile(lv)
+        out["levels"][f"{lv:g}"] = {"predicted_inside": float(np.mean(A <= q)),
+                                    "truth_inside": float(np.mean(B <= q))}
     w, d = np.concatenate(widths), np.concatenate(dists)
     out["median_half_width_95"] = float(np.median(w))
     out["median_distance"] = float(np.median(d))
     out["sharpness_ratio"] = float(np.median(w) / np.median(d))
     out["cases"] = len(records)
-    out["regime_counts"] = np.bincount([cal.regime(r["inputs"]) for r in records],
-                                       minlength=len(cal.coef)).tolist()
     return out
+
+
+def figures(results: dict, out: Path) -> list[Path]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(5, 5))
+    ax.plot([0, 1], [0, 1], "k:", lw=1)
+    for name, r in results.items():
+        c = np.asarray(r["test"]["curve"])
+        line, = ax.plot(c[:, 0], c[:, 1], label=f"{name}: predicted inside")
+        ax.plot(c[:, 0], c[:, 2], "--", color=line.get_color(), label=f"{name}: truth inside")
+    ax.set(xlabel="nominal coverage", ylabel="observed coverage (test half)",
+           title="Tube reliability", xlim=(0, 1), ylim=(0, 1))
+    ax.legend(fontsize=7)
+    rel = out / "uncertainty_reliability.png"
+    fig.savefig(rel, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    names = list(results)
+    w = [results[n]["test"]["median_half_width_95"] * 1e3 for n in names]
+    d = [results[n]["test"]["median_distance"] * 1e3 for n in names]
+    x = np.arange(len(names))
+    ax.bar(x - 0.2, d, 0.4, label="median distance to truth")
+    ax.bar(x + 0.2, w, 0.4, label="median 95 % half-width")
+    ax.set_xticks(x, names, fontsize=8)
+    ax.set(ylabel="mm", title="Tube sharpness (test half)")
+    ax.legend(fontsize=8)
+    sharp = out / "uncertainty_sharpness.png"
+    fig.savefig(sharp, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return [rel, sharp]
 
 
 def repeats(cfg, half: str):
@@ -96,45 +126,6 @@ def repeats(cfg, half: str):
                         seed=int(cfg.seed), half=half)
 
 
-def misfit_edge(records, quantile: float) -> float:
-    """The regime edge: this quantile of the cross-person dev prompts' misfits."""
-    return float(np.quantile([r["inputs"].misfit for r in records], quantile))
-
-
-def figures(results: dict, out: Path) -> list[Path]:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(5, 5))
-    ax.plot([0, 1], [0, 1], "k:", lw=1)
-    for name, r in results.items():
-        c = np.asarray(r["test"]["curve"])
-        line, = ax.plot(c[:, 0], c[:, 1], label=f"{name}: predicted inside")
-        ax.plot(c[:, 0], c[:, 2], "--", color=line.get_color(), label=f"{name}: truth inside")
-    ax.set(xlabel="nominal coverage", ylabel="observed coverage (LASA test half)",
-           title="Tube reliability", xlim=(0, 1), ylim=(0, 1))
-    ax.legend(fontsize=7)
-    rel = out / "uncertainty_reliability.png"
-    fig.savefig(rel, dpi=110, bbox_inches="tight")
-    plt.close(fig)
-    fig, ax = plt.subplots(figsize=(6, 3.5))
-    names = list(results)
-    w = [results[n]["test"]["median_half_width_95"] * 1e3 for n in names]
-    d = [results[n]["test"]["median_distance"] * 1e3 for n in names]
-    x = np.arange(len(names))
-    ax.bar(x - 0.2, d, 0.4, label="median distance to truth")
-    ax.bar(x + 0.2, w, 0.4, label="median 95 % half-width")
-    ax.set_xticks(x, names, fontsize=8)
-    ax.set(ylabel="mm", title="Tube sharpness (LASA test half)")
-    ax.legend(fontsize=8)
-    sharp = out / "uncertainty_sharpness.png"
-    fig.savefig(sharp, dpi=110, bbox_inches="tight")
-    plt.close(fig)
-    return [rel, sharp]
-
-
 def run(cfg: DictConfig, out: Path) -> dict:
     from p2a.bench import lasa
     from p2a.bench.cases import make_cases
@@ -148,48 +139,34 @@ def run(cfg: DictConfig, out: Path) -> dict:
                       jitter=list(cfg.evaluate.jitter), seed=int(cfg.seed))
     methods = OmegaConf.to_container(cfg.methods, resolve=True)
     only = cfg.only
-    rep_dev, rep_test = (repeats(cfg, h) if cfg.repeats.enabled else [] for h in ("dev", "test"))
+    wanted = {n: s for n, s in methods.items() if only is None or n in only}
+    rep = ({h: repeats(cfg, h) for h in ("dev", "test")}
+           if any(s.get("repeat") for s in wanted.values()) else {})
     results = {}
-    for name, spec in methods.items():
-        if only is not None and name not in only:
-            continue
+    for name, spec in wanted.items():
         node = {**spec["model"], "calibration": NEUTRAL}
         method = Method(name, node, horizon=spec.get("horizon", "model"))
-        cross = collect(method, dev)
-        edges, low = [], []
-        if rep_dev and spec.get("regimes", True):
-            edges = [misfit_edge(cross, float(cfg.repeats.edge_quantile))]
-            low = [r for r in collect(method, rep_dev) if r["inputs"].misfit < edges[0]]
-        cal = fit_calibration(cross + low, name, {
-            "fitted_on": "LASA dev half, other people's demos"
-                         + (f"; below misfit {edges[0]:.2e} also repeats of the dev demos "
-                            "(LASA references, corpus)" if edges else ""),
-            "cases": len(dev), "repeat_cases": len(low),
-            "fractions": list(cfg.calibrate.fractions), "jitter": list(cfg.calibrate.jitter),
-            "model": spec["model"]}, misfit_edges=edges)
-        levels = list(cfg.evaluate.levels)
-        results[name] = {"calibration": cal.to_dict(),
-                         "test": evaluate(cal, collect(method, test), levels)}
-        if rep_test and edges:  # the low regime's own population: test repeats that fall in it
-            rec = collect(method, rep_test)
-            low_test = [r for r in rec if cal.regime(r["inputs"]) == 0]
-            results[name]["repeats"] = evaluate(cal, low_test, levels) | {
-                "repeat_cases": len(rec), "in_low_regime": len(low_test)}
-        (out / f"{name}.json").write_text(json.dumps(cal.to_dict(), indent=1))
-        if cfg.write_bundled:
-            bundled = Path(__file__).resolve().parents[1] / "p2a" / "_calibration" / f"{name}.json"
-            bundled.write_text(json.dumps(cal.to_dict(), indent=1) + "\n")
-        for part in ("test", "repeats"):
-            if part not in results[name]:
-                continue
-            t = results[name][part]
-            print(f"{name} [{part}, regimes {t['regime_counts']}]: " + " | ".join(
+        jobs = [(name, dev, test, "LASA dev half, other people's demos")]
+        if spec.get("repeat"):
+            jobs.append((f"{name}_repeat", rep["dev"], rep["test"],
+                         "repeats of the dev demos (LASA references, corpus), moved and jittered"))
+        for cal_name, fit_cases, test_cases, fitted_on in jobs:
+            cal = fit_calibration(collect(method, fit_cases), cal_name, {
+                "fitted_on": fitted_on, "cases": len(fit_cases), "model": spec["model"]})
+            results[cal_name] = {"calibration": cal.to_dict(), "test": evaluate(
+                cal, collect(method, test_cases), list(cfg.evaluate.levels))}
+            (out / f"{cal_name}.json").write_text(json.dumps(cal.to_dict(), indent=1))
+            if cfg.write_bundled:
+                bundled = (Path(__file__).resolve().parents[1] / "p2a" / "_calibration"
+                           / f"{cal_name}.json")
+                bundled.write_text(json.dumps(cal.to_dict(), indent=1) + "\n")
+            t = results[cal_name]["test"]
+            print(f"{cal_name}: " + " | ".join(
                 f"{lv}: pred {v['predicted_inside']:.3f} truth {v['truth_inside']:.3f}"
                 for lv, v in t["levels"].items())
                 + f" | 95% half-width / distance {t['sharpness_ratio']:.2f}")
     (out / "tube.json").write_text(json.dumps(
-        {n: {part: v | {"curve": None} for part, v in r.items() if part != "calibration"}
-         for n, r in results.items()}, indent=1))
+        {n: r["test"] | {"curve": None} for n, r in results.items()}, indent=1))
     if results:
         paths = figures(results, out)
         if cfg.docs:

@@ -21,14 +21,6 @@ with the level on average: each predicted sample within its half-width of the tr
 each true sample within the half-width of some predicted sample. The calibration is stored
 with the model (and its checkpoint); `experiments.calibrate` makes the bundled ones.
 
-Regimes (Mondrian conformal prediction, split by misfit): another person's prompt never
-matches the demonstration exactly, and over their population the misfit says almost nothing
-about the error (its coefficient is about 0). A prompt that repeats the demonstration — the
-takeover's operator teleoperating a moved copy — misfits 10–100× less, and continues far
-more exactly, which a tube fitted on other people cannot know. So a calibration may hold
-``misfit_edges`` (ascending): each misfit interval has its own β and quantiles, fitted on the
-held-out predictions that fall in it (:func:`fit_calibration`).
-
 >>> cal = TubeCalibration("demo", np.array([-3.0, 0, 0, 0.5]), np.array([0.5, 0.95]),
 ...                       np.array([1.0, 2.0]))
 >>> inputs = TubeInputs(path_length=0.2, misfit=0.01, spread=np.zeros(3),
@@ -46,7 +38,7 @@ from importlib import resources
 import numpy as np
 
 FEATURES = ("misfit", "spread", "horizon")
-EPS = {"misfit": 1e-5, "spread": 1e-3, "horizon": 1e-2}
+EPS = {"misfit": 1e-4, "spread": 1e-3, "horizon": 1e-2}
 N_COEF = 4   # intercept and the three logs
 LEVEL_GRID = np.round(np.arange(0.05, 0.991, 0.01), 2)
 
@@ -89,72 +81,54 @@ class TubeInputs:
 
 @dataclass
 class TubeCalibration:
-    """Maps :class:`TubeInputs` to half-widths. ``coef`` (B, 4) the log-scale model of each
-    misfit regime, ``levels`` (L,) nominal coverages with their conformal ``quantiles``
-    (B, L); ``misfit_edges`` (B-1,) ascending, where regime b holds misfits in
-    [edge[b-1], edge[b]) (one regime: ``coef`` (4,) and ``quantiles`` (L,) are accepted);
-    ``name`` and ``info`` say what it was calibrated on (see the module docstring)."""
+    """Maps :class:`TubeInputs` to half-widths: ``coef`` (4,) of the log-scale model,
+    ``levels`` (L,) nominal coverages with their conformal ``quantiles`` (L,); ``name`` and
+    ``info`` say what it was calibrated on (see the module docstring)."""
 
     name: str
     coef: np.ndarray
     levels: np.ndarray
     quantiles: np.ndarray
     info: dict = field(default_factory=dict)
-    misfit_edges: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     def __post_init__(self):
-        self.misfit_edges = np.asarray(self.misfit_edges, float).reshape(-1)
-        B = len(self.misfit_edges) + 1
-        self.coef = np.asarray(self.coef, float)
-        if self.coef.size != B * N_COEF:
-            raise ValueError(f"calibration needs {N_COEF} coefficients per regime ({B} regimes), "
-                             f"got shape {self.coef.shape}")
-        self.coef = self.coef.reshape(B, N_COEF)
+        self.coef = np.asarray(self.coef, float).reshape(-1)
+        if len(self.coef) != N_COEF:
+            raise ValueError(f"calibration needs {N_COEF} coefficients, got {len(self.coef)}")
         self.levels = np.asarray(self.levels, float).reshape(-1)
-        self.quantiles = np.asarray(self.quantiles, float)
-        if len(self.levels) == 0 or self.quantiles.size != B * len(self.levels):
-            raise ValueError("calibration levels must be non-empty, with one quantile per level "
-                             "and regime")
-        self.quantiles = self.quantiles.reshape(B, len(self.levels))
-        if not (np.all(np.isfinite(self.coef)) and np.all(np.isfinite(self.quantiles))
-                and np.all(np.isfinite(self.misfit_edges))):
+        self.quantiles = np.asarray(self.quantiles, float).reshape(-1)
+        if len(self.levels) != len(self.quantiles) or len(self.levels) == 0:
+            raise ValueError("calibration levels and quantiles must be non-empty and of equal length")
+        if not (np.all(np.isfinite(self.coef)) and np.all(np.isfinite(self.quantiles))):
             raise ValueError("calibration holds NaN or inf")
-        if np.any(np.diff(self.misfit_edges) <= 0):
-            raise ValueError(f"misfit_edges must be strictly ascending, got {self.misfit_edges}")
-
-    def regime(self, inputs: TubeInputs) -> int:
-        """Index of the misfit regime ``inputs`` falls in."""
-        return int(np.searchsorted(self.misfit_edges, float(inputs.misfit), side="right"))
 
     def sigma(self, inputs: TubeInputs) -> np.ndarray:
         """The tube's scale σ_h (H,) in prompt units."""
         if len(inputs.horizon) == 0:
             return np.zeros(0)
-        return inputs.path_length * np.exp(inputs.design() @ self.coef[self.regime(inputs)])
+        return inputs.path_length * np.exp(inputs.design() @ self.coef)
 
-    def quantile(self, level: float, regime: int = 0) -> float:
+    def quantile(self, level: float) -> float:
         level = float(level)
         if not 0.0 < level < 1.0:
             raise ValueError(f"tube level must be in (0, 1), got {level!r}")
         lo, hi = self.levels[0], self.levels[-1]
         if not lo <= level <= hi:
             raise ValueError(f"tube level {level} is outside the calibrated range [{lo}, {hi}]")
-        return float(np.interp(level, self.levels, self.quantiles[regime]))
+        return float(np.interp(level, self.levels, self.quantiles))
 
     def half_width(self, inputs: TubeInputs, level: float = 0.95) -> np.ndarray:
-        return self.quantile(level, self.regime(inputs)) * self.sigma(inputs)
+        return self.quantile(level) * self.sigma(inputs)
 
     def to_dict(self) -> dict:
-        return {"name": self.name, "coef": self.coef.tolist(),
+        return {"name": self.name, "coef": [float(v) for v in self.coef],
                 "levels": [float(v) for v in self.levels],
-                "quantiles": self.quantiles.tolist(),
-                "misfit_edges": [float(v) for v in self.misfit_edges], "info": dict(self.info)}
+                "quantiles": [float(v) for v in self.quantiles], "info": dict(self.info)}
 
     @classmethod
     def from_dict(cls, d: dict) -> TubeCalibration:
         try:
-            return cls(str(d["name"]), d["coef"], d["levels"], d["quantiles"],
-                       dict(d.get("info", {})), d.get("misfit_edges", []))
+            return cls(str(d["name"]), d["coef"], d["levels"], d["quantiles"], dict(d.get("info", {})))
         except (KeyError, TypeError) as exc:
             raise ValueError(f"not a tube calibration: {exc!r}") from None
 
@@ -217,8 +191,9 @@ def coverage(a: np.ndarray, b: np.ndarray, q: float) -> tuple[float, float]:
             float(np.mean(b <= q)) if len(b) else float("nan"))
 
 
-def _fit_regime(records: list[dict]) -> tuple[np.ndarray, np.ndarray, int, int]:
-    """β (4,) and the quantiles over LEVEL_GRID of one regime's records."""
+def fit_calibration(records: list[dict], name: str, info: dict | None = None) -> TubeCalibration:
+    """Fit a calibration on held-out ``records``: each a dict with ``inputs``
+    (:class:`TubeInputs`), ``positions`` (H, d) and ``truth`` (n, d), prompt frame."""
     X, y = [], []
     for r in records:
         inp, pos = r["inputs"], np.asarray(r["positions"], float)
@@ -231,7 +206,7 @@ def _fit_regime(records: list[dict]) -> tuple[np.ndarray, np.ndarray, int, int]:
         raise ValueError("no non-empty predictions to calibrate on")
     X, y = np.concatenate(X), np.concatenate(y)
     coef, *_ = np.linalg.lstsq(X, y, rcond=None)
-    cal = TubeCalibration("fit", coef, [0.5], [1.0])  # σ only, for the scores
+    cal = TubeCalibration(name, coef, [0.5], [1.0])  # σ only, for the scores
     A, B = [], []
     for r in records:
         a, b = scores(r["positions"], cal.sigma(r["inputs"]), r["truth"])
@@ -248,30 +223,9 @@ def _fit_regime(records: list[dict]) -> tuple[np.ndarray, np.ndarray, int, int]:
             else:
                 hi = mid
         qs.append(hi)
-    return coef, np.maximum.accumulate(np.asarray(qs)), len(A), len(B)
-
-
-def fit_calibration(records: list[dict], name: str, info: dict | None = None,
-                    misfit_edges=()) -> TubeCalibration:
-    """Fit a calibration on held-out ``records``: each a dict with ``inputs``
-    (:class:`TubeInputs`), ``positions`` (H, d) and ``truth`` (n, d), prompt frame. With
-    ``misfit_edges`` each misfit regime is fitted on the records that fall in it."""
-    edges = np.asarray(misfit_edges, float).reshape(-1)
-    groups = [[] for _ in range(len(edges) + 1)]
-    for r in records:
-        groups[int(np.searchsorted(edges, float(r["inputs"].misfit), side="right"))].append(r)
-    coefs, quants, counts = [], [], []
-    for b, group in enumerate(groups):
-        try:
-            coef, qs, na, nb = _fit_regime(group)
-        except ValueError:
-            raise ValueError(f"misfit regime {b} holds no non-empty predictions to calibrate "
-                             f"on (edges {edges.tolist()})") from None
-        coefs.append(coef)
-        quants.append(qs)
-        counts.append({"predictions": len(group), "samples_a": na, "samples_b": nb})
-    meta = {"regimes": counts, **(info or {})}
-    return TubeCalibration(name, np.stack(coefs), LEVEL_GRID, np.stack(quants), meta, edges)
+    qs = np.maximum.accumulate(np.asarray(qs))
+    return TubeCalibration(name, coef, LEVEL_GRID, qs, {"samples_a": int(len(A)),
+                                                        "samples_b": int(len(B)), **(info or {})})
 
 
 __all__ = ["FEATURES", "TubeInputs", "TubeCalibration", "load_calibration",

@@ -34,53 +34,7 @@ def test_conformal_tube_covers_held_out_data_at_the_nominal_rate():
     for level in (0.5, 0.8, 0.95):
         got = np.mean(coverage(A, B, cal.quantile(level)))
         assert got == pytest.approx(level, abs=0.03)
-    assert cal.coef[0, 1] > 0.5       # it learned that the error grows with the misfit
-
-
-def _two_populations(rng, n):
-    """Repeats (misfit < 1e-3, errors ~1e-4 of the path) and other people (misfit 3e-3 to
-    3e-2, errors ~3e-2 whatever the misfit): one log-linear model cannot fit both."""
-    out = []
-    for i in range(n):
-        repeat = i % 2 == 0
-        misfit = float(np.exp(rng.uniform(np.log(1e-5), np.log(8e-4)) if repeat
-                              else rng.uniform(np.log(3e-3), np.log(3e-2))))
-        H = 30
-        pos = np.c_[np.linspace(0.01, 0.3, H), np.zeros(H)]
-        inputs = TubeInputs.build(np.c_[np.linspace(-0.2, 0, 20), np.zeros(20)], pos, misfit,
-                                  np.zeros(H))
-        level = 2e-5 if repeat else 6e-3
-        truth = pos + np.c_[np.zeros(H), level * inputs.horizon * rng.standard_normal(H)]
-        out.append({"inputs": inputs, "positions": pos, "truth": truth, "repeat": repeat})
-    return out
-
-
-def test_misfit_regimes_each_cover_their_own_population():
-    rng = np.random.default_rng(1)
-    cal = fit_calibration(_two_populations(rng, 400), "regimes", misfit_edges=[1e-3])
-    assert cal.coef.shape == (2, 4) and cal.quantiles.shape[0] == 2
-    held_out = _two_populations(rng, 400)
-    widths = {True: [], False: []}
-    for repeat in (True, False):
-        A, B = [], []
-        for r in (r for r in held_out if r["repeat"] == repeat):
-            assert cal.regime(r["inputs"]) == (0 if repeat else 1)
-            a, b = scores(r["positions"], cal.sigma(r["inputs"]), r["truth"])
-            A.append(a)
-            B.append(b)
-            widths[repeat].append(np.median(cal.half_width(r["inputs"], 0.95)))
-        A, B = np.concatenate(A), np.concatenate(B)
-        for level in (0.5, 0.8, 0.95):
-            q = cal.quantile(level, 0 if repeat else 1)
-            assert np.mean(coverage(A, B, q)) == pytest.approx(level, abs=0.04)
-    assert np.median(widths[True]) < 0.05 * np.median(widths[False])
-    back = TubeCalibration.from_dict(cal.to_dict())
-    r = held_out[0]
-    assert np.array_equal(back.half_width(r["inputs"]), cal.half_width(r["inputs"]))
-    with pytest.raises(ValueError, match="ascending"):
-        TubeCalibration("x", [[0.0] * 4] * 3, [0.5], [[1.0]] * 3, misfit_edges=[0.01, 0.001])
-    with pytest.raises(ValueError, match="regime 0"):
-        fit_calibration(held_out, "empty-low", misfit_edges=[1e-9])
+    assert cal.coef[1] > 0.5          # it learned that the error grows with the misfit
 
 
 def test_tube_moves_with_the_prompt_and_is_refused_outside_its_range(demos):
@@ -101,8 +55,7 @@ def test_tube_moves_with_the_prompt_and_is_refused_outside_its_range(demos):
 
 def test_calibration_travels_in_the_checkpoint(demos, tmp_path):
     demo = demos["s"]
-    shipped = load_calibration("default")
-    custom = shipped.to_dict() | {"name": "mine", "coef": [[-2.0, 0.1, 0.2, 0.3]] * len(shipped.coef)}
+    custom = load_calibration("default").to_dict() | {"name": "mine", "coef": [-2.0, 0.1, 0.2, 0.3]}
     model = GeoGP(calibration=custom).fit(demo)
     model.save(tmp_path / "m.pt")
     back = GeoGP.load(tmp_path / "m.pt")
@@ -110,3 +63,14 @@ def test_calibration_travels_in_the_checkpoint(demos, tmp_path):
     prompt = demo[:60]
     assert np.array_equal(back.predict(prompt).tube(0.8), model.predict(prompt).tube(0.8))
     assert not np.allclose(GeoGP().fit(demo).predict(prompt).tube(0.8), model.predict(prompt).tube(0.8))
+
+
+def test_repeat_calibration_is_narrower_than_the_cross_person_one_on_a_repeat(demos):
+    """The two shipped populations: a tube for other people's prompts and one for the
+    demonstrator's own repeats (what the takeover's operator does)."""
+    demo = demos["s"]
+    prompt = Similarity(1.7, -2.0, np.array([0.4, 0.1])).apply(demo[:70])
+    strangers = GeoGP().fit(demo).predict(prompt).tube(0.95)
+    repeat = GeoGP(calibration="default_repeat").fit(demo).predict(prompt).tube(0.95)
+    assert load_calibration("default_repeat").info["fitted_on"].startswith("repeats")
+    assert np.all(repeat > 0) and np.median(repeat) < 0.5 * np.median(strangers)

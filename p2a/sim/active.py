@@ -11,7 +11,15 @@ import numpy as np
 
 from .continuation import execute, plan_takeover
 from .outcome import Stop
-from .report import TakeoverResult, finish, gate_metrics, reach_metrics, reflex_stop, run_in_world
+from .report import (
+    TakeoverResult,
+    finish,
+    gate_metrics,
+    prediction_metrics,
+    reach_metrics,
+    reflex_stop,
+    run_in_world,
+)
 from .setup import prepare
 from .teleop import HandDrag, ReleaseDetector
 
@@ -105,10 +113,7 @@ def _run(setup, world, lib, metrics, wall0) -> TakeoverResult:
     plan = plan_takeover(world, predict, prompt_arr, sc)
     world.hold(plan.commit_at - world.t, "auto")       # the arm holds while the computer thinks
     if plan.prediction is not None:
-        metrics.update(plan.extra, predict_ms=plan.predict_ms, plan_ms=plan.plan_ms,
-                       prediction_stop_reason=str(plan.prediction.stop_reason),
-                       prediction_samples=int(len(plan.prediction.positions)),
-                       **gate_metrics(plan.continuation))
+        metrics.update(plan.extra, **prediction_metrics(plan), **gate_metrics(plan.continuation))
     if not plan.executable:
         world.hold(sc["hold_time"], "auto")
         reason = f"released: {plan.reason}"

@@ -17,7 +17,15 @@ from .continuation import execute, plan_takeover
 from .link import Channel, Watchdog
 from .outcome import Stop
 from .reference import PathReference
-from .report import TakeoverResult, finish, gate_metrics, reach_metrics, reflex_stop, run_in_world
+from .report import (
+    TakeoverResult,
+    finish,
+    gate_metrics,
+    prediction_metrics,
+    reach_metrics,
+    reflex_stop,
+    run_in_world,
+)
 from .setup import prepare
 from .teleop import TeleOperator
 
@@ -177,10 +185,7 @@ def _run(setup, world, gp, metrics, wall0) -> TakeoverResult:
     if cut is not None and plan.t_fire >= cut:
         metrics["watchdog_delay_ms"] = (plan.t_fire - cut) * 1e3
     if plan.prediction is not None:
-        metrics.update(prediction_stop_reason=str(plan.prediction.stop_reason),
-                       prediction_samples=int(len(plan.prediction.positions)),
-                       predict_ms=plan.predict_ms, plan_ms=plan.plan_ms,
-                       **gate_metrics(plan.continuation), **plan.extra)
+        metrics.update(**prediction_metrics(plan), **gate_metrics(plan.continuation), **plan.extra)
     if not committed:
         if cmd is None:
             reason = (f"link dead from the start: no packet in {dog.connect_timeout:g} s; "

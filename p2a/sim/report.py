@@ -11,7 +11,8 @@ import numpy as np
 from .outcome import Stop, ink_coverage, judge, takeover_index
 from .whiteboard import Ink, Whiteboard, distance_to_polyline
 
-__all__ = ["TakeoverResult", "finish", "reflex_stop", "reach_metrics", "gate_metrics"]
+__all__ = ["TakeoverResult", "finish", "reflex_stop", "reach_metrics", "gate_metrics",
+           "prediction_metrics"]
 
 
 @dataclass
@@ -64,6 +65,19 @@ def gate_metrics(cont) -> dict:
     return dict(gated_steps=cont.slowed + cut, gate_slowed=cont.slowed, gate_cut=cut,
                 gate_reason=g.reason, tube_fraction_max=float(np.max(g.fraction)),
                 tube_fraction_first=float(g.fraction[0]))
+
+
+def prediction_metrics(plan) -> dict:
+    """What the model said at the takeover, JSON-ready: its stop, length and timing, and what
+    its tube was read from (the alignment misfit and the calibration)."""
+    pred = plan.prediction
+    out = dict(prediction_stop_reason=str(pred.stop_reason),
+               prediction_samples=int(len(pred.positions)),
+               predict_ms=plan.predict_ms, plan_ms=plan.plan_ms)
+    if pred.tube_inputs is not None and pred.calibration is not None:
+        out.update(alignment_misfit=float(pred.tube_inputs.misfit),
+                   tube_calibration=pred.calibration.name)
+    return out
 
 
 def _base_metrics(world, wall_total: float) -> dict:

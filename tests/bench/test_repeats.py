@@ -1,0 +1,26 @@
+import numpy as np
+
+from p2a.bench.repeats import repeat_cases
+from p2a.geometry import path_length
+
+
+def test_repeat_cases_are_moved_jittered_prefixes_of_the_demo_itself():
+    t = np.linspace(0, 3, 120)
+    demo = np.c_[t, np.sin(t)] * 0.05
+    cases = repeat_cases([("wave", demo)], fractions=[0.3, 0.6], jitter_steps=[0.0, 0.5], seed=3)
+    assert len(cases) == 4
+    clean = [c for c in cases if c.jitter == 0.0]
+    for c in clean:
+        assert np.allclose(np.vstack([c.prompt, c.truth]), c.target)
+        assert c.reference_demo is demo or np.array_equal(c.reference_demo, demo)
+        # the target is the demo under one similarity: distances scale by one factor
+        ratio = path_length(c.target) / path_length(demo)
+        assert np.isclose(ratio, c.scale)
+    noisy = [c for c in cases if c.jitter > 0]
+    step = path_length(noisy[0].target) / (len(demo) - 1)
+    assert np.isclose(noisy[0].jitter, 0.5 * step)
+    dev = np.linalg.norm(noisy[0].prompt - noisy[0].target[:len(noisy[0].prompt)], axis=1)
+    assert 0.2 * step < np.median(dev) < 2 * step
+    # the same seed gives the same cases
+    again = repeat_cases([("wave", demo)], fractions=[0.3], jitter_steps=[0.5], seed=3)[0]
+    assert np.array_equal(again.prompt, [c for c in cases if c.fraction == 0.3 and c.jitter > 0][0].prompt)

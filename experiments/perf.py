@@ -8,7 +8,7 @@
     100-sample prompt, against a naive rollout (GPyTorch call per step) of the same length;
 (c) fit time for 200- and 1000-sample demos, as configured (hyperparameters by MAP) and fixed;
 (d) the controller: one 1 kHz step (controller + physics) vs a bare physics step;
-(e) memory per skill in a library (resident-set growth and the arrays a skill holds).
+(e) memory per skill in a library (traced heap growth and the arrays a skill holds).
 All numbers are medians over ``repeats``; ratios come from the same run.
 """
 
@@ -53,15 +53,20 @@ def demo_of_length(i: int, n: int, rng) -> np.ndarray:
 
 
 class NaiveStep:
-    """The fast path's interface, answered by one GPyTorch posterior call per step."""
+    """The fast path's interface, answered by one GPyTorch posterior call (mean and variance,
+    as a plain rollout would make) per step."""
 
-    def __init__(self, gp):
-        self.gp = gp
+    def __init__(self, gp, fast):
+        self.gp, self.fast = gp, fast
 
     def predict_one(self, x):
         mean, var = self.gp.predict_gpytorch(x[None, :])
         # back to the GP's standardised units, which the rollout expects
         return (mean[0] - self.gp.y_mean) / self.gp.y_scale, var[0] / self.gp.y_scale ** 2
+
+    def mean_one_nearest(self, x):
+        mean, _ = self.predict_one(x)
+        return mean, self.fast.mean_one_nearest(x)[1]   # the stopping rule's phase: cheap
 
 
 def love_step(gp, x):
@@ -76,7 +81,7 @@ def love_step(gp, x):
 
 def naive_predict(model: GeoGP, prompt, max_steps: int):
     fast = model.gp.predictor
-    model.gp.predictor = _Swap(fast, NaiveStep(model.gp))
+    model.gp.predictor = _Swap(fast, NaiveStep(model.gp, fast))
     try:
         return model.predict(prompt, max_steps=max_steps, stop=False)
     finally:
@@ -84,18 +89,14 @@ def naive_predict(model: GeoGP, prompt, max_steps: int):
 
 
 class _Swap:
-    """Keeps the fast predictor's attributes but answers predict_one the naive way."""
+    """Keeps the fast predictor's attributes but answers the per-step calls the naive way."""
 
     def __init__(self, fast, naive):
         self._fast, self.predict_one = fast, naive.predict_one
+        self.mean_one_nearest = naive.mean_one_nearest
 
     def __getattr__(self, name):
         return getattr(self._fast, name)
-
-
-def rss_bytes() -> int:
-    with open("/proc/self/statm") as f:
-        return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
 
 
 def skill_array_bytes(model: GeoGP) -> int:
@@ -110,7 +111,7 @@ def bench_step(cfg, model_cfg, rng):
     demo = demo_of_length(0, cfg.step.demo_length, rng)
     model = GeoGP(model_cfg).fit(demo)
     x = rng.random(model.gp.X.shape[1])
-    naive = NaiveStep(model.gp)
+    naive = NaiveStep(model.gp, model.gp.predictor)
     t_naive = median_time(lambda: naive.predict_one(x), cfg.repeats, cfg.step.calls // 10)
     t_love = median_time(lambda: love_step(model.gp, x), cfg.repeats, cfg.step.calls // 10)
     t_fast = median_time(lambda: model.gp.predictor.predict_one(x), cfg.repeats, cfg.step.calls)
@@ -162,15 +163,25 @@ def bench_fit(cfg, model_cfg, rng):
 
 
 def bench_memory(cfg, model_cfg, rng):
+    """Heap growth per skill added to a library, traced by tracemalloc (NumPy arrays and
+    Python objects; the resident set size moves by whole arenas and can even shrink), beside
+    the bytes of the arrays and tensors a skill holds."""
+    import gc
+    import tracemalloc
+
     c = cfg.latency
     demos = [demo_of_length(i, c.demo_length, rng) for i in range(c.skills)]
     lib = SkillLibrary(model=model_cfg)
     lib.add("warm-up", demos[0])
-    before = rss_bytes()
+    gc.collect()
+    tracemalloc.start()
+    before = tracemalloc.get_traced_memory()[0]
     for i, d in enumerate(demos):
         lib.add(f"skill{i}", d)
-    grown = rss_bytes() - before
-    return {"skills": c.skills, "rss_per_skill_kib": grown / c.skills / 1024,
+    gc.collect()
+    grown = tracemalloc.get_traced_memory()[0] - before
+    tracemalloc.stop()
+    return {"skills": c.skills, "heap_per_skill_kib": grown / c.skills / 1024,
             "arrays_per_skill_kib": skill_array_bytes(lib["skill0"]) / 1024}
 
 
@@ -205,7 +216,7 @@ def markdown(results: dict) -> str:
                      f"bare physics step {d['physics_step_us']:.0f} µs); real-time factor "
                      f"{d['real_time_factor']:.1f} |")
     m = results["memory"]
-    lines.append(f"| (e) memory per skill | {m['rss_per_skill_kib']:.0f} KiB resident "
+    lines.append(f"| (e) memory per skill | {m['heap_per_skill_kib']:.0f} KiB traced heap "
                  f"({m['arrays_per_skill_kib']:.0f} KiB of arrays) |")
     return "\n".join(lines)
 

@@ -12,6 +12,7 @@ with GPyTorch's posterior to 1e-9 in float64 (tests/test_gp.py).
 
 from __future__ import annotations
 
+import contextlib
 import copy
 from dataclasses import dataclass
 
@@ -123,6 +124,25 @@ class TrainSettings:
             except TypeError as exc:
                 raise ValueError(f"bad train settings: {exc}") from None
         raise ValueError(f"train must be a bool or a dict, got {spec!r}")
+
+
+# Below this many training points the likelihood's tensors are so small that torch's
+# intra-op threads cost more than they give: a 190-point fit takes 88 ms on one thread and
+# 170 ms on two (2-core CPU); at 400 points two threads are 20 % faster.
+SINGLE_THREAD_BELOW = 300
+
+
+@contextlib.contextmanager
+def _torch_threads(n: int):
+    """Run the block with ``n`` torch intra-op threads, then restore the previous count."""
+    before = torch.get_num_threads()
+    if n != before:
+        torch.set_num_threads(n)
+    try:
+        yield
+    finally:
+        if n != before:
+            torch.set_num_threads(before)
 
 
 def _blocks(n: int, size: int | None, count: int = 4) -> np.ndarray:
@@ -384,7 +404,8 @@ class GPModelSet:
         likelihood.train()
         mll = gpytorch.mlls.ExactMarginalLogLikelihood(likelihood, sub)
         params = list(sub.parameters())  # likelihood is a submodule of the ExactGP
-        with gpytorch.settings.max_cholesky_size(10**6):
+        threads = 1 if len(idx) < SINGLE_THREAD_BELOW else torch.get_num_threads()
+        with gpytorch.settings.max_cholesky_size(10**6), _torch_threads(threads):
             if s.optimizer == "adam":
                 opt = torch.optim.Adam(params, lr=s.lr)
                 for _ in range(s.iterations):

@@ -13,6 +13,7 @@ calibrate:                   # the dev half: what the calibration is fitted on
 repeats:                     # <name>_repeat: each demo moved as its own prompt (p2a.bench.repeats)
   fractions: [0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.6]
   jitter_steps: [0.0, 0.1, 0.25]   # i.i.d. noise, × the demo's mean sample spacing
+  warps: [0.0, 0.005, 0.01, 0.02]   # smooth displacement along the curve, largest offset × bbox diagonal
   skip_kinds: [long]         # the corpus's 1000-sample demos: slow, and no different here
 evaluate:                    # the test half, the issue's protocol
   fractions: [0.3, 0.5]

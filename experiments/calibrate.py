@@ -10,12 +10,13 @@ ways and sharpness on the test half (random similarity, 0.5 mm jitter, f = 0.3 a
 
 A second population: the demonstrator repeating their own skill, as the takeover's operator
 does (:mod:`p2a.bench.repeats`: each dev demo — LASA references and the corpus — moved as its
-own prompt, jittered). Another person's prompt can match the demo as closely as a repeat does
-and still go elsewhere (on the LASA dev half some match to a misfit below 7e-4, as closely as
-the passive takeover's prompt at 5e-4, and then leave the shape), so no prompt statistic tells
-the two apart: which population a tube is for is a choice. Methods with ``repeat: true`` also
-get ``<name>_repeat``, fitted on dev repeats and measured on test repeats. Writes calibration
-JSONs, ``tube.json`` (the numbers) and the reliability / sharpness figures into the run dir.
+own prompt, smoothly warped by up to a few % of its size, jittered). Another person's prompt
+can match the demo as closely as a repeat does and still go elsewhere (on the LASA dev half
+some match to a misfit below 7e-4, as closely as the passive takeover's prompt at 5e-4, and
+then leave the shape), so no prompt statistic tells the two apart: which population a tube
+is for is a choice. Methods with ``repeat: true`` also get ``<name>_repeat``, fitted on dev
+repeats and measured on test repeats. Writes calibration JSONs, ``tube.json`` (the numbers)
+and the reliability / sharpness figures into the run dir.
 """
 
 from __future__ import annotations
@@ -123,7 +124,7 @@ def repeats(cfg, half: str):
     demos += [(f"corpus/{s.name}", s.points) for s in corpus(half=half)
               if s.kind not in node.skip_kinds]
     return repeat_cases(demos, list(node.fractions), list(node.jitter_steps),
-                        seed=int(cfg.seed), half=half)
+                        seed=int(cfg.seed), half=half, warps=list(node.warps))
 
 
 def run(cfg: DictConfig, out: Path) -> dict:

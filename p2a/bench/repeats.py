@@ -4,8 +4,12 @@ In the takeover the operator teleoperates a moved, turned and scaled copy of the
 shape, so the prompt repeats the demonstration up to sensor noise. The cross-person cases of
 :mod:`p2a.bench.cases` never do. These cases calibrate the tube's low-misfit regime
 (:mod:`p2a.uncertainty`): each demonstration is moved by a random similarity (rotation,
-log-uniform scale 0.5–2, shift ±0.2 m), cut at each fraction of its arc length, and jittered
-by i.i.d. Gaussian noise of ``jitter_steps`` × its mean sample spacing.
+log-uniform scale 0.5–2, shift ±0.2 m), optionally warped — no one repeats a motion exactly:
+a smooth random displacement along the curve, three sine harmonics per axis of arc length
+with random phases, whose largest offset is ``warps`` × the demo's bounding-box diagonal —
+cut at each fraction of its arc length, and jittered by i.i.d. Gaussian noise of
+``jitter_steps`` × its mean sample spacing. The truth is the warped continuation: what this
+repeat went on to draw.
 
     >>> from p2a.corpus import corpus
     >>> cases = repeat_cases([(s.name, s.points) for s in corpus(kinds="short")[:1]], [0.5], [0.0])
@@ -21,32 +25,48 @@ import zlib
 import numpy as np
 
 from p2a.bench.cases import Case, cut_index
-from p2a.geometry import Similarity, path_length
+from p2a.geometry import Similarity, arc_length, path_length
+
+
+def _warp(points: np.ndarray, amplitude: float, rng: np.random.Generator) -> np.ndarray:
+    """``points`` displaced smoothly along their arc length; the largest offset is
+    ``amplitude`` (points' units)."""
+    if amplitude <= 0:
+        return points
+    s = arc_length(points)
+    u = s / max(s[-1], 1e-300)
+    field = np.zeros_like(points)
+    for k in (1, 2, 3):
+        phase = rng.uniform(0, 2 * np.pi, 2)
+        field += rng.normal(size=2) / k * np.sin(2 * np.pi * k * u[:, None] + phase)
+    return points + amplitude * field / max(np.abs(field).max(), 1e-300)
 
 
 def repeat_cases(demos, fractions, jitter_steps, seed: int = 0, half: str = "dev",
-                 min_prompt: int = 12) -> list[Case]:
-    """One :class:`~p2a.bench.cases.Case` per (demo, fraction, jitter) for ``demos``, a list
-    of ``(name, points (T, 2))``; the reference demo is the demo itself."""
+                 min_prompt: int = 12, warps=(0.0,)) -> list[Case]:
+    """One :class:`~p2a.bench.cases.Case` per (demo, warp, fraction, jitter) for ``demos``, a
+    list of ``(name, points (T, 2))``; the reference demo is the demo itself."""
     cases = []
     for name, demo in demos:
         demo = np.asarray(demo, float)
         rng = np.random.default_rng([seed, zlib.crc32(f"repeat/{name}".encode())])
         T = Similarity(float(np.exp(rng.uniform(np.log(0.5), np.log(2.0)))),
                        float(rng.uniform(-np.pi, np.pi)), rng.uniform(-0.2, 0.2, 2))
-        target = T.apply(demo)
-        step = path_length(target) / max(len(target) - 1, 1)
-        unit_noise = rng.standard_normal(target.shape)
-        for f in fractions:
-            k = cut_index(target, float(f), min_prompt)
-            for j in jitter_steps:
-                cases.append(Case(
-                    case_id=f"{name}/repeat/f{float(f):g}/j{float(j):g}", shape=name, half=half,
-                    reference=0, demo=0, fraction=float(f), jitter=float(j) * step,
-                    scale=T.scale, angle=T.angle, translation=(float(T.translation[0]),
-                                                               float(T.translation[1])),
-                    prompt=target[:k] + float(j) * step * unit_noise[:k],
-                    truth=target[k:].copy(), target=target, reference_demo=demo))
+        diag = float(np.linalg.norm(np.ptp(demo, axis=0)))
+        for w in warps:
+            target = T.apply(_warp(demo, float(w) * diag, rng))
+            step = path_length(target) / max(len(target) - 1, 1)
+            unit_noise = rng.standard_normal(target.shape)
+            for f in fractions:
+                k = cut_index(target, float(f), min_prompt)
+                for j in jitter_steps:
+                    cases.append(Case(
+                        case_id=f"{name}/repeat/w{float(w):g}/f{float(f):g}/j{float(j):g}",
+                        shape=name, half=half, reference=0, demo=0, fraction=float(f),
+                        jitter=float(j) * step, scale=T.scale, angle=T.angle,
+                        translation=(float(T.translation[0]), float(T.translation[1])),
+                        prompt=target[:k] + float(j) * step * unit_noise[:k],
+                        truth=target[k:].copy(), target=target, reference_demo=demo))
     return cases
 
 

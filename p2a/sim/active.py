@@ -15,6 +15,7 @@ from .report import (
     TakeoverResult,
     finish,
     gate_metrics,
+    on_grid_ms,
     prediction_metrics,
     reach_metrics,
     reflex_stop,
@@ -122,7 +123,7 @@ def _run(setup, world, lib, metrics, wall0) -> TakeoverResult:
         return finish(setup, world, metrics, Stop("held", reason), stop_reason, wall0,
                       prompt_arr, takeover_at=world.desired[:2], progress=progress)
     cont = plan.continuation
-    metrics.update(takeover_latency_ms=(world.t - plan.t_fire) * 1e3,
+    metrics.update(takeover_latency_ms=on_grid_ms(world, world.t - plan.t_fire),
                    executed_samples=cont.samples, reach=reach_metrics(cont))
     metrics["tracking_rms_mm"] = execute(world, cont, sc)
     stop = reflex_stop(world) if world.stopped else Stop("held" if cont.partial else "done",

@@ -21,6 +21,7 @@ from .report import (
     TakeoverResult,
     finish,
     gate_metrics,
+    on_grid_ms,
     prediction_metrics,
     reach_metrics,
     reflex_stop,
@@ -199,7 +200,7 @@ def _run(setup, world, gp, metrics, wall0) -> TakeoverResult:
 
     cont = plan.continuation
     metrics.update(takeover_true=cut is not None and plan.t_fire >= cut,
-                   takeover_latency_ms=(world.t - plan.t_fire) * 1e3,
+                   takeover_latency_ms=on_grid_ms(world, world.t - plan.t_fire),
                    executed_samples=cont.samples, reach=reach_metrics(cont))
     metrics["tracking_rms_mm"] = execute(world, cont, sc)
     metrics["packets_after_takeover"] = sum(p.valid for p in ch.receive(world.t))

@@ -12,7 +12,7 @@ from .outcome import Stop, ink_coverage, judge, takeover_index
 from .whiteboard import Ink, Whiteboard, distance_to_polyline
 
 __all__ = ["TakeoverResult", "finish", "reflex_stop", "reach_metrics", "gate_metrics",
-           "prediction_metrics"]
+           "prediction_metrics", "on_grid_ms"]
 
 
 @dataclass
@@ -65,6 +65,12 @@ def gate_metrics(cont) -> dict:
     return dict(gated_steps=cont.slowed + cut, gate_slowed=cont.slowed, gate_cut=cut,
                 gate_reason=g.reason, tube_fraction_max=float(np.max(g.fraction)),
                 tube_fraction_first=float(g.fraction[0]))
+
+
+def on_grid_ms(world, seconds: float) -> float:
+    """A sim-time span in ms, rounded to the world's step: sums of 1 ms steps drift by
+    ulps, and a 50 ms latency must not read as 50.000000001 > 50."""
+    return round(seconds / world.dt) * (world.dt * 1e3)
 
 
 def prediction_metrics(plan) -> dict:

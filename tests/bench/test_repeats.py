@@ -24,3 +24,18 @@ def test_repeat_cases_are_moved_jittered_prefixes_of_the_demo_itself():
     # the same seed gives the same cases
     again = repeat_cases([("wave", demo)], fractions=[0.3], jitter_steps=[0.5], seed=3)[0]
     assert np.array_equal(again.prompt, [c for c in cases if c.fraction == 0.3 and c.jitter > 0][0].prompt)
+
+
+def test_warped_repeats_bend_the_whole_demo_smoothly_by_the_asked_amount():
+    t = np.linspace(0, 3, 150)
+    demo = np.c_[t, np.sin(2 * t)] * 0.05
+    diag = np.linalg.norm(np.ptp(demo, axis=0))
+    flat, warped = repeat_cases([("wave", demo)], [0.5], [0.0], seed=1, warps=[0.0, 0.02])
+    assert flat.case_id.endswith("w0/f0.5/j0") and "/w0.02/" in warped.case_id
+    offset = np.linalg.norm(warped.target - flat.target, axis=1) / flat.scale
+    # the largest offset per axis is the amplitude, so its norm lies within [A, √2·A]
+    assert 0.02 * diag * (1 - 1e-9) <= offset.max() <= np.sqrt(2) * 0.02 * diag
+    # smooth: the offset changes little from one sample to the next
+    assert np.max(np.abs(np.diff(offset))) < 0.1 * offset.max()
+    # the truth is the warped continuation
+    assert np.allclose(np.vstack([warped.prompt, warped.truth]), warped.target)

@@ -16,6 +16,11 @@ fit:                       # (c) fit time
 controller:                # (d) one 1 kHz control step vs a bare physics step
   enabled: true
   steps: 2000
+long:                      # (f) long demos: one exact GP up to exact_up_to, local experts for all
+  enabled: true
+  lengths: [1000, 2000, 5000, 10000, 20000]
+  exact_up_to: 4000
+  experts: {size: 400, overlap: 100}   # what GeoGP() uses above 1500 training windows
 model:                     # GeoGP settings used throughout (GeoGP(): the best preset)
   preset: default
 output: perf.json

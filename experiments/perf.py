@@ -9,6 +9,8 @@
 (c) fit time for 200- and 1000-sample demos, as configured (hyperparameters by MAP) and fixed;
 (d) the controller: one 1 kHz step (controller + physics) vs a bare physics step;
 (e) memory per skill in a library (traced heap growth and the arrays a skill holds).
+(f) long demonstrations: fit + predict time, peak memory and exact-prefix accuracy against
+the demo's length, one exact GP vs local experts (:mod:`p2a.experts`), with a plot.
 All numbers are medians over ``repeats``; ratios come from the same run.
 """
 
@@ -94,6 +96,12 @@ class _Swap:
     def __init__(self, fast, naive):
         self._fast, self.predict_one = fast, naive.predict_one
         self.mean_one_nearest = naive.mean_one_nearest
+
+    def stepper(self):
+        return self
+
+    def variance(self, inputs):
+        return self._fast.variance(inputs)
 
     def __getattr__(self, name):
         return getattr(self._fast, name)
@@ -185,6 +193,19 @@ def bench_memory(cfg, model_cfg, rng):
             "arrays_per_skill_kib": skill_array_bytes(lib["skill0"]) / 1024}
 
 
+def bench_long(cfg, model_cfg, out_dir: Path) -> list[dict]:
+    from p2a.bench.long_demo import long_demo_rows, plot_long_demo
+
+    c = cfg.long
+    experts = dict(OmegaConf.to_container(c.experts))
+    rows = long_demo_rows(lambda: GeoGP(model_cfg, local_experts=False),
+                          [n for n in c.lengths if n <= c.exact_up_to], "one exact GP")
+    rows += long_demo_rows(lambda: GeoGP(model_cfg, local_experts={**experts, "above": 1}),
+                           list(c.lengths), f"local experts ({experts['size']} windows)")
+    plot_long_demo(rows, out_dir / "long_demo.png")
+    return rows
+
+
 def bench_controller(cfg):
     try:
         from p2a.sim.timing import control_step_timings
@@ -215,6 +236,11 @@ def markdown(results: dict) -> str:
                      f"{d['control_step_us']:.0f} µs (law alone {d['control_law_us']:.0f} µs, "
                      f"bare physics step {d['physics_step_us']:.0f} µs); real-time factor "
                      f"{d['real_time_factor']:.1f} |")
+    for r in results.get("long", []):
+        lines.append(f"| (f) {r['demo_length']}-sample demo, {r['model']} | fit "
+                     f"{r['fit_s']:.2f} s + predict {r['predict_s']:.2f} s, peak "
+                     f"{r['peak_traced_mib']:.0f} MiB traced, shape error "
+                     f"{100 * r['shape_error']:.2f} % ({r['steps']}/{r['horizon']} steps) |")
     m = results["memory"]
     lines.append(f"| (e) memory per skill | {m['heap_per_skill_kib']:.0f} KiB traced heap "
                  f"({m['arrays_per_skill_kib']:.0f} KiB of arrays) |")
@@ -239,6 +265,9 @@ def main(cfg: DictConfig) -> dict:
         log.info("(d) controller")
         results["controller"] = bench_controller(cfg)
     out_dir = Path(hydra.core.hydra_config.HydraConfig.get().runtime.output_dir)
+    if cfg.long.enabled:
+        log.info("(f) long demonstrations")
+        results["long"] = bench_long(cfg, model_cfg, out_dir)
     (out_dir / cfg.output).write_text(json.dumps(results, indent=2))
     table = markdown(results)
     (out_dir / "perf.md").write_text(table + "\n")

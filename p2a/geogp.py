@@ -23,7 +23,7 @@ from p2a import checkpoint
 from p2a.config import plain
 from p2a.features import FEATURE_KINDS, FeatureFrame, dataset, step_features
 from p2a.geometry import Similarity, arc_length, make_alignment, polar_features, start_heading
-from p2a.gp import GPModelSet, TrainSettings
+from p2a.gp import GPModelSet, TrainSettings, parse_local_experts
 from p2a.prediction import Prediction
 from p2a.uncertainty import TubeInputs, load_calibration
 from p2a.validation import as_trajectory, positive, positive_int, require_moving
@@ -59,13 +59,15 @@ PRESETS: dict[str, dict] = {
         "calibration": "default",         # tube calibration (p2a.uncertainty): name or dict
         # smooth a prompt whose sample noise exceeds threshold × its step (None: never)
         "denoise": {"threshold": 0.1, "window": 9, "order": 3},
+        # above this many training windows, local exact GPs along the demo (p2a.experts)
+        "local_experts": {"above": 1500, "size": 400, "overlap": 100},
     },
 }
 PRESETS["paper"] = {
     **PRESETS["default"],
     "ard": True, "train": False, "standardise_targets": False, "alignment": "paper",
     "renormalise": False, "retime": False, "stop_at_closest": False, "stop_phase": None,
-    "calibration": "paper", "denoise": None,
+    "calibration": "paper", "denoise": None, "local_experts": None,
 }
 
 _D = PRESETS["default"]
@@ -105,6 +107,7 @@ class GeoGPConfig:
     min_prompt: int | None = _default("min_prompt")
     calibration: Any = _default("calibration")
     denoise: Any = _default("denoise")
+    local_experts: Any = _default("local_experts")
 
     def __post_init__(self):
         self.window = positive_int(self.window, "window")
@@ -114,6 +117,7 @@ class GeoGPConfig:
         self.outputscale = positive(self.outputscale, "outputscale")
         self.noise = positive(self.noise, "noise")
         TrainSettings.parse(self.train)
+        parse_local_experts(self.local_experts)
         self.heading_samples = positive_int(self.heading_samples, "heading_samples")
         self.stop_tolerance = positive(self.stop_tolerance, "stop_tolerance")
         if self.stop_phase is not None and not 0.0 <= float(self.stop_phase) <= 1.0:
@@ -211,7 +215,7 @@ class GeoGP:
         xi = frame.encode(demo)
         X, Y = dataset(xi, c.window, c.features)
         gp = GPModelSet(c.kernel, c.lengthscale, c.outputscale, c.noise, c.train,
-                        c.standardise_targets, c.ard).fit(X, Y, raw_state=_gp_state)
+                        c.standardise_targets, c.ard, c.local_experts).fit(X, Y, raw_state=_gp_state)
         self.demo, self.frame, self.gp = demo, frame, gp
         return self
 
@@ -332,7 +336,8 @@ class GeoGP:
         y_scale, y_mean = gp.y_scale, gp.y_mean
         prev = hist[-1].copy()
         reason, h = "max_steps", 0
-        mean_one = gp.predictor.mean_one_nearest
+        stepper = gp.predictor.stepper()
+        mean_one = stepper.mean_one_nearest
         inputs = np.empty((max_steps, w * zeta.shape[1]))
         while h < max_steps:
             inputs[h] = zeta[n - w:n].ravel()
@@ -362,17 +367,17 @@ class GeoGP:
                     h -= 1
                 reason = "converged"
                 break
-        stds, pos_var = self._position_variance(inputs[:h], zeta[len(hist):len(hist) + h, 0],
-                                                scale_pos)
+        stds, pos_var = self._position_variance(stepper, inputs[:h],
+                                                zeta[len(hist):len(hist) + h, 0], scale_pos)
         return out[:h].copy(), stds, pos_var, reason
 
-    def _position_variance(self, inputs: np.ndarray, radii: np.ndarray, scale_pos: float):
+    def _position_variance(self, stepper, inputs: np.ndarray, radii: np.ndarray,
+                           scale_pos: float):
         """Per predicted sample: the features' predictive std (h, 3) and the position's
         variance (h,) in prompt units, σ_r² + r̃²·2(σ_c² + σ_s²) scaled (linearised decode)."""
         if len(inputs) == 0:
             return np.empty((0, 3)), np.empty(0)
-        _, var = self.gp.predictor.predict(inputs)
-        sd = np.sqrt(var) * self.gp.y_scale
+        sd = np.sqrt(stepper.variance(inputs)) * self.gp.y_scale
         pos_var = scale_pos ** 2 * (sd[:, 0] ** 2 + radii ** 2 * 2 * (sd[:, 1] ** 2 + sd[:, 2] ** 2))
         return sd, pos_var
 

@@ -145,6 +145,26 @@ def _torch_threads(n: int):
             torch.set_num_threads(before)
 
 
+def parse_local_experts(spec) -> dict | None:
+    """``local_experts``: None (always one exact GP) or ``{above, size, overlap}``: above
+    ``above`` training windows, exact GPs on overlapping runs (:mod:`p2a.experts`)."""
+    spec = plain(spec)
+    if spec in (None, False):
+        return None
+    if not isinstance(spec, dict):
+        raise ValueError(f"local_experts must be None or a mapping with above/size/overlap, "
+                         f"got {spec!r}")
+    unknown = sorted(set(spec) - {"above", "size", "overlap"})
+    if unknown:
+        raise ValueError(f"unknown local_experts keys {unknown}; known: above, size, overlap")
+    out = {"above": positive_int(spec.get("above", 1500), "local_experts.above"),
+           "size": positive_int(spec.get("size", 400), "local_experts.size", minimum=4),
+           "overlap": positive_int(spec.get("overlap", 100), "local_experts.overlap")}
+    if out["overlap"] >= out["size"] // 2:
+        raise ValueError(f"local_experts.overlap must be below half its size, got {out}")
+    return out
+
+
 def _blocks(n: int, size: int | None, count: int = 4) -> np.ndarray:
     """Indices of ``count`` evenly spread runs of consecutive points, ``size`` in all (all
     ``n`` if fewer). Runs, not a stride: a strided subset of a demonstration's windows is
@@ -271,6 +291,15 @@ class CachedPredictor:
             var[cols] = pv[gi]
         return mean, var, nearest
 
+    def stepper(self) -> CachedPredictor:
+        """A rollout's view (see :class:`p2a.experts.ExpertStepper`): this predictor holds no
+        per-rollout state, so it is its own."""
+        return self
+
+    def variance(self, inputs) -> np.ndarray:
+        """Latent variances (n, m) of a rollout's inputs (n, D), all at once."""
+        return self.predict(inputs)[1]
+
     def mean_one_nearest(self, x) -> tuple[np.ndarray, int]:
         """The posterior mean (m,) at one input ``x`` (D,) and the nearest training input's
         index, without the variance: a rollout step, whose variances are then computed for
@@ -307,8 +336,10 @@ class GPModelSet:
     """
 
     def __init__(self, kernel="rbf", lengthscale: float = 1.0, outputscale: float = 1.0,
-                 noise: float = 0.01, train=None, standardise: bool = False, ard: bool = True):
+                 noise: float = 0.01, train=None, standardise: bool = False, ard: bool = True,
+                 local_experts=None):
         self.kernel_spec = plain(kernel)
+        self.local_experts = parse_local_experts(local_experts)
         self.ard = bool(ard)
         self.lengthscale = positive(lengthscale, "lengthscale")
         self.outputscale = positive(outputscale, "outputscale")
@@ -448,6 +479,12 @@ class GPModelSet:
 
             kind = ("module", kernel_fn)
         ls = np.broadcast_to(hp.get("lengthscale", np.ones((m, 1))), (m, self.X.shape[1]))
+        ex = self.local_experts
+        if ex is not None and len(self.X) > ex["above"]:
+            from p2a.experts import LocalExperts
+
+            return LocalExperts(self.X, self.Yn, ls, hp["outputscale"], hp["noise"], kind,
+                                ex["size"], ex["overlap"])
         return CachedPredictor(self.X, self.Yn, ls, hp["outputscale"], hp["noise"], kind)
 
     # ------------------------------------------------------------------ hyperparameters

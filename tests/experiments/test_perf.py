@@ -13,7 +13,8 @@ ROOT = Path(__file__).resolve().parents[2]
 def test_perf_small_run_writes_json(tmp_path):
     out = tmp_path / "perf"
     args = [f"hydra.run.dir={out}", "repeats=2", "step.calls=20", "latency.skills=4",
-            "fit.lengths=[120]", "controller.steps=200"]
+            "fit.lengths=[120]", "controller.steps=200", "long.lengths=[700]",
+            "long.exact_up_to=700", "long.experts.size=300"]
     env = dict(os.environ, MPLBACKEND="Agg")
     proc = subprocess.run([sys.executable, "-m", "experiments.perf", *args], cwd=ROOT, env=env,
                           capture_output=True, text=True, timeout=300)
@@ -26,3 +27,8 @@ def test_perf_small_run_writes_json(tmp_path):
     assert res["fit"][0]["demo_length"] == 120 and res["fit"][0]["fit_fixed_s"] > 0
     assert res["memory"]["arrays_per_skill_kib"] > 0
     assert "(a) one step" in (out / "perf.md").read_text()
+    exact, local = res["long"]
+    assert exact["model"] == "one exact GP" and local["model"].startswith("local experts")
+    for r in (exact, local):
+        assert r["demo_length"] == 700 and r["peak_traced_mib"] > 0 and r["shape_error"] < 0.02
+    assert (out / "long_demo.png").stat().st_size > 0

@@ -21,6 +21,10 @@ long:                      # (f) long demos: one exact GP up to exact_up_to, loc
   lengths: [1000, 2000, 5000, 10000, 20000]
   exact_up_to: 4000
   experts: {size: 400, overlap: 100}   # what GeoGP() uses above 1500 training windows
+library:                   # (g) 26 LASA skills among distractors, grown through these sizes
+  enabled: true
+  sizes: [30, 100, 300, 1000]
+  prompts_per_shape: 2       # other people's half prompts per LASA shape
 model:                     # GeoGP settings used throughout (GeoGP(): the best preset)
   preset: default
 output: perf.json

@@ -11,6 +11,9 @@
 (e) memory per skill in a library (traced heap growth and the arrays a skill holds).
 (f) long demonstrations: fit + predict time, peak memory and exact-prefix accuracy against
 the demo's length, one exact GP vs local experts (:mod:`p2a.experts`), with a plot.
+(g) library size: classify + complete time, top-1 and adding a skill, for libraries of the 26
+single-shape LASA skills among distractor skills (:mod:`p2a.bench.distractors`), other
+people's half prompts, with a plot.
 All numbers are medians over ``repeats``; ratios come from the same run.
 """
 
@@ -206,6 +209,69 @@ def bench_long(cfg, model_cfg, out_dir: Path) -> list[dict]:
     return rows
 
 
+def bench_library(cfg, model_cfg, out_dir: Path) -> list[dict]:
+    """(g): one library grown through ``sizes``: the 26 single-shape LASA skills, then
+    distractors; at each size, every prompt is classified and completed."""
+    from p2a.bench import lasa
+    from p2a.bench.cases import make_cases, skill_library_demos
+    from p2a.bench.distractors import distractors
+
+    c = cfg.library
+    single = [n for n in lasa.shape_names() if not n.startswith(lasa.MIXED_PREFIX)]
+    demos = skill_library_demos()
+    cases = make_cases(single, fractions=[0.5], jitter=[0.0], seed=int(cfg.seed),
+                       max_targets=c.prompts_per_shape)
+    lib = SkillLibrary(model=model_cfg)
+    for n in single:
+        lib.add(n, demos[n])
+    extra = iter(distractors(max(c.sizes) - len(single), seed=int(cfg.seed)))
+    rows = []
+    for size in sorted(set([len(single), *c.sizes])):
+        add_times = []
+        while len(lib) < size:
+            name, d = next(extra)
+            t0 = time.perf_counter()
+            lib.add(name, d)
+            add_times.append(time.perf_counter() - t0)
+        times, right = [], 0
+        for case in cases:
+            t0 = time.perf_counter()
+            skill, _ = lib.complete(case.prompt)
+            times.append(time.perf_counter() - t0)
+            right += skill == case.shape
+        rows.append({"skills": len(lib), "prompts": len(cases), "top1": right / len(cases),
+                     "complete_ms": float(np.median(times) * 1e3),
+                     "add_skill_s": float(np.median(add_times)) if add_times else None,
+                     "indexed": len(lib) > lib.index_settings["above"]})
+        log.info("library of %d: top-1 %.3f, classify + complete %.1f ms", len(lib),
+                 rows[-1]["top1"], rows[-1]["complete_ms"])
+    _plot_library(rows, out_dir / "library_size.png")
+    return rows
+
+
+def _plot_library(rows, path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    n = [r["skills"] for r in rows]
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.5))
+    axes[0].plot(n, [r["complete_ms"] for r in rows], "o-")
+    axes[0].axhline(50, color="k", ls=":", lw=1, label="one 20 Hz sample")
+    axes[0].set(xscale="log", xlabel="skills in the library", ylabel="classify + complete (ms)",
+                title="Time")
+    axes[0].legend(fontsize=8)
+    axes[1].plot(n, [r["top1"] for r in rows], "o-")
+    axes[1].set(xscale="log", xlabel="skills in the library (26 LASA + distractors)",
+                ylabel="top-1, other people's half prompts", ylim=(0, 1), title="Accuracy")
+    for ax in axes:
+        ax.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def bench_controller(cfg):
     try:
         from p2a.sim.timing import control_step_timings
@@ -241,6 +307,11 @@ def markdown(results: dict) -> str:
                      f"{r['fit_s']:.2f} s + predict {r['predict_s']:.2f} s, peak "
                      f"{r['peak_traced_mib']:.0f} MiB traced, shape error "
                      f"{100 * r['shape_error']:.2f} % ({r['steps']}/{r['horizon']} steps) |")
+    for r in results.get("library", []):
+        add = "" if r["add_skill_s"] is None else f", adding a skill {r['add_skill_s'] * 1e3:.0f} ms"
+        lines.append(f"| (g) library of {r['skills']} skills{' (indexed)' if r['indexed'] else ''}"
+                     f" | classify + complete {r['complete_ms']:.1f} ms, top-1 {r['top1']:.3f} "
+                     f"on {r['prompts']} prompts{add} |")
     m = results["memory"]
     lines.append(f"| (e) memory per skill | {m['heap_per_skill_kib']:.0f} KiB traced heap "
                  f"({m['arrays_per_skill_kib']:.0f} KiB of arrays) |")
@@ -268,6 +339,9 @@ def main(cfg: DictConfig) -> dict:
     if cfg.long.enabled:
         log.info("(f) long demonstrations")
         results["long"] = bench_long(cfg, model_cfg, out_dir)
+    if cfg.library.enabled:
+        log.info("(g) library size")
+        results["library"] = bench_library(cfg, model_cfg, out_dir)
     (out_dir / cfg.output).write_text(json.dumps(results, indent=2))
     table = markdown(results)
     (out_dir / "perf.md").write_text(table + "\n")

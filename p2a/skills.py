@@ -6,6 +6,11 @@ by the alignment found; here it is made scale-free — the mean distance of corr
 divided by the prompt's path length — so a prompt drawn twice as large scores the same.
 ``probabilities`` are a softmax over −e_i/τ; ``ambiguous`` is set when the best two scores
 are closer than ``ambiguity_margin`` (a short, still featureless prompt fits many skills).
+
+A library of more than ``index["above"]`` skills first asks its signature index
+(:class:`p2a.skill_index.SignatureIndex`) for the ``index["candidates"]`` skills whose
+prefixes fit the prompt best, and aligns only those; ``scores`` and ``probabilities`` then
+hold those candidates.
 """
 
 from __future__ import annotations
@@ -18,7 +23,8 @@ from p2a import checkpoint
 from p2a.config import plain
 from p2a.geogp import GeoGP, config_from
 from p2a.prediction import Prediction
-from p2a.validation import positive
+from p2a.skill_index import SignatureIndex
+from p2a.validation import positive, positive_int
 
 
 @dataclass
@@ -47,12 +53,15 @@ class SkillLibrary:
     ('s', 2)
     """
 
-    def __init__(self, model=None, temperature: float = 0.005, ambiguity_margin: float = 0.003):
+    def __init__(self, model=None, temperature: float = 0.005, ambiguity_margin: float = 0.003,
+                 index=None):
         model = plain(model)
         self.model_config = config_from("default" if model is None else model)
         self.temperature = positive(temperature, "temperature")
         self.ambiguity_margin = positive(ambiguity_margin, "ambiguity_margin")
+        self.index_settings = _index_settings(index)
         self._skills: dict[str, GeoGP] = {}
+        self._index = SignatureIndex(self.index_settings["points"], self.index_settings["prefixes"])
 
     @classmethod
     def from_config(cls, cfg) -> SkillLibrary:
@@ -60,7 +69,7 @@ class SkillLibrary:
         cfg = plain(cfg) or {}
         if not isinstance(cfg, dict):
             raise ValueError(f"SkillLibrary config must be a mapping, got {type(cfg).__name__}")
-        unknown = sorted(set(cfg) - {"model", "temperature", "ambiguity_margin", "_target_"})
+        unknown = sorted(set(cfg) - {"model", "temperature", "ambiguity_margin", "index", "_target_"})
         if unknown:
             raise ValueError(f"unknown SkillLibrary settings {unknown}")
         return cls(**{k: v for k, v in cfg.items() if k != "_target_"})
@@ -90,11 +99,15 @@ class SkillLibrary:
             raise ValueError(f"skill name must be a non-empty string, got {name!r}")
         if name in self._skills and not replace:
             raise ValueError(f"skill {name!r} already exists (pass replace=True to refit it)")
-        self._skills[name] = GeoGP(self.model_config).fit(demo)
+        model = GeoGP(self.model_config).fit(demo)
+        signatures = self._index.signatures_of(model.demo)   # both built before anything changes
+        self._skills[name] = model
+        self._index.add(name, model.demo, signatures)
 
     def remove(self, name: str) -> None:
         self._check_known(name)
         del self._skills[name]
+        self._index.remove(name)
 
     def rename(self, old: str, new: str) -> None:
         self._check_known(old)
@@ -103,19 +116,23 @@ class SkillLibrary:
         if new in self._skills and new != old:
             raise ValueError(f"skill {new!r} already exists")
         self._skills = {(new if k == old else k): v for k, v in self._skills.items()}
+        self._index.rename(old, new)
 
     # ------------------------------------------------------------------ use
     def classify(self, prompt) -> Classification:
         """Score ``prompt`` (k, 2) against every skill."""
         if not self._skills:
             raise ValueError("the skill library is empty: add a skill first")
-        models = list(self._skills.values())  # all built from one config: one alignment
-        prompt = models[0].check_prompt(prompt)
+        prompt = next(iter(self._skills.values())).check_prompt(prompt)
+        names = list(self._skills)
+        if len(names) > self.index_settings["above"]:
+            names = self._index.query(prompt, self.index_settings["candidates"])
+        models = [self._skills[n] for n in names]  # all built from one config: one alignment
         if all(hasattr(m.alignment, "align_many") for m in models):  # one batch for all skills
             found = models[0].alignment.align_many([m.demo for m in models], prompt)
         else:
             found = [m.alignment.align(m.demo, prompt) for m in models]
-        alignments = dict(zip(self._skills, found))
+        alignments = dict(zip(names, found))
         scores = {name: float(a.info.get("score", a.residual)) for name, a in alignments.items()}
         names = list(scores)
         e = np.array([scores[n] for n in names])
@@ -139,9 +156,11 @@ class SkillLibrary:
     def state(self) -> dict:
         return {"config": {"model": checkpoint.plain_config(asdict(self.model_config)),
                            "temperature": self.temperature,
-                           "ambiguity_margin": self.ambiguity_margin},
+                           "ambiguity_margin": self.ambiguity_margin,
+                           "index": dict(self.index_settings)},
                 "names": self.names,
-                "skills": [m.state() for m in self._skills.values()]}
+                "skills": [m.state() for m in self._skills.values()],
+                "index": _index_state(self._index)}
 
     @classmethod
     def from_state(cls, state: dict) -> SkillLibrary:
@@ -151,6 +170,15 @@ class SkillLibrary:
             if len(names) != len(skills):
                 raise ValueError("names and skills differ in length")
             lib._skills = {n: GeoGP.from_state(s) for n, s in zip(names, skills)}
+            if "index" in state:
+                index = state["index"]
+                lib._index = SignatureIndex.from_state(
+                    {**index, "signatures": checkpoint.to_numpy(index["signatures"])})
+                if lib._index.names != list(names):
+                    raise ValueError("the index names other skills than the library")
+            else:  # a checkpoint from before the index: sign the demos now
+                for n, m in lib._skills.items():
+                    lib._index.add(n, m.demo)
         except (KeyError, TypeError) as exc:
             raise ValueError(f"checkpoint holds no valid SkillLibrary state: {exc!r}") from None
         return lib
@@ -165,3 +193,24 @@ class SkillLibrary:
 
     def __repr__(self):
         return f"SkillLibrary({self.names})"
+
+
+def _index_settings(spec) -> dict:
+    """``index``: ``{above, candidates, points, prefixes}`` (any subset; see the module)."""
+    spec = plain(spec) or {}
+    if not isinstance(spec, dict):
+        raise ValueError(f"SkillLibrary index must be a mapping, got {spec!r}")
+    unknown = sorted(set(spec) - {"above", "candidates", "points", "prefixes"})
+    if unknown:
+        raise ValueError(f"unknown SkillLibrary index settings {unknown}; known: above, "
+                         "candidates, points, prefixes")
+    d = {"above": 64, "candidates": 32, "points": 16, "prefixes": 20, **spec}
+    return {"above": positive_int(d["above"], "index.above"),
+            "candidates": positive_int(d["candidates"], "index.candidates"),
+            "points": positive_int(d["points"], "index.points", minimum=3),
+            "prefixes": positive_int(d["prefixes"], "index.prefixes")}
+
+
+def _index_state(index: SignatureIndex) -> dict:
+    st = index.state()
+    return {**st, "signatures": checkpoint.to_tensor(st["signatures"])}

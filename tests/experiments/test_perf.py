@@ -14,10 +14,11 @@ def test_perf_small_run_writes_json(tmp_path):
     out = tmp_path / "perf"
     args = [f"hydra.run.dir={out}", "repeats=2", "step.calls=20", "latency.skills=4",
             "fit.lengths=[120]", "controller.steps=200", "long.lengths=[700]",
-            "long.exact_up_to=700", "long.experts.size=300"]
+            "long.exact_up_to=700", "long.experts.size=300", "library.sizes=[30]",
+            "library.prompts_per_shape=1"]
     env = dict(os.environ, MPLBACKEND="Agg")
     proc = subprocess.run([sys.executable, "-m", "experiments.perf", *args], cwd=ROOT, env=env,
-                          capture_output=True, text=True, timeout=300)
+                          capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     res = json.loads((out / "perf.json").read_text())
     a, b = res["step"], res["latency"]
@@ -32,3 +33,7 @@ def test_perf_small_run_writes_json(tmp_path):
     for r in (exact, local):
         assert r["demo_length"] == 700 and r["peak_traced_mib"] > 0 and r["shape_error"] < 0.02
     assert (out / "long_demo.png").stat().st_size > 0
+    lib = res["library"]
+    assert [r["skills"] for r in lib] == [26, 30] and lib[1]["add_skill_s"] > 0
+    assert all(0 <= r["top1"] <= 1 and r["complete_ms"] > 0 for r in lib)
+    assert (out / "library_size.png").stat().st_size > 0

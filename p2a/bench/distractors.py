@@ -1,0 +1,70 @@
+"""Distractor skills: many demonstrations of shapes that are none of the benchmark's.
+
+A large library is mostly skills a given prompt is not. These are LASA-sized (longest side
+0.08–0.2 m) 200-sample strokes, resampled by arc length, of two families: random smooth
+splines through 4–8 random control points, and closed outlines (circles, ellipses,
+polygons with rounded corners) warped by a random radial profile and opened at a random
+point. They come from their own seeds — never the corpus's (:mod:`p2a.corpus`) — and no
+setting is tuned on them.
+
+    >>> demos = distractors(3)
+    >>> len(demos), demos[0][1].shape
+    (3, (200, 2))
+"""
+
+from __future__ import annotations
+
+import zlib
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from p2a.geometry import arc_length_resample
+
+SEED_SALT = zlib.crc32(b"p2a distractors")
+
+
+def _spline(rng: np.random.Generator) -> np.ndarray:
+    n = int(rng.integers(4, 9))
+    pts = np.cumsum(rng.normal(size=(n, 2)), axis=0)
+    t = np.linspace(0, 1, n)
+    cs = CubicSpline(t, pts, axis=0)
+    return cs(np.linspace(0, 1, 2000))
+
+
+def _outline(rng: np.random.Generator) -> np.ndarray:
+    th = np.linspace(0, 2 * np.pi, 2000)
+    kind = int(rng.integers(3))
+    if kind == 0:      # ellipse
+        r = np.ones_like(th)
+    elif kind == 1:    # rounded polygon
+        sides = int(rng.integers(3, 8))
+        r = 1.0 + 0.15 * np.cos(sides * th)
+    else:              # blob
+        r = 1.0 + sum(rng.normal(scale=0.15 / k) * np.cos(k * th + rng.uniform(0, 2 * np.pi))
+                      for k in range(2, 6))
+    pts = np.c_[r * np.cos(th), float(rng.uniform(0.4, 1.0)) * r * np.sin(th)]
+    start = int(rng.integers(len(th)))
+    open_to = float(rng.uniform(0.6, 0.95))   # how much of the outline the stroke draws
+    pts = np.roll(pts[:-1], -start, axis=0)
+    pts = pts[: int(open_to * len(pts))]
+    return pts[::-1] if rng.random() < 0.5 else pts
+
+
+def distractors(n: int, seed: int = 0, samples: int = 200) -> list[tuple[str, np.ndarray]]:
+    """``n`` named distractor demonstrations ``(name, (samples, 2) metres)``."""
+    out = []
+    for i in range(int(n)):
+        rng = np.random.default_rng([SEED_SALT, seed, i])
+        family = "spline" if i % 2 == 0 else "outline"
+        pts = _spline(rng) if family == "spline" else _outline(rng)
+        pts = pts - pts.mean(axis=0)
+        angle = rng.uniform(-np.pi, np.pi)
+        c, s = np.cos(angle), np.sin(angle)
+        pts = pts @ np.array([[c, -s], [s, c]]).T
+        pts *= rng.uniform(0.08, 0.2) / np.ptp(pts, axis=0).max()
+        out.append((f"distractor_{family}_{i:04d}", arc_length_resample(pts, samples)))
+    return out
+
+
+__all__ = ["distractors"]

@@ -21,7 +21,7 @@ evaluate:                    # the test half, the issue's protocol
   levels: [0.5, 0.8, 0.95]
 seed: 0
 write_bundled: false         # also write p2a/_calibration/<name>.json (the shipped calibrations)
-docs: false                  # also write docs/uncertainty_*.png and docs/uncertainty.md
+docs: false                  # also write docs/uncertainty_*.png
 hydra:
   run:
     dir: outputs/calibrate/${now:%Y-%m-%d_%H-%M-%S}

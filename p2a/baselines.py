@@ -109,10 +109,13 @@ class ProcrustesReplay:
     """
 
     def __init__(self, points: int = 64, min_prompt: int = 3, pace_range: float | None = None,
-                 pace_weight: float = 0.0, calibration="procrustes_replay"):
+                 pace_weight: float = 0.0, calibration="procrustes_replay", segments: bool = False,
+                 start_weight: float = 0.0, start_penalty: float = 0.0):
         self.calibration = load_calibration(plain(calibration))
         self.alignment = ProcrustesAlignment(points=points, pace_range=pace_range,
-                                             pace_weight=pace_weight)
+                                             pace_weight=pace_weight, segments=segments,
+                                             start_weight=start_weight,
+                                             start_penalty=start_penalty)
         self.min_prompt = positive_int(min_prompt, "min_prompt", minimum=2)
         self.demo = None
 
@@ -128,7 +131,7 @@ class ProcrustesReplay:
         prompt = as_trajectory(prompt, "prompt", min_len=self.min_prompt)
         require_moving(prompt, "prompt")
         found = self.alignment.align(self.demo, prompt)
-        rest = found.transform.apply(self.demo[found.matched_length:])
+        rest = found.transform.apply(self.demo[found.matched_end:])
         reason = "converged"
         if max_steps is not None:
             max_steps = positive_int(max_steps, "max_steps")

@@ -285,12 +285,12 @@ class GeoGP:
             found = alignment
             T_rel = shift.inverse().compose(found.transform)
         local = T_rel.inverse().apply(rel)
-        k, L = len(prompt), found.matched_length
-        local, noise = _denoise(local, self.demo[:max(L, 3)], c.denoise)
+        k, L, a0 = len(prompt), found.matched_length, found.matched_start
+        local, noise = _denoise(local, self.demo[a0:a0 + max(L, 3)], c.denoise)
         retimed = c.retime and L >= self.min_prompt
         rate = k / L if retimed else 1.0
         if retimed:  # also when k == L: the windows are sensitive to the sampling phase
-            local = _resample_like(local, self.demo[:L])
+            local = _resample_like(local, self.demo[a0:a0 + L])
         steps = guard if max_steps is None else int(np.ceil(max_steps / rate))
         hist = self.frame.encode(local)
         positions, stds, pos_var, reason = self._rollout(hist, T_rel, steps, stop)
@@ -302,7 +302,8 @@ class GeoGP:
         T = shift.compose(T_rel)
         delta_d, delta_sigma = self._thresholds(T)
         info = dict(found.info)
-        info.update(residual=found.residual, matched_length=found.matched_length, pace=rate,
+        info.update(residual=found.residual, matched_length=found.matched_length,
+                    matched_start=found.matched_start, pace=rate,
                     delta_d=delta_d, delta_sigma=delta_sigma, calibration=self.calibration.name)
         inputs = TubeInputs.build(rel, positions, found.residual, np.sqrt(np.cumsum(pos_var)))
         return Prediction(positions + origin, stds, reason, T, info, inputs, self.calibration)

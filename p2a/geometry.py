@@ -132,14 +132,21 @@ class Alignment:
     """What an alignment strategy found.
 
     ``transform`` maps the demonstration's frame onto the prompt's; ``residual`` is a
-    scale-free misfit (0 for an exact moved prefix); ``matched_length`` is the number of demo
-    samples the prompt corresponds to; ``info`` holds strategy details for plots.
+    scale-free misfit (0 for an exact moved prefix); the prompt corresponds to the
+    ``matched_length`` demo samples from ``matched_start`` (0: a prefix) up to
+    :attr:`matched_end`; ``info`` holds strategy details for plots.
     """
 
     transform: Similarity
     residual: float  # mean distance of corresponding points / the prompt's path length
     matched_length: int
     info: dict = field(default_factory=dict)
+    matched_start: int = 0
+
+    @property
+    def matched_end(self) -> int:
+        """Index after the last matched demo sample: where the continuation starts."""
+        return self.matched_start + self.matched_length
 
 
 class PaperAlignment:
@@ -229,7 +236,8 @@ class ProcrustesAlignment:
     name = "procrustes"
 
     def __init__(self, points: int = 64, min_length: int = 3, stride: int = 4,
-                 pace_range: float | None = None, pace_weight: float = 0.0):
+                 pace_range: float | None = None, pace_weight: float = 0.0,
+                 segments: bool = False, start_weight: float = 0.0, start_penalty: float = 0.0):
         self.points = positive_int(points, "procrustes points", minimum=3)
         self.min_length = positive_int(min_length, "min_length", minimum=2)
         self.stride = positive_int(stride, "stride")
@@ -239,6 +247,13 @@ class ProcrustesAlignment:
         self.pace_weight = float(pace_weight)
         if not np.isfinite(self.pace_weight) or self.pace_weight < 0:
             raise ValueError(f"pace_weight must be >= 0, got {pace_weight!r}")
+        self.segments = bool(segments)
+        self.start_weight = float(start_weight)
+        if not np.isfinite(self.start_weight) or self.start_weight < 0:
+            raise ValueError(f"start_weight must be >= 0, got {start_weight!r}")
+        self.start_penalty = float(start_penalty)
+        if not np.isfinite(self.start_penalty) or self.start_penalty < 0:
+            raise ValueError(f"start_penalty must be >= 0, got {start_penalty!r}")
 
     def _paced(self, lengths: np.ndarray, k: int) -> np.ndarray:
         """Prefix lengths within a factor ``pace_range`` of the prompt's k samples (a prompt
@@ -294,32 +309,40 @@ class ProcrustesAlignment:
         """Align ``prompt`` to each of ``demos`` in one batch (a skill library's classify).
 
         All demos are laid end to end on one arc-length axis, so a single interpolation serves
-        every candidate prefix of every demo. Coarse-to-fine over prefix lengths: every
-        ``stride``-th length, then every length around the three best coarse ones of each demo
-        (the residual varies smoothly with the length)."""
+        every candidate of every demo. A candidate is a demo segment (start, length): starts
+        at 0 only, unless ``segments`` — then any start, with ``start_weight`` × (start ÷ demo
+        length) + ``start_penalty`` (for any start > 0) added to the objective: a prior for
+        prompts that begin where the demo did.
+        Coarse-to-fine: every ``stride``-th length (and start), then every one around the three
+        best coarse candidates of each demo (the residual varies smoothly with both)."""
         z, zc = self._prompt(prompt)
+        k_prompt = len(prompt)
         parts, offset, xy, arcs = [], 0.0, [], []
         for d in demos:
             s, lengths = self._lengths(d)
-            parts.append((offset, s, self._paced(lengths, len(prompt))))
+            parts.append((offset, s, self._candidates(len(d), self._paced(lengths, k_prompt))))
             xy.append(d)
             arcs.append(s + offset)
             offset += s[-1] + 1.0
         xy, arcs = np.concatenate(xy), np.concatenate(arcs)
 
-        k_prompt = len(prompt)
-
         def fit(cands):
-            starts = np.concatenate([np.full(len(c), parts[i][0]) for i, c in enumerate(cands)])
-            stops = np.concatenate([parts[i][0] + parts[i][1][c - 1] for i, c in enumerate(cands)])
+            starts = np.concatenate([parts[i][0] + parts[i][1][c[:, 0]] for i, c in enumerate(cands)])
+            stops = np.concatenate([parts[i][0] + parts[i][1][c.sum(1) - 1] for i, c in enumerate(cands)])
             res, a, u_mean, err = self._fit(xy, arcs, zc, (starts, stops))
-            if self.pace_weight:  # tempo prior: penalise prefixes far from the prompt's pace
-                res = res + self.pace_weight * np.log(np.concatenate(cands) / k_prompt) ** 2
+            c = np.concatenate(cands)
+            if self.pace_weight:  # tempo prior: penalise segments far from the prompt's pace
+                res = res + self.pace_weight * np.log(c[:, 1] / k_prompt) ** 2
+            if self.start_weight:
+                n = np.concatenate([np.full(len(ci), len(parts[i][1])) for i, ci in enumerate(cands)])
+                res = res + self.start_weight * c[:, 0] / n
+            if self.start_penalty:  # a start of its own is one more degree of freedom
+                res = res + self.start_penalty * (c[:, 0] > 0)
             return res, a, u_mean, err
 
-        cands = [lengths for _, _, lengths in parts]
+        cands = [c for _, _, c in parts]
         if self.stride > 1:
-            coarse = [c[::self.stride] if len(c) > 8 * self.stride else c for c in cands]
+            coarse = [self._coarse(c) for c in cands]
             res = fit(coarse)[0]
             refined, k = [], 0
             for c, full in zip(coarse, cands):
@@ -328,25 +351,50 @@ class ProcrustesAlignment:
                     refined.append(full)
                     continue
                 best = c[np.argsort(r)[:3]]
-                near = np.unique((best[:, None] + np.arange(-self.stride, self.stride + 1)).ravel())
-                refined.append(np.intersect1d(near, full))
+                prefix = c[:, 0] == 0
+                if self.segments and prefix.any():  # and the best prefix, always
+                    best = np.vstack([best, c[prefix][np.argmin(r[prefix])]])
+                near = np.abs(full[:, None, :] - best[None, :, :]).max(axis=2).min(axis=1)
+                refined.append(full[near <= self.stride])
             cands = refined
         res, a, u_mean, err = fit(cands)
         out, k, length = [], 0, path_length(prompt)
         for c in cands:
             i = k + int(np.argmin(res[k:k + len(c)]))
-            L = int(c[i - k])
+            start, L = (int(v) for v in c[i - k])
             k += len(c)
             shift = z.mean() - a[i] * u_mean[i]
             T = Similarity(float(np.abs(a[i])), float(np.angle(a[i])),
                            np.array([shift.real, shift.imag]))
             residual = float(np.abs(err[i]).mean() / length)
+            prior = (self.pace_weight * float(np.log(L / k_prompt)) ** 2
+                     + self.start_weight * start / len(parts[len(out)][1])
+                     + self.start_penalty * (start > 0))
             out.append(Alignment(T, residual, L, {
                 "objective": float(res[i]),
-                "score": residual + self.pace_weight * float(np.log(L / k_prompt)) ** 2,
-                "alignment": self.name, "matched_length": L, "scale": T.scale,
-                "heading_demo": 0.0, "heading_prompt": T.angle}))
+                "score": residual + prior,
+                "alignment": self.name, "matched_length": L, "matched_start": start,
+                "scale": T.scale, "heading_demo": 0.0, "heading_prompt": T.angle}, start))
         return out
+
+    def _candidates(self, n: int, lengths: np.ndarray) -> np.ndarray:
+        """(C, 2) candidate (start, length) pairs on a demo of ``n`` samples."""
+        if not self.segments:
+            return np.stack([np.zeros(len(lengths), int), lengths], axis=1)
+        starts = np.arange(n)
+        grid = np.stack(np.meshgrid(starts, lengths, indexing="ij"), axis=-1).reshape(-1, 2)
+        return grid[grid.sum(axis=1) <= n]
+
+    def _coarse(self, cands: np.ndarray) -> np.ndarray:
+        """Every ``stride``-th length (and start) of ``cands``, when there are enough."""
+        lengths = np.unique(cands[:, 1])
+        if len(lengths) <= 8 * self.stride:
+            keep_len = np.ones(len(cands), bool)
+        else:
+            keep_len = np.isin(cands[:, 1], lengths[::self.stride])
+        keep_start = cands[:, 0] % self.stride == 0
+        coarse = cands[keep_len & keep_start]
+        return coarse if len(coarse) else cands
 
 
 ALIGNMENTS = {"paper": PaperAlignment, "procrustes": ProcrustesAlignment}

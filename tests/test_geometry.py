@@ -120,3 +120,30 @@ def test_tempo_prior_keeps_prefixes_near_the_prompt_pace(demos):
     for bad in ({"pace_range": 0.5}, {"pace_range": 0}, {"pace_weight": -1}):
         with pytest.raises(ValueError, match="pace"):
             ProcrustesAlignment(**bad)
+
+
+def test_segment_alignment_finds_where_a_mid_skill_prompt_lies(demos):
+    from p2a import GeoGP, ProcrustesReplay
+    from p2a.metrics import shape_error
+
+    demo = demos["treble_clef"]
+    T = Similarity(1.8, -0.7, np.array([0.3, -0.2]))
+    prompt = T.apply(demo[90:170])
+    seg = ProcrustesAlignment(pace_range=1.5, pace_weight=0.3, segments=True)
+    found = seg.align(demo, prompt)
+    assert abs(found.matched_start - 90) <= 2 and abs(found.matched_end - 170) <= 2
+    assert np.isclose(found.transform.scale, 1.8, rtol=0.02)
+    assert found.residual < 0.005
+    prefix_only = ProcrustesAlignment(pace_range=1.5, pace_weight=0.3).align(demo, prompt)
+    assert prefix_only.matched_start == 0 and prefix_only.residual > 10 * found.residual
+    # a start prior keeps a prompt that fits both ways at the demo's start
+    assert ProcrustesAlignment(pace_range=1.5, pace_weight=0.3, segments=True,
+                               start_penalty=10.0).align(demo, prompt).matched_start == 0
+    al = {"name": "procrustes", "pace_range": 1.5, "pace_weight": 0.3, "segments": True}
+    pred = GeoGP(alignment=al).fit(demo).predict(prompt)
+    assert pred.info["matched_start"] == found.matched_start
+    assert shape_error(T.apply(demo[170:]), pred.positions) < 0.01
+    rest = ProcrustesReplay(pace_range=1.5, pace_weight=0.3, segments=True).fit(demo).predict(prompt)
+    assert shape_error(T.apply(demo[170:]), rest.positions) < 0.01
+    with pytest.raises(ValueError, match="start_penalty"):
+        ProcrustesAlignment(segments=True, start_penalty=-1.0)

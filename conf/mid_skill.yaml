@@ -1,0 +1,17 @@
+# Mid-skill prompts (p2a.bench.mid_skill): other people's LASA demos, moved, 35 % prompts that
+# start part-way through the skill, prefix-only vs segment alignment.
+#   python -m experiments.mid_skill              # the test half
+#   python -m experiments.mid_skill half=dev
+half: test
+starts: [0.0, 0.1, 0.25, 0.4]
+length: 0.35
+seed: 0
+max_targets: null           # other people's demos per shape (null: all)
+methods:                     # name -> GeoGP settings (p2a.GeoGP.from_config)
+  prefix_only: {alignment: {name: procrustes, pace_range: 1.5, pace_weight: 0.3}}
+  segments: {alignment: {name: procrustes, pace_range: 1.5, pace_weight: 0.3, segments: true}}
+hydra:
+  run:
+    dir: outputs/mid_skill/${now:%Y-%m-%d_%H-%M-%S}
+  job:
+    chdir: false

@@ -90,7 +90,7 @@ class TaskSpaceImpedance:
     """
 
     def __init__(self, K=(1500.0, 1500.0, 1500.0, 40.0, 40.0, 40.0),
-                 D=(80.0, 80.0, 80.0, 1.0, 1.0, 1.0), K_null=10.0, D_null=1.0, q0=None,
+                 D=(80.0, 80.0, 80.0, 2.0, 2.0, 2.0), K_null=10.0, D_null=1.0, q0=None,
                  torque_limits=PANDA_TORQUE_LIMITS, script: bool = True,
                  backend: str = "torch") -> None:
         if backend not in ("torch", "numpy"):

@@ -132,3 +132,24 @@ def test_torque_limits_are_respected_and_reported(world):
     sent = np.array(sent)
     assert world.ctrl.saturated_steps > 0 and world.ctrl.max_ratio > 1.0
     assert np.all(np.abs(sent) <= PANDA_TORQUE_LIMITS + 1e-9)
+
+
+def test_the_controller_defaults_are_the_worlds():
+    """One set of gains: TaskSpaceImpedance's defaults, WorldConfig's and conf/sim/panda.yaml's
+    agree (they had drifted to 1.0 vs 2.0 N·m·s/rad of rotational damping)."""
+    import inspect
+    from pathlib import Path
+
+    from omegaconf import OmegaConf
+
+    from p2a.sim.controller import TaskSpaceImpedance
+    from p2a.sim.world import WorldConfig
+
+    sig = inspect.signature(TaskSpaceImpedance.__init__).parameters
+    world = WorldConfig().controller
+    yaml = OmegaConf.load(Path(__file__).resolve().parents[2] / "conf" / "sim" / "panda.yaml")
+    for key in ("K", "D", "K_null", "D_null", "script", "backend"):
+        default = sig[key].default
+        default = list(default) if isinstance(default, tuple) else default
+        assert world[key] == default, key
+        assert OmegaConf.to_container(yaml.controller)[key] == default, key

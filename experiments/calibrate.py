@@ -22,6 +22,7 @@ and the reliability / sharpness figures into the run dir.
 from __future__ import annotations
 
 import json
+from importlib import resources
 from pathlib import Path
 
 import hydra
@@ -147,19 +148,20 @@ def run(cfg: DictConfig, out: Path) -> dict:
     for name, spec in wanted.items():
         node = {**spec["model"], "calibration": NEUTRAL}
         method = Method(name, node, horizon=spec.get("horizon", "model"))
-        jobs = [(name, dev, test, "LASA dev half, other people's demos")]
+        jobs = [(name, dev, test, {"fitted_on": "LASA dev half, other people's demos",
+                                   **OmegaConf.to_container(cfg.calibrate)})]
         if spec.get("repeat"):
-            jobs.append((f"{name}_repeat", rep["dev"], rep["test"],
-                         "repeats of the dev demos (LASA references, corpus), moved and jittered"))
-        for cal_name, fit_cases, test_cases, fitted_on in jobs:
+            jobs.append((f"{name}_repeat", rep["dev"], rep["test"], {
+                "fitted_on": "repeats of the dev demos (LASA references, corpus): moved, "
+                             "warped, jittered", **OmegaConf.to_container(cfg.repeats)}))
+        for cal_name, fit_cases, test_cases, about in jobs:
             cal = fit_calibration(collect(method, fit_cases), cal_name, {
-                "fitted_on": fitted_on, "cases": len(fit_cases), "model": spec["model"]})
+                **about, "cases": len(fit_cases), "model": spec["model"]})
             results[cal_name] = {"calibration": cal.to_dict(), "test": evaluate(
                 cal, collect(method, test_cases), list(cfg.evaluate.levels))}
             (out / f"{cal_name}.json").write_text(json.dumps(cal.to_dict(), indent=1))
             if cfg.write_bundled:
-                bundled = (Path(__file__).resolve().parents[1] / "p2a" / "_calibration"
-                           / f"{cal_name}.json")
+                bundled = Path(str(resources.files("p2a._calibration"))) / f"{cal_name}.json"
                 bundled.write_text(json.dumps(cal.to_dict(), indent=1) + "\n")
             t = results[cal_name]["test"]
             print(f"{cal_name}: " + " | ".join(
@@ -172,6 +174,9 @@ def run(cfg: DictConfig, out: Path) -> dict:
         paths = figures(results, out)
         if cfg.docs:
             docs = Path(__file__).resolve().parents[1] / "docs"
+            if not docs.is_dir():
+                raise ValueError(f"docs=true writes into the checkout's docs/, and {docs} is "
+                                 "not there (an installed p2a has no docs/)")
             for p in paths:
                 (docs / p.name).write_bytes(p.read_bytes())
     return results

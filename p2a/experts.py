@@ -33,6 +33,16 @@ from scipy.spatial import cKDTree
 from p2a.validation import positive_int
 
 
+def check_layout(size, overlap, name: str = "local_experts") -> tuple[int, int]:
+    """``size`` and ``overlap`` as ints: runs of at least 4 windows, sharing fewer than half."""
+    size = positive_int(size, f"{name}.size", minimum=4)
+    overlap = positive_int(overlap, f"{name}.overlap")
+    if overlap >= size // 2:
+        raise ValueError(f"{name}.overlap must be below half its size, got overlap={overlap}, "
+                         f"size={size}")
+    return size, overlap
+
+
 def expert_ranges(n: int, size: int, overlap: int) -> list[tuple[int, int]]:
     """Start/stop indices of overlapping runs of ``size`` covering ``range(n)``; consecutive
     runs share ``overlap`` indices (the last run is shifted back to end at n)."""
@@ -53,11 +63,7 @@ class LocalExperts:
                  overlap: int = 100):
         from p2a.gp import CachedPredictor
 
-        self.size = positive_int(size, "local expert size", minimum=4)
-        self.overlap = positive_int(overlap, "local expert overlap")
-        if self.overlap >= self.size // 2:
-            raise ValueError(f"local expert overlap must be below half its size, got "
-                             f"overlap={overlap}, size={size}")
+        self.size, self.overlap = check_layout(size, overlap)
         self.X = np.asarray(X, dtype=np.float64)
         self.Y = np.asarray(Y, dtype=np.float64)
         self.ranges = expert_ranges(len(self.X), self.size, self.overlap)
@@ -132,4 +138,4 @@ class ExpertStepper:
         return self.experts.predict_with(inputs, self.used[:len(inputs)])[1]
 
 
-__all__ = ["LocalExperts", "ExpertStepper", "expert_ranges"]
+__all__ = ["LocalExperts", "ExpertStepper", "expert_ranges", "check_layout"]

@@ -343,20 +343,7 @@ class ProcrustesAlignment:
         cands = [c for _, _, c in parts]
         if self.stride > 1:
             coarse = [self._coarse(c) for c in cands]
-            res = fit(coarse)[0]
-            refined, k = [], 0
-            for c, full in zip(coarse, cands):
-                r, k = res[k:k + len(c)], k + len(c)
-                if len(c) == len(full):
-                    refined.append(full)
-                    continue
-                best = c[np.argsort(r)[:3]]
-                prefix = c[:, 0] == 0
-                if self.segments and prefix.any():  # and the best prefix, always
-                    best = np.vstack([best, c[prefix][np.argmin(r[prefix])]])
-                near = np.abs(full[:, None, :] - best[None, :, :]).max(axis=2).min(axis=1)
-                refined.append(full[near <= self.stride])
-            cands = refined
+            cands = self._refined(coarse, fit(coarse)[0], cands)
         res, a, u_mean, err = fit(cands)
         out, k, length = [], 0, path_length(prompt)
         for c in cands:
@@ -384,6 +371,24 @@ class ProcrustesAlignment:
         starts = np.arange(n)
         grid = np.stack(np.meshgrid(starts, lengths, indexing="ij"), axis=-1).reshape(-1, 2)
         return grid[grid.sum(axis=1) <= n]
+
+    def _refined(self, coarse: list, res: np.ndarray, full: list) -> list:
+        """Per demo, the candidates of ``full`` within ``stride`` of its three best
+        ``coarse`` ones (and of its best prefix, when segments are searched); ``res``: the
+        coarse objectives, all demos end to end."""
+        refined, k = [], 0
+        for c, f in zip(coarse, full):
+            r, k = res[k:k + len(c)], k + len(c)
+            if len(c) == len(f):
+                refined.append(f)
+                continue
+            best = c[np.argsort(r)[:3]]
+            prefix = c[:, 0] == 0
+            if self.segments and prefix.any():  # and the best prefix, always
+                best = np.vstack([best, c[prefix][np.argmin(r[prefix])]])
+            near = np.abs(f[:, None, :] - best[None, :, :]).max(axis=2).min(axis=1)
+            refined.append(f[near <= self.stride])
+        return refined
 
     def _coarse(self, cands: np.ndarray) -> np.ndarray:
         """Every ``stride``-th length (and start) of ``cands``, when there are enough."""

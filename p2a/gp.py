@@ -157,12 +157,11 @@ def parse_local_experts(spec) -> dict | None:
     unknown = sorted(set(spec) - {"above", "size", "overlap"})
     if unknown:
         raise ValueError(f"unknown local_experts keys {unknown}; known: above, size, overlap")
-    out = {"above": positive_int(spec.get("above", 1500), "local_experts.above"),
-           "size": positive_int(spec.get("size", 400), "local_experts.size", minimum=4),
-           "overlap": positive_int(spec.get("overlap", 100), "local_experts.overlap")}
-    if out["overlap"] >= out["size"] // 2:
-        raise ValueError(f"local_experts.overlap must be below half its size, got {out}")
-    return out
+    from p2a.experts import check_layout
+
+    size, overlap = check_layout(spec.get("size", 400), spec.get("overlap", 100))
+    return {"above": positive_int(spec.get("above", 1500), "local_experts.above"),
+            "size": size, "overlap": overlap}
 
 
 def _blocks(n: int, size: int | None, count: int = 4) -> np.ndarray:

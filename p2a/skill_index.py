@@ -21,18 +21,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from p2a.geometry import arc_length
+from p2a.geometry import arc_length, arc_length_resample
 from p2a.validation import positive_int
 
 
 def signature(points: np.ndarray, n: int) -> np.ndarray:
     """(n,) complex: ``points`` (k, 2) at n equal arc-length steps, centred, unit norm (all
     zero for a curve that has not moved)."""
-    s = arc_length(points)
-    if s[-1] <= 0:          # has not moved yet: no shape, matches nothing
-        return np.zeros(n, complex)
-    u = np.linspace(0.0, s[-1], n)
-    z = np.interp(u, s, points[:, 0]) + 1j * np.interp(u, s, points[:, 1])
+    xy = arc_length_resample(points, n)
+    z = xy[:, 0] + 1j * xy[:, 1]
     z = z - z.mean()
     return z / max(np.linalg.norm(z), 1e-300)
 

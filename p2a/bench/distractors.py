@@ -19,7 +19,7 @@ import zlib
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from p2a.geometry import arc_length_resample
+from p2a.geometry import arc_length_resample, rotation
 
 SEED_SALT = zlib.crc32(b"p2a distractors")
 
@@ -59,9 +59,7 @@ def distractors(n: int, seed: int = 0, samples: int = 200) -> list[tuple[str, np
         family = "spline" if i % 2 == 0 else "outline"
         pts = _spline(rng) if family == "spline" else _outline(rng)
         pts = pts - pts.mean(axis=0)
-        angle = rng.uniform(-np.pi, np.pi)
-        c, s = np.cos(angle), np.sin(angle)
-        pts = pts @ np.array([[c, -s], [s, c]]).T
+        pts = pts @ rotation(rng.uniform(-np.pi, np.pi)).T
         pts *= rng.uniform(0.08, 0.2) / np.ptp(pts, axis=0).max()
         out.append((f"distractor_{family}_{i:04d}", arc_length_resample(pts, samples)))
     return out

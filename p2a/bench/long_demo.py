@@ -40,11 +40,15 @@ def long_demo(n: int, per_shape: int = 500) -> np.ndarray:
 
 
 def _run(make_model, demo, fraction):
+    """Fit, then predict from the moved first ``fraction``: (fit_s, predict_s, pred, truth)."""
+    t0 = time.perf_counter()
     model = make_model().fit(demo)
+    fit_s = time.perf_counter() - t0
     T = Similarity(1.3, 0.8, np.array([0.5, -0.2]))
     k = cut_index(demo, fraction, 12)
+    t0 = time.perf_counter()
     pred = model.predict(T.apply(demo[:k]))
-    return model, pred, T.apply(demo[k:])
+    return fit_s, time.perf_counter() - t0, pred, T.apply(demo[k:])
 
 
 def long_demo_rows(make_model, lengths, label: str, fraction: float = 0.5) -> list[dict]:
@@ -53,16 +57,7 @@ def long_demo_rows(make_model, lengths, label: str, fraction: float = 0.5) -> li
     rows = []
     for n in lengths:
         demo = long_demo(int(n))
-        t0 = time.perf_counter()
-        model = make_model().fit(demo)
-        fit_s = time.perf_counter() - t0
-        T = Similarity(1.3, 0.8, np.array([0.5, -0.2]))
-        k = cut_index(demo, fraction, 12)
-        t0 = time.perf_counter()
-        pred = model.predict(T.apply(demo[:k]))
-        predict_s = time.perf_counter() - t0
-        truth = T.apply(demo[k:])
-        del model
+        fit_s, predict_s, pred, truth = _run(make_model, demo, fraction)
         tracemalloc.start()
         _run(make_model, demo, fraction)
         peak = tracemalloc.get_traced_memory()[1]

@@ -68,24 +68,24 @@ class Similarity:
 
 
 def path_length(points: np.ndarray) -> float:
-    """Sum of segment lengths of a ``(T, 2)`` polyline."""
+    """Sum of segment lengths of a ``(T, d)`` polyline."""
     return float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())
 
 
 def arc_length(points: np.ndarray) -> np.ndarray:
-    """Cumulative arc length ``(T,)`` of a ``(T, 2)`` polyline, starting at 0."""
+    """Cumulative arc length ``(T,)`` of a ``(T, d)`` polyline, starting at 0."""
     return np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
 
 
 def arc_length_resample(points: np.ndarray, n: int) -> np.ndarray:
-    """Resample a ``(T, 2)`` polyline to ``n`` points equally spaced along its length."""
+    """Resample a ``(T, d)`` polyline to ``n`` points equally spaced along its length."""
     s = arc_length(points)
     if s[-1] <= 0:
         return np.repeat(points[:1], n, axis=0)
     keep = np.concatenate([[True], np.diff(s) > 0])  # repeated samples: interp needs rising s
     s, points = s[keep], points[keep]
     u = np.linspace(0.0, s[-1], n)
-    return np.stack([np.interp(u, s, points[:, 0]), np.interp(u, s, points[:, 1])], axis=1)
+    return np.stack([np.interp(u, s, points[:, j]) for j in range(points.shape[1])], axis=1)
 
 
 def start_heading(points: np.ndarray, samples: int = 3) -> float:

@@ -1,9 +1,11 @@
 """The peers GeoGP is compared with, returning the same :class:`~p2a.prediction.Prediction`.
 
-* :class:`CartesianGP` — the paper's "exact GP": a window of w absolute positions (2w inputs)
-  -> the next absolute position, one GP per coordinate, the paper's hyperparameters.
-* :class:`ProcrustesReplay` — align the best-matching demo prefix to the prompt (2-D
-  Umeyama similarity) and replay the rest of the demo through that similarity.
+* :class:`CartesianGP` — the paper's "exact GP": a window of w absolute positions (d·w
+  inputs) -> the next absolute position, one GP per coordinate, the paper's hyperparameters.
+* :class:`ProcrustesReplay` — align the best-matching demo prefix to the prompt (Umeyama
+  similarity, 2-D or 3-D) and replay the rest of the demo through that similarity.
+
+Both take (T, d) demonstrations, d = 2 or 3, and prompts of the demonstration's d.
 """
 
 from __future__ import annotations
@@ -59,7 +61,7 @@ class CartesianGP:
                              f"at least {w + 2}")
         require_moving(demo, "demonstration")
         idx = np.arange(len(demo) - w)[:, None] + np.arange(w)[None, :]
-        X = demo[idx].reshape(len(idx), 2 * w)
+        X = demo[idx].reshape(len(idx), demo.shape[1] * w)
         gp = GPModelSet(**self.gp_settings).fit(X, demo[w:])
         self.demo, self.gp = demo, gp
         return self
@@ -67,7 +69,8 @@ class CartesianGP:
     def predict(self, prompt, max_steps: int | None = None, stop: bool = True) -> Prediction:
         if self.demo is None:
             raise ValueError("CartesianGP is not fitted: call fit(demo) first")
-        prompt = as_trajectory(prompt, "prompt", min_len=1)
+        d = self.demo.shape[1]
+        prompt = as_trajectory(prompt, "prompt", min_len=1, dim=d)
         if len(prompt) < self.window:
             raise ValueError(f"prompt too short: {len(prompt)} samples, window={self.window}")
         require_moving(prompt, "prompt")
@@ -85,16 +88,16 @@ class CartesianGP:
             hist.append(mean[0])
             out.append(mean[0])
             stds.append(np.sqrt(var[0]))
-            d = float(np.hypot(*(mean[0] - end)))
-            armed = armed or d > 2 * delta
-            if stop and armed and d <= delta:
+            e_d = float(np.hypot.reduce(mean[0] - end))
+            armed = armed or e_d > 2 * delta
+            if stop and armed and e_d <= delta:
                 reason = "converged"
                 break
-        std = np.asarray(stds).reshape(-1, 2)
-        positions = np.asarray(out).reshape(-1, 2)
+        std = np.asarray(stds).reshape(-1, d)
+        positions = np.asarray(out).reshape(-1, d)
         # no alignment, so no misfit; the spread is the per-step std as a random walk
         spread = np.sqrt(np.cumsum(np.sum(std ** 2, axis=1)))
-        return Prediction(positions, std, reason, Similarity(), {"alignment": "none"},
+        return Prediction(positions, std, reason, Similarity.identity(d), {"alignment": "none"},
                           TubeInputs.build(prompt, positions, 0.0, spread), self.calibration)
 
 
@@ -128,7 +131,8 @@ class ProcrustesReplay:
     def predict(self, prompt, max_steps: int | None = None, stop: bool = True) -> Prediction:
         if self.demo is None:
             raise ValueError("ProcrustesReplay is not fitted: call fit(demo) first")
-        prompt = as_trajectory(prompt, "prompt", min_len=self.min_prompt)
+        d = self.demo.shape[1]
+        prompt = as_trajectory(prompt, "prompt", min_len=self.min_prompt, dim=d)
         require_moving(prompt, "prompt")
         found = self.alignment.align(self.demo, prompt)
         rest = found.transform.apply(self.demo[found.matched_end:])
@@ -138,7 +142,7 @@ class ProcrustesReplay:
             if len(rest) > max_steps:
                 rest, reason = rest[:max_steps], "max_steps"
         info = dict(found.info, residual=found.residual)
-        rest = rest.reshape(-1, 2)
-        return Prediction(rest, np.zeros((len(rest), 2)), reason, found.transform, info,
+        rest = rest.reshape(-1, d)
+        return Prediction(rest, np.zeros((len(rest), d)), reason, found.transform, info,
                           TubeInputs.build(prompt, rest, found.residual, np.zeros(len(rest))),
                           self.calibration)

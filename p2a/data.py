@@ -106,7 +106,7 @@ def resample(points, times=None, *, pen_speed=None, dt: float = DEFAULT_DT) -> n
     """
     if (times is None) == (pen_speed is None):
         raise ValueError("give exactly one of times or pen_speed (got both or neither)")
-    pts = as_trajectory(points, "points")
+    pts = as_trajectory(points, "points", dim=2)
     dt = positive(dt, "dt")
     if times is not None:
         t = _check_times(times, pts.shape[0])
@@ -214,7 +214,7 @@ def load_trajectory(path, *, return_times: bool = False):
     if not path.is_file():
         raise ValueError(f"cannot read trajectory file {path}: no such file")
     pos, t = _read_npy(path) if path.suffix.lower() == ".npy" else _read_csv(path)
-    pos = as_trajectory(pos, f"trajectory in {path}")
+    pos = as_trajectory(pos, f"trajectory in {path}", dim=2)
     if t is not None:
         try:
             t = _check_times(t, pos.shape[0])
@@ -243,7 +243,7 @@ def save_trajectory(path, positions, dt: float = DEFAULT_DT, *, decimals: int | 
         >>> load_trajectory(f, return_times=True)[1]
         array([0. , 0.1])
     """
-    pos = as_trajectory(positions, "positions")
+    pos = as_trajectory(positions, "positions", dim=2)
     dt = positive(dt, "dt")
     path = Path(path)
     t = dt * np.arange(pos.shape[0])

@@ -1,13 +1,16 @@
 """GeoGP: geometry-invariant one-shot GP prediction (the paper's §III, DESIGN.md §2).
 
-fit: the demonstration's polar features about its first sample (angles from its start
-heading, radii over its largest radius) -> sliding windows -> three GPs on the per-step
-feature increments. predict: an alignment strategy finds the similarity T mapping the demo
-frame onto the prompt; the prompt, mapped back by T⁻¹, is encoded in the demo's feature
-frame; the GPs roll the features forward (windows slide over predicted features once the
-prompt is used up); each predicted feature is decoded exactly (p = p0 + R(φ) r̄ [cos θ̄, sin θ̄])
-and mapped by T into the prompt's frame. Because every quantity the rollout sees is
-invariant, predict(s·R·prompt + t) = s·R·predict(prompt) + t.
+The same code serves planar (T, 2) and spatial (T, 3) skills. fit: the demonstration's
+direction features about its first sample (directions in its start frame — in the plane,
+angles from its start heading —, radii over its largest radius; :mod:`p2a.features`) ->
+sliding windows -> 1 + d GPs on the per-step feature increments. predict: an alignment
+strategy finds the similarity T mapping the demo frame onto the prompt; the prompt, mapped
+back by T⁻¹, is encoded in the demo's feature frame; the GPs roll the features forward
+(windows slide over predicted features once the prompt is used up; :mod:`p2a.rollout`); each
+predicted feature is decoded exactly (p = p0 + F r̄ u, F the start frame, u the unit
+direction; in the plane u = [cos θ̄, sin θ̄]) and mapped by T into the prompt's frame. Because
+every quantity the rollout sees is invariant, predict(s·R·prompt + t) = s·R·predict(prompt) + t
+for any rotation R of the plane or of space.
 """
 
 from __future__ import annotations
@@ -21,10 +24,11 @@ import numpy as np
 
 from p2a import checkpoint
 from p2a.config import plain
-from p2a.features import FEATURE_KINDS, FeatureFrame, dataset, step_features
-from p2a.geometry import Similarity, arc_length, make_alignment, polar_features, start_heading
+from p2a.features import FEATURE_KINDS, FeatureFrame, FeatureLayout, dataset
+from p2a.geometry import Similarity, arc_length, direction_features, make_alignment, start_frame
 from p2a.gp import GPModelSet, TrainSettings, parse_local_experts
 from p2a.prediction import Prediction
+from p2a.rollout import EndTest, FeatureStep, PositionDecoder, position_variance
 from p2a.uncertainty import TubeInputs, load_calibration
 from p2a.validation import as_trajectory, positive, positive_int, require_moving
 
@@ -201,7 +205,7 @@ class GeoGP:
         return max(self.config.min_prompt or self.config.window, self.config.heading_samples + 1, 3)
 
     def fit(self, demo, *, _gp_state=None) -> GeoGP:
-        """Learn from one demonstration ``demo`` (T, 2). Returns ``self``; on bad input raises
+        """Learn from one demonstration ``demo`` (T, d), d = 2 or 3. Returns ``self``; on bad input raises
         ``ValueError`` and leaves the model as it was."""
         c = self.config
         demo = as_trajectory(demo, "demonstration", min_len=1)
@@ -209,15 +213,22 @@ class GeoGP:
             raise ValueError(f"demonstration too short: {len(demo)} samples, window={c.window} "
                              f"needs at least {self.min_demo}")
         require_moving(demo, "demonstration")
-        heading = start_heading(demo, c.heading_samples)
-        r, _ = polar_features(demo, demo[0], heading)
-        frame = FeatureFrame(demo[0].copy(), heading, float(r.max()))
+        axes = start_frame(demo, c.heading_samples)
+        r, _ = direction_features(demo, demo[0], axes)
+        frame = FeatureFrame(demo[0].copy(), axes, float(r.max()))
         xi = frame.encode(demo)
         X, Y = dataset(xi, c.window, c.features)
         gp = GPModelSet(c.kernel, c.lengthscale, c.outputscale, c.noise, c.train,
                         c.standardise_targets, c.ard, c.local_experts).fit(X, Y, raw_state=_gp_state)
         self.demo, self.frame, self.gp = demo, frame, gp
+        self.layout = FeatureLayout(demo.shape[1], c.features)
         return self
+
+    @property
+    def dim(self) -> int:
+        """The dimension d of the demonstration (2 or 3); prompts must have the same."""
+        self._require_fit()
+        return self.demo.shape[1]
 
     @property
     def fitted(self) -> bool:
@@ -229,8 +240,8 @@ class GeoGP:
 
     # ------------------------------------------------------------------ predict
     def check_prompt(self, prompt) -> np.ndarray:
-        """Validate a prompt (k, 2) and return it as float64."""
-        prompt = as_trajectory(prompt, "prompt", min_len=1)
+        """Validate a prompt (k, d) — d the demonstration's — and return it as float64."""
+        prompt = as_trajectory(prompt, "prompt", min_len=1, dim=self.dim if self.fitted else None)
         if len(prompt) < self.min_prompt:
             raise ValueError(f"prompt too short: {len(prompt)} samples, window={self.config.window}"
                              f" needs at least {self.min_prompt}")
@@ -244,7 +255,7 @@ class GeoGP:
 
     def predict(self, prompt, max_steps: int | None = None, stop: bool = True, *,
                 alignment=None) -> Prediction:
-        """Predict the rest of the skill from ``prompt`` (k, 2), in the prompt's frame.
+        """Predict the rest of the skill from ``prompt`` (k, d), in the prompt's frame.
 
         Rolls out until the stopping rule fires (``stop=True``): E_σ ≥ √3 σn and E_d ≤ δ_d,
         where E_σ is the norm of the three predictive std (latent + noise, in the GP's units),
@@ -276,7 +287,7 @@ class GeoGP:
         # Work relative to the prompt's first sample: a far-off prompt then loses no digits
         # to its offset, which a long rollout would amplify (equivariance to 1e-6).
         origin = prompt[0].copy()
-        shift = Similarity(1.0, 0.0, origin)
+        shift = Similarity.shift(origin)
         rel = prompt - origin
         if alignment is None:
             found = self.alignment.align(self.demo, rel)
@@ -314,73 +325,51 @@ class GeoGP:
                 float(np.sqrt(3 * self.gp.noise_variance.mean())))
 
     def _rollout(self, hist: np.ndarray, T, max_steps: int, stop: bool):
-        """Roll the features forward from ``hist`` (k, 3). Positions are decoded with scalar
-        math per step — p = T(p0) + s·r_max·r̃ [cos, sin](θ̄ + φ + angle) is T ∘ decode — since
-        the stopping rule needs each one and array calls on single points dominate otherwise."""
-        c, w, gp = self.config, self.config.window, self.gp
-        scale_pos = T.scale * self.frame.r_max
+        """Roll the features forward from ``hist`` (k, 1 + d): each step (FeatureStep) is
+        decoded (PositionDecoder) for the stopping rule (EndTest); the variances of all the
+        steps' inputs are computed at once afterwards (position_variance)."""
+        c, w, gp, layout = self.config, self.config.window, self.gp, self.layout
+        decoder = PositionDecoder(self.frame, T)
         end = T.apply(self.demo[-1])
         delta_d, delta_sigma = self._thresholds(T)
-        prompt_pts = T.apply(self.frame.decode(hist))
+        prompt_pts = decoder.many(hist)
         end_test = EndTest(
             delta_d, delta_sigma, armed=bool(np.any(np.linalg.norm(prompt_pts - end, axis=1) > 2 * delta_d)),
             phase_at=None if c.stop_phase is None else c.stop_phase * (len(self.demo) - 1),
             window=w, at_closest=c.stop_at_closest, enabled=stop)
-        zeta0 = step_features(hist, c.features)
-        zeta = np.empty((len(hist) + max_steps, zeta0.shape[1]))
-        zeta[:len(hist)] = zeta0
+        zeta = np.empty((len(hist) + max_steps, layout.n_zeta))
+        zeta[:len(hist)] = layout.zeta(hist)
         n = len(hist)
-        out = np.empty((max_steps, 2))
-        ox, oy = T.apply(self.frame.origin)
-        turn = self.frame.heading + T.angle
-        ex, ey = end
-        y_scale, y_mean = gp.y_scale, gp.y_mean
+        out = np.empty((max_steps, layout.dim))
+        xi = np.empty((max_steps, layout.n_xi))
+        stepper = gp.predictor.stepper()
+        step = FeatureStep(stepper, layout, gp.y_scale, gp.y_mean, c.renormalise)
         prev = hist[-1].copy()
         reason, h = "max_steps", 0
-        stepper = gp.predictor.stepper()
-        mean_one = stepper.mean_one_nearest
-        inputs = np.empty((max_steps, w * zeta.shape[1]))
+        inputs = np.empty((max_steps, layout.inputs(w)))
         while h < max_steps:
             inputs[h] = zeta[n - w:n].ravel()
-            mean_m, nearest = mean_one(inputs[h])
-            nxt = prev + mean_m * y_scale + y_mean
-            c_, s_ = 2 * nxt[1] - 1, 2 * nxt[2] - 1
-            if c.renormalise:
-                norm = math.hypot(c_, s_) or 1.0
-                c_, s_ = c_ / norm, s_ / norm
-                nxt = np.array([max(nxt[0], 0.0), (c_ + 1) / 2, (s_ + 1) / 2])
-            zeta[n, :3] = nxt
-            if zeta.shape[1] == 6:
-                zeta[n, 3:] = nxt - prev
-            n += 1
-            prev = nxt
-            r = nxt[0] * scale_pos
-            th = math.atan2(s_, c_) + turn
-            px, py = ox + r * math.cos(th), oy + r * math.sin(th)
-            out[h] = px, py
+            nxt, nearest = step(inputs[h], prev)
+            layout.zeta_one(nxt, prev, zeta[n])
+            n, prev = n + 1, nxt
+            xi[h] = nxt
+            out[h] = p = decoder.one(nxt)
             h += 1
             # E_σ = ‖σ_latent² + σn²‖ ≥ ‖σn‖ = δ_σ for every sample (the latent variance is
             # ≥ 0), so the σ part of the rule never binds (δ_σ is passed as E_σ, its lower
             # bound, so no rounding can make it bind) and the variances can wait.
-            verdict = end_test.step(math.hypot(px - ex, py - ey), delta_sigma, nearest)
+            verdict = end_test.step(math.dist(p, end), delta_sigma, nearest)
             if verdict != EndTest.GO:
                 if verdict == EndTest.STOP_BEFORE:
                     h -= 1
                 reason = "converged"
                 break
-        stds, pos_var = self._position_variance(stepper, inputs[:h],
-                                                zeta[len(hist):len(hist) + h, 0], scale_pos)
+        if h:
+            stds = np.sqrt(stepper.variance(inputs[:h])) * gp.y_scale
+        else:
+            stds = np.empty((0, layout.n_xi))
+        pos_var = position_variance(stds, xi[:h, 0], decoder.scale)
         return out[:h].copy(), stds, pos_var, reason
-
-    def _position_variance(self, stepper, inputs: np.ndarray, radii: np.ndarray,
-                           scale_pos: float):
-        """Per predicted sample: the features' predictive std (h, 3) and the position's
-        variance (h,) in prompt units, σ_r² + r̃²·2(σ_c² + σ_s²) scaled (linearised decode)."""
-        if len(inputs) == 0:
-            return np.empty((0, 3)), np.empty(0)
-        sd = np.sqrt(stepper.variance(inputs)) * self.gp.y_scale
-        pos_var = scale_pos ** 2 * (sd[:, 0] ** 2 + radii ** 2 * 2 * (sd[:, 1] ** 2 + sd[:, 2] ** 2))
-        return sd, pos_var
 
     # ------------------------------------------------------------------ checkpoints
     def state(self) -> dict:
@@ -412,51 +401,8 @@ class GeoGP:
         return f"GeoGP({state}, alignment={self.alignment.name!r}, window={self.config.window})"
 
 
-class EndTest:
-    """The stopping rule, one :meth:`step` per predicted sample (DESIGN.md §2).
-
-    Stop once E_σ ≥ δ_σ and E_d ≤ δ_d, where E_d is the distance to the demo's end point
-    mapped into the prompt frame, but only when the test is *armed* — the path has been more
-    than 2 δ_d from the end point, so closed shapes that start at their end are not stopped
-    at once — and *in phase*: the rollout's nearest training window is ``phase_at`` samples
-    through the demo (None: always), so a path passing near its end point early goes on.
-    With ``at_closest`` the rollout goes on inside the δ_d ball while it still approaches the
-    end point and stops at the closest approach. ``enabled=False`` never stops.
-
-    >>> t = EndTest(1.0, 0.0, armed=True, phase_at=None, window=2, at_closest=True)
-    >>> [t.step(d, 1.0, 0) for d in (3.0, 0.8, 0.5, 0.6)]
-    [0, 0, 0, -1]
-    """
-
-    GO, STOP, STOP_BEFORE = 0, 1, -1   # go on; stop after this sample; stop before it
-
-    def __init__(self, delta_d: float, delta_sigma: float, *, armed: bool, phase_at,
-                 window: int, at_closest: bool, enabled: bool = True):
-        self.delta_d, self.delta_sigma = delta_d, delta_sigma
-        self.armed, self.phase_at, self.window = armed, phase_at, window
-        self.in_phase = phase_at is None
-        self.at_closest, self.enabled = at_closest, enabled
-        self.best = math.inf
-
-    def step(self, e_d: float, e_sigma: float, nearest: int) -> int:
-        """The verdict for a sample at distance ``e_d`` from the end, with predictive std
-        norm ``e_sigma``, whose window's nearest training window is ``nearest``."""
-        self.in_phase = self.in_phase or nearest + self.window >= self.phase_at
-        self.armed = self.armed or e_d > 2 * self.delta_d
-        if (self.enabled and self.armed and self.in_phase and e_sigma >= self.delta_sigma
-                and e_d <= self.delta_d):
-            if not self.at_closest:
-                return self.STOP
-            if e_d >= self.best:  # moving away again: the previous sample was the closest
-                return self.STOP_BEFORE
-            self.best = e_d
-        elif self.best < math.inf:  # left the ball (or σ fell below its floor) after entering
-            return self.STOP_BEFORE
-        return self.GO
-
-
 def prompt_noise(points: np.ndarray, reference: np.ndarray) -> float:
-    """Sample noise std (per coordinate) of ``points`` (k, 2) beyond the roughness of the
+    """Sample noise std (per coordinate) of ``points`` (k, d) beyond the roughness of the
     smooth ``reference`` it was matched to (both in the demo frame): i.i.d. noise of std σ
     adds 6σ² per coordinate to the variance of second differences. Compared per unit of
     step length squared, so a prompt drawn at another pace is judged alike."""
@@ -492,12 +438,12 @@ def _denoise(local: np.ndarray, reference: np.ndarray, spec) -> tuple[np.ndarray
 
 
 def _resample_like(points: np.ndarray, reference: np.ndarray) -> np.ndarray:
-    """Resample ``points`` (k, 2) to ``len(reference)`` samples at the same arc-length
+    """Resample ``points`` (k, d) to ``len(reference)`` samples at the same arc-length
     fractions as ``reference``'s samples: the curve keeps its shape and takes on the
     reference's pace (the correspondence Procrustes alignment matched them by)."""
     s_ref, s_pts = arc_length(reference), arc_length(points)
     u = s_ref / s_ref[-1] * s_pts[-1]
-    return np.stack([np.interp(u, s_pts, points[:, j]) for j in range(2)], axis=1)
+    return np.stack([np.interp(u, s_pts, points[:, j]) for j in range(points.shape[1])], axis=1)
 
 
 def _retime(start, positions, stds, pos_var, rate):
@@ -510,7 +456,7 @@ def _retime(start, positions, stds, pos_var, rate):
     t = np.arange(1, n + 1) / rate
     idx = np.arange(H + 1)
     path = np.vstack([start, positions])
-    out = np.stack([np.interp(t, idx, path[:, j]) for j in range(2)], axis=1)
+    out = np.stack([np.interp(t, idx, path[:, j]) for j in range(path.shape[1])], axis=1)
     sd = np.stack([np.interp(t, idx[1:], stds[:, j]) for j in range(stds.shape[1])], axis=1)
     # pos_var holds per-step increments of a cumulative variance: interpolate the cumulative
     cum = np.concatenate([[0.0], np.cumsum(pos_var)])

@@ -1,5 +1,6 @@
-"""Planar similarity transforms, polar features about the first sample, start heading, and the
-alignment strategies that find the similarity mapping a demonstration onto a prompt.
+"""Similarity transforms (2-D and 3-D), direction features about the first sample, the start
+frame, and the alignment strategies that find the similarity mapping a demonstration onto a
+prompt.
 
 Everything here is equivariant by construction: moving, turning or scaling the prompt moves,
 turns or scales the similarity found, and nothing else.
@@ -20,51 +21,116 @@ def rotation(angle: float) -> np.ndarray:
     return np.array([[c, -s], [s, c]])
 
 
-@dataclass(frozen=True)
 class Similarity:
-    """``p -> scale * R(angle) @ p + translation`` on planar points.
+    """``p -> scale * R @ p + translation`` on points of any dimension d (2 or 3).
+
+    ``rotation`` is an angle in radians (planar, counter-clockwise) or a proper rotation
+    matrix (d, d) (orthonormal, determinant +1; no reflections). A planar similarity keeps
+    its angle, so composing and inverting planar ones is exact angle arithmetic.
 
     >>> T = Similarity(2.0, np.pi / 2, np.array([1.0, 0.0]))
     >>> T.apply(np.array([[1.0, 0.0]])).round(12)
     array([[1., 2.]])
     >>> np.allclose(T.inverse().apply(T.apply(np.eye(2))), np.eye(2))
     True
+    >>> S = Similarity(0.5, np.diag([1.0, -1.0, -1.0]), np.ones(3))   # a half turn about x
+    >>> S.dim, S.apply([[0.0, 2.0, 0.0]]).round(12)
+    (3, array([[1., 0., 1.]]))
     """
 
-    scale: float = 1.0
-    angle: float = 0.0
-    translation: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    __slots__ = ("scale", "rotation", "translation", "_angle")
 
-    def __post_init__(self):
-        positive(self.scale, "scale")
-        object.__setattr__(self, "translation", np.asarray(self.translation, dtype=np.float64))
+    def __init__(self, scale: float = 1.0, rotation=0.0, translation=None):
+        object.__setattr__(self, "scale", positive(scale, "scale"))
+        R, angle = _as_rotation(rotation)
+        object.__setattr__(self, "rotation", R)
+        object.__setattr__(self, "_angle", angle)
+        t = np.zeros(len(R)) if translation is None else np.asarray(translation, dtype=np.float64)
+        if t.shape != (len(R),) or not np.all(np.isfinite(t)):
+            raise ValueError(f"translation must be a finite ({len(R)},) vector, got shape {t.shape}")
+        object.__setattr__(self, "translation", t)
+
+    def __setattr__(self, name, value):
+        raise AttributeError("Similarity is immutable")
+
+    @classmethod
+    def identity(cls, dim: int = 2) -> Similarity:
+        """The identity on d-dimensional points."""
+        return cls(1.0, 0.0 if dim == 2 else np.eye(dim))
+
+    @classmethod
+    def shift(cls, translation) -> Similarity:
+        """The pure translation by ``translation`` (d,)."""
+        t = np.asarray(translation, dtype=np.float64)
+        return cls(1.0, 0.0 if t.shape == (2,) else np.eye(len(t)), t)
+
+    def __repr__(self):
+        turn = f"angle={self._angle!r}" if self._angle is not None else f"rotation={self.rotation.tolist()}"
+        return f"Similarity(scale={self.scale!r}, {turn}, translation={self.translation.tolist()})"
+
+    @property
+    def dim(self) -> int:
+        """The dimension d of the points it maps."""
+        return len(self.rotation)
+
+    @property
+    def angle(self) -> float:
+        """The rotation angle (rad) of a planar similarity; ``ValueError`` in 3-D."""
+        if self._angle is not None:
+            return self._angle
+        if self.dim != 2:
+            raise ValueError("a 3-D similarity has no single angle: use .rotation")
+        return float(np.arctan2(self.rotation[1, 0], self.rotation[0, 0]))
 
     @property
     def matrix(self) -> np.ndarray:
-        """The 2x2 linear part ``scale * R(angle)``."""
-        return self.scale * rotation(self.angle)
+        """The (d, d) linear part ``scale * R``."""
+        return self.scale * self.rotation
 
     def apply(self, points) -> np.ndarray:
-        """Map ``(N, 2)`` (or ``(2,)``) points."""
+        """Map ``(N, d)`` (or ``(d,)``) points."""
         pts = np.asarray(points, dtype=np.float64)
+        if pts.shape[-1:] != (self.dim,):
+            raise ValueError(f"a {self.dim}-D similarity cannot map points of shape {pts.shape}")
         return pts @ self.matrix.T + self.translation
 
     def inverse(self) -> Similarity:
         inv_scale = 1.0 / self.scale
-        t = -inv_scale * rotation(-self.angle) @ self.translation
-        return Similarity(inv_scale, -self.angle, t)
+        if self._angle is not None:  # exact: rotation(-a) is R(a)ᵀ to the bit
+            return Similarity(inv_scale, -self._angle,
+                              -inv_scale * rotation(-self._angle) @ self.translation)
+        return Similarity(inv_scale, self.rotation.T, -inv_scale * self.rotation.T @ self.translation)
 
     def compose(self, other: Similarity) -> Similarity:
         """``self ∘ other``: apply ``other`` first."""
-        return Similarity(
-            self.scale * other.scale,
-            self.angle + other.angle,
-            self.apply(other.translation),
-        )
+        if other.dim != self.dim:
+            raise ValueError(f"cannot compose a {self.dim}-D and a {other.dim}-D similarity")
+        both_planar = self._angle is not None and other._angle is not None
+        turn = self._angle + other._angle if both_planar else self.rotation @ other.rotation
+        return Similarity(self.scale * other.scale, turn, self.apply(other.translation))
 
     def as_dict(self) -> dict:
-        return {"scale": float(self.scale), "angle": float(self.angle),
+        turn = ({"angle": float(self.angle)} if self.dim == 2
+                else {"rotation": [[float(v) for v in row] for row in self.rotation]})
+        return {"scale": float(self.scale), **turn,
                 "translation": [float(v) for v in self.translation]}
+
+
+def _as_rotation(spec) -> tuple[np.ndarray, float | None]:
+    """(R, angle): a planar angle gives its 2x2 matrix and itself; a matrix is checked to be a
+    proper rotation (orthonormal to 1e-9, det +1) of dimension 2 or 3, angle None."""
+    R = np.asarray(spec, dtype=np.float64)
+    if R.ndim == 0:
+        angle = float(R)
+        if not np.isfinite(angle):
+            raise ValueError(f"rotation angle must be finite, got {spec!r}")
+        return rotation(angle), angle
+    if R.ndim != 2 or R.shape[0] != R.shape[1] or R.shape[0] not in (2, 3):
+        raise ValueError(f"rotation must be an angle or a (d, d) matrix, d in (2, 3); got shape {R.shape}")
+    if (not np.all(np.isfinite(R)) or not np.allclose(R @ R.T, np.eye(len(R)), atol=1e-9)
+            or np.linalg.det(R) < 0):
+        raise ValueError("rotation must be a proper rotation matrix (orthonormal, det +1)")
+    return R.copy(), None
 
 
 def path_length(points: np.ndarray) -> float:
@@ -88,27 +154,67 @@ def arc_length_resample(points: np.ndarray, n: int) -> np.ndarray:
     return np.stack([np.interp(u, s, points[:, j]) for j in range(points.shape[1])], axis=1)
 
 
-def start_heading(points: np.ndarray, samples: int = 3) -> float:
-    """Direction (rad) of the mean chord from the first sample to the next ``samples`` samples.
-
-    If those samples have not left the start yet (a pen that rests before it moves), more are
-    taken until the mean chord is longer than 1e-6 of the path length, so the heading is
-    defined whenever the trajectory moves at all.
-    """
+def _start_chord(points: np.ndarray, samples: int) -> np.ndarray:
+    """The mean chord (d,) from the first sample to the next ``samples`` samples; if those
+    have not left the start yet (a pen that rests before it moves), more are taken until the
+    chord is longer than 1e-6 of the path length."""
     total = path_length(points)
     if total <= 0:
         raise ValueError("cannot find a heading: the trajectory does not move")
     n = min(samples, len(points) - 1)
     while True:
         chord = (points[1:n + 1] - points[0]).mean(axis=0)
-        if np.hypot(*chord) > 1e-6 * total or n >= len(points) - 1:
-            return float(np.arctan2(chord[1], chord[0]))
+        if np.hypot.reduce(chord) > 1e-6 * total or n >= len(points) - 1:
+            return chord
         n += 1
 
 
+def start_heading(points: np.ndarray, samples: int = 3) -> float:
+    """Direction (rad) of the mean chord from the first sample of a planar ``points`` (T, 2)
+    to the next ``samples`` samples (more while the pen rests), so the heading is defined
+    whenever the trajectory moves at all."""
+    if points.shape[1] != 2:
+        raise ValueError(f"a heading angle is planar; got points of shape {points.shape}")
+    chord = _start_chord(points, samples)
+    return float(np.arctan2(chord[1], chord[0]))
+
+
+def start_frame(points: np.ndarray, samples: int = 3) -> np.ndarray:
+    """The trajectory's own frame at its start: a rotation (d, d) whose columns are its axes.
+
+    Planar: ``rotation(start_heading)``. Spatial: axis 1 is the start heading (the mean start
+    chord); axis 2 points from that line to the first later sample that leaves it by more
+    than 1e-3 of the trajectory's largest distance from its start (the first turn out of
+    the heading); axis 3 = axis 1 × axis 2. Built from the trajectory alone, it turns with
+    it: ``start_frame(s·R·p + t) = R · start_frame(p)``. A straight trajectory has no such
+    sample: axis 2 is then the world axis least aligned with the heading (every point lies on
+    axis 1 then, so the features do not depend on that choice).
+
+    >>> helix = np.c_[np.cos(np.linspace(0, 6, 80)), np.sin(np.linspace(0, 6, 80)), np.linspace(0, 1, 80)]
+    >>> F = start_frame(helix)
+    >>> np.allclose(F @ F.T, np.eye(3)), round(float(np.linalg.det(F)), 12)
+    (True, 1.0)
+    """
+    if points.shape[1] == 2:
+        return rotation(start_heading(points, samples))
+    chord = _start_chord(points, samples)
+    e1 = chord / np.linalg.norm(chord)
+    rel = points - points[0]
+    perp = rel - np.outer(rel @ e1, e1)
+    off = np.linalg.norm(perp, axis=1)
+    far = np.flatnonzero(off > 1e-3 * np.linalg.norm(rel, axis=1).max())
+    if len(far):
+        e2 = perp[far[0]] / off[far[0]]
+    else:
+        axis = np.eye(len(e1))[int(np.argmin(np.abs(e1)))]
+        e2 = axis - (axis @ e1) * e1
+        e2 /= np.linalg.norm(e2)
+    return np.column_stack([e1, e2, np.cross(e1, e2)])
+
+
 def polar_features(points: np.ndarray, origin: np.ndarray, heading: float) -> tuple[np.ndarray, np.ndarray]:
-    """Radius ``r`` and angle ``theta`` of ``points`` about ``origin``, the angle measured from
-    ``heading`` (not from the x axis, which is what makes it rotation invariant).
+    """Radius ``r`` and angle ``theta`` of planar ``points`` (T, 2) about ``origin``, the angle
+    measured from ``heading`` (not from the x axis, which is what makes it rotation invariant).
 
     Returns ``(r, theta)``, each ``(T,)``. At the origin itself theta is 0 (the heading).
     """
@@ -116,6 +222,26 @@ def polar_features(points: np.ndarray, origin: np.ndarray, heading: float) -> tu
     r = np.hypot(d[:, 0], d[:, 1])
     theta = np.where(r > 0, np.arctan2(d[:, 1], d[:, 0]), 0.0)
     return r, theta
+
+
+def direction_features(points: np.ndarray, origin: np.ndarray,
+                       frame: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Radius ``r`` (T,) and unit direction ``u`` (T, d) of ``points`` (T, d) about ``origin``,
+    in the axes of ``frame`` (d, d) (:func:`start_frame`); at the origin itself u is the
+    frame's first axis. In the plane u = (cos θ, sin θ) of :func:`polar_features`' angle.
+
+    >>> r, u = direction_features(np.array([[0.0, 2.0, 0.0]]), np.zeros(3), np.eye(3))
+    >>> r, u
+    (array([2.]), array([[0., 1., 0.]]))
+    """
+    d = (points - origin) @ frame
+    r = np.hypot.reduce(d, axis=1)
+    if len(frame) == 2:  # through the angle, as the paper writes it (and as v0.1 computed it)
+        theta = np.where(r > 0, np.arctan2(d[:, 1], d[:, 0]), 0.0)
+        return r, np.stack([np.cos(theta), np.sin(theta)], axis=1)
+    u = np.divide(d, r[:, None], out=np.tile(np.eye(len(frame))[0], (len(d), 1)),
+                  where=r[:, None] > 0)
+    return r, u
 
 
 def wrap_angle(a):
@@ -181,6 +307,9 @@ class PaperAlignment:
         return np.unique(idx.astype(int))
 
     def align(self, demo: np.ndarray, prompt: np.ndarray) -> Alignment:
+        if demo.shape[1] != 2:
+            raise ValueError("the paper's alignment is planar (heading angles); "
+                             "use alignment 'procrustes' for 3-D skills")
         hd = start_heading(demo, self.heading_samples)
         hp = start_heading(prompt, self.heading_samples)
         rd, thd = polar_features(demo, demo[0], hd)
@@ -215,8 +344,73 @@ class PaperAlignment:
             "heading_demo": hd, "heading_prompt": hp, "scale": lam})
 
 
+class _PlanarFits:
+    """Least-squares similarities of many planar candidates onto one prompt, in closed form:
+    in complex numbers ``a = Σ conj(u) z / Σ |u|²`` for centred candidate points u and
+    prompt points z (scale |a|, angle arg a)."""
+
+    def __init__(self, z: np.ndarray):
+        self.z = z[:, 0] + 1j * z[:, 1]
+        self.zc = self.z - self.z.mean()
+        if np.sum(np.abs(self.zc) ** 2) <= 0:
+            raise ValueError("prompt does not move")
+
+    def fit(self, u: np.ndarray) -> np.ndarray:
+        """Candidates ``u`` (C, m, 2) -> relative residuals (C,); keeps the fits for
+        :meth:`similarity` and :meth:`mean_distance`."""
+        u = u[..., 0] + 1j * u[..., 1]
+        self.u_mean = u.mean(axis=1)
+        uc = u - self.u_mean[:, None]
+        self.a = np.sum(np.conj(uc) * self.zc, axis=1) / np.sum(np.abs(uc) ** 2, axis=1)
+        self.err = self.zc - self.a[:, None] * uc
+        res = np.sum(np.abs(self.err) ** 2, axis=1) / np.sum(np.abs(self.zc) ** 2)
+        return np.sqrt(np.maximum(res, 0.0))
+
+    def similarity(self, i: int) -> Similarity:
+        shift = self.z.mean() - self.a[i] * self.u_mean[i]
+        return Similarity(float(np.abs(self.a[i])), float(np.angle(self.a[i])),
+                          np.array([shift.real, shift.imag]))
+
+    def mean_distance(self, i: int) -> float:
+        return float(np.abs(self.err[i]).mean())
+
+
+class _SpatialFits:
+    """Least-squares similarities (rotation, no reflection) of many candidates in space onto
+    one prompt: Umeyama's closed form, one SVD of the 3x3 cross-covariance per candidate
+    (S. Umeyama, IEEE TPAMI 13(4), 1991)."""
+
+    def __init__(self, z: np.ndarray):
+        self.z_mean = z.mean(axis=0)
+        self.zc = z - self.z_mean
+        if np.sum(self.zc ** 2) <= 0:
+            raise ValueError("prompt does not move")
+
+    def fit(self, u: np.ndarray) -> np.ndarray:
+        """Candidates ``u`` (C, m, 3) -> relative residuals (C,)."""
+        self.u_mean = u.mean(axis=1)
+        uc = u - self.u_mean[:, None, :]
+        cov = np.einsum("mi,cmj->cij", self.zc, uc)               # Σ z uᵀ per candidate
+        U, S, Vt = np.linalg.svd(cov)
+        flip = np.ones((len(u), 3))
+        flip[:, 2] = np.sign(np.linalg.det(U @ Vt))
+        flip[flip == 0] = 1.0
+        self.R = U @ (flip[:, :, None] * Vt)
+        self.scale = np.sum(S * flip, axis=1) / np.maximum(np.sum(uc ** 2, axis=(1, 2)), 1e-300)
+        self.err = self.zc - self.scale[:, None, None] * np.einsum("cij,cmj->cmi", self.R, uc)
+        return np.sqrt(np.sum(self.err ** 2, axis=(1, 2)) / np.sum(self.zc ** 2))
+
+    def similarity(self, i: int) -> Similarity:
+        scale = max(float(self.scale[i]), 1e-300)
+        return Similarity(scale, self.R[i], self.z_mean - scale * self.R[i] @ self.u_mean[i])
+
+    def mean_distance(self, i: int) -> float:
+        return float(np.linalg.norm(self.err[i], axis=1).mean())
+
+
 class ProcrustesAlignment:
-    """Similarity from the best-matching demonstration prefix (2-D Umeyama, no reflection).
+    """Similarity from the best-matching demonstration prefix (Umeyama, no reflection; 2-D
+    and 3-D).
 
     With ``pace_range`` ρ only prefixes of k/ρ … k·ρ samples are candidates for a k-sample
     prompt: a tempo prior for prompts sampled in time (20 Hz streams), which keeps a short,
@@ -225,7 +419,8 @@ class ProcrustesAlignment:
     The prompt and every candidate demo prefix are resampled by arc length to the same
     ``points`` samples; for each prefix the least-squares similarity has a closed form (in
     complex numbers, ``a = Σ conj(u) z / Σ |u|²`` for centred demo points u and prompt points
-    z); the prefix with the smallest relative residual wins. Vectorised over all prefixes.
+    z; in space one SVD each, :class:`_SpatialFits`); the prefix with the smallest relative
+    residual wins. Vectorised over all prefixes.
 
     >>> demo = np.c_[np.linspace(0, 1, 60), np.sin(np.linspace(0, 4, 60))]
     >>> a = ProcrustesAlignment().align(demo, 3 * demo[:25] @ rotation(1.0).T)
@@ -266,30 +461,20 @@ class ProcrustesAlignment:
             return keep
         return lengths[[int(np.argmin(np.abs(np.log(lengths / k))))]]
 
-    def _prompt(self, prompt):
+    def _prompt(self, prompt) -> _PlanarFits | _SpatialFits:
+        """The least-squares fitter for ``prompt`` resampled to ``points`` samples by arc
+        length: closed form in complex numbers in the plane, Umeyama's SVD in space."""
         z = arc_length_resample(prompt, self.points)
-        z = z[:, 0] + 1j * z[:, 1]
-        zc = z - z.mean()
-        if np.sum(np.abs(zc) ** 2) <= 0:
-            raise ValueError("prompt does not move")
-        return z, zc
+        return (_PlanarFits if z.shape[1] == 2 else _SpatialFits)(z)
 
-    def _fit(self, xy, s, zc, ends):
-        """Least-squares similarity onto the centred prompt ``zc`` of each prefix ending at arc
-        positions ``ends`` (prefixes start at arc positions ``starts`` on the polyline ``xy``
-        parametrised by ``s``). Returns relative residuals, complex factors a, prefix means
-        and the residual vectors."""
+    def _fit(self, xy, s, fits, ends):
+        """Fit every segment from arc position ``starts`` to ``stops`` (``ends``) of the
+        polyline ``xy`` (parametrised by ``s``), each resampled to ``points`` samples, onto
+        the prompt held by ``fits``; returns the relative residuals (C,)."""
         starts, stops = ends
-        m = self.points
-        u_arc = starts[:, None] + (stops - starts)[:, None] * np.linspace(0.0, 1.0, m)[None, :]
-        u = (np.interp(u_arc.ravel(), s, xy[:, 0])
-             + 1j * np.interp(u_arc.ravel(), s, xy[:, 1])).reshape(len(starts), m)
-        u_mean = u.mean(axis=1, keepdims=True)
-        uc = u - u_mean
-        a = np.sum(np.conj(uc) * zc, axis=1) / np.sum(np.abs(uc) ** 2, axis=1)
-        err = zc - a[:, None] * uc
-        res = np.sum(np.abs(err) ** 2, axis=1) / np.sum(np.abs(zc) ** 2)
-        return np.sqrt(np.maximum(res, 0.0)), a, u_mean[:, 0], err
+        u_arc = starts[:, None] + (stops - starts)[:, None] * np.linspace(0.0, 1.0, self.points)[None, :]
+        return fits.fit(np.stack([np.interp(u_arc.ravel(), s, xy[:, j]).reshape(u_arc.shape)
+                                  for j in range(xy.shape[1])], axis=-1))
 
     def _lengths(self, demo):
         s = arc_length(demo)
@@ -298,9 +483,9 @@ class ProcrustesAlignment:
 
     def scores(self, demo: np.ndarray, prompt: np.ndarray):
         """Residual for every candidate prefix length; returns ``(lengths, residuals)``."""
-        _, zc = self._prompt(prompt)
+        fits = self._prompt(prompt)
         s, lengths = self._lengths(demo)
-        return lengths, self._fit(demo, s, zc, (np.zeros(len(lengths)), s[lengths - 1]))[0]
+        return lengths, self._fit(demo, s, fits, (np.zeros(len(lengths)), s[lengths - 1]))
 
     def align(self, demo: np.ndarray, prompt: np.ndarray) -> Alignment:
         return self.align_many([demo], prompt)[0]
@@ -315,7 +500,7 @@ class ProcrustesAlignment:
         prompts that begin where the demo did.
         Coarse-to-fine: every ``stride``-th length (and start), then every one around the three
         best coarse candidates of each demo (the residual varies smoothly with both)."""
-        z, zc = self._prompt(prompt)
+        fits = self._prompt(prompt)
         k_prompt = len(prompt)
         parts, offset, xy, arcs = [], 0.0, [], []
         for d in demos:
@@ -329,7 +514,7 @@ class ProcrustesAlignment:
         def fit(cands):
             starts = np.concatenate([parts[i][0] + parts[i][1][c[:, 0]] for i, c in enumerate(cands)])
             stops = np.concatenate([parts[i][0] + parts[i][1][c.sum(1) - 1] for i, c in enumerate(cands)])
-            res, a, u_mean, err = self._fit(xy, arcs, zc, (starts, stops))
+            res = self._fit(xy, arcs, fits, (starts, stops))
             c = np.concatenate(cands)
             if self.pace_weight:  # tempo prior: penalise segments far from the prompt's pace
                 res = res + self.pace_weight * np.log(c[:, 1] / k_prompt) ** 2
@@ -338,22 +523,20 @@ class ProcrustesAlignment:
                 res = res + self.start_weight * c[:, 0] / n
             if self.start_penalty:  # a start of its own is one more degree of freedom
                 res = res + self.start_penalty * (c[:, 0] > 0)
-            return res, a, u_mean, err
+            return res
 
         cands = [c for _, _, c in parts]
         if self.stride > 1:
             coarse = [self._coarse(c) for c in cands]
-            cands = self._refined(coarse, fit(coarse)[0], cands)
-        res, a, u_mean, err = fit(cands)
+            cands = self._refined(coarse, fit(coarse), cands)
+        res = fit(cands)
         out, k, length = [], 0, path_length(prompt)
         for c in cands:
             i = k + int(np.argmin(res[k:k + len(c)]))
             start, L = (int(v) for v in c[i - k])
             k += len(c)
-            shift = z.mean() - a[i] * u_mean[i]
-            T = Similarity(float(np.abs(a[i])), float(np.angle(a[i])),
-                           np.array([shift.real, shift.imag]))
-            residual = float(np.abs(err[i]).mean() / length)
+            T = fits.similarity(i)
+            residual = fits.mean_distance(i) / length
             prior = (self.pace_weight * float(np.log(L / k_prompt)) ** 2
                      + self.start_weight * start / len(parts[len(out)][1])
                      + self.start_penalty * (start > 0))
@@ -361,7 +544,8 @@ class ProcrustesAlignment:
                 "objective": float(res[i]),
                 "score": residual + prior,
                 "alignment": self.name, "matched_length": L, "matched_start": start,
-                "scale": T.scale, "heading_demo": 0.0, "heading_prompt": T.angle}, start))
+                "scale": T.scale, **({"heading_demo": 0.0, "heading_prompt": T.angle}
+                                     if T.dim == 2 else {})}, start))
         return out
 
     def _candidates(self, n: int, lengths: np.ndarray) -> np.ndarray:
@@ -423,5 +607,5 @@ def make_alignment(spec) -> PaperAlignment | ProcrustesAlignment:
 
 
 __all__ = ["Similarity", "rotation", "path_length", "arc_length", "arc_length_resample",
-           "start_heading", "polar_features", "wrap_angle", "Alignment", "PaperAlignment",
-           "ProcrustesAlignment", "make_alignment", "as_trajectory"]
+           "start_heading", "start_frame", "polar_features", "direction_features", "wrap_angle",
+           "Alignment", "PaperAlignment", "ProcrustesAlignment", "make_alignment", "as_trajectory"]

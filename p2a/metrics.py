@@ -10,14 +10,20 @@ from p2a.validation import as_trajectory
 __all__ = ["path_error", "shape_error", "endpoint_error", "path_length"]
 
 
+def _pair(p_true, p_pred, min_true: int = 1) -> tuple[np.ndarray, np.ndarray]:
+    """Both curves as (T, d) arrays of one dimension d (2 or 3), or ``ValueError``."""
+    a = as_trajectory(p_true, "p_true", min_len=min_true)
+    b = as_trajectory(p_pred, "p_pred", min_len=1, dim=a.shape[1])
+    return a, b
+
+
 def path_error(p_true, p_pred) -> float:
     """The paper's E = Σ_i ‖p_i − p̂_i‖ over the samples both have (time-aligned).
 
     >>> path_error([[0, 0], [1, 0]], [[0, 1], [1, 1], [5, 5]])
     2.0
     """
-    a = as_trajectory(p_true, "p_true", min_len=1)
-    b = as_trajectory(p_pred, "p_pred", min_len=1)
+    a, b = _pair(p_true, p_pred)
     n = min(len(a), len(b))
     return float(np.linalg.norm(a[:n] - b[:n], axis=1).sum())
 
@@ -29,8 +35,7 @@ def shape_error(p_true, p_pred, n: int = 100) -> float:
     >>> round(shape_error([[0, 0], [1, 0]], [[0, 0.1], [1, 0.1]]), 12)
     0.1
     """
-    a = as_trajectory(p_true, "p_true")
-    b = as_trajectory(p_pred, "p_pred", min_len=1)
+    a, b = _pair(p_true, p_pred, min_true=2)
     length = path_length(a)
     if length <= 0:
         raise ValueError("the true curve does not move: shape error undefined")
@@ -42,6 +47,5 @@ def shape_error(p_true, p_pred, n: int = 100) -> float:
 
 def endpoint_error(p_true, p_pred) -> float:
     """‖p_true[-1] − p_pred[-1]‖."""
-    a = as_trajectory(p_true, "p_true", min_len=1)
-    b = as_trajectory(p_pred, "p_pred", min_len=1)
+    a, b = _pair(p_true, p_pred)
     return float(np.linalg.norm(a[-1] - b[-1]))

@@ -10,7 +10,8 @@ are closer than ``ambiguity_margin`` (a short, still featureless prompt fits man
 A library of more than ``index["above"]`` skills first asks its signature index
 (:class:`p2a.skill_index.SignatureIndex`) for the ``index["candidates"]`` skills whose
 prefixes fit the prompt best, and aligns only those; ``scores`` and ``probabilities`` then
-hold those candidates.
+hold those candidates. The index signs planar curves; a library of 3-D skills (all skills of
+a library share one dimension) aligns every skill.
 """
 
 from __future__ import annotations
@@ -93,21 +94,34 @@ class SkillLibrary:
         if name not in self._skills:
             raise ValueError(f"unknown skill {name!r}; known: {self.names}")
 
+    @property
+    def dim(self) -> int | None:
+        """The dimension (2 or 3) of the library's skills; None while it is empty."""
+        return next(iter(self._skills.values())).dim if self._skills else None
+
     def add(self, name: str, demo, replace: bool = False) -> None:
-        """Fit a skill ``name`` on ``demo`` (T, 2). Nothing changes if that fails."""
+        """Fit a skill ``name`` on ``demo`` (T, d); every skill of a library has the same d.
+        Nothing changes if that fails."""
         if not isinstance(name, str) or not name.strip():
             raise ValueError(f"skill name must be a non-empty string, got {name!r}")
         if name in self._skills and not replace:
             raise ValueError(f"skill {name!r} already exists (pass replace=True to refit it)")
         model = GeoGP(self.model_config).fit(demo)
-        signatures = self._index.signatures_of(model.demo)   # both built before anything changes
-        self._skills[name] = model
-        self._index.add(name, model.demo, signatures)
+        others = [m.dim for n, m in self._skills.items() if n != name]
+        if others and others[0] != model.dim:
+            raise ValueError(f"the library holds {others[0]}-D skills; cannot add a "
+                             f"{model.dim}-D demonstration")
+        # the index signs planar curves only: a 3-D library aligns every skill
+        signatures = self._index.signatures_of(model.demo) if model.dim == 2 else None
+        self._skills[name] = model                           # both built before anything changes
+        if signatures is not None:
+            self._index.add(name, model.demo, signatures)
 
     def remove(self, name: str) -> None:
         self._check_known(name)
         del self._skills[name]
-        self._index.remove(name)
+        if name in self._index.names:
+            self._index.remove(name)
 
     def rename(self, old: str, new: str) -> None:
         self._check_known(old)
@@ -116,16 +130,17 @@ class SkillLibrary:
         if new in self._skills and new != old:
             raise ValueError(f"skill {new!r} already exists")
         self._skills = {(new if k == old else k): v for k, v in self._skills.items()}
-        self._index.rename(old, new)
+        if old in self._index.names:
+            self._index.rename(old, new)
 
     # ------------------------------------------------------------------ use
     def classify(self, prompt) -> Classification:
-        """Score ``prompt`` (k, 2) against every skill."""
+        """Score ``prompt`` (k, d) against every skill."""
         if not self._skills:
             raise ValueError("the skill library is empty: add a skill first")
         prompt = next(iter(self._skills.values())).check_prompt(prompt)
         names = list(self._skills)
-        if len(names) > self.index_settings["above"]:
+        if len(names) > self.index_settings["above"] and self.dim == 2:
             names = self._index.query(prompt, self.index_settings["candidates"])
         models = [self._skills[n] for n in names]  # all built from one config: one alignment
         if all(hasattr(m.alignment, "align_many") for m in models):  # one batch for all skills
@@ -170,15 +185,18 @@ class SkillLibrary:
             if len(names) != len(skills):
                 raise ValueError("names and skills differ in length")
             lib._skills = {n: GeoGP.from_state(s) for n, s in zip(names, skills)}
+            if len({m.dim for m in lib._skills.values()}) > 1:
+                raise ValueError("the skills differ in dimension")
             if "index" in state:
                 index = state["index"]
                 lib._index = SignatureIndex.from_state(
                     {**index, "signatures": checkpoint.to_numpy(index["signatures"])})
-                if lib._index.names != list(names):
+                if lib._index.names != [n for n in names if lib._skills[n].dim == 2]:
                     raise ValueError("the index names other skills than the library")
             else:  # a checkpoint from before the index: sign the demos now
                 for n, m in lib._skills.items():
-                    lib._index.add(n, m.demo)
+                    if m.dim == 2:
+                        lib._index.add(n, m.demo)
         except (KeyError, TypeError) as exc:
             raise ValueError(f"checkpoint holds no valid SkillLibrary state: {exc!r}") from None
         return lib

@@ -13,14 +13,24 @@ def _real_dtype(arr: np.ndarray, name: str) -> None:
         raise ValueError(f"{name} is boolean; positions must be real numbers")
 
 
-def as_trajectory(points, name: str = "trajectory", min_len: int = 2) -> np.ndarray:
-    """Return ``points`` as a float64 ``(T, 2)`` array, or raise ``ValueError``.
+#: The dimensions a trajectory may have: planar (whiteboard) and spatial.
+DIMS = (2, 3)
+
+
+def as_trajectory(points, name: str = "trajectory", min_len: int = 2,
+                  dim: int | None = None) -> np.ndarray:
+    """Return ``points`` as a float64 ``(T, d)`` array, d in :data:`DIMS` (``dim``: exactly
+    that d), or raise ``ValueError``. A 2-D array is never lifted to 3-D or back.
 
     Accepts anything ``np.asarray`` understands, torch tensors included; complex and
     boolean arrays are refused rather than cast.
 
     >>> as_trajectory([[0, 0], [1, 0]]).shape
     (2, 2)
+    >>> as_trajectory([[0, 0, 0], [1, 0, 0]], "prompt", dim=2)
+    Traceback (most recent call last):
+    ...
+    ValueError: prompt must have shape (T, 2), got (2, 3)
     >>> as_trajectory([[0j, 0], [1, 0]])
     Traceback (most recent call last):
     ...
@@ -31,7 +41,7 @@ def as_trajectory(points, name: str = "trajectory", min_len: int = 2) -> np.ndar
     try:
         raw = np.asarray(points)
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be a numeric (T, 2) array: {exc}") from None
+        raise ValueError(f"{name} must be a numeric {_shape_text(dim)} array: {exc}") from None
     _real_dtype(raw, name)
     if raw.dtype == object:
         for v in raw.flat:
@@ -41,14 +51,18 @@ def as_trajectory(points, name: str = "trajectory", min_len: int = 2) -> np.ndar
     try:
         arr = np.array(raw, dtype=np.float64)
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be a numeric (T, 2) array: {exc}") from None
-    if arr.ndim != 2 or arr.shape[1] != 2:
-        raise ValueError(f"{name} must have shape (T, 2), got {arr.shape}")
+        raise ValueError(f"{name} must be a numeric {_shape_text(dim)} array: {exc}") from None
+    if arr.ndim != 2 or arr.shape[1] not in ((dim,) if dim is not None else DIMS):
+        raise ValueError(f"{name} must have shape {_shape_text(dim)}, got {arr.shape}")
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"{name} contains NaN or inf")
     if len(arr) < min_len:
         raise ValueError(f"{name} has {len(arr)} samples, at least {min_len} are needed")
     return arr
+
+
+def _shape_text(dim: int | None) -> str:
+    return f"(T, {dim})" if dim is not None else " or ".join(f"(T, {d})" for d in DIMS)
 
 
 def require_moving(points: np.ndarray, name: str = "prompt", rel_tol: float = 1e-9) -> float:

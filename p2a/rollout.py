@@ -1,0 +1,130 @@
+"""The GeoGP rollout in parts: the step, the decoding, the variance and the stopping rule.
+
+:class:`FeatureStep` turns one window of ζ into the next feature ξ̃ (the GP's mean increment,
+then back onto the sphere); :class:`PositionDecoder` maps a feature to a position in the
+prompt's frame; :func:`position_variance` linearises the decoding to give each predicted
+sample's positional variance; :class:`EndTest` is the stopping rule. ``GeoGP._rollout``
+only strings them together. All four work for d = 2 and d = 3 (:class:`FeatureLayout`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from p2a.features import FeatureFrame, FeatureLayout
+from p2a.geometry import Similarity
+
+
+class FeatureStep:
+    """One rollout step: a window (w · n_zeta,) -> the next ξ̃ (n_xi,) and the index of the
+    training window nearest it.
+
+    ``stepper`` is the GP's rollout view (``mean_one_nearest(x) -> (mean, nearest)``, the
+    mean in the GP's standardised units); ``y_scale``, ``y_mean`` (n_xi,) undo the
+    standardisation. With ``renormalise`` the new direction is put back on the sphere.
+
+    >>> class Zero:
+    ...     def mean_one_nearest(self, x): return np.zeros(3), 0
+    >>> step = FeatureStep(Zero(), FeatureLayout(2), np.ones(3), np.array([0.1, 0.0, 0.0]), True)
+    >>> step(np.zeros(30), np.array([0.5, 1.0, 0.5]))
+    (array([0.6, 1. , 0.5]), 0)
+    """
+
+    def __init__(self, stepper, layout: FeatureLayout, y_scale, y_mean, renormalise: bool):
+        self.mean_one = stepper.mean_one_nearest
+        self.layout, self.renormalise = layout, renormalise
+        self.y_scale, self.y_mean = y_scale, y_mean
+
+    def __call__(self, window: np.ndarray, prev: np.ndarray) -> tuple[np.ndarray, int]:
+        mean, nearest = self.mean_one(window)
+        nxt = prev + mean * self.y_scale + self.y_mean
+        if self.renormalise:
+            nxt = self.layout.renormalised(nxt)
+        return nxt, nearest
+
+
+class PositionDecoder:
+    """Features ξ̃ in the demo frame -> positions in the prompt's frame: ``T ∘ frame.decode``,
+    with the similarity folded into one (d, d) matrix so a step is a few scalar operations.
+
+    >>> from p2a.geometry import rotation
+    >>> dec = PositionDecoder(FeatureFrame(np.zeros(2), rotation(0.0), 2.0), Similarity(3.0, 0.0, [1.0, 0.0]))
+    >>> dec.one(np.array([0.5, 0.5, 1.0]))      # r̄ = 1 along +y, scaled by 3, moved by (1, 0)
+    array([1., 3.])
+    """
+
+    def __init__(self, frame: FeatureFrame, T: Similarity):
+        self.origin = T.apply(frame.origin)
+        self.matrix = (T.scale * frame.r_max) * (T.rotation @ frame.axes)
+        self.scale = T.scale * frame.r_max      # prompt units per unit of r̃
+
+    def one(self, xi: np.ndarray) -> np.ndarray:
+        """One ξ̃ (1 + d,) -> one position (d,)."""
+        u = 2 * xi[1:] - 1
+        return self.origin + (xi[0] / (math.hypot(*u) or 1.0)) * (self.matrix @ u)
+
+    def many(self, xi: np.ndarray) -> np.ndarray:
+        """ξ̃ (T, 1 + d) -> positions (T, d)."""
+        u = 2 * xi[:, 1:] - 1
+        norm = np.hypot.reduce(u, axis=1)
+        return self.origin + ((xi[:, 0] / np.where(norm > 0, norm, 1.0))[:, None] * u) @ self.matrix.T
+
+
+def position_variance(feature_std: np.ndarray, radii: np.ndarray, scale: float) -> np.ndarray:
+    """Each predicted sample's positional variance (h,) in prompt units, from the features'
+    predictive std (h, 1 + d) and radii r̃ (h,), linearising p = r̄ u: σ_r² along the radius
+    plus r̃² times the direction's variance across it. The direction u = 2ξ̃ − 1 has variance
+    4σ² per component, of which the tangent plane keeps (d − 1)/d, so the factor is
+    4 (d − 1)/d (2 in the plane). ``scale``: prompt units per unit of r̃.
+
+    >>> float(position_variance(np.array([[0.1, 0.0, 0.0]]), np.array([1.0]), 2.0)[0])
+    0.04000000000000001
+    """
+    d = feature_std.shape[1] - 1
+    tangent = 4.0 * (d - 1) / d * np.sum(feature_std[:, 1:] ** 2, axis=1)
+    return scale ** 2 * (feature_std[:, 0] ** 2 + radii ** 2 * tangent)
+
+
+class EndTest:
+    """The stopping rule, one :meth:`step` per predicted sample (DESIGN.md §2).
+
+    Stop once E_σ ≥ δ_σ and E_d ≤ δ_d, where E_d is the distance to the demo's end point
+    mapped into the prompt frame, but only when the test is *armed* — the path has been more
+    than 2 δ_d from the end point, so closed shapes that start at their end are not stopped
+    at once — and *in phase*: the rollout's nearest training window is ``phase_at`` samples
+    through the demo (None: always), so a path passing near its end point early goes on.
+    With ``at_closest`` the rollout goes on inside the δ_d ball while it still approaches the
+    end point and stops at the closest approach. ``enabled=False`` never stops.
+
+    >>> t = EndTest(1.0, 0.0, armed=True, phase_at=None, window=2, at_closest=True)
+    >>> [t.step(d, 1.0, 0) for d in (3.0, 0.8, 0.5, 0.6)]
+    [0, 0, 0, -1]
+    """
+
+    GO, STOP, STOP_BEFORE = 0, 1, -1   # go on; stop after this sample; stop before it
+
+    def __init__(self, delta_d: float, delta_sigma: float, *, armed: bool, phase_at,
+                 window: int, at_closest: bool, enabled: bool = True):
+        self.delta_d, self.delta_sigma = delta_d, delta_sigma
+        self.armed, self.phase_at, self.window = armed, phase_at, window
+        self.in_phase = phase_at is None
+        self.at_closest, self.enabled = at_closest, enabled
+        self.best = math.inf
+
+    def step(self, e_d: float, e_sigma: float, nearest: int) -> int:
+        """The verdict for a sample at distance ``e_d`` from the end, with predictive std
+        norm ``e_sigma``, whose window's nearest training window is ``nearest``."""
+        self.in_phase = self.in_phase or nearest + self.window >= self.phase_at
+        self.armed = self.armed or e_d > 2 * self.delta_d
+        if (self.enabled and self.armed and self.in_phase and e_sigma >= self.delta_sigma
+                and e_d <= self.delta_d):
+            if not self.at_closest:
+                return self.STOP
+            if e_d >= self.best:  # moving away again: the previous sample was the closest
+                return self.STOP_BEFORE
+            self.best = e_d
+        elif self.best < math.inf:  # left the ball (or σ fell below its floor) after entering
+            return self.STOP_BEFORE
+        return self.GO

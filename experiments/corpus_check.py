@@ -2,6 +2,7 @@
 
     python -m experiments.corpus_check                 # GeoGP() on both halves
     python -m experiments.corpus_check half=dev        # the half settings are chosen on
+    python -m experiments.corpus_check corpus=space    # the 3-D corpus (p2a.space_corpus)
 
 Writes rows.csv and summary.json into the run dir and prints a markdown table by kind.
 """
@@ -22,9 +23,13 @@ def run(cfg: DictConfig, out: Path) -> dict:
 
     from p2a.bench.exact_prefix import exact_prefix_rows, summarise
     from p2a.corpus import KINDS, corpus
+    from p2a.space_corpus import SPACE_KINDS, space_corpus
 
     node = OmegaConf.to_container(cfg.model, resolve=True)
-    shapes = corpus(seed=int(cfg.seed), half=cfg.half)
+    if cfg.corpus not in ("planar", "space"):
+        raise SystemExit(f"corpus must be 'planar' or 'space', got {cfg.corpus!r}")
+    build, kinds = (corpus, KINDS) if cfg.corpus == "planar" else (space_corpus, SPACE_KINDS)
+    shapes = build(seed=int(cfg.seed), half=cfg.half)
     rows = exact_prefix_rows(lambda: instantiate(node, _convert_="all"), shapes,
                              list(cfg.fractions), seed=int(cfg.seed))
     with open(out / "rows.csv", "w", newline="") as fh:
@@ -36,7 +41,7 @@ def run(cfg: DictConfig, out: Path) -> dict:
         part = [r for r in rows if r["half"] == half]
         if part:
             summary[half] = summarise(part)
-    for kind in KINDS:
+    for kind in kinds:
         part = [r for r in rows if r["kind"] == kind]
         if part:
             summary[kind] = summarise(part)

@@ -227,20 +227,31 @@ def polar_features(points: np.ndarray, origin: np.ndarray, heading: float) -> tu
 def direction_features(points: np.ndarray, origin: np.ndarray,
                        frame: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Radius ``r`` (T,) and unit direction ``u`` (T, d) of ``points`` (T, d) about ``origin``,
-    in the axes of ``frame`` (d, d) (:func:`start_frame`); at the origin itself u is the
-    frame's first axis. In the plane u = (cos θ, sin θ) of :func:`polar_features`' angle.
+    in the axes of ``frame`` (d, d) (:func:`p2a.geometry.start_frame`). In the plane
+    u = (cos θ, sin θ) of :func:`polar_features`' angle.
 
-    >>> r, u = direction_features(np.array([[0.0, 2.0, 0.0]]), np.zeros(3), np.eye(3))
-    >>> r, u
-    (array([2.]), array([[0., 1., 0.]]))
+    Where a sample is at the origin (r ≤ 1e-9 of the largest r: a closed curve's last sample
+    back at its start, or the first sample), its direction is undefined — rounding noise of
+    the coordinates, which a turned copy would read differently. It takes the previous
+    sample's direction instead (the frame's first axis if there is none), so the features
+    are continuous along the path and exactly invariant.
+
+    >>> r, u = direction_features(np.array([[0.0, 2.0, 0.0], [1e-17, 0.0, 0.0]]), np.zeros(3), np.eye(3))
+    >>> r.round(12), u
+    (array([2., 0.]), array([[0., 1., 0.],
+           [0., 1., 0.]]))
     """
     d = (points - origin) @ frame
     r = np.hypot.reduce(d, axis=1)
+    at_origin = r <= 1e-9 * r.max() if len(r) else r > 0
     if len(frame) == 2:  # through the angle, as the paper writes it (and as v0.1 computed it)
         theta = np.where(r > 0, np.arctan2(d[:, 1], d[:, 0]), 0.0)
-        return r, np.stack([np.cos(theta), np.sin(theta)], axis=1)
-    u = np.divide(d, r[:, None], out=np.tile(np.eye(len(frame))[0], (len(d), 1)),
-                  where=r[:, None] > 0)
+        u = np.stack([np.cos(theta), np.sin(theta)], axis=1)
+    else:
+        u = d / np.where(r > 0, r, 1.0)[:, None]
+    if at_origin.any():
+        last = np.maximum.accumulate(np.where(at_origin, -1, np.arange(len(r))))
+        u = np.where((last >= 0)[:, None], u[np.maximum(last, 0)], np.eye(len(frame))[0])
     return r, u
 
 

@@ -6,7 +6,7 @@ import importlib
 import pytest
 
 MODULES = ["validation", "config", "atomic", "geometry", "features", "gp", "prediction", "geogp", "baselines",
-           "skills", "metrics", "checkpoint", "data"]
+           "skills", "metrics", "checkpoint", "data", "rollout", "space_corpus"]
 
 
 @pytest.mark.parametrize("name", MODULES)

@@ -1,7 +1,8 @@
 """A dynamical-movement-primitive peer for the benchmark (movement_primitives' ``DMP``).
 
-The DMP is fitted on the reference demonstration (one 2-D DMP, ``imitate`` on the demo's
-samples at the nominal period ``dt``). To complete a prompt it is restarted *mid-motion*:
+The DMP is fitted on the reference demonstration (one DMP of the demo's dimension d = 2 or
+3, ``imitate`` on the demo's samples at the nominal period ``dt``). To complete a prompt it is
+restarted *mid-motion*:
 
 * state: position = the prompt's last sample, velocity = the mean of its last
   ``velocity_window`` finite differences;
@@ -36,6 +37,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from p2a.geometry import arc_length
+from p2a.validation import as_trajectory
 
 
 @dataclass
@@ -51,17 +53,6 @@ class PeerPrediction:
     @property
     def position_std(self) -> np.ndarray:
         return np.zeros(len(self.positions))
-
-
-def _as_path(points, name: str, min_len: int = 2) -> np.ndarray:
-    arr = np.asarray(points, dtype=float)
-    if arr.ndim != 2 or arr.shape[1] != 2:
-        raise ValueError(f"{name} must have shape (T, 2), got {arr.shape}")
-    if len(arr) < min_len:
-        raise ValueError(f"{name} needs at least {min_len} samples, got {len(arr)}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} contains NaN or inf")
-    return arr
 
 
 class DMPPeer:
@@ -87,9 +78,9 @@ class DMPPeer:
     def fit(self, demo) -> DMPPeer:
         from movement_primitives.dmp import DMP
 
-        demo = _as_path(demo, "demo", min_len=3)
+        demo = as_trajectory(demo, "demo", min_len=3)
         n = len(demo)
-        self._dmp = DMP(n_dims=2, execution_time=(n - 1) * self.dt, dt=self.dt,
+        self._dmp = DMP(n_dims=demo.shape[1], execution_time=(n - 1) * self.dt, dt=self.dt,
                         n_weights_per_dim=self.n_weights_per_dim, alpha_y=self.alpha_y,
                         beta_y=self.beta_y)
         self._dmp.imitate(np.arange(n) * self.dt, demo)
@@ -110,13 +101,14 @@ class DMPPeer:
 
     def predict(self, prompt, max_steps: int | None = None, stop: bool = True,
                 goal=None) -> PeerPrediction:
-        """Continue ``prompt`` (k, 2) towards ``goal`` (2,). ``stop`` is accepted and ignored."""
+        """Continue ``prompt`` (k, d) towards ``goal`` (d,). ``stop`` is accepted and ignored."""
         if self._dmp is None:
             raise ValueError("DMPPeer is not fitted; call fit(demo) first")
         if goal is None:
             raise ValueError("DMPPeer needs goal= (the oracle end point of the target)")
-        prompt = _as_path(prompt, "prompt")
-        goal = np.asarray(goal, dtype=float).reshape(2)
+        d = self.demo_.shape[1]
+        prompt = as_trajectory(prompt, "prompt", dim=d)
+        goal = np.asarray(goal, dtype=float).reshape(d)
         n_demo = len(self.demo_)
         i0 = self._start_index(prompt, goal)
         steps = max(n_demo - 1 - i0, 1)
@@ -133,10 +125,10 @@ class DMPPeer:
         dmp.current_yd = velocity.copy()
         dmp.initialized = True
         y, yd = dmp.current_y.copy(), dmp.current_yd.copy()
-        out = np.empty((steps, 2))
+        out = np.empty((steps, d))
         for h in range(steps):
             y, yd = dmp.step(y, yd)
             out[h] = y
-        return PeerPrediction(positions=out, std=np.zeros((steps, 2)), stop_reason="max_steps",
+        return PeerPrediction(positions=out, std=np.zeros((steps, d)), stop_reason="max_steps",
                               info={"method": "dmp", "oracle_goal": True, "start_index": i0,
                                     "phase": self.phase})

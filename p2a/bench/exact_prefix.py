@@ -1,8 +1,9 @@
 """The exact-prefix study: does a model give its own demonstration back from any moved start?
 
-For each shape of the corpus (:mod:`p2a.corpus`) the model is fitted on the shape; the prompt
-is its exact first 30 / 50 / 70 % (by arc length), moved by a random similarity (rotation,
-log-uniform scale 0.3–3, shift). Scored: the shape error of the continuation (÷ its path
+For each shape of a corpus (:mod:`p2a.corpus`, or the 3-D :mod:`p2a.space_corpus`) the model
+is fitted on the shape; the prompt is its exact first 30 / 50 / 70 % (by arc length), moved by
+a random similarity (rotation — in 3-D a uniformly random one —, log-uniform scale 0.3–3,
+shift). Scored: the shape error of the continuation (÷ its path
 length) and where the stop lands (distance from the true end ÷ the continuation's length).
 
 Example::
@@ -26,10 +27,16 @@ from p2a.geometry import Similarity, path_length
 from p2a.metrics import shape_error
 
 
-def _similarity(seed: int, name: str, fraction: float) -> Similarity:
+def _similarity(seed: int, name: str, fraction: float, dim: int = 2) -> Similarity:
+    """The case's random similarity: log-uniform scale 0.3–3, a uniform rotation (an angle in
+    the plane, Haar-uniform in SO(3) in space) and a shift in [−1, 1]^d."""
     rng = np.random.default_rng([seed, zlib.crc32(f"{name}/{fraction:g}".encode())])
-    return Similarity(float(np.exp(rng.uniform(np.log(0.3), np.log(3.0)))),
-                      float(rng.uniform(-np.pi, np.pi)), rng.uniform(-1.0, 1.0, 2))
+    scale = float(np.exp(rng.uniform(np.log(0.3), np.log(3.0))))
+    if dim == 2:
+        return Similarity(scale, float(rng.uniform(-np.pi, np.pi)), rng.uniform(-1.0, 1.0, 2))
+    from scipy.spatial.transform import Rotation
+
+    return Similarity(scale, Rotation.random(random_state=rng).as_matrix(), rng.uniform(-1.0, 1.0, 3))
 
 
 def exact_prefix_rows(make_model, shapes, fractions=(0.3, 0.5, 0.7), seed: int = 0,
@@ -43,7 +50,7 @@ def exact_prefix_rows(make_model, shapes, fractions=(0.3, 0.5, 0.7), seed: int =
         model = make_model().fit(demo)
         fit_s = time.perf_counter() - t0
         for f in fractions:
-            T = _similarity(seed, shape.name, f)
+            T = _similarity(seed, shape.name, f, demo.shape[1])
             k = cut_index(demo, float(f), min_prompt)
             pred = model.predict(T.apply(demo[:k]))
             truth = T.apply(demo[k:])

@@ -2,6 +2,7 @@
 # python -m experiments.benchmark -m model=geogp_paper,geogp,cartesian_gp,procrustes_replay,dmp
 # python -m experiments.summarise inputs=[multirun/benchmark/<date>]
 # Quick look:  benchmark.shapes=[Angle,Line] benchmark.max_cases=20
+# 3-D:         data.surface=mixed (LASA drawn onto curved surfaces; random SO(3) rotations)
 defaults:
   - model: geogp
   - kernel: null        # conf/kernel/*: overrides GeoGP default's GP settings when chosen
@@ -29,6 +30,8 @@ data:                   # LASA preparation (p2a.bench.lasa.prepare)
   n_samples: 200        # resampled uniformly in time
   unit_scale: 0.004     # metres per LASA unit: the largest shape spans ~20 cm
   resample: time        # time | arclength
+  surface: null         # null: planar LASA; 3-D: every person's demo of a shape drawn onto one
+                        # surface — cylinder | sphere | saddle | bent_board | mixed (in turn)
 
 classify:
   enabled: true         # runs for methods with classify: true (the GeoGP rows)

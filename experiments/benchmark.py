@@ -2,6 +2,7 @@
 
     python -m experiments.benchmark                                  # GeoGP default, 30 shapes
     python -m experiments.benchmark model=dmp benchmark.shapes=dev
+    python -m experiments.benchmark data.surface=mixed               # 3-D: LASA on surfaces
     python -m experiments.benchmark -m model=geogp_paper,geogp,cartesian_gp,procrustes_replay,dmp
     python -m experiments.summarise inputs=[multirun/benchmark/<date>]
 
@@ -52,7 +53,8 @@ def select_cases(cfg: DictConfig):
                        references=list(b.references), scale_range=list(b.scale_range),
                        translation_range=b.translation_range, rotate=b.rotate,
                        min_prompt=b.min_prompt, n_samples=d.n_samples, unit_scale=d.unit_scale,
-                       resample=d.resample, max_targets=b.max_targets)
+                       resample=d.resample, max_targets=b.max_targets,
+                       surface=d.get("surface"))
     if b.max_cases is not None and len(cases) > int(b.max_cases):
         idx = np.unique(np.linspace(0, len(cases) - 1, int(b.max_cases)).round().astype(int))
         cases = [cases[i] for i in idx]
@@ -113,7 +115,7 @@ def run(cfg: DictConfig, out: Path, variant: str = "") -> dict:
         refs = sorted({c.reference for c in ccases})
         for ref in refs:
             demos = skill_library_demos(ref, cfg.data.n_samples, cfg.data.unit_scale,
-                                        cfg.data.resample)
+                                        cfg.data.resample, cfg.data.get("surface"))
             library = build_library(method, demos)
             class_rows += run_classification(
                 method, library, [c for c in ccases if c.reference == ref],

@@ -59,6 +59,19 @@ class Similarity:
         return cls(1.0, 0.0 if dim == 2 else np.eye(dim))
 
     @classmethod
+    def about(cls, centre, scale: float = 1.0, rotation=0.0, to=None) -> Similarity:
+        """Turn and scale about ``centre`` (d,), then move ``centre`` to ``to`` (default: it
+        stays): ``p -> scale R (p − centre) + to``.
+
+        >>> Similarity.about([1.0, 0.0], 2.0, np.pi, to=[0.0, 0.0]).apply([[2.0, 0.0]]).round(12)
+        array([[-2.,  0.]])
+        """
+        c = np.asarray(centre, dtype=np.float64)
+        to = c if to is None else np.asarray(to, dtype=np.float64)
+        turn = cls(float(scale), rotation)
+        return cls(float(scale), rotation, to - turn.matrix @ c)
+
+    @classmethod
     def shift(cls, translation) -> Similarity:
         """The pure translation by ``translation`` (d,)."""
         t = np.asarray(translation, dtype=np.float64)
@@ -271,7 +284,9 @@ class Alignment:
     ``transform`` maps the demonstration's frame onto the prompt's; ``residual`` is a
     scale-free misfit (0 for an exact moved prefix); the prompt corresponds to the
     ``matched_length`` demo samples from ``matched_start`` (0: a prefix) up to
-    :attr:`matched_end`; ``info`` holds strategy details for plots.
+    :attr:`matched_end`; ``score`` is what a skill library ranks skills by (lower is better:
+    the residual plus any prior the strategy adds; the residual if it adds none); ``info``
+    holds strategy details for plots.
     """
 
     transform: Similarity
@@ -279,6 +294,10 @@ class Alignment:
     matched_length: int
     info: dict = field(default_factory=dict)
     matched_start: int = 0
+    score: float | None = None
+
+    def __post_init__(self):
+        self.score = float(self.residual if self.score is None else self.score)
 
     @property
     def matched_end(self) -> int:
@@ -286,7 +305,34 @@ class Alignment:
         return self.matched_start + self.matched_length
 
 
-class PaperAlignment:
+class AlignmentStrategy:
+    """The alignment protocol: a strategy has a ``name`` and maps a demonstration and a
+    prompt to an :class:`Alignment`; a new strategy is one subclass with :meth:`align`
+    (and, to batch a library's classification, :meth:`align_many`), registered with
+    :func:`register_alignment` so configs can name it.
+
+    >>> class Identity(AlignmentStrategy):
+    ...     name = "identity"
+    ...     def align(self, demo, prompt):
+    ...         n = min(len(demo), len(prompt))
+    ...         misfit = np.linalg.norm(demo[:n] - prompt[:n], axis=1).mean() / path_length(prompt)
+    ...         return Alignment(Similarity.identity(demo.shape[1]), float(misfit), n)
+    >>> register_alignment(Identity)
+    >>> make_alignment("identity").align_many([np.eye(2)], np.eye(2))[0].score
+    0.0
+    """
+
+    name = "abstract"
+
+    def align(self, demo: np.ndarray, prompt: np.ndarray) -> Alignment:
+        raise NotImplementedError
+
+    def align_many(self, demos: list[np.ndarray], prompt: np.ndarray) -> list[Alignment]:
+        """``prompt`` aligned with each of ``demos`` (one by one unless overridden)."""
+        return [self.align(d, prompt) for d in demos]
+
+
+class PaperAlignment(AlignmentStrategy):
     """The paper's alignment: rotation from the start headings, scale λ from checkpoints.
 
     Checkpoints are ``checkpoints`` demo samples evenly spaced in time. Checkpoint i (demo
@@ -419,7 +465,7 @@ class _SpatialFits:
         return float(np.linalg.norm(self.err[i], axis=1).mean())
 
 
-class ProcrustesAlignment:
+class ProcrustesAlignment(AlignmentStrategy):
     """Similarity from the best-matching demonstration prefix (Umeyama, no reflection; 2-D
     and 3-D).
 
@@ -553,10 +599,9 @@ class ProcrustesAlignment:
                      + self.start_penalty * (start > 0))
             out.append(Alignment(T, residual, L, {
                 "objective": float(res[i]),
-                "score": residual + prior,
                 "alignment": self.name, "matched_length": L, "matched_start": start,
                 "scale": T.scale, **({"heading_demo": 0.0, "heading_prompt": T.angle}
-                                     if T.dim == 2 else {})}, start))
+                                     if T.dim == 2 else {})}, start, residual + prior))
         return out
 
     def _candidates(self, n: int, lengths: np.ndarray) -> np.ndarray:
@@ -597,17 +642,30 @@ class ProcrustesAlignment:
         return coarse if len(coarse) else cands
 
 
-ALIGNMENTS = {"paper": PaperAlignment, "procrustes": ProcrustesAlignment}
+ALIGNMENTS: dict[str, type[AlignmentStrategy]] = {}
 
 
-def make_alignment(spec) -> PaperAlignment | ProcrustesAlignment:
-    """Build an alignment strategy from ``"paper"``, ``"procrustes"`` or ``{"name": ..., **params}``."""
-    if isinstance(spec, (PaperAlignment, ProcrustesAlignment)):
+def register_alignment(cls: type[AlignmentStrategy]) -> None:
+    """Make ``cls`` buildable by its ``name`` in :func:`make_alignment` (and in configs)."""
+    if not (isinstance(cls, type) and issubclass(cls, AlignmentStrategy)):
+        raise ValueError(f"an alignment must subclass AlignmentStrategy, got {cls!r}")
+    ALIGNMENTS[cls.name] = cls
+
+
+register_alignment(PaperAlignment)
+register_alignment(ProcrustesAlignment)
+
+
+def make_alignment(spec) -> AlignmentStrategy:
+    """Build an alignment strategy from a registered name (``"paper"``, ``"procrustes"``, …),
+    ``{"name": ..., **params}``, or pass an :class:`AlignmentStrategy` through."""
+    if isinstance(spec, AlignmentStrategy):
         return spec
     if isinstance(spec, str):
         spec = {"name": spec}
     if not isinstance(spec, dict) or "name" not in spec:
-        raise ValueError(f"alignment must be 'paper', 'procrustes' or a dict with 'name', got {spec!r}")
+        raise ValueError(f"alignment must be a registered name ({sorted(ALIGNMENTS)}) or a dict "
+                         f"with 'name', got {spec!r}")
     params = {k: v for k, v in spec.items() if k != "name"}
     if spec["name"] not in ALIGNMENTS:
         raise ValueError(f"unknown alignment {spec['name']!r}; known: {sorted(ALIGNMENTS)}")
@@ -619,4 +677,5 @@ def make_alignment(spec) -> PaperAlignment | ProcrustesAlignment:
 
 __all__ = ["Similarity", "rotation", "path_length", "arc_length", "arc_length_resample",
            "start_heading", "start_frame", "polar_features", "direction_features", "wrap_angle",
-           "Alignment", "PaperAlignment", "ProcrustesAlignment", "make_alignment", "as_trajectory"]
+           "Alignment", "AlignmentStrategy", "PaperAlignment", "ProcrustesAlignment",
+           "register_alignment", "make_alignment", "as_trajectory"]

@@ -143,12 +143,9 @@ class SkillLibrary:
         if len(names) > self.index_settings["above"] and self.dim == 2:
             names = self._index.query(prompt, self.index_settings["candidates"])
         models = [self._skills[n] for n in names]  # all built from one config: one alignment
-        if all(hasattr(m.alignment, "align_many") for m in models):  # one batch for all skills
-            found = models[0].alignment.align_many([m.demo for m in models], prompt)
-        else:
-            found = [m.alignment.align(m.demo, prompt) for m in models]
+        found = models[0].alignment.align_many([m.demo for m in models], prompt)
         alignments = dict(zip(names, found))
-        scores = {name: float(a.info.get("score", a.residual)) for name, a in alignments.items()}
+        scores = {name: a.score for name, a in alignments.items()}
         names = list(scores)
         e = np.array([scores[n] for n in names])
         z = np.exp(-(e - e.min()) / self.temperature)

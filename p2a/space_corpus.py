@@ -138,7 +138,8 @@ def _bent_board(x, y, size, curvature):
 _MAPS = {"cylinder": _cylinder, "sphere": _sphere, "saddle": _saddle, "bent_board": _bent_board}
 
 
-def onto_surface(points2d, surface: str, curvature: float = 1.0) -> np.ndarray:
+def onto_surface(points2d, surface: str, curvature: float = 1.0, *, centre=None,
+                 size: float | None = None) -> np.ndarray:
     """Map a planar polyline onto a curved surface, sample by sample (no resampling).
 
     Let ``c = (cx, cy)`` be the centre and ``S`` the longest side of the bounding box of
@@ -167,6 +168,9 @@ def onto_surface(points2d, surface: str, curvature: float = 1.0) -> np.ndarray:
         points2d: ``(T, 2)`` finite planar polyline, ``T >= 2``.
         surface: one of :data:`SURFACES`.
         curvature: how strongly the surface bends (1.0: the default described above).
+        centre, size: place the surface explicitly — ``c`` (2,) and ``S`` — instead of from
+            this polyline's bounding box, so that several polylines (every person's demo of
+            one shape) are drawn onto *the same* surface.
 
     Returns:
         ``(T, 3)`` float64 array: ``(X, Y, Z)`` of each input point, in the input's units.
@@ -195,9 +199,12 @@ def onto_surface(points2d, surface: str, curvature: float = 1.0) -> np.ndarray:
     if not np.isfinite(curvature):
         raise ValueError(f"curvature must be finite, got {curvature!r}")
     lo, hi = p.min(axis=0), p.max(axis=0)
-    centre = (lo + hi) / 2
+    centre = (lo + hi) / 2 if centre is None else np.asarray(centre, dtype=float).reshape(2)
+    size = float((hi - lo).max()) if size is None else float(size)
+    if not (np.all(np.isfinite(centre)) and np.isfinite(size) and size >= 0):
+        raise ValueError(f"surface centre must be finite and size >= 0, got {centre}, {size}")
     x, y = (p - centre).T
-    out = _MAPS[surface](x, y, float((hi - lo).max()), float(curvature))
+    out = _MAPS[surface](x, y, size, float(curvature))
     return out + np.array([centre[0], centre[1], 0.0])
 
 

@@ -112,7 +112,7 @@ def test_tempo_prior_keeps_prefixes_near_the_prompt_pace(demos):
     free = ProcrustesAlignment().align(demo, prompt)
     paced = ProcrustesAlignment(pace_range=1.5, pace_weight=0.3).align(demo, prompt)
     assert free.matched_length == paced.matched_length == 120
-    assert paced.info["score"] == pytest.approx(paced.residual, abs=1e-12)
+    assert paced.score == pytest.approx(paced.residual, abs=1e-12)
     # a prompt of 120 samples cannot match a prefix shorter than 80 or longer than 180
     lengths, _ = ProcrustesAlignment().scores(demo, prompt)
     kept = ProcrustesAlignment(pace_range=1.5)._paced(lengths, 120)

@@ -2,10 +2,13 @@
 
 Per shape, one demonstration is the *reference* (what the model is fitted on). Every other
 person's demonstration of the same shape (:func:`p2a.bench.lasa.same_motion`) becomes a
-*target*: it is moved by a random similarity ``p -> s R(a) p + t`` with ``a ~ U[-pi, pi)``,
-``log s ~ U[log s_min, log s_max]`` (default 0.5-2) and ``t ~ U[-T, T]^2`` (default
-T = 0.2 m). The target is cut at each prompt fraction of its *arc length*: the prompt is the
-first samples up to that point (at least ``min_prompt`` of them), the truth is the rest.
+*target*: it is moved by a random similarity ``p -> s R p + t`` with R a rotation by
+``a ~ U[-pi, pi)`` (in 3-D, a Haar-uniform rotation of space), ``log s ~ U[log s_min,
+log s_max]`` (default 0.5-2) and ``t ~ U[-T, T]^d`` (default T = 0.2 m). With ``surface``
+every demonstration of a shape is first drawn onto one curved surface
+(:func:`p2a.bench.lasa.load_shape`): the 3-D benchmark. The target is cut at each prompt
+fraction of its *arc length*: the prompt is the first samples up to that point (at least
+``min_prompt`` of them), the truth is the rest.
 Each prompt is used clean and with jitter: i.i.d. Gaussian noise of ``std`` metres added to
 the prompt samples (never to the truth).
 
@@ -29,15 +32,17 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from p2a.bench import lasa
+from p2a.geometry import Similarity
 
 
 @dataclass(frozen=True)
 class Case:
     """One prompt to complete.
 
-    ``prompt`` (k, 2) and ``truth`` (H, 2) are in the prompt frame; ``truth`` starts at the
+    ``prompt`` (k, d) and ``truth`` (H, d) are in the prompt frame; ``truth`` starts at the
     sample after the prompt's last one. ``target`` is the whole clean moved demonstration,
-    ``reference_demo`` the (unmoved) demonstration the model is fitted on.
+    ``reference_demo`` the (unmoved) demonstration the model is fitted on; ``similarity`` the
+    similarity that moved it, ``angle`` its rotation angle (in 3-D: about its axis).
     """
 
     case_id: str
@@ -49,11 +54,13 @@ class Case:
     jitter: float
     scale: float
     angle: float
-    translation: tuple[float, float]
+    translation: tuple[float, ...]
     prompt: np.ndarray = field(repr=False)
     truth: np.ndarray = field(repr=False)
     target: np.ndarray = field(repr=False)
     reference_demo: np.ndarray = field(repr=False, default=None)
+    surface: str | None = None
+    similarity: Similarity | None = field(repr=False, default=None)
 
     @property
     def k(self) -> int:
@@ -70,16 +77,31 @@ class Case:
             "case_id": self.case_id, "shape": self.shape, "half": self.half,
             "reference": self.reference, "demo": self.demo, "fraction": self.fraction,
             "jitter": self.jitter, "scale": self.scale, "angle": self.angle,
-            "tx": self.translation[0], "ty": self.translation[1],
-            "k": self.k, "horizon": len(self.truth),
+            **{f"t{ax}": v for ax, v in zip("xyz", self.translation)},
+            "surface": self.surface or "", "k": self.k, "horizon": len(self.truth),
         }
 
 
-def similarity_apply(points: np.ndarray, scale: float, angle: float, translation) -> np.ndarray:
-    """``scale * R(angle) @ p + translation`` for ``(N, 2)`` points."""
-    c, s = np.cos(angle), np.sin(angle)
-    R = np.array([[c, -s], [s, c]])
-    return scale * np.asarray(points, float) @ R.T + np.asarray(translation, float)
+def random_similarity(rng: np.random.Generator, dim: int, scale_range=(0.5, 2.0),
+                      translation_range: float = 0.2, rotate: bool = True) -> Similarity:
+    """A random similarity of d-space: a rotation by U[-π, π) (planar) or Haar-uniform in
+    SO(3), a log-uniform scale in ``scale_range``, a shift uniform in [−T, T]^d."""
+    s_lo, s_hi = (float(v) for v in scale_range)
+    if dim == 2:
+        turn = float(rng.uniform(-np.pi, np.pi)) if rotate else 0.0
+    else:
+        from scipy.spatial.transform import Rotation
+
+        turn = Rotation.random(random_state=rng).as_matrix() if rotate else np.eye(dim)
+    scale = float(np.exp(rng.uniform(np.log(s_lo), np.log(s_hi))))
+    return Similarity(scale, turn, rng.uniform(-translation_range, translation_range, size=dim))
+
+
+def rotation_angle(T: Similarity) -> float:
+    """The angle (rad) T turns by: signed in the plane, about its axis in space."""
+    if T.dim == 2:
+        return float(T.angle)
+    return float(np.arccos(np.clip((np.trace(T.rotation) - 1) / 2, -1.0, 1.0)))
 
 
 def cut_index(points: np.ndarray, fraction: float, min_prompt: int) -> int:
@@ -104,11 +126,11 @@ def make_cases(shapes, fractions=(0.2, 0.3, 0.5), jitter=(0.0, 0.0005), seed: in
                references=(0,), scale_range=(0.5, 2.0), translation_range: float = 0.2,
                rotate: bool = True, min_prompt: int = 12, n_samples: int = 200,
                unit_scale: float = 0.004, resample: str = "time",
-               max_targets: int | None = None) -> list[Case]:
+               max_targets: int | None = None, surface: str | None = None) -> list[Case]:
     """All cases for ``shapes`` (names; see :func:`p2a.bench.lasa.resolve_shapes`).
 
     ``max_targets`` keeps only the first that many target demos per (shape, reference),
-    for quick runs.
+    for quick runs. ``surface``: None (planar LASA), a surface name or ``"mixed"`` (3-D).
     """
     s_lo, s_hi = (float(v) for v in scale_range)
     if not 0 < s_lo <= s_hi:
@@ -116,7 +138,8 @@ def make_cases(shapes, fractions=(0.2, 0.3, 0.5), jitter=(0.0, 0.0005), seed: in
     cases: list[Case] = []
     for name in lasa.resolve_shapes(shapes if isinstance(shapes, str) else list(shapes)):
         demos = lasa.load_shape(name, n_samples=n_samples, unit_scale=unit_scale,
-                                resample=resample)
+                                resample=resample, surface=surface)
+        where = lasa.surface_of(name, surface)
         half = lasa.half_of(name)
         for ref in references:
             ref = int(ref)
@@ -127,11 +150,10 @@ def make_cases(shapes, fractions=(0.2, 0.3, 0.5), jitter=(0.0, 0.0005), seed: in
                 targets = targets[: int(max_targets)]
             for j in targets:
                 rng = _rng(seed, name, ref, j)
-                angle = float(rng.uniform(-np.pi, np.pi)) if rotate else 0.0
-                scale = float(np.exp(rng.uniform(np.log(s_lo), np.log(s_hi))))
-                t = rng.uniform(-translation_range, translation_range, size=2)
+                T = random_similarity(rng, demos[j].shape[1], (s_lo, s_hi), translation_range,
+                                      rotate)
                 unit_noise = rng.standard_normal(demos[j].shape)
-                target = similarity_apply(demos[j], scale, angle, t)
+                target = T.apply(demos[j])
                 for f in fractions:
                     k = cut_index(target, float(f), min_prompt)
                     for sigma in jitter:
@@ -139,15 +161,17 @@ def make_cases(shapes, fractions=(0.2, 0.3, 0.5), jitter=(0.0, 0.0005), seed: in
                         cid = f"{name}/r{ref}/d{j}/f{float(f):g}/j{float(sigma):g}"
                         cases.append(Case(
                             case_id=cid, shape=name, half=half, reference=ref, demo=j,
-                            fraction=float(f), jitter=float(sigma), scale=scale, angle=angle,
-                            translation=(float(t[0]), float(t[1])), prompt=prompt,
+                            fraction=float(f), jitter=float(sigma), scale=T.scale,
+                            angle=rotation_angle(T),
+                            translation=tuple(float(v) for v in T.translation), prompt=prompt,
                             truth=target[k:].copy(), target=target,
-                            reference_demo=demos[ref]))
+                            reference_demo=demos[ref], surface=where, similarity=T))
     return cases
 
 
 def skill_library_demos(reference: int = 0, n_samples: int = 200, unit_scale: float = 0.004,
-                        resample: str = "time") -> dict[str, np.ndarray]:
-    """One prepared demonstration per LASA shape (all 30), for the skill library."""
-    return {name: lasa.load_shape(name, n_samples, unit_scale, resample)[reference]
+                        resample: str = "time", surface: str | None = None) -> dict[str, np.ndarray]:
+    """One prepared demonstration per LASA shape (all 30), for the skill library (on the
+    shapes' surfaces with ``surface``)."""
+    return {name: lasa.load_shape(name, n_samples, unit_scale, resample, surface)[reference]
             for name in lasa.shape_names()}

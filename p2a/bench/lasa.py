@@ -156,10 +156,42 @@ def _raw_shape(name: str) -> tuple[np.ndarray, ...]:
     return tuple(np.asarray(d.pos, dtype=float).T.copy() for d in data.demos)
 
 
+def surface_of(name: str, surface: str | None) -> str | None:
+    """The surface shape ``name`` is drawn on: ``surface`` itself, None (the plane), or for
+    ``"mixed"`` the :data:`p2a.space_corpus.SURFACES` in turn over the sorted shape names (so
+    both halves hold every surface)."""
+    if surface is None:
+        return None
+    from p2a.space_corpus import SURFACES
+
+    if surface == "mixed":
+        return SURFACES[shape_names().index(name) % len(SURFACES)]
+    if surface not in SURFACES:
+        raise ValueError(f"unknown surface {surface!r}; choose None, 'mixed' or one of {list(SURFACES)}")
+    return surface
+
+
 def load_shape(name: str, n_samples: int = 200, unit_scale: float = 0.004,
-               resample: str = "time") -> list[np.ndarray]:
-    """The 7 prepared demonstrations of one shape, each ``(n_samples, 2)`` in metres."""
-    return [prepare(raw, n_samples, unit_scale, resample) for raw in _raw_shape(name)]
+               resample: str = "time", surface: str | None = None) -> list[np.ndarray]:
+    """The 7 prepared demonstrations of one shape, each ``(n_samples, 2)`` in metres.
+
+    With ``surface`` (a name of :data:`p2a.space_corpus.SURFACES`, or ``"mixed"``: see
+    :func:`surface_of`) every person's demonstration is drawn onto *the same* curved surface
+    — placed by the bounding box of all seven — and each is ``(n_samples, 3)``: the 3-D
+    benchmark, where a prompt is still another person's demonstration.
+
+    >>> [d.shape for d in load_shape("Angle", surface="sphere")[:2]]
+    [(200, 3), (200, 3)]
+    """
+    demos = [prepare(raw, n_samples, unit_scale, resample) for raw in _raw_shape(name)]
+    where = surface_of(name, surface)
+    if where is None:
+        return demos
+    from p2a.space_corpus import onto_surface
+
+    every = np.concatenate(demos)
+    lo, hi = every.min(axis=0), every.max(axis=0)
+    return [onto_surface(d, where, centre=(lo + hi) / 2, size=float((hi - lo).max())) for d in demos]
 
 
 def same_motion(name: str, demos: list[np.ndarray], reference: int,

@@ -28,8 +28,9 @@ from collections.abc import Iterable
 
 import numpy as np
 
-from p2a.bench.cases import Case
+from p2a.bench.cases import Case, rotation_angle
 from p2a.bench.method import Method
+from p2a.geometry import Similarity
 
 METRICS = ("E", "shape_error", "endpoint_error", "endpoint_rel", "time_s")
 
@@ -51,12 +52,13 @@ def score(truth: np.ndarray, positions: np.ndarray, n_shape: int = 100,
     """
     from p2a import metrics
 
-    positions = np.asarray(positions, dtype=float).reshape(-1, 2)
+    d = np.asarray(truth).shape[1]
+    positions = np.asarray(positions, dtype=float).reshape(-1, d)
     steps = len(positions)
     if steps == 0:
         if last is None:
             raise ValueError("the model predicted no samples")
-        positions = np.asarray(last, dtype=float).reshape(1, 2)
+        positions = np.asarray(last, dtype=float).reshape(1, d)
     length = metrics.path_length(truth)
     end = metrics.endpoint_error(truth, positions)
     return {
@@ -73,7 +75,8 @@ def alignment_columns(pred, case: Case) -> dict:
     """What the model's alignment found, against the similarity that made the case.
 
     ``found_scale_ratio`` = found scale / true scale (1 is right; the target is another
-    person's demo, so only roughly), ``found_angle_error`` = wrapped found − true angle (rad),
+    person's demo, so only roughly), ``found_angle_error`` = wrapped found − true angle (rad;
+    in 3-D the angle of the rotation between the found and the true one, ≥ 0),
     ``matched_length`` = demo samples the prompt was matched to (-1 if not reported).
     """
     T = getattr(pred, "transform", None)
@@ -82,7 +85,11 @@ def alignment_columns(pred, case: Case) -> dict:
            "matched_length": int(info.get("matched_length", -1) or -1)}
     if T is not None and hasattr(T, "scale") and info.get("alignment") not in (None, "none"):
         out["found_scale_ratio"] = float(T.scale) / case.scale
-        out["found_angle_error"] = float(np.angle(np.exp(1j * (float(T.angle) - case.angle))))
+        if T.dim == 2:
+            out["found_angle_error"] = float(np.angle(np.exp(1j * (float(T.angle) - case.angle))))
+        elif case.similarity is not None:
+            off = Similarity(1.0, T.rotation @ case.similarity.rotation.T)
+            out["found_angle_error"] = rotation_angle(off)
     return out
 
 

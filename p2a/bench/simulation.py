@@ -17,9 +17,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from p2a.bench.cases import Case, similarity_apply
+from p2a.bench.cases import Case
 from p2a.bench.method import Method
 from p2a.bench.runner import predict_case, score
+from p2a.geometry import Similarity
 
 
 @dataclass
@@ -49,7 +50,8 @@ def moved_case(demo: np.ndarray, name: str, transform: str, scale: float = 1.0,
     demo = np.asarray(demo, dtype=float)
     c = demo.mean(axis=0)
     angle = np.deg2rad(float(angle_deg))
-    target = similarity_apply(demo - c, float(scale), angle, c + np.asarray(translation, float))
+    T = Similarity.about(c, float(scale), angle, c + np.asarray(translation, float))
+    target = T.apply(demo)
     if cut == "arclength":
         k = cut_index(target, fraction, min_prompt)
     elif cut == "samples":
@@ -59,12 +61,12 @@ def moved_case(demo: np.ndarray, name: str, transform: str, scale: float = 1.0,
     prompt = target[:k].copy()
     if noise > 0:
         prompt += noise * np.random.default_rng(seed).standard_normal(prompt.shape)
-    # the similarity as p -> s R p + t', for the record
-    t_eff = c + np.asarray(translation, float) - similarity_apply(c[None], scale, angle, 0)[0]
+    t_eff = T.translation          # the similarity as p -> s R p + t', for the record
     return Case(case_id=f"{name}/{transform}", shape=name, half="sim", reference=0, demo=0,
                 fraction=float(fraction), jitter=float(noise), scale=float(scale),
                 angle=float(angle), translation=(float(t_eff[0]), float(t_eff[1])),
-                prompt=prompt, truth=target[k:].copy(), target=target, reference_demo=demo)
+                prompt=prompt, truth=target[k:].copy(), target=target, reference_demo=demo,
+                similarity=T)
 
 
 def run_simulation(demo: np.ndarray, methods: dict[str, Method], cases: dict[str, Case]

@@ -8,6 +8,8 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from p2a.geometry import Similarity
+
 from .outcome import Goals
 from .settings import SettingError, check_goals, check_sim, resolve, resolve_scenario
 from .whiteboard import Whiteboard
@@ -24,10 +26,7 @@ def similarity(points, scale=1.0, angle_deg=0.0, at=(0.0, 0.0)) -> np.ndarray:
         [[0.5, 1.0], [1.5, 1.0]]
     """
     P = np.asarray(points, float)
-    a = math.radians(angle_deg)
-    R = np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]])
-    c = P.mean(axis=0)
-    return (P - c) @ R.T * float(scale) + np.asarray(at, float)
+    return Similarity.about(P.mean(axis=0), scale, math.radians(angle_deg), at).apply(P)
 
 
 @dataclass

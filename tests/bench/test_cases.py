@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from p2a.bench import lasa
-from p2a.bench.cases import cut_index, make_cases, similarity_apply, skill_library_demos
+from p2a.bench.cases import cut_index, make_cases, skill_library_demos
 
 
 def test_cases_are_moved_cut_copies_of_other_demos():
@@ -12,7 +12,7 @@ def test_cases_are_moved_cut_copies_of_other_demos():
     for c in cases:
         assert c.demo != c.reference and c.half == "dev"
         assert 0.5 <= c.scale <= 2.0 and -np.pi <= c.angle < np.pi
-        moved = similarity_apply(demos[c.demo], c.scale, c.angle, c.translation)
+        moved = c.similarity.apply(demos[c.demo])
         assert np.allclose(c.target, moved)
         assert np.allclose(c.truth, moved[c.k:])
         if c.jitter == 0:

@@ -2,6 +2,7 @@
 
     python -m experiments.takeover                    # passive takeover of the treble clef
     python -m experiments.takeover scenario=active    # drag, release, classify, complete
+    python -m experiments.takeover scenario=spatial   # a 3-D skill in the air above the board
     python -m experiments.takeover sim.gui=true       # PyBullet window with live ink
 
 Every setting is checked before anything is simulated (a bad one: one ``error:`` line, exit
@@ -64,7 +65,9 @@ def console_line(name: str, m: dict) -> str:
     missed = m.get("goals_missed") or []
     if missed and "missed:" not in m["reason"]:
         line += " | missed: " + "; ".join(missed)
-    line += (f" | ink {f('ink_error_mm')} mm, coverage {f('ink_coverage')} | tracking "
+    drawn = ("ink", "ink_error_mm", "ink_coverage") if "ink_error_mm" in m else (
+        "path", "path_error_mm", "path_coverage")
+    line += (f" | {drawn[0]} {f(drawn[1])} mm, coverage {f(drawn[2])} | tracking "
              f"{f('tracking_rms_mm')} mm RMS | takeover {f('takeover_latency_ms', '{:.0f}')} ms"
              f" | RTF {f('real_time_factor', '{:.1f}')} | torque {f('max_torque_ratio')} of limit")
     if m.get("false_alarms"):
@@ -81,21 +84,21 @@ def run(cfg: DictConfig, out: Path):
     """Check the settings, run the scenario, write its files into ``out``; returns the
     :class:`~p2a.sim.report.TakeoverResult`. Raises ``SettingError`` before any simulation."""
     from p2a.atomic import atomic_open
-    from p2a.sim.render import Video, board_png
-    from p2a.sim.scenarios import run_active, run_passive
+    from p2a.sim.render import Video, board_png, spatial_png
+    from p2a.sim.scenarios import run_active, run_passive, run_spatial
 
     s = _settings(cfg)
     out.mkdir(parents=True, exist_ok=True)
     OmegaConf.save(cfg, out / "config.yaml", resolve=True)
     app = s["app"]
     video = Video(app["video_every"], app["video_size"]) if app["video"] else None
-    runner = {"passive": run_passive, "active": run_active}[s["name"]]
+    runner = {"passive": run_passive, "active": run_active, "spatial": run_spatial}[s["name"]]
     result = runner(s["scenario"], sim=s["sim"], model=s["model"], frame_hook=video,
                     goals=s["goals"])
     metrics = _jsonable(result.metrics)
     with atomic_open(out / "metrics.json") as fh:
         fh.write(json.dumps(metrics, indent=2).encode())
-    board_png(out / app["picture"], result)
+    (spatial_png if s["name"] == "spatial" else board_png)(out / app["picture"], result)
     if video is not None and video.frames:
         video.save(out / app["video_file"])
     result.metrics = metrics
@@ -117,7 +120,7 @@ def main(cfg: DictConfig) -> float | None:
     print(f"outputs: {out}")
     if EXIT[m["outcome"]]:
         sys.exit(EXIT[m["outcome"]])
-    return m.get("ink_error_mm")
+    return m.get("ink_error_mm", m.get("path_error_mm"))
 
 
 if __name__ == "__main__":

@@ -80,14 +80,22 @@ def _blend(hold: np.ndarray, prompt_last, P: np.ndarray, blend_samples: int):
     return P + offset * (w * w * (3 - 2 * w))[:, None], first
 
 
-def _hold_only(world, stop: str, reason: str, gate=None) -> Continuation:
-    knots = np.array([[*world.desired[:2], 0.0]])
+def _hold_only(world, stop: str, reason: str, gate=None, dim: int = 2) -> Continuation:
+    knots = np.array([world.desired.copy() if dim == 3 else [*world.desired[:2], 0.0]])
     return Continuation(knots, stop, reason, 1, check_path(world, knots), gate)
+
+
+def _board_knots(hold: np.ndarray, P: np.ndarray) -> np.ndarray:
+    """(K, 3) board knots from the held pen and the prediction: a planar prediction is on
+    the board (h = 0); a spatial one (u, v, h) is used as it is."""
+    path = np.vstack([hold, P])
+    return path if path.shape[1] == 3 else np.column_stack([path, np.zeros(len(path))])
 
 
 def plan_continuation(world, pred, prompt_last, sc: dict, size: float) -> Continuation:
     """Knots for the autonomous path, gated by the prediction's tube and checked against the
-    board and the arm before any motion.
+    board and the arm before any motion. A planar prediction (H, 2) is drawn on the board; a
+    spatial one (H, 3) is followed in the board frame (u, v, h).
 
     ``size``: the skill's size on the board (:func:`~p2a.sim.gate.skill_size`);
     ``sc``: scenario settings (``gate``, ``truncate``, ``blend_samples``, ``infeasible``).
@@ -96,11 +104,12 @@ def plan_continuation(world, pred, prompt_last, sc: dict, size: float) -> Contin
     cut before its first bad knot; with ``"refuse"`` nothing of it is executed.
     """
     P = np.asarray(pred.positions, float)
+    dim = P.shape[1] if P.ndim == 2 else 2
     gate = Gate(**sc["gate"])
     try:
         decision = gate.decide(pred.tube(gate.level), size) if len(P) else None
     except ValueError as e:       # no calibrated tube: no measure of trust, nothing to execute
-        return _hold_only(world, "gated", f"nothing to execute: {e}; holding")
+        return _hold_only(world, "gated", f"nothing to execute: {e}; holding", dim=dim)
     stop, reason, cut_at = "end", "executed the whole continuation", None
     speed = np.ones(len(P)) if decision is None else decision.speed
     if decision is not None and decision.held:
@@ -110,11 +119,11 @@ def plan_continuation(world, pred, prompt_last, sc: dict, size: float) -> Contin
         P, stop = P[: int(sc["truncate"])], "truncated"
         cut_at = f"truncate={sc['truncate']}"
     if len(P) == 0:
-        return _hold_only(world, stop, f"nothing to execute ({cut_at}); holding", decision)
-    hold = world.desired[:2].copy()
+        return _hold_only(world, stop, f"nothing to execute ({cut_at}); holding", decision, dim)
+    hold = world.desired[:dim].copy()
     P, first = _blend(hold, prompt_last, P, sc["blend_samples"])
     speed = speed[first:first + len(P)]
-    knots = np.column_stack([np.vstack([hold, P]), np.zeros(len(P) + 1)])
+    knots = _board_knots(hold, P)
     if cut_at:
         reason = (f"executed {len(P)} predicted samples and held ({cut_at})" if stop != "gated"
                   else f"{cut_at}; executed {len(P)} samples")

@@ -31,9 +31,11 @@ class Goals:
     """
 
     ink_error_mm: float | None = 5.0         # mean distance of the ink to the intended shape
+    path_error_mm: float | None = 5.0        # spatial: the pen's trace to the intended path
     tracking_rms_mm: float | None = 2.0      # pen tip vs commanded path, autonomous part
     takeover_latency_ms: float | None = 50.0  # watchdog / release → first autonomous motion
-    ink_coverage: float | None = 0.95        # share of the intended continuation inked
+    ink_coverage: float | None = 0.95        # share of the intended continuation inked (or
+                                             # traced, spatial)
     coverage_tolerance_mm: float = 2.0       # "inked": ink within this distance
 
     @classmethod
@@ -51,6 +53,7 @@ class Goals:
         """One phrase per goal missed; metrics that are None (not applicable) are skipped."""
         out = []
         for key, label, unit in (("ink_error_mm", "ink error", "mm"),
+                                 ("path_error_mm", "path error", "mm"),
                                  ("tracking_rms_mm", "tracking", "mm RMS"),
                                  ("takeover_latency_ms", "takeover latency", "ms")):
             limit, v = getattr(self, key), metrics.get(key)
@@ -60,9 +63,10 @@ class Goals:
                 out.append(f"{label} not measured")
             elif v > limit:
                 out.append(f"{label} {v:.2f} {unit} > {limit:g} {unit}")
-        limit, v = self.ink_coverage, metrics.get("ink_coverage")
-        if limit is not None and v is not None and not v >= limit:
-            out.append(f"coverage {v:.2f} < {limit:g}")
+        for key in ("ink_coverage", "path_coverage"):   # the ink's, or a spatial trace's
+            limit, v = self.ink_coverage, metrics.get(key)
+            if limit is not None and v is not None and not v >= limit:
+                out.append(f"coverage {v:.2f} < {limit:g}")
         if metrics.get("takeover_true") is False:
             out.append("takeover on a false alarm (the link was up)")
         return out
@@ -116,11 +120,11 @@ def _resample(path: np.ndarray, spacing: float) -> np.ndarray:
     if s[-1] <= 0:
         return path[:1]
     at = np.linspace(0.0, s[-1], max(int(np.ceil(s[-1] / spacing)) + 1, 2))
-    return np.column_stack([np.interp(at, s, path[:, 0]), np.interp(at, s, path[:, 1])])
+    return np.column_stack([np.interp(at, s, path[:, j]) for j in range(path.shape[1])])
 
 
 def ink_coverage(ink, path, tolerance: float = 2e-3, spacing: float = 5e-4) -> float:
-    """Share of a path (K, 2), sampled every ``spacing`` m of arc, with ink (N, 2) within
+    """Share of a path (K, d), sampled every ``spacing`` m of arc, with ink (N, d) within
     ``tolerance`` m. A path without length is covered if its point is.
 
     Example:
@@ -129,7 +133,7 @@ def ink_coverage(ink, path, tolerance: float = 2e-3, spacing: float = 5e-4) -> f
         0.52
     """
     path = np.atleast_2d(np.asarray(path, float))
-    ink = np.asarray(ink, float).reshape(-1, 2)
+    ink = np.asarray(ink, float).reshape(-1, path.shape[1])
     if len(ink) == 0 or len(path) == 0:
         return 0.0
     pts = _resample(path, spacing)
@@ -138,7 +142,7 @@ def ink_coverage(ink, path, tolerance: float = 2e-3, spacing: float = 5e-4) -> f
 
 
 def takeover_index(intended, point, hint: int, window: int = 30) -> int:
-    """Index of the intended shape's sample (K, 2) nearest ``point`` (2,), searched within
+    """Index of the intended shape's sample (K, d) nearest ``point`` (d,), searched within
     ``window`` samples of ``hint`` (where the operator had got to), so that a shape crossing
     itself is not matched at the wrong pass.
 
@@ -150,5 +154,5 @@ def takeover_index(intended, point, hint: int, window: int = 30) -> int:
     lo, hi = max(0, int(hint) - window), min(len(P), int(hint) + window + 1)
     if lo >= hi:
         lo, hi = 0, len(P)
-    d = np.linalg.norm(P[lo:hi] - np.asarray(point, float)[:2], axis=1)
+    d = np.linalg.norm(P[lo:hi] - np.asarray(point, float)[:P.shape[1]], axis=1)
     return lo + int(np.argmin(d))

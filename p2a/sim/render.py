@@ -72,6 +72,53 @@ def board_png(path, result, title: str | None = None) -> Path:
     return path
 
 
+def spatial_png(path, result) -> Path:
+    """Draw a spatial takeover (:func:`~p2a.sim.spatial.run_spatial`) in 3-D to ``path``
+    (PNG): the board's drawable area at h = 0, the learned demonstration green, the intended
+    copy dashed grey, the measured prompt blue, the commanded continuation dotted orange, the
+    pen's autonomous trace red."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    fig = plt.figure(figsize=(8, 6), dpi=120)
+    ax = fig.add_subplot(projection="3d")
+    hu, hv = result.board.half
+    ax.plot([-hu, hu, hu, -hu, -hu], [-hv, -hv, hv, hv, -hv], [0] * 5, color="0.6", lw=0.8,
+            label="board (drawable area)")
+    demo = result.demos.get("learned", result.demos["demo"])
+    ax.plot(*demo.T, color=INK_COLOURS["demo"], lw=1.4, label="demonstration (learned)")
+    ax.plot(*result.intended.T, color="0.55", lw=1.0, ls="--", label="intended copy")
+    if len(result.prompt):
+        ax.plot(*result.prompt.T, color=INK_COLOURS["prompt"], lw=2.0, label="prompt (operator)")
+    if len(result.prediction):
+        ax.plot(*result.prediction.T, color="orange", lw=1.0, ls=":", label="commanded continuation")
+    trace = result.extra.get("trace", np.zeros((0, 3)))
+    if len(trace):
+        ax.plot(*trace.T, color=INK_COLOURS["auto"], lw=1.8, label="autonomous trace (robot)")
+    m = result.metrics
+
+    def f(k, fmt="{:.2f}"):
+        return "n/a" if m.get(k) is None else fmt.format(m[k])
+
+    reason = str(m.get("reason", ""))
+    reason = reason if len(reason) <= 100 else reason[:97] + "..."
+    ax.set_title(f"spatial: {m.get('outcome', '')} — {reason}\npath error {f('path_error_mm')} mm, "
+                 f"coverage {f('path_coverage')}, tracking {f('tracking_rms_mm')} mm RMS, "
+                 f"takeover {f('takeover_latency_ms', '{:.0f}')} ms", fontsize=8)
+    ax.set_xlabel("u (m)")
+    ax.set_ylabel("v (m)")
+    ax.set_zlabel("h (m)")
+    ax.set_box_aspect((2 * hu, 2 * hv, max(0.2, 2 * hv / 2)))
+    ax.legend(fontsize=7, loc="upper left")
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
 class Video:
     """Collects camera frames of the world every ``every`` seconds (use as a frame hook).
 

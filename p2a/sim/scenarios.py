@@ -1,11 +1,13 @@
-"""The two takeover scenarios of the paper (§IV-B, §IV-C) on the simulated Panda.
+"""The takeover scenarios on the simulated Panda: the paper's two (§IV-B, §IV-C) and a 3-D one.
 
 * :func:`run_passive` (:mod:`p2a.sim.passive`) — teleoperation lost: the watchdog notices,
   GeoGP predicts the rest from the measured path, the arm completes what it can.
 * :func:`run_active` (:mod:`p2a.sim.active`) — drag and release: the release is detected, the
   skill classified from a library and completed.
+* :func:`run_spatial` (:mod:`p2a.sim.spatial`) — a 3-D skill in the air above the board,
+  learned by guiding the arm; teleoperation of a moved, tilted copy lost, completed in 3-D.
 
-Both check every setting first (:mod:`p2a.sim.settings`, :func:`p2a.sim.setup.prepare`) and
+All check every setting first (:mod:`p2a.sim.settings`, :func:`p2a.sim.setup.prepare`) and
 return a :class:`TakeoverResult` whose ``metrics["outcome"]`` is ``completed``, ``held`` or
 ``aborted`` with a one-line ``reason`` (:mod:`p2a.sim.outcome`).
 """
@@ -15,7 +17,9 @@ from __future__ import annotations
 from .active import run_active
 from .passive import run_passive
 from .report import TakeoverResult
-from .settings import ACTIVE, PASSIVE
+from .settings import ACTIVE, PASSIVE, SPATIAL
 from .setup import similarity
+from .spatial import run_spatial
 
-__all__ = ["TakeoverResult", "run_passive", "run_active", "similarity", "PASSIVE", "ACTIVE"]
+__all__ = ["TakeoverResult", "run_passive", "run_active", "run_spatial", "similarity", "PASSIVE",
+           "ACTIVE", "SPATIAL"]

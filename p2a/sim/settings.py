@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 
-__all__ = ["SettingError", "PASSIVE", "ACTIVE", "SCENARIOS", "resolve", "resolve_scenario",
+__all__ = ["SettingError", "PASSIVE", "ACTIVE", "SPATIAL", "SCENARIOS", "resolve", "resolve_scenario",
            "check_sim", "check_goals", "check", "number", "integer", "boolean", "choice",
            "vector", "optional", "text"]
 
@@ -157,7 +157,20 @@ ACTIVE = dict(
     release=dict(hold_force=1.0, release_force=0.3, dwell=0.03), release_timeout=1.0,
     **_COMMON,
 )
-SCENARIOS = {"passive": PASSIVE, "active": ACTIVE}
+#: Spatial takeover defaults: a 3-D skill (a space curve of p2a.space_corpus) in the free
+#: space above the board, learned from the arm guided along it; teleoperation of a moved,
+#: turned, tilted and scaled copy is lost and GeoGP completes it in 3-D.
+SPATIAL = dict(
+    name="spatial", shape="viviani", size=0.12, demo_at=[-0.12, 0.0, 0.1],
+    intended=dict(scale=0.8, angle_deg=30.0, tilt_deg=20.0, at=[0.12, 0.0, 0.1]),
+    operator=dict(gain=10.0, feedback=2.0, speed=1.0),
+    channel=dict(latency=0.05, jitter=0.01, loss=0.05, seed=0, corrupt=0.0),
+    cut_fraction=0.4,
+    watchdog=dict(timeout=0.2, connect_timeout=1.0, adaptive=True, false_alarm=1e-5,
+                  max_timeout=1.0, window=200, min_packets=3),
+    command_ttl=0.1, **{k: v for k, v in _COMMON.items() if k != "checkpoint"},
+)
+SCENARIOS = {"passive": PASSIVE, "active": ACTIVE, "spatial": SPATIAL}
 
 _COMMON_RULES = dict(
     sample_dt=POSITIVE, blend_samples=integer(1), hold_time=NONNEG,
@@ -168,17 +181,30 @@ _COMMON_RULES = dict(
     intended=dict(scale=POSITIVE, angle_deg=FINITE, at=VEC2),
     name=choice(*SCENARIOS),
 )
+_LINK_RULES = dict(
+    operator=dict(gain=POSITIVE, feedback=NONNEG, speed=POSITIVE),
+    channel=dict(latency=NONNEG, jitter=NONNEG, loss=number(0, 1, hi_open=True),
+                 seed=integer(0), corrupt=FRACTION),
+    cut_fraction=optional(FRACTION),
+    watchdog=dict(timeout=POSITIVE, connect_timeout=POSITIVE, adaptive=boolean,
+                  false_alarm=number(0, 1, lo_open=True, hi_open=True),
+                  max_timeout=POSITIVE, window=integer(2), min_packets=integer(2)),
+    command_ttl=POSITIVE)
+
+
+def _space_shape(v):
+    from p2a.space_corpus import space_corpus_names
+
+    names = space_corpus_names(kinds="space_curve")
+    return None if v in names else f"is not a space curve of p2a.space_corpus ({', '.join(names)})"
+
 _RULES = {
-    "passive": dict(
-        _COMMON_RULES, demo=_demo_name, demo_at=VEC2,
-        operator=dict(gain=POSITIVE, feedback=NONNEG, speed=POSITIVE),
-        channel=dict(latency=NONNEG, jitter=NONNEG, loss=number(0, 1, hi_open=True),
-                     seed=integer(0), corrupt=FRACTION),
-        cut_fraction=optional(FRACTION),
-        watchdog=dict(timeout=POSITIVE, connect_timeout=POSITIVE, adaptive=boolean,
-                      false_alarm=number(0, 1, lo_open=True, hi_open=True),
-                      max_timeout=POSITIVE, window=integer(2), min_packets=integer(2)),
-        command_ttl=POSITIVE, done_time=POSITIVE),
+    "passive": dict(_COMMON_RULES, **_LINK_RULES, demo=_demo_name, demo_at=VEC2,
+                    done_time=POSITIVE),
+    "spatial": dict(
+        {k: v for k, v in _COMMON_RULES.items() if k not in ("checkpoint", "draw_demo")},
+        **_LINK_RULES, shape=_space_shape, size=POSITIVE, demo_at=vector(3),
+        intended=dict(scale=POSITIVE, angle_deg=FINITE, tilt_deg=FINITE, at=vector(3))),
     "active": dict(
         _COMMON_RULES, library=None, skill=text, release_fraction=number(0, 1, lo_open=True),
         hand=dict(stiffness=NONNEG, damping=NONNEG, max_force=POSITIVE, speed=POSITIVE),
@@ -197,7 +223,8 @@ _SIM_RULES = dict(
     safety=dict(saturation_ms=POSITIVE, stop_time=number(0.002, lo_open=False)),
     reach=dict(tolerance=POSITIVE, joint_margin=NONNEG, spacing=POSITIVE, min_singular=NONNEG),
 )
-_GOAL_RULES = dict(ink_error_mm=optional(POSITIVE), tracking_rms_mm=optional(POSITIVE),
+_GOAL_RULES = dict(ink_error_mm=optional(POSITIVE), path_error_mm=optional(POSITIVE),
+                   tracking_rms_mm=optional(POSITIVE),
                    takeover_latency_ms=optional(POSITIVE), ink_coverage=optional(number(0, 1)),
                    coverage_tolerance_mm=POSITIVE)
 

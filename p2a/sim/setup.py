@@ -82,6 +82,36 @@ def _on_board(board: Whiteboard, points, key: str, value, what: str) -> None:
                            f"(u, v) = ({u:.3f}, {v:.3f}) m (|u| <= {hu:.3f}, |v| <= {hv:.3f})")
 
 
+#: the pen must stay this far above the board in the air (m): no ink, no contact
+AIR_CLEARANCE = 0.02
+
+
+def _spatial_shapes(sc: dict, board: Whiteboard) -> tuple[dict, np.ndarray]:
+    """The spatial skill (T, 3) in the board frame (u, v, h) — the space curve scaled so its
+    bounding box's longest side is ``size`` and its box centre put at ``demo_at`` — and the
+    operator's copy, scaled, turned by ``angle_deg`` about the board normal and tilted by
+    ``tilt_deg`` about the board's u axis about its centre, which goes to ``intended.at``."""
+    from scipy.spatial.transform import Rotation
+
+    from p2a.space_corpus import get_space_shape
+
+    pts = get_space_shape(sc["shape"]).points
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    demo = Similarity.about((lo + hi) / 2, sc["size"] / float((hi - lo).max()), np.eye(3),
+                            sc["demo_at"]).apply(pts)
+    it = sc["intended"]
+    turn = Rotation.from_euler("zx", [it["angle_deg"], it["tilt_deg"]], degrees=True).as_matrix()
+    intended = Similarity.about(np.asarray(sc["demo_at"], float), it["scale"], turn,
+                                it["at"]).apply(demo)
+    for key, value, what, path in (("scenario.demo_at", sc["demo_at"], "the demonstration", demo),
+                                   ("scenario.intended", it, "the intended copy", intended)):
+        if path[:, 2].min() < AIR_CLEARANCE:
+            raise SettingError(key, value, f"brings {what} within {AIR_CLEARANCE * 100:g} cm of "
+                               f"the board (lowest h = {path[:, 2].min():.3f} m)")
+        _on_board(board, path[:, :2], key, value, what)
+    return {"demo": demo}, intended
+
+
 def prepare(name: str, scenario=None, sim=None, goals=None, model=None) -> Setup:
     """Check every setting of scenario ``name`` (``"passive"`` or ``"active"``) and place its
     shapes; raises :class:`~p2a.sim.settings.SettingError` naming the first bad key.
@@ -96,6 +126,9 @@ def prepare(name: str, scenario=None, sim=None, goals=None, model=None) -> Setup
     sc = resolve_scenario(name, {k: v for k, v in dict(scenario or {}).items() if k != "name"})
     world = _world(sim)
     board = Whiteboard(None, **world.board)
+    if name == "spatial":
+        demos, intended = _spatial_shapes(sc, board)
+        return Setup(name, sc, world, _goals(goals), _model(model), demos, intended, "demo")
     if name == "passive":
         demos = {"demo": similarity(load_demo(sc["demo"]), at=sc["demo_at"])}
         skill = "demo"

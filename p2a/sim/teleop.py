@@ -11,7 +11,8 @@ __all__ = ["Channel", "Packet", "Watchdog", "TeleOperator", "HandDrag", "Release
 
 
 class TeleOperator:
-    """A remote operator tracing an intended path (K, 2) sampled every ``dt``.
+    """A remote operator tracing an intended path (K, d) — on the board (d = 2) or in the
+    space above it (d = 3, board frame u, v, h) — sampled every ``dt``.
 
     At each 20 Hz tick the operator sends a master-side velocity
     ν = (v_ref + k_fb (p_ref − p_seen)) / γ, where v_ref is the chord velocity to the next
@@ -55,7 +56,7 @@ class TeleOperator:
         i.e. ``p_seen`` is compared with where the pen was meant to be ``lag`` s ago."""
         _, v = self.reference(t)
         p_then, _ = self.reference(t - lag)
-        return (v + self.feedback * (p_then - np.asarray(p_seen, float)[:2])) / self.gain
+        return (v + self.feedback * (p_then - np.asarray(p_seen, float)[:len(v)])) / self.gain
 
 
 class HandDrag:

@@ -37,6 +37,18 @@ def test_app_writes_metrics_picture_and_config(tmp_path):
     assert out.stderr.strip() == ""
 
 
+def test_app_runs_the_spatial_scenario(tmp_path):
+    out = _app(tmp_path, "scenario=spatial", "scenario.truncate=8")
+    assert out.returncode == 0, out.stderr[-2000:]
+    m = json.loads((tmp_path / "metrics.json").read_text())
+    assert m["scenario"] == "spatial" and m["outcome"] == "held" and m["stop_reason"] == "truncated"
+    assert {"path_error_mm", "path_coverage", "tracking_rms_mm", "takeover_latency_ms",
+            "real_time_factor"} <= set(m)
+    assert (tmp_path / "takeover.png").stat().st_size > 10_000
+    line = out.stdout.splitlines()[0]
+    assert line.startswith("spatial: held — ") and " | path " in line and "ink" not in line
+
+
 @pytest.mark.parametrize("override, message", [
     ("scenario.channel.loss=-0.1", "scenario.channel.loss=-0.1 must be in [0, 1)"),
     ("scenario.demo=no_such_demo", "scenario.demo=no_such_demo is not a bundled demo"),

@@ -1,0 +1,249 @@
+"""Spatial takeover: the Panda learns a 3-D skill and completes a moved copy of it in space.
+
+The skill is a space curve (:mod:`p2a.space_corpus`) placed in the free space above the board
+(board frame: u, v in the board's plane, h up from it). The arm is guided along it once and
+the pen path it measures is the demonstration GeoGP learns (T, 3). A remote operator then
+streams velocities (over the same lossy channel as the passive scenario) to draw a copy that
+is moved, turned about the board's normal, tilted out of its plane and scaled; the link is cut
+part-way, the watchdog notices, GeoGP completes the copy in 3-D from the measured pen path,
+the tube gate and the reach check vet the continuation, and the arm follows it. The pen leaves
+no ink in the air: its path is recorded as a *trace*, and the trace is what is judged.
+
+The impedance law is the full 6-D one of :class:`~p2a.sim.controller.TaskSpaceImpedance`:
+position in all three axes, and the pen's orientation *held* (perpendicular to the board,
+as when drawing), because a space curve defines no tool orientation of its own.
+
+Reported in ``metrics``: ``path_error_mm`` (mean distance of the autonomous trace to the
+intended continuation), ``path_coverage`` (share of the intended continuation the trace passes
+within ``coverage_tolerance_mm``), ``tracking_rms_mm``, ``takeover_latency_ms``,
+``real_time_factor``; the outcome is ``completed`` only if the whole continuation ran and no
+goal was missed (:func:`~p2a.sim.outcome.judge`).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from .continuation import execute, plan_takeover
+from .link import Channel, Watchdog
+from .outcome import Stop, ink_coverage, judge, takeover_index
+from .reference import PathReference
+from .report import (
+    TakeoverResult,
+    _base_metrics,
+    gate_metrics,
+    on_grid_ms,
+    prediction_metrics,
+    reach_metrics,
+    reflex_stop,
+)
+from .setup import prepare
+from .teleop import TeleOperator
+from .whiteboard import distance_to_polyline
+
+__all__ = ["run_spatial"]
+
+
+class _Trace:
+    """A frame hook that records the pen tip (board frame) while ``on``, and passes every
+    frame on to ``then`` (the video)."""
+
+    def __init__(self, then=None):
+        self.then, self.on, self.points = then, False, []
+
+    def __call__(self, world) -> None:
+        if self.on:
+            self.points.append(world.pen_board())
+        if self.then is not None:
+            self.then(world)
+
+    def array(self) -> np.ndarray:
+        return np.array(self.points) if self.points else np.zeros((0, 3))
+
+
+def run_spatial(scenario=None, sim=None, model=None, frame_hook=None,
+                goals=None) -> TakeoverResult:
+    """Learn a 3-D skill by guiding the arm, lose the teleoperation of a moved copy, complete it
+    in 3-D. See the module docstring; settings :data:`p2a.sim.settings.SPATIAL`.
+
+    Example:
+        >>> r = run_spatial({"truncate": 5})                                   # doctest: +SKIP
+        >>> r.metrics["outcome"], r.metrics["stop_reason"]                      # doctest: +SKIP
+        ('held', 'truncated')
+    """
+    from p2a import GeoGP
+
+    from .world import World
+
+    setup = prepare("spatial", scenario, sim, goals, model)
+    sc = setup.scenario
+    wall0 = time.perf_counter()
+    trace = _Trace(frame_hook)
+    metrics: dict = dict(scenario="spatial", shape=sc["shape"])
+    world = World(setup.world, frame_hook=trace)
+    try:
+        learned = _guide_demo(world, setup.demos["demo"], sc)
+        metrics["demo_samples"] = len(learned)
+        if world.stopped:
+            return _finish(setup, world, metrics, reflex_stop(world), "reflex", wall0, trace)
+        t = time.perf_counter()
+        gp = GeoGP.from_config("default" if setup.model is None else setup.model).fit(learned)
+        metrics["model_fit_s"] = time.perf_counter() - t
+        setup.demos["learned"] = learned
+        return _teleoperate_and_take_over(setup, world, gp, metrics, wall0, trace)
+    finally:
+        world.close()
+
+
+def _line(a: np.ndarray, b: np.ndarray, step: float = 0.005) -> np.ndarray:
+    n = max(int(np.ceil(np.linalg.norm(b - a) / step)), 1) + 1
+    return a + np.linspace(0.0, 1.0, n)[:, None] * (b - a)
+
+
+def _guide_demo(world, demo: np.ndarray, sc: dict) -> np.ndarray:
+    """Guide the arm along ``demo`` (T, 3) (board frame) at the sampling pace and return the
+    pen path it measured, one sample per ``sample_dt``: what the skill learns."""
+    world.place(demo[0][:2], height=float(demo[0][2]))
+    ref = PathReference(demo, dt=sc["sample_dt"], ramp=sc["ramp"], t0=world.t)
+    tick = max(int(round(sc["sample_dt"] / world.dt)), 1)
+    n = int(round((ref.end_time - world.t) / world.dt)) + 1
+    times = world.t + world.dt * np.arange(max(n, 0))
+    P, V, A = ref.sample(times)
+    measured = []
+    for k in range(len(times)):
+        world.step(P[k], V[k], A[k], phase="demo")
+        if k % tick == 0:
+            measured.append(world.board.to_board(world.robot.measured_pen_position()))
+        if world.stopped:
+            break
+    world.hold(world.cfg.settle, "demo")
+    return np.array(measured)
+
+
+def _teleoperate_and_take_over(setup, world, gp, metrics, wall0, trace) -> TakeoverResult:
+    sc, intended = setup.scenario, setup.intended
+    world.follow(PathReference(_line(world.desired.copy(), intended[0]), dt=0.02,
+                               ramp=sc["ramp"], t0=world.t), "travel")
+    if world.stopped:
+        return _finish(setup, world, metrics, reflex_stop(world), "reflex", wall0, trace)
+    op = TeleOperator(intended, dt=sc["sample_dt"], **sc["operator"])
+    t_start = world.t
+    cut = None if sc["cut_fraction"] is None else t_start + sc["cut_fraction"] * op.duration
+    ch = Channel(cut_time=cut, **sc["channel"])
+    dog = Watchdog(**sc["watchdog"])
+    dog.arm(t_start)
+    tick = max(int(round(sc["sample_dt"] / world.dt)), 1)
+    seen, prompt = [], []
+    cmd, last_seq, plan, committed, finished, k = None, -1, None, False, False, 0
+    p_d = world.desired.copy()
+    t_end = t_start + op.duration + dog.connect_timeout + dog.max_timeout + sc["hold_time"] + 1.0
+
+    def predict(p):
+        pred = gp.predict(p)
+        return pred, gp.demo, dict(scale=float(pred.transform.scale))
+
+    while world.t < t_end:
+        t = world.t
+        if k % tick == 0:
+            seen.append((t, world.pen_board()))
+            p_seen = next((p for (ts, p) in reversed(seen) if ts <= t - ch.latency), seen[0][1])
+            if t - t_start <= op.duration:
+                ch.send(t, op.command(t - t_start, p_seen, lag=2 * ch.latency))
+            else:
+                ch.send(t, np.zeros(3), done=True)
+        for pkt in ch.receive(t):
+            if not pkt.valid:
+                continue
+            if dog.fired_at is not None:      # back before the takeover committed
+                dog.recover(t)
+                plan = None
+            if pkt.done:
+                finished = True
+                continue
+            dog.feed(t, pkt.seq, pkt.sent)
+            if pkt.seq > last_seq:
+                cmd, last_seq = pkt, pkt.seq
+        if finished:
+            break
+        live = dog.fired_at is None and cmd is not None and t - cmd.arrival <= sc["command_ttl"]
+        if live and k % tick == 0:
+            prompt.append(world.board.to_board(world.robot.measured_pen_position()))
+        nu = op.gain * cmd.nu if live else np.zeros(3)
+        p_d = p_d + nu * world.dt
+        world.step(p_d, nu, phase="prompt")
+        k += 1
+        if world.stopped:
+            break
+        if dog.fired_at is None:
+            if dog.check(world.t):
+                plan = plan_takeover(world, predict, np.array(prompt).reshape(-1, 3), sc)
+        elif plan is not None and plan.executable and world.t >= plan.commit_at - 1e-9:
+            committed = True
+            break
+        elif plan is not None and world.t >= max(plan.commit_at, plan.t_fire + sc["hold_time"]):
+            break
+
+    prompt_arr = np.array(prompt).reshape(-1, 3)
+    metrics.update(cut_time_s=cut, prompt_samples=len(prompt_arr), packets_sent=ch.sent,
+                   packets_dropped=ch.dropped)
+    progress = 0 if cmd is None else int(round((cmd.sent - t_start) / op.dt))
+    if world.stopped:
+        return _finish(setup, world, metrics, reflex_stop(world), "reflex", wall0, trace,
+                       prompt_arr)
+    if finished:
+        return _finish(setup, world, metrics, Stop("done", "the operator finished the skill; "
+                                                   "no takeover needed"), "operator finished",
+                       wall0, trace, prompt_arr)
+    if plan is None:
+        return _finish(setup, world, metrics, Stop("held", "run ended without a decision"),
+                       "hold: undecided", wall0, trace, prompt_arr)
+    if plan.prediction is not None:
+        metrics.update(**prediction_metrics(plan), **gate_metrics(plan.continuation))
+    if not committed:
+        stop_reason = plan.continuation.stop if plan.continuation else "hold: no skill"
+        return _finish(setup, world, metrics, Stop("held", f"link lost: {plan.reason}"),
+                       stop_reason, wall0, trace, prompt_arr)
+    cont = plan.continuation
+    metrics.update(takeover_true=cut is not None and plan.t_fire >= cut,
+                   takeover_latency_ms=on_grid_ms(world, world.t - plan.t_fire),
+                   executed_samples=cont.samples, reach=reach_metrics(cont))
+    start = takeover_index(intended, cont.knots[0], progress)
+    trace.on = True
+    metrics["tracking_rms_mm"] = execute(world, cont, sc)
+    trace.on = False
+    stop = reflex_stop(world) if world.stopped else Stop("held" if cont.partial else "done",
+                                                          cont.reason)
+    return _finish(setup, world, metrics, stop, "reflex" if world.stopped else cont.stop, wall0,
+                   trace, prompt_arr, cont.knots, start)
+
+
+def _finish(setup, world, metrics, stop: Stop, stop_reason: str, wall0: float, trace,
+            prompt=None, prediction=None, start: int | None = None) -> TakeoverResult:
+    """Measure the trace against the intended continuation, judge the run, pack the result."""
+    goals, intended = setup.goals, setup.intended
+    metrics.update(_base_metrics(world, time.perf_counter() - wall0))
+    path = trace.array()
+    rest = intended[start:] if start is not None else intended
+    metrics.update(
+        path_error_mm=float(distance_to_polyline(path, rest).mean() * 1e3) if len(path)
+        else float("nan"),
+        path_coverage=ink_coverage(path, rest, goals.coverage_tolerance_mm * 1e-3),
+        trace_points=int(len(path)), stop_reason=stop_reason,
+        continuation_from=None if start is None else int(start))
+    if world.reflex is not None:
+        metrics["reflex"] = dict(world.reflex)
+    for key in ("takeover_latency_ms", "tracking_rms_mm"):
+        metrics.setdefault(key, None)
+    metrics.setdefault("gated_steps", 0)
+    metrics.setdefault("gate_reason", "")
+    verdict = judge(stop, metrics, goals)
+    metrics.update(outcome=verdict.outcome, reason=verdict.reason,
+                   goals_missed=list(verdict.missed), goals=goals.as_dict())
+    empty = np.zeros((0, 3))
+    return TakeoverResult(metrics, world.board, world.ink, setup.demos, intended,
+                          empty if prompt is None else prompt,
+                          empty if prediction is None else prediction[1:],
+                          None if prediction is None else prediction[0], verdict.reason,
+                          extra={"trace": path})

@@ -1,6 +1,7 @@
 # The main job: a simulated Panda takes over a skill from a prompt.
 #   python -m experiments.takeover                      # passive: teleoperation lost, treble clef
 #   python -m experiments.takeover scenario=active      # drag and release, alpha / s library
+#   python -m experiments.takeover scenario=spatial     # a 3-D skill in the air above the board
 #   python -m experiments.takeover sim.gui=true         # watch it in the PyBullet window
 #   python -m experiments.takeover video=true           # also write takeover.gif
 # Every value is checked before anything is simulated (p2a.sim.settings).
@@ -15,6 +16,7 @@ model:                       # GeoGP preset name or field dict (p2a.GeoGP.from_c
                                 # calibrated on repeats (experiments.calibrate), not strangers
 goals:                       # a run that misses one is never "completed" (null: not judged)
   ink_error_mm: 5.0          # mean distance of the ink to the intended shape
+  path_error_mm: 5.0         # spatial: mean distance of the pen's trace to the intended path
   tracking_rms_mm: 2.0       # pen tip vs the commanded path, autonomous part
   takeover_latency_ms: 50.0  # watchdog firing / release -> first autonomous motion
   ink_coverage: 0.95         # share of the intended continuation inked ...

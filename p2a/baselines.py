@@ -23,11 +23,14 @@ from p2a.validation import as_trajectory, positive, positive_int, require_moving
 class CartesianGP:
     """Exact GP on absolute Cartesian windows (the paper's baseline).
 
-    The paper's σf² = 1 and σn² = 0.01 are kept, but ℓ defaults to 0.1 m: the paper's ℓ = 1
-    fits coordinates in GUI pixels; on positions in metres it spans five boards, and the GP
-    cannot even reproduce the unmoved demonstration (measured: 36 mm mean error on the alpha
-    from a half prompt, 0.7 mm with ℓ = 0.1 m). With ℓ = 0.1 m its failure under a transform is
-    the model's, not a units artefact.
+    The paper's hyperparameters: ℓ = 1, σf² = 1, σn² = 0.01, fixed. The paper's ℓ = 1 was in
+    GUI pixels; on positions in metres it spans about five boards, so the GP is nearly linear
+    in its window and cannot reproduce even the unmoved demonstration closely (measured: 36 mm
+    mean error on the alpha from a half prompt; 0.7 mm with ℓ = 0.1 m). On the cross-person
+    LASA benchmark it is nevertheless the *stronger* peer (test half, f = 0.3 / 0.5: median
+    shape error 0.590 / 0.733 with ℓ = 1 against 0.690 / 0.886 with ℓ = 0.1, which blows up
+    in 34 % of cases), so ℓ = 1 is the default and what the benchmark runs; pass
+    ``lengthscale=0.1`` for the metre-scaled variant.
 
     Stops when the prediction comes within ``stop_tolerance`` × (the demo's extent) of the
     demo's final point (in absolute coordinates: this model knows no transform), or after
@@ -40,7 +43,7 @@ class CartesianGP:
     ((20, 2), (20, 2))
     """
 
-    def __init__(self, window: int = 10, kernel="rbf", lengthscale: float = 0.1,
+    def __init__(self, window: int = 10, kernel="rbf", lengthscale: float = 1.0,
                  outputscale: float = 1.0, noise: float = 0.01, train=False,
                  stop_tolerance: float = 0.05, max_steps_factor: float = 1.5,
                  calibration="cartesian_gp"):

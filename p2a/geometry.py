@@ -24,8 +24,9 @@ def rotation(angle: float) -> np.ndarray:
 class Similarity:
     """``p -> scale * R @ p + translation`` on points of any dimension d (2 or 3).
 
-    ``rotation`` is an angle in radians (planar, counter-clockwise) or a proper rotation
-    matrix (d, d) (orthonormal, determinant +1; no reflections). A planar similarity keeps
+    ``rotation`` is an angle in radians (planar, counter-clockwise; also accepted as
+    ``angle=``) or a proper rotation matrix (d, d) (orthonormal, determinant +1; no
+    reflections). A planar similarity keeps
     its angle, so composing and inverting planar ones is exact angle arithmetic.
 
     >>> T = Similarity(2.0, np.pi / 2, np.array([1.0, 0.0]))
@@ -40,9 +41,9 @@ class Similarity:
 
     __slots__ = ("scale", "rotation", "translation", "_angle")
 
-    def __init__(self, scale: float = 1.0, rotation=0.0, translation=None):
+    def __init__(self, scale: float = 1.0, rotation=0.0, translation=None, *, angle=None):
         object.__setattr__(self, "scale", positive(scale, "scale"))
-        R, angle = _as_rotation(rotation)
+        R, angle = _as_rotation(rotation if angle is None else angle)   # angle=: planar alias
         object.__setattr__(self, "rotation", R)
         object.__setattr__(self, "_angle", angle)
         t = np.zeros(len(R)) if translation is None else np.asarray(translation, dtype=np.float64)

@@ -5,10 +5,13 @@ from p2a import CartesianGP, ProcrustesReplay, Similarity
 
 
 def test_cartesian_gp_reproduces_an_unmoved_prefix(demos):
-    """In the demo's own frame the Cartesian GP does fine — it is the transforms that break it."""
+    """In the demo's own frame the metre-scaled Cartesian GP (ℓ = 0.1 m) does fine — it is the
+    transforms that break it. The default is the paper's ℓ = 1 (the benchmark's peer)."""
+    assert CartesianGP().gp_settings["lengthscale"] == 1.0
     demo = demos["alpha"]
     k = 80
-    pred = CartesianGP().fit(demo).predict(demo[:k], max_steps=len(demo) - k, stop=False)
+    pred = CartesianGP(lengthscale=0.1).fit(demo).predict(demo[:k], max_steps=len(demo) - k,
+                                                          stop=False)
     err = np.linalg.norm(pred.positions - demo[k:], axis=1).mean()
     assert pred.positions.shape == (len(demo) - k, 2) and pred.std.shape == (len(demo) - k, 2)
     assert err < 0.01

@@ -147,3 +147,67 @@ def test_segment_alignment_finds_where_a_mid_skill_prompt_lies(demos):
     assert shape_error(T.apply(demo[170:]), rest.positions) < 0.01
     with pytest.raises(ValueError, match="start_penalty"):
         ProcrustesAlignment(segments=True, start_penalty=-1.0)
+
+
+# --------------------------------------------------------------------------- 3-D
+def _rot3(seed):
+    from scipy.spatial.transform import Rotation
+
+    return Rotation.random(random_state=seed).as_matrix()
+
+
+def test_similarity_in_3d_inverts_and_composes():
+    from p2a.geometry import Similarity
+
+    A = Similarity(2.0, _rot3(0), [1.0, 2.0, 3.0])
+    B = Similarity(0.3, _rot3(1), [-1.0, 0.0, 0.5])
+    P = np.random.default_rng(0).normal(size=(5, 3))
+    assert np.allclose(A.inverse().apply(A.apply(P)), P, atol=1e-12)
+    assert np.allclose(A.compose(B).apply(P), A.apply(B.apply(P)), atol=1e-12)
+    assert A.dim == 3 and "rotation" in A.as_dict()
+    with pytest.raises(ValueError, match="no single angle"):
+        _ = A.angle
+    with pytest.raises(ValueError, match="cannot map"):
+        A.apply(P[:, :2])
+    with pytest.raises(ValueError, match="compose"):
+        A.compose(Similarity(1.0, 0.3))
+
+
+@pytest.mark.parametrize("bad", [np.diag([1.0, 1.0, -1.0]), 2 * np.eye(3), np.eye(4), np.ones((2, 3))])
+def test_similarity_refuses_what_is_not_a_rotation(bad):
+    from p2a.geometry import Similarity
+
+    with pytest.raises(ValueError, match="rotation"):
+        Similarity(1.0, bad)
+
+
+def test_planar_similarity_keeps_its_angle_and_accepts_angle_keyword():
+    from p2a.geometry import Similarity
+
+    T = Similarity(scale=1.5, angle=0.8, translation=[0.3, 0.1])
+    assert T.angle == 0.8 and T.compose(T).angle == 1.6 and T.inverse().angle == -0.8
+    assert np.allclose(Similarity(1.0, T.rotation).angle, 0.8)
+
+
+def test_procrustes_recovers_a_3d_similarity_exactly():
+    t = np.linspace(0, 4 * np.pi, 150)
+    demo = np.c_[np.cos(t), np.sin(t), 0.1 * t] * 0.05
+    T = Similarity(2.5, _rot3(3), [0.3, -0.2, 1.0])
+    a = ProcrustesAlignment().align(demo, T.apply(demo[:70]))
+    assert a.matched_length == 70 and a.residual < 1e-9
+    assert a.transform.scale == pytest.approx(2.5, rel=1e-9)
+    assert np.allclose(a.transform.rotation, T.rotation, atol=1e-9)
+    assert np.allclose(a.transform.translation, T.translation, atol=1e-9)
+
+
+def test_start_frame_turns_with_the_curve_and_handles_a_straight_start():
+    from p2a.geometry import start_frame
+
+    t = np.linspace(0, 3, 60)
+    curve = np.c_[t, np.sin(t), 0.3 * t ** 2]
+    R = _rot3(5)
+    assert np.allclose(start_frame(3.0 * curve @ R.T + 1.0), R @ start_frame(curve), atol=1e-12)
+    line = np.c_[t, 2 * t, -t]
+    F = start_frame(line)
+    assert np.allclose(F @ F.T, np.eye(3)) and np.linalg.det(F) == pytest.approx(1.0)
+    assert np.allclose(F[:, 0], [1, 2, -1] / np.sqrt(6))

@@ -1,0 +1,63 @@
+"""One source of truth: every default a conf/ YAML file writes out equals the Python default
+it mirrors, so a default changed in one place and not the other fails here."""
+
+import inspect
+from dataclasses import asdict
+from pathlib import Path
+
+import pytest
+from omegaconf import OmegaConf
+
+from p2a import CartesianGP, GeoGP, ProcrustesReplay
+from p2a.bench.dmp import DMPPeer
+from p2a.geogp import PRESETS, config_from
+from p2a.sim.outcome import Goals
+from p2a.sim.settings import SCENARIOS
+from p2a.sim.world import WorldConfig
+
+CONF = Path(__file__).resolve().parents[1] / "conf"
+
+
+def _yaml(*parts, node: str | None = None) -> dict:
+    cfg = OmegaConf.load(CONF.joinpath(*parts))
+    return OmegaConf.to_container(cfg if node is None else cfg[node], resolve=True)
+
+
+def _defaults(cls) -> dict:
+    return {k: p.default for k, p in inspect.signature(cls.__init__).parameters.items()
+            if p.default is not inspect.Parameter.empty}
+
+
+@pytest.mark.parametrize("name", sorted(SCENARIOS))
+def test_scenario_yaml_is_the_python_defaults(name):
+    assert _yaml("scenario", f"{name}.yaml") == SCENARIOS[name]
+
+
+def test_sim_yaml_is_world_config():
+    assert _yaml("sim", "panda.yaml") == asdict(WorldConfig())
+
+
+def test_takeover_goals_are_the_goal_defaults():
+    assert _yaml("takeover.yaml", node="goals") == Goals().as_dict()
+
+
+def test_geogp_model_entries_build_the_presets():
+    assert config_from(_yaml("model", "geogp.yaml")) == GeoGP().config
+    assert config_from(_yaml("model", "geogp_paper.yaml")) == config_from("paper")
+    assert GeoGP().config == config_from(PRESETS["default"])
+
+
+@pytest.mark.parametrize("entry, cls", [("cartesian_gp.yaml", CartesianGP),
+                                        ("procrustes_replay.yaml", ProcrustesReplay),
+                                        ("dmp.yaml", DMPPeer)])
+def test_peer_model_entries_write_their_python_defaults(entry, cls):
+    """A peer's entry may only spell out a value equal to the class default, except where
+    the entry says why it differs (the replay shares GeoGP's tempo prior)."""
+    node = {k: v for k, v in _yaml("model", entry)["model"].items() if k != "_target_"}
+    defaults = _defaults(cls)
+    shared_with_geogp = {"pace_range": PRESETS["default"]["alignment"]["pace_range"],
+                         "pace_weight": PRESETS["default"]["alignment"]["pace_weight"]}
+    for key, value in node.items():
+        expected = shared_with_geogp[key] if cls is ProcrustesReplay and key in shared_with_geogp \
+            else defaults[key]
+        assert value == expected, f"conf/model/{entry}: {key}={value!r}, Python {expected!r}"

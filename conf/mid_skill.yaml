@@ -9,7 +9,8 @@ seed: 0
 max_targets: null           # other people's demos per shape (null: all)
 methods:                     # name -> GeoGP settings (p2a.GeoGP.from_config)
   prefix_only: {alignment: {name: procrustes, pace_range: 1.5, pace_weight: 0.3}}
-  segments: {alignment: {name: procrustes, pace_range: 1.5, pace_weight: 0.3, segments: true}}
+  segments: {preset: segments}     # GeoGP("segments"): coarse to fine, the 2 best skills refined
+  segments_exhaustive: {alignment: {name: procrustes, pace_range: 1.5, pace_weight: 0.3, segments: true}}
 hydra:
   run:
     dir: outputs/mid_skill/${now:%Y-%m-%d_%H-%M-%S}

@@ -76,7 +76,10 @@ class FeatureLayout:
         a rollout step's feature, which the GP's increment has moved off the sphere."""
         u = 2 * xi[1:] - 1
         norm = math.hypot(*u) or 1.0
-        return np.concatenate([[max(xi[0], 0.0)], (u / norm + 1) / 2])
+        out = np.empty(len(xi))
+        out[0] = max(xi[0], 0.0)
+        out[1:] = (u / norm + 1) / 2
+        return out
 
 
 @dataclass(frozen=True)

@@ -74,6 +74,18 @@ PRESETS["paper"] = {
     "calibration": "paper", "denoise": None, "local_experts": None,
 }
 
+# The default with segment alignment, for prompts that may start part-way through a skill:
+# the prompt is matched to any demo segment and the rollout continues from its end. Coarse to
+# fine — a 16-point pass over every 8th start, the 2 best skills refined — so a 30-skill
+# classify + complete stays within one 20 Hz sample (experiments.perf (b)). Not the default:
+# on the LASA dev half it classifies prefix prompts worse (top-1 0.63 against 0.76 at f = 0.5:
+# other skills' segments fit too) and continues them a little worse (0.050 against 0.045).
+PRESETS["segments"] = {
+    **PRESETS["default"],
+    "alignment": {**PRESETS["default"]["alignment"], "segments": True, "coarse_points": 16,
+                  "start_stride": 8, "refine_top": 2},
+}
+
 _D = PRESETS["default"]
 
 

@@ -490,8 +490,14 @@ class ProcrustesAlignment(AlignmentStrategy):
 
     def __init__(self, points: int = 64, min_length: int = 3, stride: int = 4,
                  pace_range: float | None = None, pace_weight: float = 0.0,
-                 segments: bool = False, start_weight: float = 0.0, start_penalty: float = 0.0):
+                 segments: bool = False, start_weight: float = 0.0, start_penalty: float = 0.0,
+                 coarse_points: int | None = None, start_stride: int | None = None,
+                 refine_top: int | None = None):
         self.points = positive_int(points, "procrustes points", minimum=3)
+        self.coarse_points = (self.points if coarse_points is None
+                              else positive_int(coarse_points, "coarse_points", minimum=3))
+        self.start_stride = None if start_stride is None else positive_int(start_stride, "start_stride")
+        self.refine_top = None if refine_top is None else positive_int(refine_top, "refine_top")
         self.min_length = positive_int(min_length, "min_length", minimum=2)
         self.stride = positive_int(stride, "stride")
         if pace_range is not None and positive(pace_range, "pace_range") < 1:
@@ -519,18 +525,21 @@ class ProcrustesAlignment(AlignmentStrategy):
             return keep
         return lengths[[int(np.argmin(np.abs(np.log(lengths / k))))]]
 
-    def _prompt(self, prompt) -> _PlanarFits | _SpatialFits:
-        """The least-squares fitter for ``prompt`` resampled to ``points`` samples by arc
-        length: closed form in complex numbers in the plane, Umeyama's SVD in space."""
-        z = arc_length_resample(prompt, self.points)
+    def _prompt(self, prompt, points: int | None = None) -> _PlanarFits | _SpatialFits:
+        """The least-squares fitter for ``prompt`` resampled to ``points`` (default
+        ``self.points``) samples by arc length: closed form in complex numbers in the plane,
+        Umeyama's SVD in space."""
+        z = arc_length_resample(prompt, self.points if points is None else points)
         return (_PlanarFits if z.shape[1] == 2 else _SpatialFits)(z)
 
-    def _fit(self, xy, s, fits, ends):
+    def _fit(self, xy, s, fits, ends, points: int | None = None):
         """Fit every segment from arc position ``starts`` to ``stops`` (``ends``) of the
-        polyline ``xy`` (parametrised by ``s``), each resampled to ``points`` samples, onto
-        the prompt held by ``fits``; returns the relative residuals (C,)."""
+        polyline ``xy`` (parametrised by ``s``), each resampled to ``points`` samples (default
+        ``self.points``; the prompt in ``fits`` has as many), onto the prompt held by
+        ``fits``; returns the relative residuals (C,)."""
         starts, stops = ends
-        u_arc = starts[:, None] + (stops - starts)[:, None] * np.linspace(0.0, 1.0, self.points)[None, :]
+        m = self.points if points is None else points
+        u_arc = starts[:, None] + (stops - starts)[:, None] * np.linspace(0.0, 1.0, m)[None, :]
         return fits.fit(np.stack([np.interp(u_arc.ravel(), s, xy[:, j]).reshape(u_arc.shape)
                                   for j in range(xy.shape[1])], axis=-1))
 
@@ -556,23 +565,30 @@ class ProcrustesAlignment(AlignmentStrategy):
         at 0 only, unless ``segments`` — then any start, with ``start_weight`` × (start ÷ demo
         length) + ``start_penalty`` (for any start > 0) added to the objective: a prior for
         prompts that begin where the demo did.
-        Coarse-to-fine: every ``stride``-th length (and start), then every one around the three
-        best coarse candidates of each demo (the residual varies smoothly with both)."""
+        Coarse-to-fine: every ``stride``-th length (and every ``start_stride``-th start,
+        default ``stride``), resampled to ``coarse_points``, then every one around the three
+        best coarse candidates of each demo (the residual varies smoothly with both) — of
+        each of the ``refine_top`` demos whose coarse best is best (default: all); every other
+        demo keeps its coarse best, fitted once more at full resolution. With ``coarse_points``
+        below ``points`` the refined candidates are ranked at coarse resolution too, and only
+        each demo's 8 best are fitted at full resolution."""
         fits = self._prompt(prompt)
+        coarse_fits = fits if self.coarse_points == self.points else self._prompt(
+            prompt, self.coarse_points)
         k_prompt = len(prompt)
         parts, offset, xy, arcs = [], 0.0, [], []
         for d in demos:
             s, lengths = self._lengths(d)
-            parts.append((offset, s, self._candidates(len(d), self._paced(lengths, k_prompt))))
+            parts.append((offset, s, (len(d), self._paced(lengths, k_prompt))))
             xy.append(d)
             arcs.append(s + offset)
             offset += s[-1] + 1.0
         xy, arcs = np.concatenate(xy), np.concatenate(arcs)
 
-        def fit(cands):
+        def fit(cands, fitter=fits, points=None):
             starts = np.concatenate([parts[i][0] + parts[i][1][c[:, 0]] for i, c in enumerate(cands)])
             stops = np.concatenate([parts[i][0] + parts[i][1][c.sum(1) - 1] for i, c in enumerate(cands)])
-            res = self._fit(xy, arcs, fits, (starts, stops))
+            res = self._fit(xy, arcs, fitter, (starts, stops), points)
             c = np.concatenate(cands)
             if self.pace_weight:  # tempo prior: penalise segments far from the prompt's pace
                 res = res + self.pace_weight * np.log(c[:, 1] / k_prompt) ** 2
@@ -583,10 +599,14 @@ class ProcrustesAlignment(AlignmentStrategy):
                 res = res + self.start_penalty * (c[:, 0] > 0)
             return res
 
-        cands = [c for _, _, c in parts]
-        if self.stride > 1:
-            coarse = [self._coarse(c) for c in cands]
-            cands = self._refined(coarse, fit(coarse), cands)
+        spaces = [space for _, _, space in parts]
+        if self.stride > 1 or self.coarse_points != self.points:
+            coarse = [self._coarse(*space) for space in spaces]
+            cands = self._refined(coarse, fit(coarse, coarse_fits, self.coarse_points), spaces)
+            if self.coarse_points != self.points:   # the refined ones at coarse resolution
+                cands = self._best_of(cands, fit(cands, coarse_fits, self.coarse_points), 8)
+        else:
+            cands = [self._candidates(*space) for space in spaces]
         res = fit(cands)
         out, k, length = [], 0, path_length(prompt)
         for c in cands:
@@ -605,42 +625,74 @@ class ProcrustesAlignment(AlignmentStrategy):
                                      if T.dim == 2 else {})}, start, residual + prior))
         return out
 
-    def _candidates(self, n: int, lengths: np.ndarray) -> np.ndarray:
-        """(C, 2) candidate (start, length) pairs on a demo of ``n`` samples."""
-        if not self.segments:
-            return np.stack([np.zeros(len(lengths), int), lengths], axis=1)
-        starts = np.arange(n)
+    def _starts(self, n: int) -> np.ndarray:
+        return np.arange(n) if self.segments else np.zeros(1, int)
+
+    @staticmethod
+    def _grid(starts: np.ndarray, lengths: np.ndarray, n: int) -> np.ndarray:
+        """(C, 2) (start, length) pairs of ``starts`` × ``lengths`` that fit in ``n`` samples,
+        start-major (ascending starts, then lengths)."""
         grid = np.stack(np.meshgrid(starts, lengths, indexing="ij"), axis=-1).reshape(-1, 2)
         return grid[grid.sum(axis=1) <= n]
 
-    def _refined(self, coarse: list, res: np.ndarray, full: list) -> list:
-        """Per demo, the candidates of ``full`` within ``stride`` of its three best
-        ``coarse`` ones (and of its best prefix, when segments are searched); ``res``: the
-        coarse objectives, all demos end to end."""
-        refined, k = [], 0
-        for c, f in zip(coarse, full):
+    def _candidates(self, n: int, lengths: np.ndarray) -> np.ndarray:
+        """(C, 2) every candidate (start, length) pair on a demo of ``n`` samples."""
+        return self._grid(self._starts(n), lengths, n)
+
+    def _coarse(self, n: int, lengths: np.ndarray) -> np.ndarray:
+        """Every ``stride``-th length (when there are more than 8 strides of them) and every
+        ``start_stride``-th start (default ``stride``) of the candidates; all if that leaves
+        none."""
+        keep = lengths if len(lengths) <= 8 * self.stride else lengths[::self.stride]
+        starts = self._starts(n)
+        coarse = self._grid(starts[starts % (self.start_stride or self.stride) == 0], keep, n)
+        return coarse if len(coarse) else self._candidates(n, lengths)
+
+    @staticmethod
+    def _best_of(cands: list, res: np.ndarray, keep: int) -> list:
+        """Per demo, its ``keep`` candidates of lowest objective ``res`` (all demos end to
+        end), in their original order."""
+        out, k = [], 0
+        for c in cands:
             r, k = res[k:k + len(c)], k + len(c)
-            if len(c) == len(f):
-                refined.append(f)
+            out.append(c[np.sort(np.argsort(r, kind="stable")[:keep])])
+        return out
+
+    def _around(self, start: int, length: int, n: int, lengths: np.ndarray) -> np.ndarray:
+        """The candidates whose start is within the coarse start spacing ``ds`` of ``start``
+        and whose end is within ``ds`` + ``stride`` of ``start + length``: both ends of the
+        segment free to move as far as the coarse grid lies apart (prefix-only: the start
+        stays 0 and the length moves by ``stride``)."""
+        if not self.segments:
+            return self._grid(np.zeros(1, int), lengths[np.abs(lengths - length) <= self.stride], n)
+        ds = self.start_stride or self.stride
+        starts = np.arange(max(start - ds, 0), min(start + ds, n - 1) + 1)
+        reach = 2 * ds + self.stride
+        grid = self._grid(starts, lengths[np.abs(lengths - length) <= reach], n)
+        return grid[np.abs(grid.sum(axis=1) - (start + length)) <= ds + self.stride]
+
+    def _refined(self, coarse: list, res: np.ndarray, spaces: list) -> list:
+        """Per demo, the candidates near (:meth:`_around`) its three
+        best ``coarse`` ones (and of its best prefix, when segments are searched), for the
+        ``refine_top`` demos whose coarse best is best; every other demo keeps only its coarse
+        best. ``res``: the coarse objectives, all demos end to end; ``spaces``: per demo
+        (n, paced lengths)."""
+        bounds = np.cumsum([0] + [len(c) for c in coarse])
+        bests = [float(res[bounds[i]:bounds[i + 1]].min()) for i in range(len(coarse))]
+        top = set(np.argsort(bests)[: self.refine_top or len(coarse)].tolist())
+        refined = []
+        for i, (c, (n, lengths)) in enumerate(zip(coarse, spaces)):
+            r = res[bounds[i]:bounds[i + 1]]
+            if i not in top:                      # not a contender: its coarse best only
+                refined.append(c[[int(np.argmin(r))]])
                 continue
             best = c[np.argsort(r)[:3]]
             prefix = c[:, 0] == 0
             if self.segments and prefix.any():  # and the best prefix, always
                 best = np.vstack([best, c[prefix][np.argmin(r[prefix])]])
-            near = np.abs(f[:, None, :] - best[None, :, :]).max(axis=2).min(axis=1)
-            refined.append(f[near <= self.stride])
+            near = [self._around(int(b0), int(b1), n, lengths) for b0, b1 in best]
+            refined.append(np.unique(np.concatenate(near), axis=0))
         return refined
-
-    def _coarse(self, cands: np.ndarray) -> np.ndarray:
-        """Every ``stride``-th length (and start) of ``cands``, when there are enough."""
-        lengths = np.unique(cands[:, 1])
-        if len(lengths) <= 8 * self.stride:
-            keep_len = np.ones(len(cands), bool)
-        else:
-            keep_len = np.isin(cands[:, 1], lengths[::self.stride])
-        keep_start = cands[:, 0] % self.stride == 0
-        coarse = cands[keep_len & keep_start]
-        return coarse if len(coarse) else cands
 
 
 ALIGNMENTS: dict[str, type[AlignmentStrategy]] = {}

@@ -249,3 +249,15 @@ def test_end_test_arms_waits_for_phase_and_stops_at_the_closest_approach():
     assert [t.step(d, 1.0, 0) for d in (0.9, 1.5)] == [GO, BEFORE]   # left the ball
     t = EndTest(1.0, 0.5, armed=True, phase_at=None, window=2, at_closest=False, enabled=False)
     assert t.step(0.1, 1.0, 0) == GO
+
+
+def test_segments_preset_continues_a_mid_skill_prompt(demos):
+    """GeoGP("segments"): a prompt that starts part-way through the skill is continued from
+    the end of the segment it matches (the default, prefix-only, cannot)."""
+    demo = demos["treble_clef"]
+    T = Similarity(1.3, -0.7, np.array([0.2, 0.4]))
+    prompt = T.apply(demo[60:140])
+    seg = GeoGP("segments").fit(demo).predict(prompt)
+    assert seg.info["matched_start"] == pytest.approx(60, abs=2)
+    assert shape_error(T.apply(demo[139:]), np.vstack([T.apply(demo[139:140]), seg.positions])) < 0.02
+    assert GeoGP().fit(demo).predict(prompt).info["matched_start"] == 0

@@ -211,3 +211,24 @@ def test_start_frame_turns_with_the_curve_and_handles_a_straight_start():
     F = start_frame(line)
     assert np.allclose(F @ F.T, np.eye(3)) and np.linalg.det(F) == pytest.approx(1.0)
     assert np.allclose(F[:, 0], [1, 2, -1] / np.sqrt(6))
+
+
+def test_fast_segment_search_finds_the_segment_a_mid_skill_prompt_covers():
+    """The coarse pass on 16 points over every 8th start, refining only the best skills, finds
+    the exact segment of a moved mid-skill prompt, as the exhaustive search does."""
+    t = np.linspace(0, 1, 200)
+    demos = [np.c_[t, np.sin(6 * t) * 0.3], np.c_[np.cos(4 * t), np.sin(4 * t)], np.c_[t, t ** 2]]
+    prompt = Similarity(1.7, 0.4, [0.2, 0.1]).apply(demos[0][60:120])
+    fast = ProcrustesAlignment(segments=True, coarse_points=16, start_stride=8, refine_top=1)
+    full = ProcrustesAlignment(segments=True)
+    a, b = fast.align_many(demos, prompt), full.align_many(demos, prompt)
+    assert (a[0].matched_start, a[0].matched_length) == (60, 60) == (b[0].matched_start, b[0].matched_length)
+    assert a[0].residual < 1e-9 and a[0].transform.scale == pytest.approx(1.7, rel=1e-9)
+    assert min(x.score for x in a[1:]) > a[0].score      # the others, unrefined, still lose
+    assert all(x.score >= y.score - 1e-12 for x, y in zip(a[1:], b[1:]))   # coarse ≥ refined
+
+
+@pytest.mark.parametrize("bad", [{"coarse_points": 2}, {"start_stride": 0}, {"refine_top": -1}])
+def test_fast_segment_settings_are_checked(bad):
+    with pytest.raises(ValueError):
+        ProcrustesAlignment(segments=True, **bad)

@@ -23,6 +23,7 @@ import numpy as np
 from p2a import checkpoint
 from p2a.config import plain
 from p2a.geogp import GeoGP, config_from
+from p2a.open_set import load_open_set
 from p2a.prediction import Prediction
 from p2a.skill_index import SignatureIndex
 from p2a.validation import positive, positive_int
@@ -30,14 +31,24 @@ from p2a.validation import positive, positive_int
 
 @dataclass
 class Classification:
-    """Which skill a prompt is: ``skill`` (best name), ``scores`` {name: e_i} (lower is
-    better), ``probabilities`` {name: p}, ``ambiguous`` (bool)."""
+    """Which skill a prompt is: ``skill`` (the best-fitting name; None when ``unknown``),
+    ``scores`` {name: e_i} (lower is better), ``probabilities`` {name: p}, ``ambiguous``
+    (the best two are too close to tell apart), ``unknown`` (with an open-set rule: not even
+    the best fits well enough, :mod:`p2a.open_set`), ``best`` (the best-fitting name, known
+    or not) and :attr:`committed`."""
 
-    skill: str
+    skill: str | None
     scores: dict[str, float]
     probabilities: dict[str, float]
     ambiguous: bool
     alignments: dict = field(default_factory=dict, compare=False, repr=False)
+    unknown: bool = False
+    best: str | None = None
+
+    @property
+    def committed(self) -> bool:
+        """A skill was chosen, and the prompt is neither ambiguous nor unknown."""
+        return self.skill is not None and not self.ambiguous and not self.unknown
 
 
 class SkillLibrary:
@@ -55,8 +66,9 @@ class SkillLibrary:
     """
 
     def __init__(self, model=None, temperature: float = 0.005, ambiguity_margin: float = 0.003,
-                 index=None):
+                 index=None, open_set=None):
         model = plain(model)
+        self.open_set = load_open_set(plain(open_set))   # None: every prompt is some skill
         self.model_config = config_from("default" if model is None else model)
         self.temperature = positive(temperature, "temperature")
         self.ambiguity_margin = positive(ambiguity_margin, "ambiguity_margin")
@@ -70,7 +82,8 @@ class SkillLibrary:
         cfg = plain(cfg) or {}
         if not isinstance(cfg, dict):
             raise ValueError(f"SkillLibrary config must be a mapping, got {type(cfg).__name__}")
-        unknown = sorted(set(cfg) - {"model", "temperature", "ambiguity_margin", "index", "_target_"})
+        unknown = sorted(set(cfg) - {"model", "temperature", "ambiguity_margin", "index", "open_set",
+                                     "_target_"})
         if unknown:
             raise ValueError(f"unknown SkillLibrary settings {unknown}")
         return cls(**{k: v for k, v in cfg.items() if k != "_target_"})
@@ -152,13 +165,21 @@ class SkillLibrary:
         p = z / z.sum()
         order = np.argsort(e)
         ambiguous = len(e) > 1 and bool(e[order[1]] - e[order[0]] < self.ambiguity_margin)
-        return Classification(names[order[0]], scores,
-                              {n: float(v) for n, v in zip(names, p)}, ambiguous, alignments)
+        best = names[order[0]]
+        unknown = self.open_set is not None and self.open_set.unknown(
+            float(e[order[0]]), alignments[best].matched_end / len(self._skills[best].demo))
+        return Classification(None if unknown else best, scores,
+                              {n: float(v) for n, v in zip(names, p)}, ambiguous, alignments,
+                              unknown, best)
 
     def complete(self, prompt, max_steps: int | None = None,
                  stop: bool = True) -> tuple[str, Prediction]:
-        """Classify ``prompt`` and predict its rest with the chosen skill."""
+        """Classify ``prompt`` and predict its rest with the chosen skill; ``ValueError``
+        when an open-set rule finds that no skill fits (``classify`` says which fits best)."""
         c = self.classify(prompt)
+        if c.unknown:
+            raise ValueError(f"no skill of the library fits the prompt (best: {c.best!r}, score "
+                             f"{c.scores[c.best]:.4f} above the open-set threshold)")
         pred = self._skills[c.skill].predict(prompt, max_steps=max_steps, stop=stop,
                                              alignment=c.alignments[c.skill])
         pred.info["classification"] = c
@@ -169,7 +190,8 @@ class SkillLibrary:
         return {"config": {"model": checkpoint.plain_config(asdict(self.model_config)),
                            "temperature": self.temperature,
                            "ambiguity_margin": self.ambiguity_margin,
-                           "index": dict(self.index_settings)},
+                           "index": dict(self.index_settings),
+                           "open_set": None if self.open_set is None else self.open_set.to_dict()},
                 "names": self.names,
                 "skills": [m.state() for m in self._skills.values()],
                 "index": _index_state(self._index)}

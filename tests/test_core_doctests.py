@@ -6,7 +6,7 @@ import importlib
 import pytest
 
 MODULES = ["validation", "config", "atomic", "geometry", "features", "gp", "prediction", "geogp", "baselines",
-           "skills", "metrics", "checkpoint", "data", "rollout", "space_corpus"]
+           "skills", "metrics", "checkpoint", "data", "rollout", "space_corpus", "open_set"]
 
 
 @pytest.mark.parametrize("name", MODULES)

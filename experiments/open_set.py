@@ -1,0 +1,135 @@
+"""Open-set recognition on LASA: fit the rule on the dev half, report the test half once.
+
+    python -m experiments.open_set
+    python -m experiments.open_set write_bundled=true    # refresh p2a/_open_set/default.json
+
+Writes ``open_set.json`` (the rule), ``rows.csv`` and ``summary.json`` into the run dir and
+prints, per half and prompt fraction, how prompts of known and of absent shapes commit.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import hydra
+import numpy as np
+from hydra.core.hydra_config import HydraConfig
+from omegaconf import DictConfig, OmegaConf
+
+
+def _split(half: str) -> tuple[list[str], list[str]]:
+    from p2a.bench import lasa
+
+    names = [n for n in lasa.split_halves()[half] if not n.startswith(lasa.MIXED_PREFIX)]
+    return names[0::2], names[1::2]
+
+
+def half_rows(cfg: DictConfig, half: str, rule=None) -> list[dict]:
+    """One row per prompt of the half: its shape, whether the shape is known, the fraction,
+    the best score and matched fraction, and what the library (with ``rule``) decided."""
+    from p2a import SkillLibrary
+    from p2a.bench import lasa
+    from p2a.bench.cases import make_cases
+
+    known, absent = _split(half)
+    lib = SkillLibrary(model=OmegaConf.to_container(cfg.model, resolve=True), open_set=rule)
+    for name in known:
+        lib.add(name, lasa.load_shape(name)[0])
+    rows = []
+    for c in make_cases(known + absent, fractions=list(cfg.fractions), jitter=list(cfg.jitter),
+                        seed=int(cfg.seed)):
+        cl = lib.classify(c.prompt)
+        best = cl.best
+        rows.append({"half": half, "shape": c.shape, "known": c.shape in known,
+                     "fraction": c.fraction, "best": best, "score": cl.scores[best],
+                     "matched_fraction": cl.alignments[best].matched_end / len(lib[best].demo),
+                     "unknown": cl.unknown, "ambiguous": cl.ambiguous,
+                     "committed": cl.committed, "correct": cl.committed and cl.skill == c.shape})
+    return rows
+
+
+def absent_scores(cfg: DictConfig, half: str) -> list[tuple[float, float]]:
+    """(best score, matched fraction) of every prompt of every single-shape set of the half,
+    classified by a library of the half's *other* sets: each set absent in turn (leave one
+    out), so the rule sees as many absent shapes as the half has."""
+    from p2a import SkillLibrary
+    from p2a.bench import lasa
+    from p2a.bench.cases import make_cases
+
+    known, absent = _split(half)
+    names = known + absent
+    demos = {n: lasa.load_shape(n)[0] for n in names}
+    model = OmegaConf.to_container(cfg.model, resolve=True)
+    out = []
+    for left_out in names:
+        lib = SkillLibrary(model=model)
+        for n in names:
+            if n != left_out:
+                lib.add(n, demos[n])
+        for c in make_cases([left_out], fractions=list(cfg.fractions), jitter=list(cfg.jitter),
+                            seed=int(cfg.seed)):
+            cl = lib.classify(c.prompt)
+            out.append((cl.scores[cl.best], cl.alignments[cl.best].matched_end / len(lib[cl.best].demo)))
+    return out
+
+
+def summarise(rows: list[dict]) -> dict:
+    """Per fraction: shares of known prompts committed correctly / wrongly, of absent prompts
+    committed (always wrong), and of all prompts committed wrongly."""
+    out = {}
+    for f in sorted({r["fraction"] for r in rows}):
+        part = [r for r in rows if r["fraction"] == f]
+        known = [r for r in part if r["known"]]
+        absent = [r for r in part if not r["known"]]
+        wrong = [r for r in part if r["committed"] and not r["correct"]]
+        out[repr(f)] = {"known_correct": float(np.mean([r["correct"] for r in known])),
+                        "known_wrong": float(np.mean([r["committed"] and not r["correct"]
+                                                      for r in known])),
+                        "absent_committed": float(np.mean([r["committed"] for r in absent])),
+                        "wrong_of_all": len(wrong) / len(part), "prompts": len(part)}
+    return out
+
+
+@hydra.main(config_path="../conf", config_name="open_set", version_base=None)
+def main(cfg: DictConfig) -> None:
+    from p2a.open_set import fit_open_set
+
+    out = Path(HydraConfig.get().runtime.output_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    absent = absent_scores(cfg, "dev")
+    rule = fit_open_set(absent, list(cfg.edges), float(cfg.quantile), "default",
+                        {"fitted_on": "LASA dev half, each single-shape set left out of a "
+                                      "library of the others in turn",
+                         "fractions": list(cfg.fractions), "jitter": list(cfg.jitter)})
+    (out / "open_set.json").write_text(json.dumps(rule.to_dict(), indent=1))
+    rows = half_rows(cfg, "dev", rule) + half_rows(cfg, "test", rule)
+    with open(out / "rows.csv", "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    summary = {h: summarise([r for r in rows if r["half"] == h]) for h in ("dev", "test")}
+    (out / "summary.json").write_text(json.dumps(summary, indent=1))
+    print("thresholds per matched-fraction band:",
+          ", ".join(f"[{a:g}, {b:g}): {t:.4f}" for a, b, t in
+                    zip(rule.edges[:-1], rule.edges[1:], rule.thresholds)))
+    print("| half | f | known: correct commits | known: wrong commits | absent: commits | "
+          "wrong or absent commits, of all |")
+    print("|---|---|---|---|---|---|")
+    for h, s in summary.items():
+        for f, v in s.items():
+            print(f"| {h} | {float(f):g} | {v['known_correct']:.3f} | {v['known_wrong']:.3f} | "
+                  f"{v['absent_committed']:.3f} | {v['wrong_of_all']:.3f} |")
+    if cfg.write_bundled:
+        from importlib import resources
+
+        from p2a.atomic import atomic_open
+
+        with atomic_open(Path(str(resources.files("p2a._open_set"))) / "default.json") as fh:
+            fh.write(json.dumps(rule.to_dict(), indent=1).encode())
+    print(f"outputs: {out}")
+
+
+if __name__ == "__main__":
+    main()

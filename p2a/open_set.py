@@ -1,0 +1,92 @@
+"""Open-set recognition: when no skill of a library fits a prompt well enough, say so.
+
+A skill library always has a best-fitting skill; for a prompt of a shape that is not in the
+library that best fit is simply the least bad one. :class:`OpenSetRule` decides whether the
+best fit is good enough to be a *known* skill: the prompt is ``unknown`` when its best score
+(the scale-free misfit e of :mod:`p2a.skills`) exceeds a threshold τ that depends on how much
+of the best skill the prompt covers (its matched fraction: a short prompt fits many things
+closely, a long one only its own skill). The thresholds are not hand-set: τ in each band of
+matched fraction is the ``quantile`` (default 2 %) of the best scores that prompts of shapes
+*absent* from the library reached on the development half (:func:`fit_open_set`), so that
+about that share of absent prompts would pass as known there. ``python -m
+experiments.open_set`` fits the bundled rule (``p2a/_open_set/default.json``) and reports
+the test half once.
+
+    >>> rule = OpenSetRule(edges=[0.0, 0.5, 1.0], thresholds=[0.01, 0.02])
+    >>> rule.unknown(0.015, 0.3), rule.unknown(0.015, 0.8)
+    (True, False)
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass, field
+from importlib import resources
+
+import numpy as np
+
+__all__ = ["OpenSetRule", "fit_open_set", "load_open_set"]
+
+
+@dataclass
+class OpenSetRule:
+    """Thresholds (B,) on the best score, one per band of matched fraction between ``edges``
+    (B + 1,), ascending from 0 to 1 (a fraction past the last edge uses the last band)."""
+
+    edges: list
+    thresholds: list
+    name: str = "custom"
+    info: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        e, t = np.asarray(self.edges, float), np.asarray(self.thresholds, float)
+        if e.ndim != 1 or len(e) < 2 or np.any(np.diff(e) <= 0) or e[0] != 0.0:
+            raise ValueError(f"open-set edges must rise from 0, got {self.edges!r}")
+        if t.shape != (len(e) - 1,) or not np.all(np.isfinite(t)) or np.any(t < 0):
+            raise ValueError(f"open-set thresholds must be {len(e) - 1} finite values >= 0, "
+                             f"got {self.thresholds!r}")
+        self.edges, self.thresholds = [float(v) for v in e], [float(v) for v in t]
+
+    def threshold(self, fraction: float) -> float:
+        """τ for a prompt covering ``fraction`` of its best skill."""
+        band = int(np.searchsorted(self.edges, float(fraction), side="right")) - 1
+        return self.thresholds[min(max(band, 0), len(self.thresholds) - 1)]
+
+    def unknown(self, score: float, fraction: float) -> bool:
+        """Whether a best score ``score`` at matched ``fraction`` is too poor to be known."""
+        return bool(score > self.threshold(fraction))
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def fit_open_set(absent: list[tuple[float, float]], edges, quantile: float = 0.02,
+                 name: str = "default", info: dict | None = None) -> OpenSetRule:
+    """The rule from (best score, matched fraction) pairs of prompts of *absent* shapes: per
+    band, τ = the ``quantile`` of their best scores (a band with fewer than 20 of them takes the
+    quantile over all)."""
+    a = np.asarray(absent, float).reshape(-1, 2)
+    if len(a) < 20:
+        raise ValueError(f"need at least 20 absent-shape prompts to fit an open-set rule, got {len(a)}")
+    edges = [float(v) for v in edges]
+    overall = float(np.quantile(a[:, 0], quantile))
+    band = np.clip(np.searchsorted(edges, a[:, 1], side="right") - 1, 0, len(edges) - 2)
+    thresholds = [float(np.quantile(a[band == b, 0], quantile)) if np.sum(band == b) >= 20
+                  else overall for b in range(len(edges) - 1)]
+    return OpenSetRule(edges, thresholds, name, dict(info or {}, quantile=quantile,
+                                                    prompts=int(len(a))))
+
+
+def load_open_set(spec) -> OpenSetRule | None:
+    """None, an :class:`OpenSetRule`, its dict, or a bundled name (``p2a/_open_set/<name>.json``)."""
+    if spec is None or isinstance(spec, OpenSetRule):
+        return spec
+    if isinstance(spec, dict):
+        return OpenSetRule(**spec)
+    if isinstance(spec, str):
+        try:
+            text = resources.files("p2a._open_set").joinpath(f"{spec}.json").read_text()
+        except (FileNotFoundError, ModuleNotFoundError):
+            raise ValueError(f"no bundled open-set rule named {spec!r}") from None
+        return OpenSetRule(**json.loads(text))
+    raise ValueError(f"open_set must be None, a bundled name, a dict or an OpenSetRule, got {spec!r}")

@@ -230,7 +230,8 @@ def markdown(agg: dict, title: str = "Benchmark summary") -> str:
     lines += [
         "Cross-demo protocol on LASA: fit on one person's demonstration, complete another "
         "person's demonstration of the same shape after a random similarity (rotation, scale "
-        "0.5–2, shift), cut at a fraction of its arc length. Cells are **median / 90th "
+        "0.5–2, shift), cut at a fraction of its arc length. The tables hold the single-shape "
+        "sets (the mixed `Multi_Models` sets, when run, are reported apart at the end). Cells are **median / 90th "
         "percentile** over cases (clean and jittered prompts pooled). *Shape error* = mean "
         "distance between the arc-length-resampled true and predicted continuations ÷ the true "
         "continuation's length. Methods marked *oracle goal* are given the true end point.", ""]
@@ -441,13 +442,57 @@ def plot_gallery(gallery: dict, path, max_cases: int = 12) -> None:
     plt.close(fig)
 
 
+def _is_mixed(row: dict) -> bool:
+    from p2a.bench.lasa import MIXED_PREFIX
+
+    return str(row["shape"]).startswith(MIXED_PREFIX)
+
+
+def mixed_markdown(agg: dict) -> str:
+    """The mixed sets' section: median shape error by fraction and top-1, per half."""
+    comp, labels, fr = agg["completion"], agg["labels"], agg["fractions"]
+    lines = ["## Mixed sets, reported apart", "",
+             "LASA's `Multi_Models_1`–`4` each hold demonstrations of *different* shapes (2–3 "
+             "people per motion), so a one-shot model of demo 0 is asked to continue other "
+             "motions too (targets are restricted to the same motion, `p2a.bench.lasa."
+             "same_motion`, but the label noise stays in classification). They are kept out of "
+             "the tables and goals above. Median shape error by fraction:", "",
+             "| method | half | " + " | ".join(f"f = {f:g}" for f in fr) + " | cases |",
+             "|---|---|" + "---|" * (len(fr) + 1)]
+    for m in agg["methods"]:
+        for half in agg["halves"]:
+            e = comp.get(m, {}).get(half)
+            if e is None:
+                continue
+            cells = [_num(e["by_fraction"].get(repr(f), {}).get("shape_error", {}).get("median"))
+                     for f in fr]
+            lines.append(f"| {labels.get(m, m)} | {half} | " + " | ".join(cells)
+                         + f" | {e['cases']} |")
+    for m, by_half in agg["classification"].items():
+        for half, e in by_half.items():
+            cells = ", ".join(f"f = {float(f):g}: {100 * v['top1']:.1f} %" for f, v in sorted(e.items()))
+            lines.append(f"\nTop-1 of the 30-skill library on these prompts ({labels.get(m, m)}, "
+                         f"{half}): {cells}.")
+    return "\n".join(lines) + "\n"
+
+
 def write_report(out_dir, rows: list[dict], class_rows: list[dict] | None = None,
                  gallery: dict | None = None, title: str = "Benchmark summary") -> dict:
-    """Write ``summary.md``, ``results.json`` and the figures into ``out_dir``."""
+    """Write ``summary.md``, ``results.json`` and the figures into ``out_dir``. The tables,
+    figures and goals use the single-shape LASA sets; the four mixed ``Multi_Models`` sets,
+    whose demonstrations show different shapes, get their own section (``agg["mixed"]``)."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    agg = aggregate(rows, class_rows)
-    (out_dir / "summary.md").write_text(markdown(agg, title))
+    class_rows = class_rows or []
+    single = [r for r in rows if not _is_mixed(r)]
+    headline = single if single else rows
+    agg = aggregate(headline, [r for r in class_rows if not _is_mixed(r)] if single else class_rows)
+    text = markdown(agg, title)
+    mixed = [r for r in rows if _is_mixed(r)]
+    if single and mixed:
+        agg["mixed"] = aggregate(mixed, [r for r in class_rows if _is_mixed(r)])
+        text += "\n" + mixed_markdown(agg["mixed"])
+    (out_dir / "summary.md").write_text(text)
     write_json(out_dir / "results.json", agg)
     if rows:
         plot_error_vs_fraction(agg, out_dir / "error_vs_fraction.png")

@@ -70,3 +70,17 @@ def test_stats_ignore_nan():
     s = stats([1.0, 2.0, float("nan"), 3.0])
     assert s["median"] == 2.0 and s["n"] == 3 and s["n_all"] == 4
     assert math.isnan(stats([])["median"])
+
+
+def test_report_headline_is_single_shape_sets_and_mixed_sets_come_apart(tmp_path):
+    from p2a.bench.summary import write_report
+
+    cases = make_cases(["Angle", "Multi_Models_1"], fractions=[0.3], jitter=[0.0], max_targets=2)
+    rows, _ = run_completion(Method("procrustes_replay", {"_target_": "p2a.ProcrustesReplay"}),
+                             cases, progress=False)
+    agg = write_report(tmp_path, rows)
+    assert agg["completion"]["procrustes_replay"]["dev"]["shapes"] == ["Angle"]
+    assert agg["mixed"]["completion"]["procrustes_replay"]["dev"]["shapes"] == ["Multi_Models_1"]
+    text = (tmp_path / "summary.md").read_text()
+    head, mixed = text.split("## Mixed sets, reported apart")
+    assert "Multi_Models_1" not in head and "| procrustes_replay | dev |" in mixed

@@ -231,10 +231,11 @@ def markdown(agg: dict, title: str = "Benchmark summary") -> str:
         "Cross-demo protocol on LASA: fit on one person's demonstration, complete another "
         "person's demonstration of the same shape after a random similarity (rotation, scale "
         "0.5–2, shift), cut at a fraction of its arc length. The tables hold the single-shape "
-        "sets (the mixed `Multi_Models` sets, when run, are reported apart at the end). Cells are **median / 90th "
-        "percentile** over cases (clean and jittered prompts pooled). *Shape error* = mean "
-        "distance between the arc-length-resampled true and predicted continuations ÷ the true "
-        "continuation's length. Methods marked *oracle goal* are given the true end point.", ""]
+        "sets (the mixed `Multi_Models` sets, when run, are reported apart at the end). "
+        "Cells are **median / 90th percentile** over cases (clean and jittered prompts "
+        "pooled). *Shape error* = mean distance between the arc-length-resampled true and "
+        "predicted continuations ÷ the true continuation's length. Methods marked *oracle "
+        "goal* are given the true end point.", ""]
     for half in agg["halves"]:
         any_m = next((m for m in agg["methods"] if half in comp.get(m, {})), None)
         if any_m is None:

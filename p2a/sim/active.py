@@ -44,6 +44,40 @@ def _library(setup):
     return lib, time.perf_counter() - t
 
 
+class _LiveCommit:
+    """Classifies the prompt as it grows (one call per prompt sample, from the skills' fewest
+    usable samples on) and remembers since when the library has been committed to the skill
+    it holds at the release, without a break: how much of the skill had been drawn then, and
+    with what probabilities (None: not committed at the release)."""
+
+    def __init__(self, lib, skill_samples: int):
+        self.lib, self.skill_samples = lib, skill_samples
+        self.first = None
+        self.at_release = None
+
+    def update(self, prompt: list) -> None:
+        if len(prompt) < max(m.min_prompt for m in (self.lib[n] for n in self.lib.names)):
+            return
+        try:
+            c = self.lib.classify(np.array(prompt))
+        except ValueError:              # a prompt that has not moved yet
+            return
+        self.at_release = c
+        if not c.committed or (self.first is not None and self.first[1].skill != c.skill):
+            self.first = None
+        if c.committed and self.first is None:
+            self.first = (len(prompt), c)
+
+    def metrics(self) -> dict:
+        out = {"committed_at_release": bool(self.at_release and self.at_release.committed)}
+        if self.first is None:
+            return dict(out, prompt_fraction_at_commit=None, skill_at_commit=None,
+                        probabilities_at_commit=None)
+        n, c = self.first
+        return dict(out, prompt_fraction_at_commit=n / self.skill_samples, skill_at_commit=c.skill,
+                    probabilities_at_commit={k: float(v) for k, v in c.probabilities.items()})
+
+
 def run_active(scenario=None, sim=None, model=None, frame_hook=None,
                goals=None) -> TakeoverResult:
     """Drag and release → classify the skill → complete it. See the module docstring.
@@ -71,6 +105,7 @@ def _run(setup, world, lib, metrics, wall0) -> TakeoverResult:
     t_start = world.t
     tick = max(int(round(sc["sample_dt"] / world.dt)), 1)
     prompt, k = [], 0
+    live = _LiveCommit(lib, len(intended))
     axes = world.board.R[:, :2]
     while world.t < release_time + sc["release_timeout"] and not world.stopped:
         t = world.t
@@ -80,6 +115,7 @@ def _run(setup, world, lib, metrics, wall0) -> TakeoverResult:
         f = hand.force(t - t_start, pen[:2], v_uv)
         if k % tick == 0 and det.held and world.board.touching(world.robot.pen_pose()[0]):
             prompt.append(world.measured_uv())
+            live.update(prompt)
         p_d = np.array([pen[0], pen[1], 0.0])   # no stiffness in u, v: p_d follows the pen
         m = world.step(p_d, phase="prompt", push_uv=f)
         k += 1
@@ -87,7 +123,7 @@ def _run(setup, world, lib, metrics, wall0) -> TakeoverResult:
             break
     world.set_compliant(False)
     prompt_arr = np.array(prompt) if prompt else np.zeros((0, 2))
-    metrics.update(prompt_samples=len(prompt_arr), release_time_s=release_time)
+    metrics.update(prompt_samples=len(prompt_arr), release_time_s=release_time, **live.metrics())
     progress = int(round(sc["release_fraction"] * (len(intended) - 1)))
     here = world.pen_board()[:2]
     if world.stopped:
@@ -103,8 +139,10 @@ def _run(setup, world, lib, metrics, wall0) -> TakeoverResult:
 
     def predict(p):
         c = lib.classify(p)
-        if c.ambiguous:
-            raise ValueError(f"ambiguous between skills {c.probabilities}")
+        if not c.committed:   # wait for more prompt: the arm holds and says why
+            why = (f"no skill fits (best {c.best})" if c.unknown
+                   else f"ambiguous between skills {c.probabilities}")
+            raise ValueError(f"not committed, keep drawing: {why}")
         info = dict(skill=c.skill, ambiguous=bool(c.ambiguous),
                     probabilities={k_: float(v) for k_, v in c.probabilities.items()},
                     scores={k_: float(v) for k_, v in c.scores.items()})

@@ -140,6 +140,10 @@ def test_short_active_takeover():
     assert abs(sum(m["probabilities"].values()) - 1.0) < 1e-6
     assert 0 <= m["release_detection_ms"] < 100
     assert m["ink_error_mm"] < 5.0 and m["tracking_rms_mm"] < 2.0
+    # classified live while dragged: committed to s before the release and ever since
+    assert m["committed_at_release"] and m["skill_at_commit"] == "s"
+    assert 0 < m["prompt_fraction_at_commit"] < 0.45
+    assert m["probabilities_at_commit"]["s"] > 0.5
 
 
 def test_release_before_a_skill_is_recognisable_holds():
@@ -147,6 +151,7 @@ def test_release_before_a_skill_is_recognisable_holds():
     assert r.metrics["outcome"] == "held"
     assert r.metrics["stop_reason"].startswith("hold")
     assert "no skill recognisable" in r.message
+    assert r.metrics["prompt_fraction_at_commit"] is None and not r.metrics["committed_at_release"]
 
 
 def test_settings_are_checked_before_anything_is_simulated():

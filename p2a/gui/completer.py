@@ -70,7 +70,7 @@ class Completer:
         if not self.names:
             return None
         cls = self.library.classify(prompt)
-        scale = float(cls.alignments[cls.skill].transform.scale)
+        scale = float(cls.alignments[cls.best].transform.scale)
         return scale if np.isfinite(scale) else None
 
     def forget(self, name: str | None = None) -> None:
@@ -109,6 +109,10 @@ class Completer:
         lib = self.library
         skill, pred = lib.complete(prompt, max_steps=max_steps)  # classifies once
         out = Completion(prompt, skill, pred.info["classification"], pred)
+        if not out.classification.committed:     # shown as a best guess, not a decision
+            top = sorted(out.classification.probabilities.items(), key=lambda kv: -kv[1])[:2]
+            out.notes.append("not committed (ambiguous: " + ", ".join(f"{n} {p:.2f}" for n, p in top)
+                             + "): keep drawing")
         horizon = max(len(pred.positions), 1)
         demo = None if demos is None else demos.get(skill)
         if demo is not None and (baseline or replay):

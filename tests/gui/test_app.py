@@ -266,6 +266,8 @@ def test_ambiguous_is_shown(make_app, alpha, moved):
     assert app.view.panel.get_title() == "ambiguous"
     assert app.message.startswith("ambiguous")
     assert app.view.completion.get_xydata().shape[0] > 10  # still completes with the best
+    assert not app.completion.classification.committed
+    assert any(n.endswith("keep drawing") for n in app.completion.notes)   # a guess, said so
 
 
 def test_relative_speed_samples_a_small_prompt_like_its_demo(make_app, alpha):

@@ -54,6 +54,10 @@ class Similarity:
     def __setattr__(self, name, value):
         raise AttributeError("Similarity is immutable")
 
+    def __reduce__(self):  # pickle / copy through the constructor (the slots are read-only)
+        turn = self._angle if self._angle is not None else self.rotation
+        return (Similarity, (self.scale, turn, self.translation))
+
     @classmethod
     def identity(cls, dim: int = 2) -> Similarity:
         """The identity on d-dimensional points."""

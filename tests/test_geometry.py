@@ -232,3 +232,16 @@ def test_fast_segment_search_finds_the_segment_a_mid_skill_prompt_covers():
 def test_fast_segment_settings_are_checked(bad):
     with pytest.raises(ValueError):
         ProcrustesAlignment(segments=True, **bad)
+
+
+def test_similarity_pickles_and_copies():
+    import copy
+    import pickle
+
+    from p2a.geometry import Similarity
+
+    for T in (Similarity(2.0, 0.3, [1.0, 2.0]), Similarity(0.5, _rot3(2), [0.0, 1.0, 2.0])):
+        for back in (pickle.loads(pickle.dumps(T)), copy.deepcopy(T)):
+            assert back.scale == T.scale and np.array_equal(back.rotation, T.rotation)
+            assert np.array_equal(back.translation, T.translation)
+    assert pickle.loads(pickle.dumps(Similarity(1.0, 0.25))).angle == 0.25

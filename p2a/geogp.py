@@ -232,8 +232,8 @@ class GeoGP:
         X, Y = dataset(xi, c.window, c.features)
         gp = GPModelSet(c.kernel, c.lengthscale, c.outputscale, c.noise, c.train,
                         c.standardise_targets, c.ard, c.local_experts).fit(X, Y, raw_state=_gp_state)
-        self.demo, self.frame, self.gp = demo, frame, gp
-        self.layout = FeatureLayout(demo.shape[1], c.features)
+        layout = FeatureLayout(demo.shape[1], c.features)
+        self.demo, self.frame, self.gp, self.layout = demo, frame, gp, layout
         return self
 
     @property
@@ -270,7 +270,7 @@ class GeoGP:
         """Predict the rest of the skill from ``prompt`` (k, d), in the prompt's frame.
 
         Rolls out until the stopping rule fires (``stop=True``): E_σ ≥ √3 σn and E_d ≤ δ_d,
-        where E_σ is the norm of the three predictive std (latent + noise, in the GP's units),
+        where E_σ is the norm of the 1 + d predictive std (latent + noise, in the GP's units),
         E_d the distance to the demo's final point mapped into the prompt frame and
         δ_d = stop_tolerance × (scale × the demo's largest radius). Because the predictive
         std never falls below σn, the σ-test is a floor; E_d decides. The end test is armed

@@ -11,6 +11,7 @@ quantile: 0.02               # share of the dev half's absent prompts let throug
 model: {preset: default}     # the skills' GeoGP settings
 seed: 0
 write_bundled: false
+docs: false                  # also write docs/classification_reliability.png (a checkout only)
 hydra:
   run:
     dir: outputs/open_set/${now:%Y-%m-%d_%H-%M-%S}

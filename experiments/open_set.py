@@ -1,10 +1,15 @@
-"""Open-set recognition on LASA: fit the rule on the dev half, report the test half once.
+"""Open-set recognition and calibrated probabilities on LASA: fit the rule on the dev half,
+report the test half once.
 
     python -m experiments.open_set
     python -m experiments.open_set write_bundled=true    # refresh p2a/_open_set/default.json
+    python -m experiments.open_set docs=true             # also docs/classification_reliability.png
 
-Writes ``open_set.json`` (the rule), ``rows.csv`` and ``summary.json`` into the run dir and
-prints, per half and prompt fraction, how prompts of known and of absent shapes commit.
+Writes ``open_set.json`` (the rule), ``rows.csv``, ``summary.json`` and
+``classification_reliability.png`` into the run dir and prints, per half and prompt
+fraction, how prompts of known and of absent shapes commit; then the expected calibration
+error of the 30-skill library's probabilities (the benchmark's library, every LASA set's
+demo 0) on other people's single-shape prompts.
 """
 
 from __future__ import annotations
@@ -75,6 +80,32 @@ def absent_scores(cfg: DictConfig, half: str) -> list[tuple[float, float]]:
     return out
 
 
+def calibration_of_probabilities(cfg: DictConfig) -> dict:
+    """Per half: (top-skill probability, right?) of the benchmark's 30-skill library on every
+    single-shape prompt of the half, and their expected calibration error."""
+    from p2a import SkillLibrary
+    from p2a.bench import lasa
+    from p2a.bench.cases import make_cases, skill_library_demos
+    from p2a.bench.reliability import ece
+
+    lib = SkillLibrary(model=OmegaConf.to_container(cfg.model, resolve=True))
+    for name, demo in skill_library_demos().items():
+        lib.add(name, demo)
+    out = {}
+    for half in ("dev", "test"):
+        conf, ok = [], []
+        for c in make_cases(half, fractions=list(cfg.fractions), jitter=[0.0, *cfg.jitter],
+                            seed=int(cfg.seed)):
+            if c.shape.startswith(lasa.MIXED_PREFIX):
+                continue
+            cl = lib.classify(c.prompt)
+            conf.append(max(cl.probabilities.values()))
+            ok.append(cl.best == c.shape)
+        out[half] = {"confidence": conf, "correct": ok, "ece": ece(conf, ok),
+                     "accuracy": float(np.mean(ok)), "prompts": len(ok)}
+    return out
+
+
 def summarise(rows: list[dict]) -> dict:
     """Per fraction: shares of known prompts committed correctly / wrongly, of absent prompts
     committed (always wrong), and of all prompts committed wrongly."""
@@ -121,6 +152,20 @@ def main(cfg: DictConfig) -> None:
         for f, v in s.items():
             print(f"| {h} | {float(f):g} | {v['known_correct']:.3f} | {v['known_wrong']:.3f} | "
                   f"{v['absent_committed']:.3f} | {v['wrong_of_all']:.3f} |")
+    cal = calibration_of_probabilities(cfg)
+    from p2a.bench.reliability import plot_reliability
+
+    curves = {f"{h} half": (v["confidence"], v["correct"]) for h, v in cal.items()}
+    plot_reliability(curves, out / "classification_reliability.png")
+    if cfg.docs:
+        plot_reliability(curves, Path(__file__).resolve().parents[1] / "docs" /
+                         "classification_reliability.png")
+    summary["probabilities"] = {h: {k: v[k] for k in ("ece", "accuracy", "prompts")}
+                                for h, v in cal.items()}
+    (out / "summary.json").write_text(json.dumps(summary, indent=1))
+    for h, v in cal.items():
+        print(f"probabilities, 30-skill library, {h} half: expected calibration error "
+              f"{v['ece']:.3f} (top-1 {v['accuracy']:.3f}, {v['prompts']} prompts)")
     if cfg.write_bundled:
         from importlib import resources
 

@@ -163,9 +163,14 @@ def aggregate(rows: list[dict], class_rows: list[dict] | None = None) -> dict:
     for (method, half, f), group in _group(class_rows, "method", "half", "fraction").items():
         ok = [bool(r["correct"]) for r in group]
         entry = out["classification"].setdefault(method, {}).setdefault(half, {})
+        committed = [not bool(r["ambiguous"]) and not r.get("error") for r in group]
         entry[repr(f)] = {"top1": float(np.mean(ok)) if ok else float("nan"), "n": len(ok),
                           "library_size": int(max(r.get("library_size", 0) for r in group)),
                           "ambiguous": float(np.mean([bool(r["ambiguous"]) for r in group])),
+                          # a committed classification: a skill chosen, not ambiguous
+                          "commit_rate": float(np.mean(committed)) if ok else float("nan"),
+                          "committed_correct": float(np.mean([c and o for c, o in zip(committed, ok)]))
+                          if ok else float("nan"),
                           "failures": sum(1 for r in group if r.get("error"))}
     out["goals"] = goals(out)
     return out
@@ -308,6 +313,20 @@ def markdown(agg: dict, title: str = "Benchmark summary") -> str:
                 size = max(v["library_size"] for v in e.values())
                 lines.append(f"| {clabels.get(m, m)} | {half} | " + " | ".join(cells)
                              + f" | {size} | {n} |")
+        lines += ["", "Committed classifications (a skill chosen and the best two not within the "
+                  "ambiguity margin): share of prompts committed *correctly* / share committed "
+                  "at all — the rest are held as ambiguous:", "",
+                  "| library model | half | " + " | ".join(f"f = {f:g}" for f in cf) + " |",
+                  "|---|---|" + "---|" * len(cf)]
+        for m in [m for m in agg["methods"] if m in cls] + sorted(set(cls) - set(agg["methods"])):
+            for half in HALVES:
+                e = cls[m].get(half)
+                if not e:
+                    continue
+                cells = [f"{100 * e[repr(f)]['committed_correct']:.1f} % / "
+                         f"{100 * e[repr(f)]['commit_rate']:.1f} %"
+                         if repr(f) in e and "commit_rate" in e[repr(f)] else "–" for f in cf]
+                lines.append(f"| {clabels.get(m, m)} | {half} | " + " | ".join(cells) + " |")
         lines.append("")
     if agg.get("goals"):
         lines += ["## Goals (issue 3)", "", "| half | goal | GeoGP | bound | met |",
@@ -379,7 +398,10 @@ def plot_classification(agg: dict, path) -> None:
                 continue
             fs = sorted(float(f) for f in e)
             ax.plot(fs, [100 * e[repr(f)]["top1"] for f in fs], style, color=f"C{i}",
-                    label=f"{labels.get(m, m)} ({half})")
+                    label=f"{labels.get(m, m)} ({half}): top-1")
+            if all("committed_correct" in e[repr(f)] for f in fs):
+                ax.plot(fs, [100 * e[repr(f)]["committed_correct"] for f in fs], style, color=f"C{i}",
+                        alpha=0.45, label="… committed correctly")
     ax.axhline(90, color="grey", lw=0.8, ls=":")
     ax.set_xlabel("prompt fraction (of arc length)")
     ax.set_ylabel("top-1 accuracy (%)")

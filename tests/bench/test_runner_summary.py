@@ -84,3 +84,11 @@ def test_report_headline_is_single_shape_sets_and_mixed_sets_come_apart(tmp_path
     text = (tmp_path / "summary.md").read_text()
     head, mixed = text.split("## Mixed sets, reported apart")
     assert "Multi_Models_1" not in head and "| procrustes_replay | dev |" in mixed
+
+
+def test_classification_counts_commits_apart_from_top1():
+    rows = [{"method": "geogp", "half": "dev", "fraction": 0.5, "correct": c, "ambiguous": a,
+             "library_size": 30, "error": ""}
+            for c, a in ((True, False), (True, True), (False, False), (False, True))]
+    e = aggregate([], rows)["classification"]["geogp"]["dev"]["0.5"]
+    assert e["top1"] == 0.5 and e["commit_rate"] == 0.5 and e["committed_correct"] == 0.25

@@ -12,7 +12,7 @@ from .outcome import Stop, ink_coverage, judge, takeover_index
 from .whiteboard import Ink, Whiteboard, distance_to_polyline
 
 __all__ = ["TakeoverResult", "finish", "reflex_stop", "reach_metrics", "gate_metrics",
-           "prediction_metrics", "on_grid_ms"]
+           "prediction_metrics", "on_grid_ms", "base_metrics"]
 
 
 @dataclass
@@ -86,7 +86,8 @@ def prediction_metrics(plan) -> dict:
     return out
 
 
-def _base_metrics(world, wall_total: float) -> dict:
+def base_metrics(world, wall_total: float) -> dict:
+    """The timing and torque numbers every scenario reports (None without a world)."""
     if world is None:
         return dict(real_time_factor=None, real_time_factor_total=None, step_us=None,
                     sim_time_s=0.0, wall_time_s=wall_total, max_torque_ratio=None,
@@ -134,7 +135,7 @@ def finish(setup, world, metrics: dict, stop: Stop, stop_reason: str, wall0: flo
     reached, to find the takeover point on a shape that crosses itself.
     """
     goals = setup.goals
-    metrics.update(_base_metrics(world, time.perf_counter() - wall0))
+    metrics.update(base_metrics(world, time.perf_counter() - wall0))
     if world is not None:
         board, ink = world.board, world.ink
     else:

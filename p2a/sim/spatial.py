@@ -32,7 +32,7 @@ from .outcome import Stop, ink_coverage, judge, takeover_index
 from .reference import PathReference
 from .report import (
     TakeoverResult,
-    _base_metrics,
+    base_metrics,
     gate_metrics,
     on_grid_ms,
     prediction_metrics,
@@ -223,7 +223,7 @@ def _finish(setup, world, metrics, stop: Stop, stop_reason: str, wall0: float, t
             prompt=None, prediction=None, start: int | None = None) -> TakeoverResult:
     """Measure the trace against the intended continuation, judge the run, pack the result."""
     goals, intended = setup.goals, setup.intended
-    metrics.update(_base_metrics(world, time.perf_counter() - wall0))
+    metrics.update(base_metrics(world, time.perf_counter() - wall0))
     path = trace.array()
     rest = intended[start:] if start is not None else intended
     metrics.update(

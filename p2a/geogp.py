@@ -22,6 +22,10 @@ from typing import Any
 
 import numpy as np
 
+# imported with the module, not at the first noisy prompt: the first import takes ~0.5 s,
+# which a takeover would otherwise pay in its latency
+from scipy.signal import savgol_filter
+
 from p2a import checkpoint
 from p2a.config import plain
 from p2a.features import FEATURE_KINDS, FeatureFrame, FeatureLayout, dataset
@@ -441,8 +445,6 @@ def _denoise(local: np.ndarray, reference: np.ndarray, spec) -> tuple[np.ndarray
     step = float(np.median(np.linalg.norm(np.diff(local, axis=0), axis=1)))
     if step <= 0 or sigma <= spec["threshold"] * step:
         return local, sigma
-    from scipy.signal import savgol_filter
-
     n = min(int(spec["window"]) | 1, len(local) - (1 - len(local) % 2))
     if n <= spec["order"]:
         return local, sigma

@@ -12,6 +12,10 @@ release_fraction: 0.45       # the hand lets go after this fraction of the drawi
 hand: {stiffness: 400.0, damping: 20.0, max_force: 20.0, speed: 1.0}
 release: {hold_force: 1.0, release_force: 0.3, dwell: 0.03}   # N, N, s (estimated external force)
 release_timeout: 1.0         # give up (hold) if no release is detected this long after it
+keep_drawing:                # released before the library committed: the arm says "keep drawing",
+  retries: 0                 # stays compliant, and the operator takes the pen again (at most this often)
+  extra_fraction: 0.1        # ... after regrab_delay s, for this much more of the skill
+  regrab_delay: 0.5
 sample_dt: 0.05
 gate:                        # the tube gates the robot (p2a.sim.gate); skill size = demo bbox diagonal x found scale
   level: 0.95                # the calibrated tube used

@@ -10,7 +10,7 @@ import time
 import numpy as np
 
 from .continuation import execute, plan_takeover
-from .outcome import Stop
+from .outcome import Stop, takeover_index
 from .report import (
     TakeoverResult,
     finish,
@@ -91,22 +91,16 @@ def run_active(scenario=None, sim=None, model=None, frame_hook=None,
                         frame_hook, "skills")
 
 
-def _run(setup, world, lib, metrics, wall0) -> TakeoverResult:
-    sc, intended = setup.scenario, setup.intended
-    world.place(intended[0])
-    hand_cfg = dict(sc["hand"])
-    hand_speed = hand_cfg.pop("speed", 1.0)
-    duration = (len(intended) - 1) * sc["sample_dt"] / hand_speed
-    release_time = world.t + sc["release_fraction"] * duration
-    hand = HandDrag(intended, dt=sc["sample_dt"], release_time=release_time - world.t,
-                    speed=hand_speed, **hand_cfg)
+def _drag(world, sc: dict, hand: HandDrag, release_time: float, prompt: list,
+          live: _LiveCommit) -> ReleaseDetector:
+    """The hand drags the compliant arm until it lets go (or ``release_timeout`` after
+    ``release_time``); the measured pen samples while it holds are appended to ``prompt``."""
     det = ReleaseDetector(dt=world.dt, **sc["release"])
     world.set_compliant(True)
     t_start = world.t
     tick = max(int(round(sc["sample_dt"] / world.dt)), 1)
-    prompt, k = [], 0
-    live = _LiveCommit(lib, len(intended))
     axes = world.board.R[:, :2]
+    k = 0
     while world.t < release_time + sc["release_timeout"] and not world.stopped:
         t = world.t
         pen = world.pen_board()
@@ -122,9 +116,43 @@ def _run(setup, world, lib, metrics, wall0) -> TakeoverResult:
         if det.update(world.t, m.M, m.J, m.h, m.dq, world.last_tau, axes):
             break
     world.set_compliant(False)
+    return det
+
+
+def _hand(sc: dict, path: np.ndarray, fraction_of: int, fraction: float) -> tuple[HandDrag, float]:
+    """A hand dragging along ``path`` that lets go after ``fraction`` of a skill of
+    ``fraction_of`` samples; returns it and its release delay (s)."""
+    cfg = dict(sc["hand"])
+    speed = cfg.pop("speed", 1.0)
+    delay = fraction * (fraction_of - 1) * sc["sample_dt"] / speed
+    return HandDrag(path, dt=sc["sample_dt"], release_time=delay, speed=speed, **cfg), delay
+
+
+def _run(setup, world, lib, metrics, wall0) -> TakeoverResult:
+    sc, intended = setup.scenario, setup.intended
+    world.place(intended[0])
+    hand, delay = _hand(sc, intended, len(intended), sc["release_fraction"])
+    release_time = world.t + delay
+    prompt: list = []
+    live = _LiveCommit(lib, len(intended))
+    det = _drag(world, sc, hand, release_time, prompt, live)
+    progress = int(round(sc["release_fraction"] * (len(intended) - 1)))   # where the hand got to
+    metrics["keep_drawing"] = 0
+    kd = sc["keep_drawing"]
+    while (det.released_at is not None and not world.stopped and metrics["keep_drawing"] < kd["retries"]
+           and not (live.at_release is not None and live.at_release.committed)):
+        # released too early: "keep drawing" — compliant, the operator takes the pen again
+        metrics["keep_drawing"] += 1
+        world.set_compliant(True)
+        world.hold(kd["regrab_delay"], "prompt")
+        world.set_compliant(False)
+        j = takeover_index(intended, world.pen_board()[:2], progress)
+        hand, delay = _hand(sc, intended[j:], len(intended), kd["extra_fraction"])
+        release_time = world.t + delay
+        det = _drag(world, sc, hand, release_time, prompt, live)
+        progress = min(j + int(round(kd["extra_fraction"] * (len(intended) - 1))), len(intended) - 1)
     prompt_arr = np.array(prompt) if prompt else np.zeros((0, 2))
     metrics.update(prompt_samples=len(prompt_arr), release_time_s=release_time, **live.metrics())
-    progress = int(round(sc["release_fraction"] * (len(intended) - 1)))
     here = world.pen_board()[:2]
     if world.stopped:
         return finish(setup, world, metrics, reflex_stop(world), "reflex", wall0, prompt_arr,

@@ -155,6 +155,10 @@ ACTIVE = dict(
     draw_demo=False, intended=dict(scale=1.2, angle_deg=-15.0, at=[0.15, 0.0]),
     release_fraction=0.45, hand=dict(stiffness=400.0, damping=20.0, max_force=20.0, speed=1.0),
     release=dict(hold_force=1.0, release_force=0.3, dwell=0.03), release_timeout=1.0,
+    # told "keep drawing" (released before the library committed), the operator takes the pen
+    # again after regrab_delay s and draws on for extra_fraction of the skill, at most retries
+    # times; the arm stays compliant meanwhile
+    keep_drawing=dict(retries=0, extra_fraction=0.1, regrab_delay=0.5),
     **_COMMON,
 )
 #: Spatial takeover defaults: a 3-D skill (a space curve of p2a.space_corpus) in the free
@@ -209,7 +213,9 @@ _RULES = {
         _COMMON_RULES, library=None, skill=text, release_fraction=number(0, 1, lo_open=True),
         hand=dict(stiffness=NONNEG, damping=NONNEG, max_force=POSITIVE, speed=POSITIVE),
         release=dict(hold_force=POSITIVE, release_force=NONNEG, dwell=POSITIVE),
-        release_timeout=POSITIVE),
+        release_timeout=POSITIVE,
+        keep_drawing=dict(retries=integer(0), extra_fraction=number(0, 1, lo_open=True),
+                          regrab_delay=NONNEG)),
 }
 
 _SIM_RULES = dict(

@@ -154,6 +154,16 @@ def test_release_before_a_skill_is_recognisable_holds():
     assert r.metrics["prompt_fraction_at_commit"] is None and not r.metrics["committed_at_release"]
 
 
+def test_released_too_early_the_operator_is_told_to_keep_drawing():
+    """With keep_drawing.retries, a release before the library commits is not the end: the
+    arm stays compliant, the operator takes the pen again and draws on, and the takeover
+    follows a committed classification (here the gate then holds part-way, and says so)."""
+    m = run_active(dict(release_fraction=0.04, keep_drawing=dict(retries=3))).metrics
+    assert m["keep_drawing"] == 1 and m["committed_at_release"] and m["skill"] == "s"
+    assert m["executed_samples"] > 0 and m["takeover_latency_ms"] <= 50.0
+    assert m["outcome"] in ("completed", "held") and "no skill recognisable" not in m["reason"]
+
+
 def test_settings_are_checked_before_anything_is_simulated():
     with pytest.raises(ValueError, match=r"scenario\.channel\.loss=-0.1 must be in \[0, 1\)"):
         run_passive(dict(channel=dict(loss=-0.1)))

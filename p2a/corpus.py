@@ -416,11 +416,32 @@ def _specs() -> list[tuple[str, str, Callable | None, int]]:
     return sorted(specs, key=lambda s: order[s[1]])     # stable: keeps the order within a kind
 
 
+def split_halves(specs: list, kinds) -> dict[str, str]:
+    """Name -> half for specs ``(name, kind, ...)``: within each kind, shapes alternate
+    between dev and test in corpus order (shared with :mod:`p2a.space_corpus`)."""
+    halves = {}
+    for kind in kinds:
+        for j, spec in enumerate(s for s in specs if s[1] == kind):
+            halves[spec[0]] = HALVES[j % 2]
+    return halves
+
+
+def select_specs(specs: list, halves: dict, all_kinds, kinds, half) -> list:
+    """The specs of ``kinds`` (a kind, several, or None for ``all_kinds``) in ``half`` (None:
+    both); ``ValueError`` naming an unknown kind or half."""
+    if isinstance(kinds, str):
+        kinds = (kinds,)
+    wanted = set(all_kinds if kinds is None else kinds)
+    unknown = wanted - set(all_kinds)
+    if unknown:
+        raise ValueError(f"unknown kind(s) {sorted(unknown)}; choose from {list(all_kinds)}")
+    if half is not None and half not in HALVES:
+        raise ValueError(f"unknown half {half!r}; choose 'dev', 'test' or None")
+    return [s for s in specs if s[1] in wanted and (half is None or halves[s[0]] == half)]
+
+
 _SPECS = _specs()
-_HALF = {}
-for _kind in KINDS:
-    for _j, _s in enumerate(s for s in _SPECS if s[1] == _kind):
-        _HALF[_s[0]] = HALVES[_j % 2]
+_HALF = split_halves(_SPECS, KINDS)
 
 
 # --------------------------------------------------------------------------- sampling and pose
@@ -473,15 +494,7 @@ def _build(spec, seed: int) -> CorpusShape:
 
 
 def _select(kinds, half) -> list:
-    if isinstance(kinds, str):
-        kinds = (kinds,)
-    wanted = set(KINDS if kinds is None else kinds)
-    unknown = wanted - set(KINDS)
-    if unknown:
-        raise ValueError(f"unknown kind(s) {sorted(unknown)}; choose from {list(KINDS)}")
-    if half is not None and half not in HALVES:
-        raise ValueError(f"unknown half {half!r}; choose 'dev', 'test' or None")
-    return [s for s in _SPECS if s[1] in wanted and (half is None or _HALF[s[0]] == half)]
+    return select_specs(_SPECS, _HALF, KINDS, kinds, half)
 
 
 def corpus(seed: int = 0, kinds: str | Iterable[str] | None = None,

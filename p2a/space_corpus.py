@@ -71,7 +71,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.spatial.transform import Rotation
 
-from p2a.corpus import HALVES, CorpusShape, get_shape
+from p2a.corpus import HALVES, CorpusShape, get_shape, select_specs, split_halves
 from p2a.geometry import arc_length, arc_length_resample
 
 __all__ = ["SPACE_KINDS", "SURFACES", "HALVES", "CorpusShape", "space_corpus", "space_corpus_names",
@@ -348,10 +348,7 @@ def _specs() -> list[tuple[str, str, Callable, bool]]:
 
 
 _SPECS = _specs()
-_HALF = {}
-for _kind in SPACE_KINDS:
-    for _j, _s in enumerate(s for s in _SPECS if s[1] == _kind):
-        _HALF[_s[0]] = HALVES[_j % 2]
+_HALF = split_halves(_SPECS, SPACE_KINDS)
 
 
 # --------------------------------------------------------------------------- sampling and pose
@@ -386,15 +383,7 @@ def _build(spec, seed: int) -> CorpusShape:
 
 
 def _select(kinds, half) -> list:
-    if isinstance(kinds, str):
-        kinds = (kinds,)
-    wanted = set(SPACE_KINDS if kinds is None else kinds)
-    unknown = wanted - set(SPACE_KINDS)
-    if unknown:
-        raise ValueError(f"unknown kind(s) {sorted(unknown)}; choose from {list(SPACE_KINDS)}")
-    if half is not None and half not in HALVES:
-        raise ValueError(f"unknown half {half!r}; choose 'dev', 'test' or None")
-    return [s for s in _SPECS if s[1] in wanted and (half is None or _HALF[s[0]] == half)]
+    return select_specs(_SPECS, _HALF, SPACE_KINDS, kinds, half)
 
 
 def space_corpus(seed: int = 0, kinds: str | Iterable[str] | None = None,

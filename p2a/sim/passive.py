@@ -28,7 +28,7 @@ from .report import (
     run_in_world,
 )
 from .setup import prepare
-from .teleop import TeleOperator
+from .teleop import RemoteLink, TeleOperator
 
 __all__ = ["run_passive"]
 
@@ -92,13 +92,11 @@ def _run(setup, world, gp, metrics, wall0) -> TakeoverResult:
     ch = Channel(cut_time=cut, **sc["channel"])
     dog = Watchdog(**sc["watchdog"])
     dog.arm(t_start)
-    gain, ttl = op.gain, float(sc["command_ttl"])
+    link = RemoteLink(op, ch, dog, t_start, float(sc["command_ttl"]), sc["done_time"])
     tick = max(int(round(sc["sample_dt"] / world.dt)), 1)
-    seen: list[tuple[float, np.ndarray]] = []
     prompt: list[np.ndarray] = []
-    cmd, last_seq, rec_k = None, -1, None
-    rejected = blocked = k = 0
-    finished = committed = False
+    blocked = k = 0
+    committed = False
     plan = None
     p_d = world.desired.copy()
     t_end = (t_start + op.duration + sc["done_time"] + dog.connect_timeout + dog.max_timeout
@@ -112,36 +110,15 @@ def _run(setup, world, gp, metrics, wall0) -> TakeoverResult:
     while world.t < t_end:
         t = world.t
         if k % tick == 0:
-            seen.append((t, world.pen_board()[:2]))
-            delay = ch.latency  # the operator watches a video as delayed as the channel
-            p_seen = next((p for (ts, p) in reversed(seen) if ts <= t - delay), seen[0][1])
-            if t - t_start <= op.duration:
-                ch.send(t, op.command(t - t_start, p_seen, lag=2 * delay))
-            elif t - t_start <= op.duration + sc["done_time"]:
-                ch.send(t, np.zeros(2), done=True)
-        for pkt in ch.receive(t):
-            if not pkt.valid:
-                rejected += 1
-                continue
-            if dog.fired_at is not None:      # back before the takeover committed
-                dog.recover(t)
-                plan = None
-            if pkt.done:
-                finished = True
-                dog.disarm()
-                continue
-            dog.feed(t, pkt.seq, pkt.sent)
-            if pkt.seq > last_seq:
-                cmd, last_seq = pkt, pkt.seq
-            if rec_k is None:
-                rec_k = k
-        if finished:
+            link.send(t, world.pen_board()[:2])
+        if link.receive(t, k):
+            plan = None
+        if link.finished:
             break
-        live = dog.fired_at is None and cmd is not None and t - cmd.arrival <= ttl
-        if (live and (k - rec_k) % tick == 0
+        if (link.live(t) and (k - link.first_step) % tick == 0
                 and world.board.touching(world.robot.pen_pose()[0])):
             prompt.append(world.measured_uv())
-        nu = gain * cmd.nu if live else np.zeros(2)
+        nu = link.velocity(t)
         nxt = p_d[:2] + nu * world.dt
         if not world.board.in_workspace(nxt)[0]:   # a virtual wall at the drawable edge
             blocked += 1
@@ -165,13 +142,13 @@ def _run(setup, world, gp, metrics, wall0) -> TakeoverResult:
     fires = [e["t"] for e in dog.events]
     metrics.update(
         cut_time_s=cut, prompt_samples=len(prompt_arr), packets_sent=ch.sent,
-        packets_dropped=ch.dropped, packets_rejected=rejected, operator_blocked_ms=blocked,
+        packets_dropped=ch.dropped, packets_rejected=link.rejected, operator_blocked_ms=blocked,
         false_alarms=sum(cut is None or f < cut for f in fires),
         watchdog_recoveries=dog.false_alarms, takeover_true=None,
         watchdog_events=[{k_: (None if v is None else round(v, 4)) for k_, v in e.items()}
                          for e in dog.events],
         watchdog_timeout_ms=(dog.timeout_at_fire or dog.timeout) * 1e3)
-    progress = 0 if cmd is None else int(round((cmd.sent - t_start) / op.dt))
+    progress, cmd, finished = link.progress, link.cmd, link.finished
     here = world.desired[:2].copy()
     if world.stopped:
         return finish(setup, world, metrics, reflex_stop(world), "reflex", wall0, prompt_arr,

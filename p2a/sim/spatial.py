@@ -40,7 +40,7 @@ from .report import (
     reflex_stop,
 )
 from .setup import prepare
-from .teleop import TeleOperator
+from .teleop import RemoteLink, TeleOperator
 from .whiteboard import distance_to_polyline
 
 __all__ = ["run_spatial"]
@@ -134,9 +134,10 @@ def _teleoperate_and_take_over(setup, world, gp, metrics, wall0, trace) -> Takeo
     ch = Channel(cut_time=cut, **sc["channel"])
     dog = Watchdog(**sc["watchdog"])
     dog.arm(t_start)
+    link = RemoteLink(op, ch, dog, t_start, sc["command_ttl"])
     tick = max(int(round(sc["sample_dt"] / world.dt)), 1)
-    seen, prompt = [], []
-    cmd, last_seq, plan, committed, finished, k = None, -1, None, False, False, 0
+    prompt = []
+    plan, committed, k = None, False, 0
     p_d = world.desired.copy()
     t_end = t_start + op.duration + dog.connect_timeout + dog.max_timeout + sc["hold_time"] + 1.0
 
@@ -147,30 +148,14 @@ def _teleoperate_and_take_over(setup, world, gp, metrics, wall0, trace) -> Takeo
     while world.t < t_end:
         t = world.t
         if k % tick == 0:
-            seen.append((t, world.pen_board()))
-            p_seen = next((p for (ts, p) in reversed(seen) if ts <= t - ch.latency), seen[0][1])
-            if t - t_start <= op.duration:
-                ch.send(t, op.command(t - t_start, p_seen, lag=2 * ch.latency))
-            else:
-                ch.send(t, np.zeros(3), done=True)
-        for pkt in ch.receive(t):
-            if not pkt.valid:
-                continue
-            if dog.fired_at is not None:      # back before the takeover committed
-                dog.recover(t)
-                plan = None
-            if pkt.done:
-                finished = True
-                continue
-            dog.feed(t, pkt.seq, pkt.sent)
-            if pkt.seq > last_seq:
-                cmd, last_seq = pkt, pkt.seq
-        if finished:
+            link.send(t, world.pen_board())
+        if link.receive(t, k):
+            plan = None
+        if link.finished:
             break
-        live = dog.fired_at is None and cmd is not None and t - cmd.arrival <= sc["command_ttl"]
-        if live and k % tick == 0:
+        if link.live(t) and k % tick == 0:
             prompt.append(world.board.to_board(world.robot.measured_pen_position()))
-        nu = op.gain * cmd.nu if live else np.zeros(3)
+        nu = link.velocity(t)
         p_d = p_d + nu * world.dt
         world.step(p_d, nu, phase="prompt")
         k += 1
@@ -188,7 +173,7 @@ def _teleoperate_and_take_over(setup, world, gp, metrics, wall0, trace) -> Takeo
     prompt_arr = np.array(prompt).reshape(-1, 3)
     metrics.update(cut_time_s=cut, prompt_samples=len(prompt_arr), packets_sent=ch.sent,
                    packets_dropped=ch.dropped)
-    progress = 0 if cmd is None else int(round((cmd.sent - t_start) / op.dt))
+    progress, finished = link.progress, link.finished
     if world.stopped:
         return _finish(setup, world, metrics, reflex_stop(world), "reflex", wall0, trace,
                        prompt_arr)

@@ -7,7 +7,8 @@ import numpy as np
 
 from .link import Channel, Packet, Watchdog
 
-__all__ = ["Channel", "Packet", "Watchdog", "TeleOperator", "HandDrag", "ReleaseDetector"]
+__all__ = ["Channel", "Packet", "Watchdog", "TeleOperator", "RemoteLink", "HandDrag",
+           "ReleaseDetector"]
 
 
 class TeleOperator:
@@ -57,6 +58,83 @@ class TeleOperator:
         _, v = self.reference(t)
         p_then, _ = self.reference(t - lag)
         return (v + self.feedback * (p_then - np.asarray(p_seen, float)[:len(v)])) / self.gain
+
+
+class RemoteLink:
+    """Both ends of a teleoperation, one call each per control step: the operator sending
+    over the channel (:meth:`send`, at the sample ticks) and the robot taking what arrives
+    (:meth:`receive`), fed to the watchdog. Shared by the passive and the spatial takeover.
+
+    ``done_time``: how long after the drawing the operator keeps sending "finished"
+    (None: from then on); ``ttl``: a received command is used for at most this long.
+
+    Example:
+        >>> op = TeleOperator([[0.0, 0.0], [0.01, 0.0], [0.02, 0.0]], dt=0.05)
+        >>> link = RemoteLink(op, Channel(latency=0.0, jitter=0.0, loss=0.0), Watchdog(), 0.0, 0.1)
+        >>> link.send(0.0, [0.0, 0.0]); link.receive(0.0, 0)
+        False
+        >>> link.live(0.0), link.velocity(0.0).round(3).tolist()
+        (True, [0.2, 0.0])
+    """
+
+    def __init__(self, op: TeleOperator, channel: Channel, watchdog: Watchdog, t_start: float,
+                 ttl: float, done_time: float | None = None) -> None:
+        self.op, self.channel, self.watchdog = op, channel, watchdog
+        self.t_start, self.ttl, self.done_time = float(t_start), float(ttl), done_time
+        self.cmd: Packet | None = None
+        self.first_step: int | None = None     # the control step the first command arrived
+        self.rejected = 0
+        self.finished = False
+        self._last_seq = -1
+        self._seen: list = []
+
+    def send(self, t: float, pen) -> None:
+        """The operator, watching the pen (as delayed as the channel), sends the next command,
+        or "finished" once the drawing is over."""
+        self._seen.append((t, np.asarray(pen, float)))
+        delay = self.channel.latency
+        p_seen = next((p for (ts, p) in reversed(self._seen) if ts <= t - delay), self._seen[0][1])
+        since = t - self.t_start
+        if since <= self.op.duration:
+            self.channel.send(t, self.op.command(since, p_seen, lag=2 * delay))
+        elif self.done_time is None or since <= self.op.duration + self.done_time:
+            self.channel.send(t, np.zeros(self.op.path.shape[1]), done=True)
+
+    def receive(self, t: float, step: int) -> bool:
+        """Take the packets arrived by ``t`` (control step ``step``); True when the operator
+        is back after the watchdog fired (a pending takeover must be dropped)."""
+        dog, back = self.watchdog, False
+        for pkt in self.channel.receive(t):
+            if not pkt.valid:
+                self.rejected += 1
+                continue
+            if dog.fired_at is not None:      # back before the takeover committed
+                dog.recover(t)
+                back = True
+            if pkt.done:
+                self.finished = True
+                dog.disarm()
+                continue
+            dog.feed(t, pkt.seq, pkt.sent)
+            if pkt.seq > self._last_seq:
+                self.cmd, self._last_seq = pkt, pkt.seq
+            if self.first_step is None:
+                self.first_step = step
+        return back
+
+    def live(self, t: float) -> bool:
+        """A fresh command is in hand and the watchdog has not fired."""
+        return (self.watchdog.fired_at is None and self.cmd is not None
+                and t - self.cmd.arrival <= self.ttl)
+
+    def velocity(self, t: float) -> np.ndarray:
+        """The robot-side velocity γ ν of the live command (zero when not live)."""
+        return self.op.gain * self.cmd.nu if self.live(t) else np.zeros(self.op.path.shape[1])
+
+    @property
+    def progress(self) -> int:
+        """The index of the intended path the last command was sent from (0: none yet)."""
+        return 0 if self.cmd is None else int(round((self.cmd.sent - self.t_start) / self.op.dt))
 
 
 class HandDrag:

@@ -12,7 +12,7 @@ from .outcome import Stop, ink_coverage, judge, takeover_index
 from .whiteboard import Ink, Whiteboard, distance_to_polyline
 
 __all__ = ["TakeoverResult", "finish", "reflex_stop", "reach_metrics", "gate_metrics",
-           "prediction_metrics", "on_grid_ms", "base_metrics"]
+           "prediction_metrics", "on_grid_ms", "base_metrics", "record_verdict"]
 
 
 @dataclass
@@ -126,6 +126,21 @@ def run_in_world(setup, metrics: dict, load, body, frame_hook, what: str) -> Tak
         world.close()
 
 
+def record_verdict(metrics: dict, stop: Stop, goals, world):
+    """Judge the run (:func:`~p2a.sim.outcome.judge`) and write the verdict into ``metrics``
+    (with a reflex, if one fired, and the keys every scenario reports); returns it."""
+    if world is not None and world.reflex is not None:
+        metrics["reflex"] = dict(world.reflex)
+    metrics.setdefault("takeover_latency_ms", None)
+    metrics.setdefault("tracking_rms_mm", None)
+    metrics.setdefault("gated_steps", 0)
+    metrics.setdefault("gate_reason", "")
+    verdict = judge(stop, metrics, goals)
+    metrics.update(outcome=verdict.outcome, reason=verdict.reason,
+                   goals_missed=list(verdict.missed), goals=goals.as_dict())
+    return verdict
+
+
 def finish(setup, world, metrics: dict, stop: Stop, stop_reason: str, wall0: float,
            prompt=None, prediction=None, takeover_at=None, progress: int = 0) -> TakeoverResult:
     """Measure the ink, judge the run and pack the result.
@@ -149,15 +164,7 @@ def finish(setup, world, metrics: dict, stop: Stop, stop_reason: str, wall0: flo
         else float("nan"),
         ink_coverage=ink_coverage(pts, intended[start:], goals.coverage_tolerance_mm * 1e-3),
         continuation_from=int(start), ink_points=int(len(pts)), stop_reason=stop_reason)
-    if world is not None and world.reflex is not None:
-        metrics["reflex"] = dict(world.reflex)
-    metrics.setdefault("takeover_latency_ms", None)
-    metrics.setdefault("tracking_rms_mm", None)
-    metrics.setdefault("gated_steps", 0)
-    metrics.setdefault("gate_reason", "")
-    verdict = judge(stop, metrics, goals)
-    metrics.update(outcome=verdict.outcome, reason=verdict.reason,
-                   goals_missed=list(verdict.missed), goals=goals.as_dict())
+    verdict = record_verdict(metrics, stop, goals, world)
     empty = np.zeros((0, 2))
     return TakeoverResult(
         metrics=metrics, board=board, ink=ink, demos=dict(setup.demos), intended=intended,

@@ -28,7 +28,7 @@ import numpy as np
 
 from .continuation import execute, plan_takeover
 from .link import Channel, Watchdog
-from .outcome import Stop, ink_coverage, judge, takeover_index
+from .outcome import Stop, ink_coverage, takeover_index
 from .reference import PathReference
 from .report import (
     TakeoverResult,
@@ -37,6 +37,7 @@ from .report import (
     on_grid_ms,
     prediction_metrics,
     reach_metrics,
+    record_verdict,
     reflex_stop,
 )
 from .setup import prepare
@@ -217,15 +218,7 @@ def _finish(setup, world, metrics, stop: Stop, stop_reason: str, wall0: float, t
         path_coverage=ink_coverage(path, rest, goals.coverage_tolerance_mm * 1e-3),
         trace_points=int(len(path)), stop_reason=stop_reason,
         continuation_from=None if start is None else int(start))
-    if world.reflex is not None:
-        metrics["reflex"] = dict(world.reflex)
-    for key in ("takeover_latency_ms", "tracking_rms_mm"):
-        metrics.setdefault(key, None)
-    metrics.setdefault("gated_steps", 0)
-    metrics.setdefault("gate_reason", "")
-    verdict = judge(stop, metrics, goals)
-    metrics.update(outcome=verdict.outcome, reason=verdict.reason,
-                   goals_missed=list(verdict.missed), goals=goals.as_dict())
+    verdict = record_verdict(metrics, stop, goals, world)
     empty = np.zeros((0, 3))
     return TakeoverResult(metrics, world.board, world.ink, setup.demos, intended,
                           empty if prompt is None else prompt,

@@ -52,21 +52,30 @@ class _LiveCommit:
 
     def __init__(self, lib, skill_samples: int):
         self.lib, self.skill_samples = lib, skill_samples
+        self.need = max(lib[n].min_prompt for n in lib.names)
         self.first = None
         self.at_release = None
+        self.samples = 0                # prompt samples the last classification saw
 
     def update(self, prompt: list) -> None:
-        if len(prompt) < max(m.min_prompt for m in (self.lib[n] for n in self.lib.names)):
+        if len(prompt) < self.need:
             return
         try:
             c = self.lib.classify(np.array(prompt))
         except ValueError:              # a prompt that has not moved yet
             return
-        self.at_release = c
+        self.at_release, self.samples = c, len(prompt)
         if not c.committed or (self.first is not None and self.first[1].skill != c.skill):
             self.first = None
         if c.committed and self.first is None:
             self.first = (len(prompt), c)
+
+    def classification_of(self, prompt: np.ndarray):
+        """The library's classification of ``prompt``: the last live one when it saw exactly
+        these samples (the takeover need not classify again), else a fresh one."""
+        if self.at_release is not None and self.samples == len(prompt):
+            return self.at_release
+        return self.lib.classify(prompt)
 
     def metrics(self) -> dict:
         out = {"committed_at_release": bool(self.at_release and self.at_release.committed)}
@@ -166,7 +175,7 @@ def _run(setup, world, lib, metrics, wall0) -> TakeoverResult:
     world.desired = world.pen_board() * [1, 1, 0]      # hold where the operator left it
 
     def predict(p):
-        c = lib.classify(p)
+        c = live.classification_of(p)
         if not c.committed:   # wait for more prompt: the arm holds and says why
             why = (f"no skill fits (best {c.best})" if c.unknown
                    else f"ambiguous between skills {c.probabilities}")
@@ -174,8 +183,8 @@ def _run(setup, world, lib, metrics, wall0) -> TakeoverResult:
         info = dict(skill=c.skill, ambiguous=bool(c.ambiguous),
                     probabilities={k_: float(v) for k_, v in c.probabilities.items()},
                     scores={k_: float(v) for k_, v in c.scores.items()})
-        skill = lib[c.skill]
-        return skill.predict(p), skill.demo, info
+        skill = lib[c.skill]   # continued from the alignment the classification found
+        return skill.predict(p, alignment=c.alignments[c.skill]), skill.demo, info
 
     plan = plan_takeover(world, predict, prompt_arr, sc)
     world.hold(plan.commit_at - world.t, "auto")       # the arm holds while the computer thinks

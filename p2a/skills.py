@@ -120,9 +120,9 @@ class SkillLibrary:
         if name in self._skills and not replace:
             raise ValueError(f"skill {name!r} already exists (pass replace=True to refit it)")
         model = GeoGP(self.model_config).fit(demo)
-        others = [m.dim for n, m in self._skills.items() if n != name]
-        if others and others[0] != model.dim:
-            raise ValueError(f"the library holds {others[0]}-D skills; cannot add a "
+        held = next((m.dim for n, m in self._skills.items() if n != name), model.dim)
+        if held != model.dim:
+            raise ValueError(f"the library holds {held}-D skills; cannot add a "
                              f"{model.dim}-D demonstration")
         # the index signs planar curves only: a 3-D library aligns every skill
         signatures = self._index.signatures_of(model.demo) if model.dim == 2 else None

@@ -15,6 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
+from p2a.bench.lasa import MIXED_PREFIX
+
 #: Table order (methods not listed come after, alphabetically).
 METHOD_ORDER = ("geogp_paper", "geogp", "cartesian_gp", "procrustes_replay", "dmp")
 HALVES = ("dev", "test")
@@ -466,8 +468,6 @@ def plot_gallery(gallery: dict, path, max_cases: int = 12) -> None:
 
 
 def _is_mixed(row: dict) -> bool:
-    from p2a.bench.lasa import MIXED_PREFIX
-
     return str(row["shape"]).startswith(MIXED_PREFIX)
 
 

@@ -8,6 +8,7 @@
 defaults:
   - sim: panda
   - scenario: passive
+  - goals_schema@goals   # typed goals: p2a.sim.outcome.Goals
   - _self_
 
 model:                       # GeoGP preset name or field dict (p2a.GeoGP.from_config)

@@ -23,6 +23,10 @@ import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
+from p2a.sim.settings import store_schemas
+
+store_schemas()   # the typed schemas that conf/takeover.yaml and its groups list in their defaults
+
 #: exit status per outcome
 EXIT = {"completed": 0, "held": 0, "aborted": 1}
 

@@ -6,21 +6,32 @@ from dataclasses import asdict
 from pathlib import Path
 
 import pytest
+from hydra import compose, initialize_config_dir
+from hydra.errors import ConfigCompositionException
 from omegaconf import OmegaConf
 
 from p2a import CartesianGP, GeoGP, ProcrustesReplay
 from p2a.bench.dmp import DMPPeer
 from p2a.geogp import PRESETS, config_from
 from p2a.sim.outcome import Goals
-from p2a.sim.settings import SCENARIOS
+from p2a.sim.settings import SCENARIO_TYPES, SCENARIOS, store_schemas
 from p2a.sim.world import WorldConfig
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
 
 
 def _yaml(*parts, node: str | None = None) -> dict:
+    """The values a YAML file writes out (its defaults list, naming its schema, left out)."""
     cfg = OmegaConf.load(CONF.joinpath(*parts))
-    return OmegaConf.to_container(cfg if node is None else cfg[node], resolve=True)
+    values = OmegaConf.to_container(cfg if node is None else cfg[node], resolve=True)
+    values.pop("defaults", None)
+    return values
+
+
+def _compose(*overrides):
+    store_schemas()
+    with initialize_config_dir(config_dir=str(CONF), version_base=None):
+        return compose("takeover", overrides=list(overrides))
 
 
 def _defaults(cls) -> dict:
@@ -31,6 +42,25 @@ def _defaults(cls) -> dict:
 @pytest.mark.parametrize("name", sorted(SCENARIOS))
 def test_scenario_yaml_is_the_python_defaults(name):
     assert _yaml("scenario", f"{name}.yaml") == SCENARIOS[name]
+
+
+@pytest.mark.parametrize("name", sorted(SCENARIOS))
+def test_the_takeover_app_composes_typed_settings_from_the_schemas(name):
+    """conf/ is typed by the settings dataclasses: the composed config is their defaults, a
+    value of the wrong type or a key a schema lacks fails at composition."""
+    cfg = _compose(f"scenario={name}")
+    assert OmegaConf.get_type(cfg.scenario) is SCENARIO_TYPES[name]
+    assert OmegaConf.get_type(cfg.sim) is WorldConfig and OmegaConf.get_type(cfg.goals) is Goals
+    assert OmegaConf.to_container(cfg.scenario) == SCENARIOS[name]
+    assert OmegaConf.to_container(cfg.sim) == asdict(WorldConfig())
+    assert OmegaConf.to_container(cfg.goals) == Goals().as_dict()
+    with pytest.raises(ConfigCompositionException):
+        _compose(f"scenario={name}", "scenario.channel.loss=abc" if name != "active"
+                 else "scenario.hand.stiffness=stiff")
+    with pytest.raises(ConfigCompositionException):
+        _compose(f"scenario={name}", "scenario.wobble=1")
+    with pytest.raises(ConfigCompositionException):
+        _compose(f"scenario={name}", "goals.ink_error_mm=big")
 
 
 def test_sim_yaml_is_world_config():

@@ -1,6 +1,10 @@
 # Active takeover (paper §IV-C): the operator drags the compliant arm along the start of a
 # skill and lets go; the skill is classified from the library and completed.
-# Defaults and allowed values: p2a/sim/settings.py (ACTIVE); every value is checked at start.
+# Defaults and allowed values: p2a.sim.settings.ActiveScenario (also the schema below); this
+# file mirrors the defaults (tests/test_config_sources.py); every value is checked at start.
+defaults:
+  - active_schema
+  - _self_
 name: active
 library:                     # skill name -> where its demonstration's centroid sits (u, v)
   alpha: [-0.2, 0.02]

@@ -1,5 +1,9 @@
 # Passive takeover (paper §IV-B): teleoperation is lost part-way, GeoGP completes the skill.
-# Defaults and allowed values: p2a/sim/settings.py (PASSIVE); every value is checked at start.
+# Defaults and allowed values: p2a.sim.settings.PassiveScenario (also the schema below); this
+# file mirrors the defaults (tests/test_config_sources.py); every value is checked at start.
+defaults:
+  - passive_schema
+  - _self_
 name: passive
 demo: treble_clef            # bundled demo, p2a.data.load_demo
 demo_at: [-0.13, 0.0]        # where the demonstration's centroid sits on the board (u, v)

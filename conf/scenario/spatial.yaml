@@ -1,7 +1,11 @@
 # Spatial takeover (3-D): the arm is guided along a space curve above the board and learns it;
 # teleoperation of a moved / turned / tilted / scaled copy is lost part-way and GeoGP completes
 # it in 3-D; the pen's path in the air is recorded as a trace (p2a/sim/spatial.py).
-# Defaults and allowed values: p2a/sim/settings.py (SPATIAL); every value is checked at start.
+# Defaults and allowed values: p2a.sim.settings.SpatialScenario (also the schema below); this
+# file mirrors the defaults (tests/test_config_sources.py); every value is checked at start.
+defaults:
+  - spatial_schema
+  - _self_
 name: spatial
 shape: viviani               # a space curve of p2a.space_corpus (kind space_curve)
 size: 0.12                   # m, longest side of its bounding box

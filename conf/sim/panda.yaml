@@ -1,5 +1,8 @@
 # The simulated world (p2a.sim.world.WorldConfig). Gains measured on this Panda model
 # (docs: DESIGN.md §4): rotational damping much above ~2 N·m·s/rad is unstable at 1 kHz.
+defaults:
+  - panda_schema   # the typed schema and every default: p2a.sim.world.WorldConfig
+  - _self_
 gui: false              # true: open the PyBullet window and draw the ink live
 realtime: false         # with gui: sleep so that the simulation runs in real time
 dt: 0.001               # 1 kHz torque control

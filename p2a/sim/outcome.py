@@ -21,7 +21,7 @@ __all__ = ["Goals", "Stop", "Verdict", "judge", "ink_coverage", "takeover_index"
 OUTCOMES = ("completed", "held", "aborted")
 
 
-@dataclass(frozen=True)
+@dataclass   # not frozen: it is also the goals' Hydra schema (p2a.sim.settings.store_schemas)
 class Goals:
     """What a takeover must achieve to be ``completed`` (a goal set to None is not judged).
 

@@ -15,10 +15,13 @@ Example:
 
 from __future__ import annotations
 
+import copy
 import math
 from collections.abc import Callable
+from dataclasses import MISSING, asdict, dataclass, field, fields, is_dataclass
 
-__all__ = ["SettingError", "PASSIVE", "ACTIVE", "SPATIAL", "SCENARIOS", "resolve", "resolve_scenario",
+__all__ = ["SettingError", "PASSIVE", "ACTIVE", "SPATIAL", "SCENARIOS", "SCENARIO_TYPES", "PassiveScenario",
+           "ActiveScenario", "SpatialScenario", "store_schemas", "resolve", "resolve_scenario",
            "check_sim", "check_goals", "check", "number", "integer", "boolean", "choice",
            "vector", "optional", "text"]
 
@@ -125,76 +128,6 @@ POSITIVE, NONNEG, FINITE = number(0, lo_open=True), number(0), number()
 FRACTION = number(0, 1)
 VEC2 = vector(2)
 
-# ---------------------------------------------------------------------------- defaults
-_COMMON = dict(
-    sample_dt=0.05,            # 20 Hz: commands, measured prompt, prediction
-    # the tube gates the robot (p2a.sim.gate): slow down where the tube's half-width exceeds
-    # slow_fraction of the skill's size, hold where it exceeds max_fraction
-    gate=dict(level=0.95, slow_fraction=0.15, max_fraction=0.3, min_speed=0.3),
-    blend_samples=10,          # samples over which the held pose blends into the prediction
-    hold_time=1.0,             # s to hold when there is nothing to execute
-    ramp=0.3,                  # s to start from / come to rest
-    truncate=None,             # execute at most this many predicted samples (tests)
-    infeasible="prefix",       # a path the arm cannot execute: "prefix" (then hold) or "refuse"
-    checkpoint=None,           # load the skill(s) from this checkpoint instead of fitting
-)
-#: Passive takeover defaults (the ``scenario`` config group overrides any of them).
-PASSIVE = dict(
-    name="passive", demo="treble_clef", demo_at=[-0.13, 0.0], draw_demo=True,
-    intended=dict(scale=0.8, angle_deg=25.0, at=[0.13, 0.0]),
-    operator=dict(gain=10.0, feedback=2.0, speed=1.0),
-    channel=dict(latency=0.05, jitter=0.01, loss=0.05, seed=0, corrupt=0.0),
-    cut_fraction=0.4,
-    watchdog=dict(timeout=0.2, connect_timeout=1.0, adaptive=True, false_alarm=1e-5,
-                  max_timeout=1.0, window=200, min_packets=3),
-    command_ttl=0.1, done_time=0.25, **_COMMON,
-)
-#: Active takeover defaults.
-ACTIVE = dict(
-    name="active", library={"alpha": [-0.2, 0.02], "s": [-0.06, 0.0]}, skill="s",
-    draw_demo=False, intended=dict(scale=1.2, angle_deg=-15.0, at=[0.15, 0.0]),
-    release_fraction=0.45, hand=dict(stiffness=400.0, damping=20.0, max_force=20.0, speed=1.0),
-    release=dict(hold_force=1.0, release_force=0.3, dwell=0.03), release_timeout=1.0,
-    # told "keep drawing" (released before the library committed), the operator takes the pen
-    # again after regrab_delay s and draws on for extra_fraction of the skill, at most retries
-    # times; the arm stays compliant meanwhile
-    keep_drawing=dict(retries=0, extra_fraction=0.1, regrab_delay=0.5),
-    **_COMMON,
-)
-#: Spatial takeover defaults: a 3-D skill (a space curve of p2a.space_corpus) in the free
-#: space above the board, learned from the arm guided along it; teleoperation of a moved,
-#: turned, tilted and scaled copy is lost and GeoGP completes it in 3-D.
-SPATIAL = dict(
-    name="spatial", shape="viviani", size=0.12, demo_at=[-0.12, 0.0, 0.1],
-    intended=dict(scale=0.8, angle_deg=30.0, tilt_deg=20.0, at=[0.12, 0.0, 0.1]),
-    operator=dict(gain=10.0, feedback=2.0, speed=1.0),
-    channel=dict(latency=0.05, jitter=0.01, loss=0.05, seed=0, corrupt=0.0),
-    cut_fraction=0.4,
-    watchdog=dict(timeout=0.2, connect_timeout=1.0, adaptive=True, false_alarm=1e-5,
-                  max_timeout=1.0, window=200, min_packets=3),
-    command_ttl=0.1, **{k: v for k, v in _COMMON.items() if k != "checkpoint"},
-)
-SCENARIOS = {"passive": PASSIVE, "active": ACTIVE, "spatial": SPATIAL}
-
-_COMMON_RULES = dict(
-    sample_dt=POSITIVE, blend_samples=integer(1), hold_time=NONNEG,
-    gate=dict(level=number(0, 1, lo_open=True, hi_open=True), slow_fraction=POSITIVE,
-              max_fraction=POSITIVE, min_speed=number(0, 1, lo_open=True)),
-    ramp=NONNEG, truncate=optional(integer(1)), infeasible=choice("prefix", "refuse"),
-    checkpoint=optional(text), draw_demo=boolean,
-    intended=dict(scale=POSITIVE, angle_deg=FINITE, at=VEC2),
-    name=choice(*SCENARIOS),
-)
-_LINK_RULES = dict(
-    operator=dict(gain=POSITIVE, feedback=NONNEG, speed=POSITIVE),
-    channel=dict(latency=NONNEG, jitter=NONNEG, loss=number(0, 1, hi_open=True),
-                 seed=integer(0), corrupt=FRACTION),
-    cut_fraction=optional(FRACTION),
-    watchdog=dict(timeout=POSITIVE, connect_timeout=POSITIVE, adaptive=boolean,
-                  false_alarm=number(0, 1, lo_open=True, hi_open=True),
-                  max_timeout=POSITIVE, window=integer(2), min_packets=integer(2)),
-    command_ttl=POSITIVE)
-
 
 def _space_shape(v):
     from p2a.space_corpus import space_corpus_names
@@ -202,21 +135,202 @@ def _space_shape(v):
     names = space_corpus_names(kinds="space_curve")
     return None if v in names else f"is not a space curve of p2a.space_corpus ({', '.join(names)})"
 
-_RULES = {
-    "passive": dict(_COMMON_RULES, **_LINK_RULES, demo=_demo_name, demo_at=VEC2,
-                    done_time=POSITIVE),
-    "spatial": dict(
-        {k: v for k, v in _COMMON_RULES.items() if k not in ("checkpoint", "draw_demo")},
-        **_LINK_RULES, shape=_space_shape, size=POSITIVE, demo_at=vector(3),
-        intended=dict(scale=POSITIVE, angle_deg=FINITE, tilt_deg=FINITE, at=vector(3))),
-    "active": dict(
-        _COMMON_RULES, library=None, skill=text, release_fraction=number(0, 1, lo_open=True),
-        hand=dict(stiffness=NONNEG, damping=NONNEG, max_force=POSITIVE, speed=POSITIVE),
-        release=dict(hold_force=POSITIVE, release_force=NONNEG, dwell=POSITIVE),
-        release_timeout=POSITIVE,
-        keep_drawing=dict(retries=integer(0), extra_fraction=number(0, 1, lo_open=True),
-                          regrab_delay=NONNEG)),
-}
+# ---------------------------------------------------------------------------- defaults
+# Each setting is one dataclass field holding its default and its rule, so a default lives
+# in exactly one place: these classes are also the Hydra schemas of the apps' YAML files
+# (:func:`store_schemas`), and SCENARIOS / _RULES below are derived from them.
+def setting(default, rule: Rule | dict | None = None):
+    """A dataclass field: ``default`` and the ``rule`` a value must keep (None: unchecked)."""
+    if isinstance(default, (list, dict)):
+        return field(default_factory=lambda: copy.deepcopy(default), metadata={"rule": rule})
+    return field(default=default, metadata={"rule": rule})
+
+
+def nested(cls, **defaults):
+    """A dataclass field holding a ``cls`` built with ``defaults`` (its fields carry the rules)."""
+    return field(default_factory=lambda: cls(**copy.deepcopy(defaults)))
+
+
+def rules_of(cls) -> dict:
+    """The nested dict of rules of a settings dataclass (what :func:`check` takes)."""
+    out = {}
+    for f in fields(cls):
+        default = f.default_factory() if f.default_factory is not MISSING else f.default
+        out[f.name] = rules_of(type(default)) if is_dataclass(default) else f.metadata.get("rule")
+    return out
+
+
+@dataclass
+class Gate:
+    """The tube gates the robot (:mod:`p2a.sim.gate`): slow down where the tube's half-width
+    exceeds ``slow_fraction`` of the skill's size, hold where it exceeds ``max_fraction``."""
+
+    level: float = setting(0.95, number(0, 1, lo_open=True, hi_open=True))
+    slow_fraction: float = setting(0.15, POSITIVE)
+    max_fraction: float = setting(0.3, POSITIVE)
+    min_speed: float = setting(0.3, number(0, 1, lo_open=True))
+
+
+@dataclass
+class Intended:
+    """The moved / rotated / scaled copy the operator means to draw (centroid to ``at``)."""
+
+    scale: float = setting(0.8, POSITIVE)
+    angle_deg: float = setting(25.0, FINITE)
+    at: list[float] = setting([0.13, 0.0], VEC2)
+
+
+@dataclass
+class SpatialIntended:
+    """The spatial copy: also tilted by ``tilt_deg`` about the board's u axis."""
+
+    scale: float = setting(0.8, POSITIVE)
+    angle_deg: float = setting(30.0, FINITE)
+    tilt_deg: float = setting(20.0, FINITE)
+    at: list[float] = setting([0.12, 0.0, 0.1], vector(3))
+
+
+@dataclass
+class Operator:
+    """The teleoperator: gain γ, visual feedback (1/s), pace."""
+
+    gain: float = setting(10.0, POSITIVE)
+    feedback: float = setting(2.0, NONNEG)
+    speed: float = setting(1.0, POSITIVE)
+
+
+@dataclass
+class Channel:
+    """The lossy link: latency and jitter (s), loss and NaN-payload probabilities, seed."""
+
+    latency: float = setting(0.05, NONNEG)
+    jitter: float = setting(0.01, NONNEG)
+    loss: float = setting(0.05, number(0, 1, hi_open=True))
+    seed: int = setting(0, integer(0))
+    corrupt: float = setting(0.0, FRACTION)
+
+
+@dataclass
+class WatchdogSettings:
+    """:class:`p2a.sim.link.Watchdog`, armed from the start."""
+
+    timeout: float = setting(0.2, POSITIVE)
+    connect_timeout: float = setting(1.0, POSITIVE)
+    adaptive: bool = setting(True, boolean)
+    false_alarm: float = setting(1e-5, number(0, 1, lo_open=True, hi_open=True))
+    max_timeout: float = setting(1.0, POSITIVE)
+    window: int = setting(200, integer(2))
+    min_packets: int = setting(3, integer(2))
+
+
+@dataclass
+class Hand:
+    """The operator's hand dragging the arm (active scenario)."""
+
+    stiffness: float = setting(400.0, NONNEG)
+    damping: float = setting(20.0, NONNEG)
+    max_force: float = setting(20.0, POSITIVE)
+    speed: float = setting(1.0, POSITIVE)
+
+
+@dataclass
+class Release:
+    """When the hand counts as let go: grip force thresholds (N) and dwell (s)."""
+
+    hold_force: float = setting(1.0, POSITIVE)
+    release_force: float = setting(0.3, NONNEG)
+    dwell: float = setting(0.03, POSITIVE)
+
+
+@dataclass
+class KeepDrawing:
+    """Told "keep drawing" (released before the library committed), the operator takes the
+    pen again after ``regrab_delay`` s and draws on for ``extra_fraction`` of the skill, at
+    most ``retries`` times; the arm stays compliant meanwhile."""
+
+    retries: int = setting(0, integer(0))
+    extra_fraction: float = setting(0.1, number(0, 1, lo_open=True))
+    regrab_delay: float = setting(0.5, NONNEG)
+
+
+@dataclass
+class _Takeover:
+    sample_dt: float = setting(0.05, POSITIVE)    # 20 Hz: commands, measured prompt, prediction
+    gate: Gate = nested(Gate)
+    blend_samples: int = setting(10, integer(1))  # the held pose blends into the prediction
+    hold_time: float = setting(1.0, NONNEG)       # s to hold when there is nothing to execute
+    ramp: float = setting(0.3, NONNEG)            # s to start from / come to rest
+    truncate: int | None = setting(None, optional(integer(1)))  # execute at most this many (tests)
+    # a path the arm cannot execute: "prefix" (then hold) or "refuse"
+    infeasible: str = setting("prefix", choice("prefix", "refuse"))
+
+
+@dataclass
+class _OnBoard(_Takeover):
+    draw_demo: bool = setting(True, boolean)
+    intended: Intended = nested(Intended)
+    # load the skill(s) from this checkpoint instead of fitting
+    checkpoint: str | None = setting(None, optional(text))
+
+
+@dataclass
+class _Linked(_Takeover):
+    operator: Operator = nested(Operator)
+    channel: Channel = nested(Channel)
+    cut_fraction: float | None = setting(0.4, optional(FRACTION))
+    watchdog: WatchdogSettings = nested(WatchdogSettings)
+    command_ttl: float = setting(0.1, POSITIVE)   # a received command is used this long (s)
+
+
+_NAMES = choice("passive", "active", "spatial")
+
+
+@dataclass
+class PassiveScenario(_OnBoard, _Linked):
+    """Passive takeover defaults (the ``scenario`` config group overrides any of them)."""
+
+    name: str = setting("passive", _NAMES)
+    demo: str = setting("treble_clef", _demo_name)
+    demo_at: list[float] = setting([-0.13, 0.0], VEC2)
+    done_time: float = setting(0.25, POSITIVE)
+
+
+@dataclass
+class ActiveScenario(_OnBoard):
+    """Active takeover defaults: drag, release, classify, complete."""
+
+    name: str = setting("active", _NAMES)
+    # skill name -> where its demonstration's centroid sits (u, v); checked in resolve_scenario
+    library: dict[str, list[float]] = setting({"alpha": [-0.2, 0.02], "s": [-0.06, 0.0]})
+    skill: str = setting("s", text)
+    draw_demo: bool = setting(False, boolean)
+    intended: Intended = nested(Intended, scale=1.2, angle_deg=-15.0, at=[0.15, 0.0])
+    release_fraction: float = setting(0.45, number(0, 1, lo_open=True))
+    hand: Hand = nested(Hand)
+    release: Release = nested(Release)
+    release_timeout: float = setting(1.0, POSITIVE)
+    keep_drawing: KeepDrawing = nested(KeepDrawing)
+
+
+@dataclass
+class SpatialScenario(_Linked):
+    """Spatial takeover defaults: a 3-D skill (a space curve of p2a.space_corpus) in the free
+    space above the board, learned from the arm guided along it; teleoperation of a moved,
+    turned, tilted and scaled copy is lost and GeoGP completes it in 3-D."""
+
+    name: str = setting("spatial", _NAMES)
+    shape: str = setting("viviani", _space_shape)
+    size: float = setting(0.12, POSITIVE)
+    demo_at: list[float] = setting([-0.12, 0.0, 0.1], vector(3))
+    intended: SpatialIntended = nested(SpatialIntended)
+
+
+#: scenario name -> its settings dataclass
+SCENARIO_TYPES = {"passive": PassiveScenario, "active": ActiveScenario, "spatial": SpatialScenario}
+#: scenario name -> its default settings as a nested dict
+SCENARIOS = {name: asdict(cls()) for name, cls in SCENARIO_TYPES.items()}
+PASSIVE, ACTIVE, SPATIAL = SCENARIOS["passive"], SCENARIOS["active"], SCENARIOS["spatial"]
+_RULES = {name: rules_of(cls) for name, cls in SCENARIO_TYPES.items()}
 
 _SIM_RULES = dict(
     gui=boolean, realtime=boolean, dt=number(0, 0.01, lo_open=True), threads=optional(integer(1)),
@@ -234,6 +348,24 @@ _GOAL_RULES = dict(ink_error_mm=optional(POSITIVE), path_error_mm=optional(POSIT
                    takeover_latency_ms=optional(POSITIVE), ink_coverage=optional(number(0, 1)),
                    coverage_tolerance_mm=POSITIVE)
 
+
+
+def store_schemas() -> None:
+    """Register the settings dataclasses as Hydra structured-config schemas, so that the apps'
+    YAML files are typed by them: ``conf/scenario/<name>.yaml`` lists ``<name>_schema`` first
+    in its defaults, ``conf/sim/panda.yaml`` ``panda_schema`` and ``conf/takeover.yaml``
+    ``goals_schema@goals``. A key a schema lacks, or a value of the wrong type, then fails at
+    composition; the ranges are checked by :func:`resolve_scenario` and :func:`check_sim`."""
+    from hydra.core.config_store import ConfigStore
+
+    from .outcome import Goals
+    from .world import WorldConfig
+
+    store = ConfigStore.instance()
+    for name, cls in SCENARIO_TYPES.items():
+        store.store(group="scenario", name=f"{name}_schema", node=cls)
+    store.store(group="sim", name="panda_schema", node=WorldConfig)
+    store.store(name="goals_schema", node=Goals)
 
 # ---------------------------------------------------------------------------- checking
 def check(values: dict, rules: dict, prefix: str) -> None:

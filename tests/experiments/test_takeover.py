@@ -52,7 +52,7 @@ def test_app_runs_the_spatial_scenario(tmp_path):
 @pytest.mark.parametrize("override, message", [
     ("scenario.channel.loss=-0.1", "scenario.channel.loss=-0.1 must be in [0, 1)"),
     ("scenario.demo=no_such_demo", "scenario.demo=no_such_demo is not a bundled demo"),
-    ("scenario.watchdog.timeout=0", "scenario.watchdog.timeout=0 must be > 0"),
+    ("scenario.watchdog.timeout=0", "scenario.watchdog.timeout=0.0 must be > 0"),   # typed: a float
     ("sim.safety.saturation_ms=-5", "sim.safety.saturation_ms=-5 must be > 0"),
     ("goals.ink_coverage=1.5", "goals.ink_coverage=1.5 must be in [0, 1]"),
     ("scenario.intended.at=[0.5,0.0]", "scenario.intended.at=[0.5,0.0] puts the intended"),

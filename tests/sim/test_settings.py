@@ -31,6 +31,9 @@ def test_defaults_pass_and_overrides_merge():
      "scenario.gate.slow_fraction=0.5 must not exceed gate.max_fraction=0.3"),
     ("active", {"gate": {"level": 1.0}}, "scenario.gate.level=1.0 must be in (0, 1)"),
     ("passive", {"max_std": 0.1}, "scenario.max_std=0.1 is not a setting"),
+    ("spatial", {"shape": "circle"}, "scenario.shape=circle is not a space curve"),
+    ("spatial", {"checkpoint": "x.pt"}, "scenario.checkpoint=x.pt is not a setting"),
+    ("active", {"keep_drawing": {"retries": -1}}, "keep_drawing.retries=-1 must be an integer >= 0"),
 ])
 def test_bad_settings_name_key_and_value(name, over, msg):
     with pytest.raises(SettingError) as e:

@@ -32,7 +32,7 @@ from p2a.features import FEATURE_KINDS, FeatureFrame, FeatureLayout, dataset
 from p2a.geometry import Similarity, arc_length, direction_features, make_alignment, start_frame
 from p2a.gp import GPModelSet, TrainSettings, parse_local_experts
 from p2a.prediction import Prediction
-from p2a.rollout import EndTest, FeatureStep, PositionDecoder, position_variance
+from p2a.rollout import EndTest, FeatureStep, PositionDecoder, approach_end, position_variance
 from p2a.uncertainty import TubeInputs, load_calibration
 from p2a.validation import as_trajectory, positive, positive_int, require_moving
 
@@ -60,6 +60,7 @@ PRESETS: dict[str, dict] = {
         "retime": True,                   # roll out at the demo's pace, return at the prompt's
         "stop_tolerance": 0.05,           # δ_d as a fraction of the demo's largest radius
         "stop_at_closest": True,          # inside δ_d, stop at the closest approach to the end
+        "land_on_end": True,              # then finish straight to the end point (rollout.approach_end)
         "stop_phase": 0.9,                # arm the end test once the rollout's nearest demo
                                           # window is this far through the demo (None: never)
         "max_steps_factor": 1.5,          # max_steps guard = factor × demo length
@@ -74,7 +75,8 @@ PRESETS: dict[str, dict] = {
 PRESETS["paper"] = {
     **PRESETS["default"],
     "ard": True, "train": False, "standardise_targets": False, "alignment": "paper",
-    "renormalise": False, "retime": False, "stop_at_closest": False, "stop_phase": None,
+    "renormalise": False, "retime": False, "stop_at_closest": False, "land_on_end": False,
+    "stop_phase": None,
     "calibration": "paper", "denoise": None, "local_experts": None,
 }
 
@@ -122,6 +124,7 @@ class GeoGPConfig:
     retime: bool = _default("retime")
     stop_tolerance: float = _default("stop_tolerance")
     stop_at_closest: bool = _default("stop_at_closest")
+    land_on_end: bool = _default("land_on_end")
     stop_phase: float | None = _default("stop_phase")
     max_steps_factor: float = _default("max_steps_factor")
     min_prompt: int | None = _default("min_prompt")
@@ -281,7 +284,10 @@ class GeoGP:
         only once the path (prompt or prediction) has been more than 2 δ_d from the end
         point, so closed shapes that start at their end are not stopped at once. With
         ``stop_at_closest`` the rollout goes on inside the δ_d ball while it still gets closer
-        to the end point and stops at the closest approach (the paper stops on entering it).
+        to the end point and stops at the closest approach (the paper stops on entering it);
+        with ``land_on_end`` a converged prediction then ends on the end point itself, by a
+        straight approach at the last steps' spacing (its samples carry the last sample's
+        std), so it is not up to δ_d short.
         ``max_steps`` caps the number of predicted samples; without it the rollout is
         guarded at max_steps_factor × demo length (demo-pace steps).
         With ``retime`` a prompt drawn faster or slower than the demo (k prompt samples
@@ -326,6 +332,12 @@ class GeoGP:
         if max_steps is not None and len(positions) > max_steps:  # retiming overshot the cap
             positions, stds, pos_var = positions[:max_steps], stds[:max_steps], pos_var[:max_steps]
             reason = "max_steps"
+        if c.land_on_end and reason == "converged" and len(positions):
+            room = (guard if max_steps is None else max_steps) - len(positions)
+            extra = approach_end(np.vstack([rel[-1:], positions]), T_rel.apply(self.demo[-1]), room)
+            positions = np.vstack([positions, extra])
+            stds = np.vstack([stds, np.repeat(stds[-1:], len(extra), axis=0)])
+            pos_var = np.concatenate([pos_var, np.repeat(pos_var[-1:], len(extra))])
         T = shift.compose(T_rel)
         delta_d, delta_sigma = self._thresholds(T)
         info = dict(found.info)

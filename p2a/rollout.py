@@ -3,8 +3,9 @@
 :class:`FeatureStep` turns one window of ζ into the next feature ξ̃ (the GP's mean increment,
 then back onto the sphere); :class:`PositionDecoder` maps a feature to a position in the
 prompt's frame; :func:`position_variance` linearises the decoding to give each predicted
-sample's positional variance; :class:`EndTest` is the stopping rule. ``GeoGP._rollout``
-only strings them together. All four work for d = 2 and d = 3 (:class:`FeatureLayout`).
+sample's positional variance; :class:`EndTest` is the stopping rule, and
+:func:`approach_end` lands a stopped prediction on the end point. ``GeoGP._rollout`` only
+strings them together. All of them work for d = 2 and d = 3 (:class:`FeatureLayout`).
 """
 
 from __future__ import annotations
@@ -128,3 +129,25 @@ class EndTest:
         elif self.best < math.inf:  # left the ball (or σ fell below its floor) after entering
             return self.STOP_BEFORE
         return self.GO
+
+
+def approach_end(path: np.ndarray, end: np.ndarray, room: int) -> np.ndarray:
+    """The samples (n, d) that finish a stopped rollout: a straight approach from the path's
+    last sample to the ``end`` point, spaced like the path's last few steps, ``end`` itself
+    the last of them; at most ``room`` samples (0: none).
+
+    The stopping rule stops within δ_d of the end point, at the closest approach; the
+    continuation then ends where the demonstration ends instead of up to δ_d short of it.
+
+    >>> approach_end(np.array([[0.0, 0.0], [1.0, 0.0]]), np.array([3.0, 0.0]), room=5).tolist()
+    [[2.0, 0.0], [3.0, 0.0]]
+    """
+    path, end = np.asarray(path, float), np.asarray(end, float)
+    gap = math.dist(path[-1], end)
+    if room <= 0 or gap == 0.0:
+        return np.empty((0, path.shape[1]))
+    steps = np.linalg.norm(np.diff(path[-6:], axis=0), axis=1)
+    step = float(np.median(steps)) if len(steps) else gap
+    n = min(room, max(1, int(round(gap / step)) if step > 0 else 1))
+    t = np.arange(1, n + 1) / n
+    return path[-1] + t[:, None] * (end - path[-1])

@@ -251,6 +251,34 @@ def test_end_test_arms_waits_for_phase_and_stops_at_the_closest_approach():
     assert t.step(0.1, 1.0, 0) == GO
 
 
+def test_a_converged_prediction_lands_on_the_demo_end_point(demos):
+    """land_on_end: a converged rollout stopped inside the δ_d ball is finished by a straight
+    approach to the demo's end point (mapped into the prompt frame), spaced like its last
+    steps; without it the prediction stops at the closest approach, short of that point.
+    The extra samples carry the last sample's std, and the cap on samples still holds."""
+    from p2a.rollout import approach_end
+
+    demo = demos["treble_clef"]
+    T = Similarity(0.7, 0.4, np.array([0.3, -0.2]))
+    prompt = T.apply(demo[:120]) + np.linspace(0.0, 2e-3, 120)[:, None] ** 2 * 100   # bent a little
+    on, off = (GeoGP(land_on_end=flag).fit(demo).predict(prompt) for flag in (True, False))
+    end = on.transform.apply(demo[-1])          # the end point in the found alignment
+    assert on.stop_reason == off.stop_reason == "converged"
+    assert np.linalg.norm(off.positions[-1] - end) > 1e-6
+    assert np.allclose(on.positions[-1], end, atol=1e-12)
+    n = len(off.positions)
+    assert np.array_equal(on.positions[:n], off.positions) and len(on.positions) > n
+    assert np.array_equal(on.std[n:], np.repeat(off.std[-1:], len(on.positions) - n, axis=0))
+    steps = np.linalg.norm(np.diff(on.positions[n - 1:], axis=0), axis=1)
+    assert steps.max() <= 1.5 * np.median(np.linalg.norm(np.diff(off.positions[-6:], axis=0), axis=1))
+    capped = GeoGP(land_on_end=True).fit(demo).predict(prompt, max_steps=n + 1)
+    assert capped.steps <= n + 1
+    assert approach_end(np.array([[0.0, 0.0], [1.0, 0.0]]), np.array([3.0, 0.0]), room=0).shape == (0, 2)
+    assert approach_end(np.array([[0.0, 0.0], [1.0, 0.0]]), np.array([9.0, 0.0]), room=2).tolist() \
+        == [[5.0, 0.0], [9.0, 0.0]]
+    assert GeoGP("paper").config.land_on_end is False
+
+
 def test_segments_preset_continues_a_mid_skill_prompt(demos):
     """GeoGP("segments"): a prompt that starts part-way through the skill is continued from
     the end of the segment it matches (the default, prefix-only, cannot)."""

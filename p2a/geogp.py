@@ -61,6 +61,9 @@ PRESETS: dict[str, dict] = {
         "stop_tolerance": 0.05,           # δ_d as a fraction of the demo's largest radius
         "stop_at_closest": True,          # inside δ_d, stop at the closest approach to the end
         "land_on_end": True,              # then finish straight to the end point (rollout.approach_end)
+        # a rollout that ran to the max_steps guard after passing within this × δ_d of the end
+        # point (armed, in phase) is cut back to that closest approach (None: never)
+        "stop_recover": 2.0,
         "stop_phase": 0.9,                # arm the end test once the rollout's nearest demo
                                           # window is this far through the demo (None: never)
         "max_steps_factor": 1.5,          # max_steps guard = factor × demo length
@@ -76,7 +79,7 @@ PRESETS["paper"] = {
     **PRESETS["default"],
     "ard": True, "train": False, "standardise_targets": False, "alignment": "paper",
     "renormalise": False, "retime": False, "stop_at_closest": False, "land_on_end": False,
-    "stop_phase": None,
+    "stop_recover": None, "stop_phase": None,
     "calibration": "paper", "denoise": None, "local_experts": None,
 }
 
@@ -125,6 +128,7 @@ class GeoGPConfig:
     stop_tolerance: float = _default("stop_tolerance")
     stop_at_closest: bool = _default("stop_at_closest")
     land_on_end: bool = _default("land_on_end")
+    stop_recover: float | None = _default("stop_recover")
     stop_phase: float | None = _default("stop_phase")
     max_steps_factor: float = _default("max_steps_factor")
     min_prompt: int | None = _default("min_prompt")
@@ -326,7 +330,8 @@ class GeoGP:
             local = _resample_like(local, self.demo[a0:a0 + L])
         steps = guard if max_steps is None else int(np.ceil(max_steps / rate))
         hist = self.frame.encode(local)
-        positions, stds, pos_var, reason = self._rollout(hist, T_rel, steps, stop)
+        positions, stds, pos_var, reason = self._rollout(hist, T_rel, steps, stop,
+                                                         guarded=max_steps is None)
         if retimed:
             positions, stds, pos_var = _retime(rel[-1], positions, stds, pos_var, rate)
         if max_steps is not None and len(positions) > max_steps:  # retiming overshot the cap
@@ -352,7 +357,7 @@ class GeoGP:
         return (self.config.stop_tolerance * T.scale * self.frame.r_max,
                 float(np.sqrt(3 * self.gp.noise_variance.mean())))
 
-    def _rollout(self, hist: np.ndarray, T, max_steps: int, stop: bool):
+    def _rollout(self, hist: np.ndarray, T, max_steps: int, stop: bool, guarded: bool = False):
         """Roll the features forward from ``hist`` (k, 1 + d): each step (FeatureStep) is
         decoded (PositionDecoder) for the stopping rule (EndTest); the variances of all the
         steps' inputs are computed at once afterwards (position_variance)."""
@@ -364,7 +369,8 @@ class GeoGP:
         end_test = EndTest(
             delta_d, delta_sigma, armed=bool(np.any(np.linalg.norm(prompt_pts - end, axis=1) > 2 * delta_d)),
             phase_at=None if c.stop_phase is None else c.stop_phase * (len(self.demo) - 1),
-            window=w, at_closest=c.stop_at_closest, enabled=stop)
+            window=w, at_closest=c.stop_at_closest, enabled=stop,
+            recover=c.stop_recover if guarded and stop else None)
         zeta = np.empty((len(hist) + max_steps, layout.n_zeta))
         zeta[:len(hist)] = layout.zeta(hist)
         n = len(hist)
@@ -392,6 +398,8 @@ class GeoGP:
                     h -= 1
                 reason = "converged"
                 break
+        if reason == "max_steps" and end_test.recovered is not None:
+            h, reason = end_test.recovered + 1, "converged"
         if h:
             stds = np.sqrt(stepper.variance(inputs[:h])) * gp.y_scale
         else:

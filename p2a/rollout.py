@@ -97,7 +97,10 @@ class EndTest:
     at once — and *in phase*: the rollout's nearest training window is ``phase_at`` samples
     through the demo (None: always), so a path passing near its end point early goes on.
     With ``at_closest`` the rollout goes on inside the δ_d ball while it still approaches the
-    end point and stops at the closest approach. ``enabled=False`` never stops.
+    end point and stops at the closest approach. ``enabled=False`` never stops. With
+    ``recover`` (a factor > 1) the test also remembers the closest approach, armed and in
+    phase, within ``recover`` × δ_d: :attr:`recovered` is its sample index (None: there was
+    none), for a rollout that passed its end point just outside δ_d and ran on.
 
     >>> t = EndTest(1.0, 0.0, armed=True, phase_at=None, window=2, at_closest=True)
     >>> [t.step(d, 1.0, 0) for d in (3.0, 0.8, 0.5, 0.6)]
@@ -107,18 +110,24 @@ class EndTest:
     GO, STOP, STOP_BEFORE = 0, 1, -1   # go on; stop after this sample; stop before it
 
     def __init__(self, delta_d: float, delta_sigma: float, *, armed: bool, phase_at,
-                 window: int, at_closest: bool, enabled: bool = True):
+                 window: int, at_closest: bool, enabled: bool = True, recover: float | None = None):
         self.delta_d, self.delta_sigma = delta_d, delta_sigma
         self.armed, self.phase_at, self.window = armed, phase_at, window
         self.in_phase = phase_at is None
         self.at_closest, self.enabled = at_closest, enabled
         self.best = math.inf
+        self.recover_d = -math.inf if recover is None else recover * delta_d   # -inf: never
+        self.recovered: int | None = None
+        self._steps = 0
 
     def step(self, e_d: float, e_sigma: float, nearest: int) -> int:
         """The verdict for a sample at distance ``e_d`` from the end, with predictive std
         norm ``e_sigma``, whose window's nearest training window is ``nearest``."""
         self.in_phase = self.in_phase or nearest + self.window >= self.phase_at
         self.armed = self.armed or e_d > 2 * self.delta_d
+        if self.armed and self.in_phase and e_d <= self.recover_d:
+            self.recover_d, self.recovered = e_d, self._steps
+        self._steps += 1
         if (self.enabled and self.armed and self.in_phase and e_sigma >= self.delta_sigma
                 and e_d <= self.delta_d):
             if not self.at_closest:

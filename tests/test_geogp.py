@@ -249,6 +249,12 @@ def test_end_test_arms_waits_for_phase_and_stops_at_the_closest_approach():
     assert [t.step(d, 1.0, 0) for d in (0.9, 1.5)] == [GO, BEFORE]   # left the ball
     t = EndTest(1.0, 0.5, armed=True, phase_at=None, window=2, at_closest=False, enabled=False)
     assert t.step(0.1, 1.0, 0) == GO
+    t = EndTest(1.0, 0.5, armed=False, phase_at=None, window=2, at_closest=True, recover=2.0)
+    assert [t.step(d, 1.0, 0) for d in (1.5, 3.0, 1.8, 1.2, 1.6, 5.0)] == [GO] * 6
+    assert t.recovered == 3               # the closest approach within 2 δ_d once armed
+    t = EndTest(1.0, 0.5, armed=True, phase_at=None, window=2, at_closest=True)
+    t.step(1.5, 1.0, 0)
+    assert t.recovered is None            # no recover factor: nothing remembered
 
 
 def test_a_converged_prediction_lands_on_the_demo_end_point(demos):
@@ -277,6 +283,27 @@ def test_a_converged_prediction_lands_on_the_demo_end_point(demos):
     assert approach_end(np.array([[0.0, 0.0], [1.0, 0.0]]), np.array([9.0, 0.0]), room=2).tolist() \
         == [[5.0, 0.0], [9.0, 0.0]]
     assert GeoGP("paper").config.land_on_end is False
+
+
+def test_a_rollout_that_runs_past_its_end_is_cut_back_to_the_closest_approach(demos):
+    """stop_recover: a rollout that reaches the max_steps guard after passing its end point
+    just outside δ_d (here: δ_d made tiny, so the rule never fires) is cut back to its
+    closest approach — armed and in phase — and lands there; without it, or under a max_steps
+    the caller set, it runs to the cap."""
+    demo = demos["alpha"]
+    prompt = demo[:60]
+    free = dict(stop_tolerance=1e-9, land_on_end=False)
+    ran = GeoGP(**free, stop_recover=None).fit(demo).predict(prompt)
+    cut = GeoGP(**free, stop_recover=1e9).fit(demo).predict(prompt)
+    assert ran.stop_reason == "max_steps" and cut.stop_reason == "converged"
+    n = len(cut.positions)
+    assert n < len(ran.positions) and np.array_equal(cut.positions, ran.positions[:n])
+    d = np.linalg.norm(ran.positions - demo[-1], axis=1)
+    assert d[n - 1] == d[n - 30:].min() == d[n - 30:n + 30].min()   # the closest approach
+    capped = GeoGP(**free, stop_recover=1e9).fit(demo).predict(prompt, max_steps=len(ran.positions))
+    assert capped.stop_reason == "max_steps"
+    landed = GeoGP(stop_tolerance=1e-9, stop_recover=1e9).fit(demo).predict(prompt)
+    assert np.allclose(landed.positions[-1], landed.transform.apply(demo[-1]), atol=1e-12)
 
 
 def test_segments_preset_continues_a_mid_skill_prompt(demos):

@@ -339,10 +339,8 @@ class GeoGP:
             reason = "max_steps"
         if c.land_on_end and reason == "converged" and len(positions):
             room = (guard if max_steps is None else max_steps) - len(positions)
-            extra = approach_end(np.vstack([rel[-1:], positions]), T_rel.apply(self.demo[-1]), room)
-            positions = np.vstack([positions, extra])
-            stds = np.vstack([stds, np.repeat(stds[-1:], len(extra), axis=0)])
-            pos_var = np.concatenate([pos_var, np.repeat(pos_var[-1:], len(extra))])
+            positions, stds, pos_var = _land(rel[-1], positions, stds, pos_var,
+                                             T_rel.apply(self.demo[-1]), room)
         T = shift.compose(T_rel)
         delta_d, delta_sigma = self._thresholds(T)
         info = dict(found.info)
@@ -435,6 +433,14 @@ class GeoGP:
     def __repr__(self):
         state = f"fitted on {len(self.demo)} samples" if self.fitted else "not fitted"
         return f"GeoGP({state}, alignment={self.alignment.name!r}, window={self.config.window})"
+
+
+def _land(last_prompt, positions, stds, pos_var, end, room: int):
+    """A converged prediction finished on ``end`` (rollout.approach_end); the samples added
+    carry the last predicted sample's std and positional variance."""
+    extra = approach_end(np.vstack([last_prompt[None], positions]), end, room)
+    return (np.vstack([positions, extra]), np.vstack([stds, np.repeat(stds[-1:], len(extra), axis=0)]),
+            np.concatenate([pos_var, np.repeat(pos_var[-1:], len(extra))]))
 
 
 def prompt_noise(points: np.ndarray, reference: np.ndarray) -> float:

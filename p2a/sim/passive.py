@@ -10,6 +10,7 @@ firing is logged as a false alarm.
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -85,8 +86,33 @@ def _run(setup, world, gp, metrics, wall0) -> TakeoverResult:
         world.place(intended[0])
     if world.stopped:
         return finish(setup, world, metrics, reflex_stop(world), "reflex", wall0)
+    tele = _teleoperate(setup, world, gp)
+    metrics.update(_link_metrics(tele))
+    return _conclude(setup, world, tele, metrics, wall0)
 
-    op = TeleOperator(intended, dt=sc["sample_dt"], **sc["operator"])
+
+@dataclass
+class _Teleoperation:
+    """What the teleoperated part of a run left: the measured prompt (k, 2), the takeover
+    plan (None: the watchdog never fired), whether the arm committed to it, the link, its
+    channel and watchdog, the cut time (None: never cut) and the steps the operator was
+    held at the board's edge."""
+
+    prompt: np.ndarray
+    plan: object
+    committed: bool
+    link: RemoteLink
+    channel: Channel
+    watchdog: Watchdog
+    cut: float | None
+    blocked: int
+
+
+def _teleoperate(setup, world, gp) -> _Teleoperation:
+    """Stream the operator's commands until the operator finishes, the arm commits to a
+    takeover, the watchdog's plan has nothing to do, or the reflex stops the arm."""
+    sc = setup.scenario
+    op = TeleOperator(setup.intended, dt=sc["sample_dt"], **sc["operator"])
     t_start = world.t
     cut = None if sc["cut_fraction"] is None else t_start + sc["cut_fraction"] * op.duration
     ch = Channel(cut_time=cut, **sc["channel"])
@@ -137,23 +163,33 @@ def _run(setup, world, gp, metrics, wall0) -> TakeoverResult:
             break
         elif plan is not None and world.t >= max(plan.commit_at, plan.t_fire + sc["hold_time"]):
             break                                   # nothing to do and nobody came back
-
     prompt_arr = np.array(prompt) if prompt else np.zeros((0, 2))
+    return _Teleoperation(prompt_arr, plan, committed, link, ch, dog, cut, blocked)
+
+
+def _link_metrics(tele: _Teleoperation) -> dict:
+    ch, dog, cut = tele.channel, tele.watchdog, tele.cut
     fires = [e["t"] for e in dog.events]
-    metrics.update(
-        cut_time_s=cut, prompt_samples=len(prompt_arr), packets_sent=ch.sent,
-        packets_dropped=ch.dropped, packets_rejected=link.rejected, operator_blocked_ms=blocked,
+    return dict(
+        cut_time_s=cut, prompt_samples=len(tele.prompt), packets_sent=ch.sent,
+        packets_dropped=ch.dropped, packets_rejected=tele.link.rejected,
+        operator_blocked_ms=tele.blocked,
         false_alarms=sum(cut is None or f < cut for f in fires),
         watchdog_recoveries=dog.false_alarms, takeover_true=None,
         watchdog_events=[{k_: (None if v is None else round(v, 4)) for k_, v in e.items()}
                          for e in dog.events],
         watchdog_timeout_ms=(dog.timeout_at_fire or dog.timeout) * 1e3)
-    progress, cmd, finished = link.progress, link.cmd, link.finished
+
+
+def _conclude(setup, world, tele: _Teleoperation, metrics, wall0) -> TakeoverResult:
+    """Judge the teleoperated part; execute the continuation if the arm committed to it."""
+    sc, plan, prompt_arr, cut = setup.scenario, tele.plan, tele.prompt, tele.cut
+    progress, cmd = tele.link.progress, tele.link.cmd
     here = world.desired[:2].copy()
     if world.stopped:
         return finish(setup, world, metrics, reflex_stop(world), "reflex", wall0, prompt_arr,
                       takeover_at=here, progress=progress)
-    if finished:
+    if tele.link.finished:
         return finish(setup, world, metrics, Stop("done", "the operator finished the skill; no "
                                                   "takeover needed"), "operator finished",
                       wall0, prompt_arr)
@@ -164,9 +200,9 @@ def _run(setup, world, gp, metrics, wall0) -> TakeoverResult:
         metrics["watchdog_delay_ms"] = (plan.t_fire - cut) * 1e3
     if plan.prediction is not None:
         metrics.update(**prediction_metrics(plan), **gate_metrics(plan.continuation), **plan.extra)
-    if not committed:
+    if not tele.committed:
         if cmd is None:
-            reason = (f"link dead from the start: no packet in {dog.connect_timeout:g} s; "
+            reason = (f"link dead from the start: no packet in {tele.watchdog.connect_timeout:g} s; "
                       "holding at the start")
         else:
             reason = f"link lost: {plan.reason}"
@@ -180,11 +216,10 @@ def _run(setup, world, gp, metrics, wall0) -> TakeoverResult:
                    takeover_latency_ms=on_grid_ms(world, world.t - plan.t_fire),
                    executed_samples=cont.samples, reach=reach_metrics(cont))
     metrics["tracking_rms_mm"] = execute(world, cont, sc)
-    metrics["packets_after_takeover"] = sum(p.valid for p in ch.receive(world.t))
+    metrics["packets_after_takeover"] = sum(p.valid for p in tele.channel.receive(world.t))
     if world.stopped:
         stop = reflex_stop(world)
     else:
         stop = Stop("held" if cont.partial else "done", cont.reason)
     return finish(setup, world, metrics, stop, "reflex" if world.stopped else cont.stop, wall0,
                   prompt_arr, cont.knots[:, :2], cont.knots[0, :2], progress)
-

@@ -49,3 +49,11 @@ def test_the_wheel_ships_the_apps_and_runs_one_outside_the_checkout(tmp_path):
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
     assert "| adaptive |" in proc.stdout and (outside / "run" / "link.csv").exists()
+    # the takeover's config is typed by schemas the app registers: it composes from the wheel
+    script = ("import sys\n"
+              "sys.argv = ['p2a-takeover', 'scenario=spatial', '--cfg', 'job']\n"
+              "from p2a.apps.takeover import main; main()")
+    proc = subprocess.run([sys.executable, "-S", "-c", script], cwd=outside, env=env,
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    assert "shape: viviani" in proc.stdout and "tilt_deg: 20.0" in proc.stdout

@@ -287,7 +287,11 @@ _NAMES = choice("passive", "active", "spatial")
 
 @dataclass
 class PassiveScenario(_OnBoard, _Linked):
-    """Passive takeover defaults (the ``scenario`` config group overrides any of them)."""
+    """Passive takeover defaults (the ``scenario`` config group overrides any of them).
+
+    >>> PassiveScenario().channel.loss, PASSIVE["channel"]["loss"]
+    (0.05, 0.05)
+    """
 
     name: str = setting("passive", _NAMES)
     demo: str = setting("treble_clef", _demo_name)
@@ -297,7 +301,11 @@ class PassiveScenario(_OnBoard, _Linked):
 
 @dataclass
 class ActiveScenario(_OnBoard):
-    """Active takeover defaults: drag, release, classify, complete."""
+    """Active takeover defaults: drag, release, classify, complete.
+
+    >>> ActiveScenario().library["s"], rules_of(ActiveScenario)["library"] is None
+    ([-0.06, 0.0], True)
+    """
 
     name: str = setting("active", _NAMES)
     # skill name -> where its demonstration's centroid sits (u, v); checked in resolve_scenario
@@ -316,7 +324,11 @@ class ActiveScenario(_OnBoard):
 class SpatialScenario(_Linked):
     """Spatial takeover defaults: a 3-D skill (a space curve of p2a.space_corpus) in the free
     space above the board, learned from the arm guided along it; teleoperation of a moved,
-    turned, tilted and scaled copy is lost and GeoGP completes it in 3-D."""
+    turned, tilted and scaled copy is lost and GeoGP completes it in 3-D.
+
+    >>> SpatialScenario().intended.at, "checkpoint" in SPATIAL
+    ([0.12, 0.0, 0.1], False)
+    """
 
     name: str = setting("spatial", _NAMES)
     shape: str = setting("viviani", _space_shape)

@@ -175,6 +175,39 @@ def aggregate(rows: list[dict], class_rows: list[dict] | None = None) -> dict:
                           if ok else float("nan"),
                           "failures": sum(1 for r in group if r.get("error"))}
     out["goals"] = goals(out)
+    out["paired"] = paired(rows)
+    return out
+
+
+def paired(rows: list[dict], model: str = "geogp", peer: str = "procrustes_replay") -> dict:
+    """Per half and fraction: on how many prompts both methods scored, the share on which
+    ``model``'s shape error is lower than ``peer``'s, and the two-sided sign test's p-value
+    (ties left out). Empty when either method is missing.
+
+    >>> rows = [dict(method=m, case_id=str(i), half="dev", fraction=0.3, shape_error=e + i)
+    ...         for i in range(4) for m, e in (("geogp", 0.1), ("procrustes_replay", 0.2))]
+    >>> paired(rows)["dev"]["0.3"]["lower"], round(paired(rows)["dev"]["0.3"]["p"], 3)
+    (1.0, 0.125)
+    """
+    from scipy.stats import binomtest
+
+    ours = {r["case_id"]: r for r in rows if r["method"] == model}
+    theirs = {r["case_id"]: r for r in rows if r["method"] == peer}
+    out: dict = {}
+    for cid in sorted(set(ours) & set(theirs)):
+        a, b = ours[cid]["shape_error"], theirs[cid]["shape_error"]
+        if not (math.isfinite(a) and math.isfinite(b)):
+            continue
+        cell = out.setdefault(ours[cid]["half"], {}).setdefault(repr(float(ours[cid]["fraction"])),
+                                                               {"n": 0, "wins": 0, "ties": 0})
+        cell["n"] += 1
+        cell["wins"] += a < b
+        cell["ties"] += a == b
+    for cells in out.values():
+        for cell in cells.values():
+            decided = cell["n"] - cell["ties"]
+            cell["lower"] = cell["wins"] / cell["n"]
+            cell["p"] = float(binomtest(cell["wins"], decided).pvalue) if decided else 1.0
     return out
 
 
@@ -229,117 +262,149 @@ def _num(x, digits=3):
     return f"{x:.{digits}g}" if abs(x) < 0.01 else f"{x:.{digits}f}"
 
 
+_INTRO = (
+    "Cross-demo protocol on LASA: fit on one person's demonstration, complete another "
+    "person's demonstration of the same shape after a random similarity (rotation, scale "
+    "0.5–2, shift), cut at a fraction of its arc length. The tables hold the single-shape "
+    "sets (the mixed `Multi_Models` sets, when run, are reported apart at the end). "
+    "Cells are **median / 90th percentile** over cases (clean and jittered prompts "
+    "pooled). *Shape error* = mean distance between the arc-length-resampled true and "
+    "predicted continuations ÷ the true continuation's length. Methods marked *oracle "
+    "goal* are given the true end point.")
+
+
 def markdown(agg: dict, title: str = "Benchmark summary") -> str:
     """The summary tables (median / 90th percentile) as markdown."""
-    lines = [f"# {title}", ""]
-    comp, labels = agg["completion"], agg["labels"]
-    fr = agg["fractions"]
-    lines += [
-        "Cross-demo protocol on LASA: fit on one person's demonstration, complete another "
-        "person's demonstration of the same shape after a random similarity (rotation, scale "
-        "0.5–2, shift), cut at a fraction of its arc length. The tables hold the single-shape "
-        "sets (the mixed `Multi_Models` sets, when run, are reported apart at the end). "
-        "Cells are **median / 90th percentile** over cases (clean and jittered prompts "
-        "pooled). *Shape error* = mean distance between the arc-length-resampled true and "
-        "predicted continuations ÷ the true continuation's length. Methods marked *oracle "
-        "goal* are given the true end point.", ""]
+    lines = [f"# {title}", "", _INTRO, ""]
     for half in agg["halves"]:
-        any_m = next((m for m in agg["methods"] if half in comp.get(m, {})), None)
-        if any_m is None:
-            continue
-        shapes = comp[any_m][half]["shapes"]
-        lines += [f"## {half} half ({len(shapes)} shapes)", "",
-                  "Shape error by prompt fraction:", "",
-                  "| method | " + " | ".join(f"f = {f:g}" for f in fr) + " | cases | failed |",
-                  "|---|" + "---|" * (len(fr) + 2)]
-        for m in agg["methods"]:
-            e = comp.get(m, {}).get(half)
-            if e is None:
-                continue
-            cells = []
-            for f in fr:
-                s = e["by_fraction"].get(repr(f), {}).get("shape_error")
-                cells.append(f"{_num(s['median'])} / {_num(s['p90'])}" if s else "–")
-            lines.append(f"| {labels.get(m, m)} | " + " | ".join(cells)
-                         + f" | {e['cases']} | {e['failures']} |")
-        lines += ["", "All fractions pooled (*blow-ups*: cases with shape error > 1):", "",
-                  "| method | E (m) | endpoint error (m) | endpoint ÷ length | ms / prediction "
-                  "| blow-ups |", "|---|---|---|---|---|---|"]
-        for m in agg["methods"]:
-            e = comp.get(m, {}).get(half)
-            if e is None:
-                continue
-            cells = [f"{_num(e[k]['median'])} / {_num(e[k]['p90'])}"
-                     for k in ("E", "endpoint_error", "endpoint_rel")]
-            t = e["time_s"]
-            cells.append(f"{_num(1e3 * t['median'])} / {_num(1e3 * t['p90'])}")
-            cells.append(f"{100 * e['blowups']:.1f} %" if math.isfinite(e["blowups"]) else "–")
-            lines.append(f"| {labels.get(m, m)} | " + " | ".join(cells) + " |")
-        if len(agg["jitter"]) > 1:
-            js = agg["jitter"]
-            head = [f"f = {f:g}, jitter {1e3 * j:g} mm" for f in fr for j in js]
-            lines += ["", "Median shape error, clean vs jittered prompts:", "",
-                      "| method | " + " | ".join(head) + " |", "|---|" + "---|" * len(head)]
-            for m in agg["methods"]:
-                e = comp.get(m, {}).get(half)
-                if e is None:
-                    continue
-                cells = [_num(e["by_fraction_jitter"].get(f"{f!r}|{j!r}", {}).get("median"))
-                         for f in fr for j in js]
-                lines.append(f"| {labels.get(m, m)} | " + " | ".join(cells) + " |")
-        present = [m for m in agg["methods"] if half in comp.get(m, {})]
-        lines += ["", "<details><summary>Median shape error per shape (all fractions)</summary>",
-                  "", "| shape | " + " | ".join(labels.get(m, m) for m in present) + " |",
-                  "|---|" + "---|" * len(present)]
-        for shape in shapes:
-            cells = [_num(comp[m][half]["by_shape"].get(shape, float("nan"))) for m in present]
-            lines.append(f"| {shape} | " + " | ".join(cells) + " |")
-        lines += ["", "</details>", ""]
-    cls = agg["classification"]
-    if cls:
-        cf = agg.get("class_fractions", [])
-        lines += ["## Skill classification", "",
-                  "Top-1 accuracy of a one-demo-per-shape skill library on the same prompts "
-                  "(other people's demonstrations, moved), by prompt fraction:", "",
-                  "| library model | half | " + " | ".join(f"f = {f:g}" for f in cf)
-                  + " | library | prompts |", "|---|---|" + "---|" * (len(cf) + 2)]
-        clabels = agg.get("class_labels", labels)
-        for m in [m for m in agg["methods"] if m in cls] + sorted(set(cls) - set(agg["methods"])):
-            for half in HALVES:
-                e = cls[m].get(half)
-                if not e:
-                    continue
-                cells = [f"{100 * e[repr(f)]['top1']:.1f} %" if repr(f) in e else "–"
-                         for f in cf]
-                n = sum(v["n"] for v in e.values())
-                size = max(v["library_size"] for v in e.values())
-                lines.append(f"| {clabels.get(m, m)} | {half} | " + " | ".join(cells)
-                             + f" | {size} | {n} |")
-        lines += ["", "Committed classifications (a skill chosen and the best two not within the "
-                  "ambiguity margin): share of prompts committed *correctly* / share committed "
-                  "at all — the rest are held as ambiguous:", "",
-                  "| library model | half | " + " | ".join(f"f = {f:g}" for f in cf) + " |",
-                  "|---|---|" + "---|" * len(cf)]
-        for m in [m for m in agg["methods"] if m in cls] + sorted(set(cls) - set(agg["methods"])):
-            for half in HALVES:
-                e = cls[m].get(half)
-                if not e:
-                    continue
-                cells = [f"{100 * e[repr(f)]['committed_correct']:.1f} % / "
-                         f"{100 * e[repr(f)]['commit_rate']:.1f} %"
-                         if repr(f) in e and "commit_rate" in e[repr(f)] else "–" for f in cf]
-                lines.append(f"| {clabels.get(m, m)} | {half} | " + " | ".join(cells) + " |")
-        lines.append("")
-    if agg.get("goals"):
-        lines += ["## Goals (issue 3)", "", "| half | goal | GeoGP | bound | met |",
-                  "|---|---|---|---|---|"]
-        for half, checks in agg["goals"].items():
-            for c in checks:
-                met = {True: "yes", False: "**no**", None: "n/a"}[c["ok"]]
-                lines.append(f"| {half} | {c['what']} | {_num(c['value'], 4)} | "
-                             f"{_num(c['bound'], 4)} | {met} |")
-        lines.append("")
+        lines += _completion_section(agg, half)
+    lines += _classification_section(agg) + _goals_section(agg) + _paired_section(agg)
     return "\n".join(lines)
+
+
+def _rows_per_method(agg: dict, half: str):
+    """(label, entry) of every method with completion results on ``half``."""
+    comp, labels = agg["completion"], agg["labels"]
+    for m in agg["methods"]:
+        e = comp.get(m, {}).get(half)
+        if e is not None:
+            yield labels.get(m, m), e
+
+
+def _completion_section(agg: dict, half: str) -> list[str]:
+    comp, labels, fr = agg["completion"], agg["labels"], agg["fractions"]
+    any_m = next((m for m in agg["methods"] if half in comp.get(m, {})), None)
+    if any_m is None:
+        return []
+    shapes = comp[any_m][half]["shapes"]
+    lines = [f"## {half} half ({len(shapes)} shapes)", "", "Shape error by prompt fraction:", "",
+             "| method | " + " | ".join(f"f = {f:g}" for f in fr) + " | cases | failed |",
+             "|---|" + "---|" * (len(fr) + 2)]
+    for label, e in _rows_per_method(agg, half):
+        cells = []
+        for f in fr:
+            s = e["by_fraction"].get(repr(f), {}).get("shape_error")
+            cells.append(f"{_num(s['median'])} / {_num(s['p90'])}" if s else "–")
+        lines.append(f"| {label} | " + " | ".join(cells) + f" | {e['cases']} | {e['failures']} |")
+    lines += ["", "All fractions pooled (*blow-ups*: cases with shape error > 1):", "",
+              "| method | E (m) | endpoint error (m) | endpoint ÷ length | ms / prediction "
+              "| blow-ups |", "|---|---|---|---|---|---|"]
+    for label, e in _rows_per_method(agg, half):
+        cells = [f"{_num(e[k]['median'])} / {_num(e[k]['p90'])}"
+                 for k in ("E", "endpoint_error", "endpoint_rel")]
+        t = e["time_s"]
+        cells.append(f"{_num(1e3 * t['median'])} / {_num(1e3 * t['p90'])}")
+        cells.append(f"{100 * e['blowups']:.1f} %" if math.isfinite(e["blowups"]) else "–")
+        lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    if len(agg["jitter"]) > 1:
+        js = agg["jitter"]
+        head = [f"f = {f:g}, jitter {1e3 * j:g} mm" for f in fr for j in js]
+        lines += ["", "Median shape error, clean vs jittered prompts:", "",
+                  "| method | " + " | ".join(head) + " |", "|---|" + "---|" * len(head)]
+        for label, e in _rows_per_method(agg, half):
+            cells = [_num(e["by_fraction_jitter"].get(f"{f!r}|{j!r}", {}).get("median"))
+                     for f in fr for j in js]
+            lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    present = [m for m in agg["methods"] if half in comp.get(m, {})]
+    lines += ["", "<details><summary>Median shape error per shape (all fractions)</summary>",
+              "", "| shape | " + " | ".join(labels.get(m, m) for m in present) + " |",
+              "|---|" + "---|" * len(present)]
+    for shape in shapes:
+        cells = [_num(comp[m][half]["by_shape"].get(shape, float("nan"))) for m in present]
+        lines.append(f"| {shape} | " + " | ".join(cells) + " |")
+    return lines + ["", "</details>", ""]
+
+
+def _classification_rows(agg: dict, cell, tail=lambda e: "") -> list[str]:
+    """One row per (library model, half); ``cell(entry, fraction)`` gives each fraction's
+    cell, ``tail(entry)`` what follows them."""
+    cls, cf = agg["classification"], agg.get("class_fractions", [])
+    clabels = agg.get("class_labels", agg["labels"])
+    lines = []
+    for m in [m for m in agg["methods"] if m in cls] + sorted(set(cls) - set(agg["methods"])):
+        for half in HALVES:
+            e = cls[m].get(half)
+            if e:
+                lines.append(f"| {clabels.get(m, m)} | {half} | "
+                             + " | ".join(cell(e, f) for f in cf) + " |" + tail(e))
+    return lines
+
+
+def _classification_section(agg: dict) -> list[str]:
+    if not agg["classification"]:
+        return []
+    cf = agg.get("class_fractions", [])
+
+    def top1(e, f):
+        return f"{100 * e[repr(f)]['top1']:.1f} %" if repr(f) in e else "–"
+
+    def committed(e, f):
+        if repr(f) not in e or "commit_rate" not in e[repr(f)]:
+            return "–"
+        return f"{100 * e[repr(f)]['committed_correct']:.1f} % / {100 * e[repr(f)]['commit_rate']:.1f} %"
+
+    def sizes(e):
+        return f" {max(v['library_size'] for v in e.values())} | {sum(v['n'] for v in e.values())} |"
+
+    top_rows = _classification_rows(agg, top1, sizes)
+    return (["## Skill classification", "",
+             "Top-1 accuracy of a one-demo-per-shape skill library on the same prompts "
+             "(other people's demonstrations, moved), by prompt fraction:", "",
+             "| library model | half | " + " | ".join(f"f = {f:g}" for f in cf)
+             + " | library | prompts |", "|---|---|" + "---|" * (len(cf) + 2)] + top_rows
+            + ["", "Committed classifications (a skill chosen and the best two not within the "
+               "ambiguity margin): share of prompts committed *correctly* / share committed "
+               "at all — the rest are held as ambiguous:", "",
+               "| library model | half | " + " | ".join(f"f = {f:g}" for f in cf) + " |",
+               "|---|---|" + "---|" * len(cf)] + _classification_rows(agg, committed) + [""])
+
+
+def _goals_section(agg: dict) -> list[str]:
+    if not agg.get("goals"):
+        return []
+    lines = ["## Goals (issue 3)", "", "| half | goal | GeoGP | bound | met |", "|---|---|---|---|---|"]
+    for half, checks in agg["goals"].items():
+        for c in checks:
+            met = {True: "yes", False: "**no**", None: "n/a"}[c["ok"]]
+            lines.append(f"| {half} | {c['what']} | {_num(c['value'], 4)} | "
+                         f"{_num(c['bound'], 4)} | {met} |")
+    return lines + [""]
+
+
+def _paired_section(agg: dict) -> list[str]:
+    pairs = agg.get("paired") or {}
+    if not pairs:
+        return []
+    lines = ["## GeoGP default against ProcrustesReplay, prompt by prompt", "",
+             "The goals compare medians; the same prompts compared one by one: the share on which "
+             "GeoGP default's shape error is lower, and the two-sided sign test's p-value (ties "
+             "left out).", "", "| half | f | prompts | GeoGP lower | sign test p |",
+             "|---|---|---|---|---|"]
+    for half in HALVES:
+        for f, e in sorted((pairs.get(half) or {}).items(), key=lambda kv: float(kv[0])):
+            lines.append(f"| {half} | {float(f):g} | {e['n']} | {100 * e['lower']:.0f} % | "
+                         f"{e['p']:.2g} |")
+    return lines + [""]
 
 
 def write_json(path, obj) -> None:

@@ -92,3 +92,21 @@ def test_classification_counts_commits_apart_from_top1():
             for c, a in ((True, False), (True, True), (False, False), (False, True))]
     e = aggregate([], rows)["classification"]["geogp"]["dev"]["0.5"]
     assert e["top1"] == 0.5 and e["commit_rate"] == 0.5 and e["committed_correct"] == 0.25
+
+
+def test_paired_comparison_counts_prompts_where_geogp_is_lower_and_tests_the_sign():
+    """The prompt-by-prompt comparison the medians hide: wins, ties left out of the sign
+    test, NaN rows skipped, one cell per (half, fraction), and its markdown section."""
+    from p2a.bench.summary import paired
+
+    rows = []
+    for i, (g, r) in enumerate([(0.1, 0.2), (0.1, 0.2), (0.3, 0.2), (0.2, 0.2), (math.nan, 0.1)]):
+        for method, e in (("geogp", g), ("procrustes_replay", r)):
+            rows.append(dict(method=method, case_id=f"c{i}", half="test", fraction=0.3,
+                             shape_error=e))
+    cell = paired(rows)["test"]["0.3"]
+    assert (cell["n"], cell["wins"], cell["ties"]) == (4, 2, 1)
+    assert cell["lower"] == 0.5 and cell["p"] == pytest.approx(1.0)   # 2 of 3 decided: P(X >= 2) x 2
+    assert paired([r for r in rows if r["method"] == "geogp"]) == {}
+    text = markdown({**aggregate([]), "paired": paired(rows)})
+    assert "| test | 0.3 | 4 | 50 % | 1 |" in text

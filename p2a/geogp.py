@@ -62,7 +62,7 @@ PRESETS: dict[str, dict] = {
         "stop_at_closest": True,          # inside δ_d, stop at the closest approach to the end
         "land_on_end": True,              # then finish straight to the end point (rollout.approach_end)
         # a rollout that ran to the max_steps guard after passing within this × δ_d of the end
-        # point (armed, in phase) is cut back to that closest approach (None: never)
+        # point (armed, in phase) is cut back to that closest approach (0 or None: never)
         "stop_recover": 2.0,
         "stop_phase": 0.9,                # arm the end test once the rollout's nearest demo
                                           # window is this far through the demo (None: never)
@@ -150,6 +150,11 @@ class GeoGPConfig:
         if self.stop_phase is not None and not 0.0 <= float(self.stop_phase) <= 1.0:
             raise ValueError(f"stop_phase must be in [0, 1] or None, got {self.stop_phase!r}")
         self.max_steps_factor = positive(self.max_steps_factor, "max_steps_factor")
+        if self.stop_recover is not None and not (
+                isinstance(self.stop_recover, (int, float)) and not isinstance(self.stop_recover, bool)
+                and (self.stop_recover == 0 or 1.0 <= self.stop_recover < math.inf)):
+            raise ValueError("stop_recover must be a factor >= 1, or 0 / None (never), "
+                             f"got {self.stop_recover!r}")
         if self.min_prompt is not None:
             self.min_prompt = positive_int(self.min_prompt, "min_prompt", minimum=2)
 

@@ -98,7 +98,7 @@ class EndTest:
     through the demo (None: always), so a path passing near its end point early goes on.
     With ``at_closest`` the rollout goes on inside the δ_d ball while it still approaches the
     end point and stops at the closest approach. ``enabled=False`` never stops. With
-    ``recover`` (a factor > 1) the test also remembers the closest approach, armed and in
+    ``recover`` (a factor ≥ 1; 0 or None: off) the test also remembers the closest approach, armed and in
     phase, within ``recover`` × δ_d: :attr:`recovered` is its sample index (None: there was
     none), for a rollout that passed its end point just outside δ_d and ran on.
 
@@ -116,7 +116,7 @@ class EndTest:
         self.in_phase = phase_at is None
         self.at_closest, self.enabled = at_closest, enabled
         self.best = math.inf
-        self.recover_d = -math.inf if recover is None else recover * delta_d   # -inf: never
+        self.recover_d = recover * delta_d if recover else -math.inf   # -inf: never
         self.recovered: int | None = None
         self._steps = 0
 

@@ -252,9 +252,10 @@ def test_end_test_arms_waits_for_phase_and_stops_at_the_closest_approach():
     t = EndTest(1.0, 0.5, armed=False, phase_at=None, window=2, at_closest=True, recover=2.0)
     assert [t.step(d, 1.0, 0) for d in (1.5, 3.0, 1.8, 1.2, 1.6, 5.0)] == [GO] * 6
     assert t.recovered == 3               # the closest approach within 2 δ_d once armed
-    t = EndTest(1.0, 0.5, armed=True, phase_at=None, window=2, at_closest=True)
-    t.step(1.5, 1.0, 0)
-    assert t.recovered is None            # no recover factor: nothing remembered
+    for off in (None, 0):
+        t = EndTest(1.0, 0.5, armed=True, phase_at=None, window=2, at_closest=True, recover=off)
+        t.step(1.5, 1.0, 0)
+        assert t.recovered is None        # no recover factor: nothing remembered
 
 
 def test_a_converged_prediction_lands_on_the_demo_end_point(demos):
@@ -293,7 +294,7 @@ def test_a_rollout_that_runs_past_its_end_is_cut_back_to_the_closest_approach(de
     demo = demos["alpha"]
     prompt = demo[:60]
     free = dict(stop_tolerance=1e-9, land_on_end=False)
-    ran = GeoGP(**free, stop_recover=None).fit(demo).predict(prompt)
+    ran = GeoGP(**free, stop_recover=0).fit(demo).predict(prompt)      # 0: off
     cut = GeoGP(**free, stop_recover=1e9).fit(demo).predict(prompt)
     assert ran.stop_reason == "max_steps" and cut.stop_reason == "converged"
     n = len(cut.positions)
@@ -304,6 +305,10 @@ def test_a_rollout_that_runs_past_its_end_is_cut_back_to_the_closest_approach(de
     assert capped.stop_reason == "max_steps"
     landed = GeoGP(stop_tolerance=1e-9, stop_recover=1e9).fit(demo).predict(prompt)
     assert np.allclose(landed.positions[-1], landed.transform.apply(demo[-1]), atol=1e-12)
+    for bad in (0.5, -1, True, float("inf"), "2"):
+        with pytest.raises(ValueError, match="stop_recover must be a factor >= 1"):
+            GeoGP(stop_recover=bad)
+    assert GeoGP().config.stop_recover == 2.0 and GeoGP("paper").config.stop_recover is None
 
 
 def test_segments_preset_continues_a_mid_skill_prompt(demos):

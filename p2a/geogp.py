@@ -320,32 +320,16 @@ class GeoGP:
         origin = prompt[0].copy()
         shift = Similarity.shift(origin)
         rel = prompt - origin
-        if alignment is None:
-            found = self.alignment.align(self.demo, rel)
-            T_rel = found.transform
-        else:
-            found = alignment
-            T_rel = shift.inverse().compose(found.transform)
-        local = T_rel.inverse().apply(rel)
-        k, L, a0 = len(prompt), found.matched_length, found.matched_start
-        local, noise = _denoise(local, self.demo[a0:a0 + max(L, 3)], c.denoise)
-        retimed = c.retime and L >= self.min_prompt
-        rate = k / L if retimed else 1.0
-        if retimed:  # also when k == L: the windows are sensitive to the sampling phase
-            local = _resample_like(local, self.demo[a0:a0 + L])
+        found, T_rel, local, retimed = self._in_demo_frame(rel, shift, alignment)
+        rate = len(prompt) / found.matched_length if retimed else 1.0
         steps = guard if max_steps is None else int(np.ceil(max_steps / rate))
         hist = self.frame.encode(local)
         positions, stds, pos_var, reason = self._rollout(hist, T_rel, steps, stop,
                                                          guarded=max_steps is None)
-        if retimed:
-            positions, stds, pos_var = _retime(rel[-1], positions, stds, pos_var, rate)
-        if max_steps is not None and len(positions) > max_steps:  # retiming overshot the cap
-            positions, stds, pos_var = positions[:max_steps], stds[:max_steps], pos_var[:max_steps]
-            reason = "max_steps"
-        if c.land_on_end and reason == "converged" and len(positions):
-            room = (guard if max_steps is None else max_steps) - len(positions)
-            positions, stds, pos_var = _land(rel[-1], positions, stds, pos_var,
-                                             T_rel.apply(self.demo[-1]), room)
+        positions, stds, pos_var, reason = self._at_prompt_pace(
+            (positions, stds, pos_var), reason, rel[-1], rate if retimed else None,
+            guard if max_steps is None else max_steps, max_steps is not None,
+            T_rel.apply(self.demo[-1]))
         T = shift.compose(T_rel)
         delta_d, delta_sigma = self._thresholds(T)
         info = dict(found.info)
@@ -354,6 +338,41 @@ class GeoGP:
                     delta_d=delta_d, delta_sigma=delta_sigma, calibration=self.calibration.name)
         inputs = TubeInputs.build(rel, positions, found.residual, np.sqrt(np.cumsum(pos_var)))
         return Prediction(positions + origin, stds, reason, T, info, inputs, self.calibration)
+
+    def _in_demo_frame(self, rel: np.ndarray, shift: Similarity, alignment):
+        """The prompt (relative to its first sample, ``shift`` undoing that) aligned with the
+        demo (or by the ``alignment`` given), mapped into the demo's frame, denoised and —
+        with ``retime`` — resampled like the matched demo segment. Returns the alignment,
+        the demo → relative-prompt similarity, the local prompt and whether it was retimed."""
+        c = self.config
+        if alignment is None:
+            found = self.alignment.align(self.demo, rel)
+            T_rel = found.transform
+        else:
+            found = alignment
+            T_rel = shift.inverse().compose(found.transform)
+        local = T_rel.inverse().apply(rel)
+        L, a0 = found.matched_length, found.matched_start
+        local, _ = _denoise(local, self.demo[a0:a0 + max(L, 3)], c.denoise)
+        retimed = c.retime and L >= self.min_prompt
+        if retimed:  # also when k == L: the windows are sensitive to the sampling phase
+            local = _resample_like(local, self.demo[a0:a0 + L])
+        return found, T_rel, local, retimed
+
+    def _at_prompt_pace(self, rollout, reason: str, last, rate, cap: int, capped: bool, end):
+        """The rollout's (positions, stds, pos_var) resampled back to the prompt's pace (``rate``
+        k/L; None: not retimed), cut to the caller's ``cap`` when ``capped``, and — converged,
+        with ``land_on_end`` — finished on the ``end`` point within ``cap`` samples."""
+        positions, stds, pos_var = rollout
+        if rate is not None:
+            positions, stds, pos_var = _retime(last, positions, stds, pos_var, rate)
+        if capped and len(positions) > cap:  # retiming overshot the cap
+            positions, stds, pos_var = positions[:cap], stds[:cap], pos_var[:cap]
+            reason = "max_steps"
+        if self.config.land_on_end and reason == "converged" and len(positions):
+            positions, stds, pos_var = _land(last, positions, stds, pos_var, end,
+                                             cap - len(positions))
+        return positions, stds, pos_var, reason
 
     def _thresholds(self, T) -> tuple[float, float]:
         """δ_d (prompt units) and δ_σ = √3 σn (the GP's units) for the similarity ``T``."""

@@ -9,7 +9,8 @@ Layout (only :mod:`p2a.sim.pybullet_adapter` imports pybullet):
 * :class:`PathReference` — smooth desired paths through 20 Hz knots.
 * :mod:`p2a.sim.link` — :class:`Channel`, :class:`Watchdog` (armed from the start, adaptive,
   recoverable) and :func:`simulate_link` (the link without physics);
-  :mod:`p2a.sim.teleop` — :class:`TeleOperator`, :class:`HandDrag`, :class:`ReleaseDetector`.
+  :mod:`p2a.sim.teleop` — :class:`TeleOperator`, :class:`HandDrag`, :class:`ReleaseDetector`;
+  :mod:`p2a.sim.remote` — the teleoperated part of the passive and spatial takeovers.
 * :class:`World` — all of it stepped at 1 kHz, with the torque-saturation reflex.
 * :mod:`p2a.sim.reach` — :func:`check_path`: board, IK residuals and joint limits before
   motion; :mod:`p2a.sim.gate` — the prediction's calibrated tube slows and stops the arm;

@@ -10,14 +10,13 @@ firing is logged as a false alarm.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
 
 import numpy as np
 
-from .continuation import execute, plan_takeover
-from .link import Channel, Watchdog
+from .continuation import execute
 from .outcome import Stop
 from .reference import PathReference
+from .remote import Teleoperation, teleoperate
 from .report import (
     TakeoverResult,
     finish,
@@ -29,7 +28,6 @@ from .report import (
     run_in_world,
 )
 from .setup import prepare
-from .teleop import RemoteLink, TeleOperator
 
 __all__ = ["run_passive"]
 
@@ -91,83 +89,36 @@ def _run(setup, world, gp, metrics, wall0) -> TakeoverResult:
     return _conclude(setup, world, tele, metrics, wall0)
 
 
-@dataclass
-class _Teleoperation:
-    """What the teleoperated part of a run left: the measured prompt (k, 2), the takeover
-    plan (None: the watchdog never fired), whether the arm committed to it, the link, its
-    channel and watchdog, the cut time (None: never cut) and the steps the operator was
-    held at the board's edge."""
-
-    prompt: np.ndarray
-    plan: object
-    committed: bool
-    link: RemoteLink
-    channel: Channel
-    watchdog: Watchdog
-    cut: float | None
-    blocked: int
-
-
-def _teleoperate(setup, world, gp) -> _Teleoperation:
-    """Stream the operator's commands until the operator finishes, the arm commits to a
-    takeover, the watchdog's plan has nothing to do, or the reflex stops the arm."""
-    sc = setup.scenario
-    op = TeleOperator(setup.intended, dt=sc["sample_dt"], **sc["operator"])
-    t_start = world.t
-    cut = None if sc["cut_fraction"] is None else t_start + sc["cut_fraction"] * op.duration
-    ch = Channel(cut_time=cut, **sc["channel"])
-    dog = Watchdog(**sc["watchdog"])
-    dog.arm(t_start)
-    link = RemoteLink(op, ch, dog, t_start, float(sc["command_ttl"]), sc["done_time"])
-    tick = max(int(round(sc["sample_dt"] / world.dt)), 1)
-    prompt: list[np.ndarray] = []
-    blocked = k = 0
-    committed = False
-    plan = None
-    p_d = world.desired.copy()
-    t_end = (t_start + op.duration + sc["done_time"] + dog.connect_timeout + dog.max_timeout
-             + sc["hold_time"] + 1.0)
-
+def _teleoperate(setup, world, gp) -> Teleoperation:
     def predict(p):
         pred = gp.predict(p)
         return pred, gp.demo, dict(scale=float(pred.transform.scale),
                                    angle_deg=float(np.degrees(pred.transform.angle)))
 
-    while world.t < t_end:
-        t = world.t
-        if k % tick == 0:
-            link.send(t, world.pen_board()[:2])
-        if link.receive(t, k):
-            plan = None
-        if link.finished:
-            break
-        if (link.live(t) and (k - link.first_step) % tick == 0
-                and world.board.touching(world.robot.pen_pose()[0])):
-            prompt.append(world.measured_uv())
-        nu = link.velocity(t)
-        nxt = p_d[:2] + nu * world.dt
-        if not world.board.in_workspace(nxt)[0]:   # a virtual wall at the drawable edge
-            blocked += 1
-            nxt, nu = p_d[:2], np.zeros(2)
-        p_d = np.array([nxt[0], nxt[1], 0.0])
-        world.step(p_d, np.array([nu[0], nu[1], 0.0]), phase="prompt")
-        k += 1
-        if world.stopped:
-            break
-        if dog.fired_at is None:
-            if dog.check(world.t):
-                p_arr = np.array(prompt) if prompt else np.zeros((0, 2))
-                plan = plan_takeover(world, predict, p_arr, sc)
-        elif plan is not None and plan.executable and world.t >= plan.commit_at - 1e-9:
-            committed = True
-            break
-        elif plan is not None and world.t >= max(plan.commit_at, plan.t_fire + sc["hold_time"]):
-            break                                   # nothing to do and nobody came back
-    prompt_arr = np.array(prompt) if prompt else np.zeros((0, 2))
-    return _Teleoperation(prompt_arr, plan, committed, link, ch, dog, cut, blocked)
+    sc = setup.scenario
+    return teleoperate(world, sc, setup.intended, predict, sample=_sample_on_board,
+                       move=_move_on_board, done_time=sc["done_time"])
 
 
-def _link_metrics(tele: _Teleoperation) -> dict:
+def _sample_on_board(world, link, k, t, tick):
+    """The measured pen (u, v) at the sample ticks of a live link, while it touches the board."""
+    if (link.live(t) and (k - link.first_step) % tick == 0
+            and world.board.touching(world.robot.pen_pose()[0])):
+        return world.measured_uv()
+    return None
+
+
+def _move_on_board(world, p_d, nu):
+    """The pen on the board moved by the command ``nu`` (2,); a virtual wall at the drawable
+    edge holds it back."""
+    nxt = p_d[:2] + nu * world.dt
+    held = not world.board.in_workspace(nxt)[0]
+    if held:
+        nxt, nu = p_d[:2], np.zeros(2)
+    return np.array([nxt[0], nxt[1], 0.0]), np.array([nu[0], nu[1], 0.0]), held
+
+
+def _link_metrics(tele: Teleoperation) -> dict:
     ch, dog, cut = tele.channel, tele.watchdog, tele.cut
     fires = [e["t"] for e in dog.events]
     return dict(
@@ -181,7 +132,7 @@ def _link_metrics(tele: _Teleoperation) -> dict:
         watchdog_timeout_ms=(dog.timeout_at_fire or dog.timeout) * 1e3)
 
 
-def _conclude(setup, world, tele: _Teleoperation, metrics, wall0) -> TakeoverResult:
+def _conclude(setup, world, tele: Teleoperation, metrics, wall0) -> TakeoverResult:
     """Judge the teleoperated part; execute the continuation if the arm committed to it."""
     sc, plan, prompt_arr, cut = setup.scenario, tele.plan, tele.prompt, tele.cut
     progress, cmd = tele.link.progress, tele.link.cmd

@@ -26,10 +26,10 @@ import time
 
 import numpy as np
 
-from .continuation import execute, plan_takeover
-from .link import Channel, Watchdog
+from .continuation import execute
 from .outcome import Stop, ink_coverage, takeover_index
 from .reference import PathReference
+from .remote import teleoperate
 from .report import (
     TakeoverResult,
     base_metrics,
@@ -41,7 +41,6 @@ from .report import (
     reflex_stop,
 )
 from .setup import prepare
-from .teleop import RemoteLink, TeleOperator
 from .whiteboard import distance_to_polyline
 
 __all__ = ["run_spatial"]
@@ -129,49 +128,14 @@ def _teleoperate_and_take_over(setup, world, gp, metrics, wall0, trace) -> Takeo
                                ramp=sc["ramp"], t0=world.t), "travel")
     if world.stopped:
         return _finish(setup, world, metrics, reflex_stop(world), "reflex", wall0, trace)
-    op = TeleOperator(intended, dt=sc["sample_dt"], **sc["operator"])
-    t_start = world.t
-    cut = None if sc["cut_fraction"] is None else t_start + sc["cut_fraction"] * op.duration
-    ch = Channel(cut_time=cut, **sc["channel"])
-    dog = Watchdog(**sc["watchdog"])
-    dog.arm(t_start)
-    link = RemoteLink(op, ch, dog, t_start, sc["command_ttl"])
-    tick = max(int(round(sc["sample_dt"] / world.dt)), 1)
-    prompt = []
-    plan, committed, k = None, False, 0
-    p_d = world.desired.copy()
-    t_end = t_start + op.duration + dog.connect_timeout + dog.max_timeout + sc["hold_time"] + 1.0
 
     def predict(p):
         pred = gp.predict(p)
         return pred, gp.demo, dict(scale=float(pred.transform.scale))
 
-    while world.t < t_end:
-        t = world.t
-        if k % tick == 0:
-            link.send(t, world.pen_board())
-        if link.receive(t, k):
-            plan = None
-        if link.finished:
-            break
-        if link.live(t) and k % tick == 0:
-            prompt.append(world.board.to_board(world.robot.measured_pen_position()))
-        nu = link.velocity(t)
-        p_d = p_d + nu * world.dt
-        world.step(p_d, nu, phase="prompt")
-        k += 1
-        if world.stopped:
-            break
-        if dog.fired_at is None:
-            if dog.check(world.t):
-                plan = plan_takeover(world, predict, np.array(prompt).reshape(-1, 3), sc)
-        elif plan is not None and plan.executable and world.t >= plan.commit_at - 1e-9:
-            committed = True
-            break
-        elif plan is not None and world.t >= max(plan.commit_at, plan.t_fire + sc["hold_time"]):
-            break
-
-    prompt_arr = np.array(prompt).reshape(-1, 3)
+    tele = teleoperate(world, sc, intended, predict, sample=_sample_in_air, move=_move_in_air)
+    prompt_arr, plan, cut, link, ch = tele.prompt, tele.plan, tele.cut, tele.link, tele.channel
+    committed = tele.committed
     metrics.update(cut_time_s=cut, prompt_samples=len(prompt_arr), packets_sent=ch.sent,
                    packets_dropped=ch.dropped)
     progress, finished = link.progress, link.finished
@@ -203,6 +167,18 @@ def _teleoperate_and_take_over(setup, world, gp, metrics, wall0, trace) -> Takeo
                                                           cont.reason)
     return _finish(setup, world, metrics, stop, "reflex" if world.stopped else cont.stop, wall0,
                    trace, prompt_arr, cont.knots, start)
+
+
+def _sample_in_air(world, link, k, t, tick):
+    """The measured pen (u, v, h) at every sample tick of a live link."""
+    if link.live(t) and k % tick == 0:
+        return world.board.to_board(world.robot.measured_pen_position())
+    return None
+
+
+def _move_in_air(world, p_d, nu):
+    """The pen in the air moved by the command ``nu`` (3,); nothing holds it back."""
+    return p_d + nu * world.dt, nu, False
 
 
 def _finish(setup, world, metrics, stop: Stop, stop_reason: str, wall0: float, trace,

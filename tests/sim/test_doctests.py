@@ -7,7 +7,7 @@ import pytest
 
 MODULES = ["pybullet_adapter", "panda", "controller", "whiteboard", "reference", "teleop",
            "link", "reach", "outcome", "settings", "setup", "continuation", "report", "passive",
-           "active", "gate",
+           "active", "gate", "remote", "spatial",
            "world", "render", "scenarios", "timing", "__init__"]
 
 

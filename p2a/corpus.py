@@ -478,12 +478,27 @@ def _pose(points: np.ndarray, rng: np.random.Generator) -> np.ndarray:
     return p + rng.uniform(-_OFFSET, _OFFSET, 2)
 
 
+def shape_rngs(name: str, seed: int, seeded: bool) -> tuple[np.random.Generator, np.random.Generator]:
+    """The generators of a corpus shape (its own draws, then its pose), keyed by its name —
+    and by ``seed`` where the shape is ``seeded`` (random shapes), so fixed shapes never
+    change with the seed. Shared with :mod:`p2a.space_corpus`."""
+    key = zlib.crc32(name.encode())
+    return (np.random.default_rng([seed, key] if seeded else [key]),
+            np.random.default_rng([seed, key, 1] if seeded else [key, 1]))
+
+
+def find_spec(specs: list, name: str, what: str, names_fn: str):
+    """The spec (a tuple whose first item is its name) called ``name``; a ValueError naming it
+    and ``names_fn``, the function that lists them, when there is none."""
+    for spec in specs:
+        if spec[0] == name:
+            return spec
+    raise ValueError(f"unknown {what} {name!r}; see {names_fn}()")
+
+
 def _build(spec, seed: int) -> CorpusShape:
     name, kind, build, index = spec
-    key = zlib.crc32(name.encode())
-    seeded = index >= 0 or name == "long_random_spline"
-    shape_rng = np.random.default_rng([seed, key] if seeded else [key])
-    pose_rng = np.random.default_rng([seed, key, 1] if seeded else [key, 1])
+    shape_rng, pose_rng = shape_rngs(name, seed, index >= 0 or name == "long_random_spline")
     pieces = build(shape_rng, index) if index >= 0 else build(shape_rng)
     n = int(pose_rng.integers(*_SAMPLES.get(kind, _TYPICAL), endpoint=True))
     points = _pose(_resample(pieces, n), pose_rng)
@@ -540,10 +555,7 @@ def get_shape(name: str, seed: int = 0) -> CorpusShape:
     ...
     ValueError: unknown corpus shape 'nope'; see p2a.corpus.corpus_names()
     """
-    for spec in _SPECS:
-        if spec[0] == name:
-            return _build(spec, seed)
-    raise ValueError(f"unknown corpus shape {name!r}; see p2a.corpus.corpus_names()")
+    return _build(find_spec(_SPECS, name, "corpus shape", "p2a.corpus.corpus_names"), seed)
 
 
 def plot_corpus(path, seed: int = 0, columns: int = 9) -> None:

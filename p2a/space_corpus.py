@@ -63,7 +63,6 @@ Example:
 
 from __future__ import annotations
 
-import zlib
 from collections.abc import Callable, Iterable
 from functools import partial
 
@@ -71,7 +70,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.spatial.transform import Rotation
 
-from p2a.corpus import HALVES, CorpusShape, get_shape, select_specs, split_halves
+from p2a.corpus import HALVES, CorpusShape, find_spec, get_shape, select_specs, shape_rngs, split_halves
 from p2a.geometry import arc_length, arc_length_resample
 
 __all__ = ["SPACE_KINDS", "SURFACES", "HALVES", "CorpusShape", "space_corpus", "space_corpus_names",
@@ -367,9 +366,7 @@ def _pose(points: np.ndarray, rng: np.random.Generator) -> np.ndarray:
 
 def _build(spec, seed: int) -> CorpusShape:
     name, kind, make, seeded = spec
-    key = zlib.crc32(name.encode())
-    shape_rng = np.random.default_rng([seed, key] if seeded else [key])
-    pose_rng = np.random.default_rng([seed, key, 1] if seeded else [key, 1])
+    shape_rng, pose_rng = shape_rngs(name, seed, seeded)
     if kind == "space_curve":
         n = int(pose_rng.integers(*_SAMPLES, endpoint=True))
         points = arc_length_resample(make(shape_rng), n)
@@ -431,10 +428,8 @@ def get_space_shape(name: str, seed: int = 0) -> CorpusShape:
     ...
     ValueError: unknown space corpus shape 'nope'; see p2a.space_corpus.space_corpus_names()
     """
-    for spec in _SPECS:
-        if spec[0] == name:
-            return _build(spec, seed)
-    raise ValueError(f"unknown space corpus shape {name!r}; see p2a.space_corpus.space_corpus_names()")
+    spec = find_spec(_SPECS, name, "space corpus shape", "p2a.space_corpus.space_corpus_names")
+    return _build(spec, seed)
 
 
 def plot_space_corpus(path, seed: int = 0, columns: int = 9,

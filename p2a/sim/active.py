@@ -9,15 +9,14 @@ import time
 
 import numpy as np
 
-from .continuation import execute, plan_takeover
+from .continuation import plan_takeover
 from .outcome import Stop, takeover_index
 from .report import (
     TakeoverResult,
+    execute_plan,
     finish,
     gate_metrics,
-    on_grid_ms,
     prediction_metrics,
-    reach_metrics,
     reflex_stop,
     run_in_world,
 )
@@ -198,10 +197,6 @@ def _run(setup, world, lib, metrics, wall0) -> TakeoverResult:
         return finish(setup, world, metrics, Stop("held", reason), stop_reason, wall0,
                       prompt_arr, takeover_at=world.desired[:2], progress=progress)
     cont = plan.continuation
-    metrics.update(takeover_latency_ms=on_grid_ms(world, world.t - plan.t_fire),
-                   executed_samples=cont.samples, reach=reach_metrics(cont))
-    metrics["tracking_rms_mm"] = execute(world, cont, sc)
-    stop = reflex_stop(world) if world.stopped else Stop("held" if cont.partial else "done",
-                                                          cont.reason)
-    return finish(setup, world, metrics, stop, "reflex" if world.stopped else cont.stop, wall0,
-                  prompt_arr, cont.knots[:, :2], cont.knots[0, :2], progress)
+    stop, stop_reason = execute_plan(world, plan, sc, metrics)
+    return finish(setup, world, metrics, stop, stop_reason, wall0, prompt_arr, cont.knots[:, :2],
+                  cont.knots[0, :2], progress)

@@ -13,17 +13,15 @@ import time
 
 import numpy as np
 
-from .continuation import execute
 from .outcome import Stop
 from .reference import PathReference
 from .remote import Teleoperation, teleoperate
 from .report import (
     TakeoverResult,
+    execute_plan,
     finish,
     gate_metrics,
-    on_grid_ms,
     prediction_metrics,
-    reach_metrics,
     reflex_stop,
     run_in_world,
 )
@@ -163,14 +161,8 @@ def _conclude(setup, world, tele: Teleoperation, metrics, wall0) -> TakeoverResu
                       prompt_arr, takeover_at=here, progress=progress)
 
     cont = plan.continuation
-    metrics.update(takeover_true=cut is not None and plan.t_fire >= cut,
-                   takeover_latency_ms=on_grid_ms(world, world.t - plan.t_fire),
-                   executed_samples=cont.samples, reach=reach_metrics(cont))
-    metrics["tracking_rms_mm"] = execute(world, cont, sc)
+    metrics["takeover_true"] = cut is not None and plan.t_fire >= cut
+    stop, stop_reason = execute_plan(world, plan, sc, metrics)
     metrics["packets_after_takeover"] = sum(p.valid for p in tele.channel.receive(world.t))
-    if world.stopped:
-        stop = reflex_stop(world)
-    else:
-        stop = Stop("held" if cont.partial else "done", cont.reason)
-    return finish(setup, world, metrics, stop, "reflex" if world.stopped else cont.stop, wall0,
-                  prompt_arr, cont.knots[:, :2], cont.knots[0, :2], progress)
+    return finish(setup, world, metrics, stop, stop_reason, wall0, prompt_arr, cont.knots[:, :2],
+                  cont.knots[0, :2], progress)

@@ -8,11 +8,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .continuation import execute
 from .outcome import Stop, ink_coverage, judge, takeover_index
 from .whiteboard import Ink, Whiteboard, distance_to_polyline
 
 __all__ = ["TakeoverResult", "finish", "reflex_stop", "reach_metrics", "gate_metrics",
-           "prediction_metrics", "on_grid_ms", "base_metrics", "record_verdict"]
+           "prediction_metrics", "on_grid_ms", "base_metrics", "record_verdict", "execute_plan"]
 
 
 @dataclass
@@ -71,6 +72,20 @@ def on_grid_ms(world, seconds: float) -> float:
     """A sim-time span in ms, rounded to the world's step: sums of 1 ms steps drift by
     ulps, and a 50 ms latency must not read as 50.000000001 > 50."""
     return round(seconds / world.dt) * (world.dt * 1e3)
+
+
+def execute_plan(world, plan, sc: dict, metrics: dict) -> tuple[Stop, str]:
+    """Execute a committed takeover plan's continuation, every scenario alike: the takeover
+    latency (firing or release → first autonomous motion), the samples executed, the reach
+    check and the tracking error go into ``metrics``. Returns the stop to judge the run by
+    and the stop reason (``"reflex"`` when a safety reflex ended it)."""
+    cont = plan.continuation
+    metrics.update(takeover_latency_ms=on_grid_ms(world, world.t - plan.t_fire),
+                   executed_samples=cont.samples, reach=reach_metrics(cont))
+    metrics["tracking_rms_mm"] = execute(world, cont, sc)
+    if world.stopped:
+        return reflex_stop(world), "reflex"
+    return Stop("held" if cont.partial else "done", cont.reason), cont.stop
 
 
 def prediction_metrics(plan) -> dict:

@@ -26,17 +26,15 @@ import time
 
 import numpy as np
 
-from .continuation import execute
 from .outcome import Stop, ink_coverage, takeover_index
 from .reference import PathReference
 from .remote import teleoperate
 from .report import (
     TakeoverResult,
     base_metrics,
+    execute_plan,
     gate_metrics,
-    on_grid_ms,
     prediction_metrics,
-    reach_metrics,
     record_verdict,
     reflex_stop,
 )
@@ -156,17 +154,13 @@ def _teleoperate_and_take_over(setup, world, gp, metrics, wall0, trace) -> Takeo
         return _finish(setup, world, metrics, Stop("held", f"link lost: {plan.reason}"),
                        stop_reason, wall0, trace, prompt_arr)
     cont = plan.continuation
-    metrics.update(takeover_true=cut is not None and plan.t_fire >= cut,
-                   takeover_latency_ms=on_grid_ms(world, world.t - plan.t_fire),
-                   executed_samples=cont.samples, reach=reach_metrics(cont))
+    metrics["takeover_true"] = cut is not None and plan.t_fire >= cut
     start = takeover_index(intended, cont.knots[0], progress)
     trace.on = True
-    metrics["tracking_rms_mm"] = execute(world, cont, sc)
+    stop, stop_reason = execute_plan(world, plan, sc, metrics)
     trace.on = False
-    stop = reflex_stop(world) if world.stopped else Stop("held" if cont.partial else "done",
-                                                          cont.reason)
-    return _finish(setup, world, metrics, stop, "reflex" if world.stopped else cont.stop, wall0,
-                   trace, prompt_arr, cont.knots, start)
+    return _finish(setup, world, metrics, stop, stop_reason, wall0, trace, prompt_arr, cont.knots,
+                   start)
 
 
 def _sample_in_air(world, link, k, t, tick):

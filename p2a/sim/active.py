@@ -136,7 +136,12 @@ def _hand(sc: dict, path: np.ndarray, fraction_of: int, fraction: float) -> tupl
     return HandDrag(path, dt=sc["sample_dt"], release_time=delay, speed=speed, **cfg), delay
 
 
-def _run(setup, world, lib, metrics, wall0) -> TakeoverResult:
+def _drag_until_released(setup, world, lib, metrics):
+    """The operator drags the pen along the skill and lets go; released before the library
+    committed, the arm says "keep drawing", stays compliant, and the operator takes the pen
+    again (at most ``keep_drawing.retries`` times). Returns the release detector, the prompt
+    samples, the live commit tracker, the last planned release time and where the hand got
+    to on the intended path."""
     sc, intended = setup.scenario, setup.intended
     world.place(intended[0])
     hand, delay = _hand(sc, intended, len(intended), sc["release_fraction"])
@@ -149,7 +154,6 @@ def _run(setup, world, lib, metrics, wall0) -> TakeoverResult:
     kd = sc["keep_drawing"]
     while (det.released_at is not None and not world.stopped and metrics["keep_drawing"] < kd["retries"]
            and not (live.at_release is not None and live.at_release.committed)):
-        # released too early: "keep drawing" — compliant, the operator takes the pen again
         metrics["keep_drawing"] += 1
         world.set_compliant(True)
         world.hold(kd["regrab_delay"], "prompt")
@@ -159,6 +163,12 @@ def _run(setup, world, lib, metrics, wall0) -> TakeoverResult:
         release_time = world.t + delay
         det = _drag(world, sc, hand, release_time, prompt, live)
         progress = min(j + int(round(kd["extra_fraction"] * (len(intended) - 1))), len(intended) - 1)
+    return det, prompt, live, release_time, progress
+
+
+def _run(setup, world, lib, metrics, wall0) -> TakeoverResult:
+    sc = setup.scenario
+    det, prompt, live, release_time, progress = _drag_until_released(setup, world, lib, metrics)
     prompt_arr = np.array(prompt) if prompt else np.zeros((0, 2))
     metrics.update(prompt_samples=len(prompt_arr), release_time_s=release_time, **live.metrics())
     here = world.pen_board()[:2]

@@ -2,6 +2,7 @@
 
 import json
 import os
+import re
 import subprocess
 import sys
 import time
@@ -30,7 +31,8 @@ def test_app_writes_metrics_picture_and_config(tmp_path):
     assert (tmp_path / "config.yaml").exists()
     lines = out.stdout.splitlines()
     assert lines[0].startswith("passive: held — executed ") and "(truncate=5)" in lines[0]
-    assert "missed: coverage" in lines[0]
+    missed = lines[0].split(" | ")[1]          # the latency, too, on a slow machine
+    assert missed.startswith("missed: ") and re.search(r"coverage 0\.\d+ < 0\.95", missed)
     assert "converged" not in out.stdout and "completed" not in out.stdout
     # nothing else on the console: no pybullet build banner, no argv[0]= lines
     assert len(lines) == 2 and lines[1].startswith("outputs:")

@@ -226,6 +226,7 @@ class CachedPredictor:
             L = scipy.linalg.cholesky(K, lower=True)
             alpha = scipy.linalg.cho_solve((L, True), self.Y[:, g])
             self.groups.append((g, j, L, alpha))
+        self._iso = False
         if kind[0] != "module":
             # Single-input fast path (rollouts): per group the scaled inputs, L⁻¹ and weights,
             # stacked so one set of array operations serves every group.
@@ -233,6 +234,16 @@ class CachedPredictor:
             n = len(self.X)
             self._ls = self.lengthscale[js][:, None, :]                          # (G, 1, D)
             self._Xs = self.X[None, :, :] / self._ls                              # (G, N, D)
+            # RBF with one lengthscale per group (no ARD: GeoGP's default): |x − X|² once,
+            # expanded into one BLAS product, serves every group (the rollout's hot loop).
+            # Its cancellation near d = 0 is harmless to exp(−d²/2ℓ²); the Matérn kernels
+            # take √d², which it would spoil (see _sq_dist), so they keep the differences.
+            ls = self._ls[:, 0, :]
+            self._iso = (kind[0] == "rbf" and bool(np.all(ls == ls[:, :1]))
+                         and bool(np.all(ls > 0)))
+            if self._iso:
+                self._inv_ls2 = (1.0 / ls[:, 0] ** 2)[:, None]                    # (G, 1)
+                self._X_sq = np.einsum("nd,nd->n", self.X, self.X)                # (N,)
             self._Linv = np.stack([scipy.linalg.solve_triangular(L, np.eye(n), lower=True)
                                    for _, _, L, _ in self.groups])                 # (G, N, N)
             self._alpha = [a for _, _, _, a in self.groups]
@@ -261,8 +272,13 @@ class CachedPredictor:
         Xs = np.atleast_2d(np.asarray(Xs, dtype=np.float64))
         n, m = len(Xs), self.Y.shape[1]
         mean, var = np.empty((n, m)), np.empty((n, m))
-        for g, j, L, alpha in self.groups:
-            ks = self._kernel(Xs, self.X, j)
+        d2 = _sq_dist(Xs, self.X) if self._iso else None     # one for all groups when it can
+
+        for gi, (g, j, L, alpha) in enumerate(self.groups):
+            if d2 is None:
+                ks = self._kernel(Xs, self.X, j)
+            else:
+                ks = self.outputscale[j] * self._from_d2(d2 * self._inv_ls2[gi, 0])
             mean[:, g] = ks @ alpha
             v = scipy.linalg.solve_triangular(L, ks.T, lower=True, check_finite=False)
             prior = self.outputscale[j] if self.kind[0] != "module" else np.diag(
@@ -311,8 +327,14 @@ class CachedPredictor:
         if self.kind[0] == "module":
             mean, _ = self.predict(np.asarray(x)[None, :])
             return mean[0], int(np.argmax(self._kernel(np.asarray(x)[None, :], self.X, 0))), None
-        diff = self._Xs - x[None, None, :] / self._ls
-        k = self._sf2[:, None] * self._from_d2(np.einsum("gnd,gnd->gn", diff, diff))   # (G, N)
+        if self._iso:
+            base = self._X_sq - 2.0 * (self.X @ x)
+            base += float(x @ x)
+            d2 = np.maximum(base, 0.0)[None, :] * self._inv_ls2                  # (G, N)
+        else:
+            diff = self._Xs - x[None, None, :] / self._ls
+            d2 = np.einsum("gnd,gnd->gn", diff, diff)
+        k = self._sf2[:, None] * self._from_d2(d2)                                # (G, N)
         mean = np.empty(self.Y.shape[1])
         for gi, cols in enumerate(self._cols):
             mean[cols] = k[gi] @ self._alpha[gi]

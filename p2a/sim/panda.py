@@ -228,7 +228,11 @@ class Panda:
         P = np.atleast_2d(np.asarray(points, float))
         Q, res, sigma = np.empty((len(P), 7)), np.empty(len(P)), np.empty(len(P))
         lam2 = damping * damping * np.eye(6)
+        q_before = q
         for k, p in enumerate(P):
+            # seeded by extrapolating the last two solutions: the knots are close and evenly
+            # spaced, so this starts about one damped step nearer the answer
+            q, q_before = q + (q - q_before), q
             for _ in range(iterations):
                 q9 = list(q) + fingers
                 twin.reset_joints(body, self.joints, q9)
@@ -238,16 +242,18 @@ class Panda:
                                     0.5 * np.array([A[2, 1] - A[1, 2], A[0, 2] - A[2, 0],
                                                     A[1, 0] - A[0, 1]])])
                 err = math.sqrt(float(e @ e))
-                if err < tolerance:
-                    break
                 J = twin.jacobian(body, self.HAND_LINK, self._tip_local, q9)[:, :7]
+                if err < tolerance:   # J is the solution's: no second evaluation
+                    break
                 dq = J.T @ np.linalg.solve(J @ J.T + lam2, e)
                 n = float(np.abs(dq).max())
                 q = q + (dq if n <= max_step else dq * (max_step / n))
-            q9 = list(q) + fingers
-            twin.reset_joints(body, self.joints, q9)
-            J = twin.jacobian(body, self.HAND_LINK, self._tip_local, q9)[:, :7]
+            else:                     # out of iterations: J at the last step's q
+                q9 = list(q) + fingers
+                twin.reset_joints(body, self.joints, q9)
+                J = twin.jacobian(body, self.HAND_LINK, self._tip_local, q9)[:, :7]
             Q[k], res[k], sigma[k] = q, err, np.linalg.svd(J, compute_uv=False)[-1]
+            q = Q[k]
         return Q, res, sigma
 
     def close(self) -> None:

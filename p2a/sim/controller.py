@@ -104,8 +104,10 @@ class TaskSpaceImpedance:
         self.q0 = torch.as_tensor(np.zeros(7) if q0 is None else np.asarray(q0, float).copy())
         self.torque_limits = np.asarray(torque_limits, float)
         self._I7 = torch.eye(7, dtype=_F64)
-        self._zero6 = np.zeros(6)
-        self._buf = np.zeros(151)
+        # τ0 = A0 · [q; q̇; 1] (the null-space posture law as one matrix-vector product)
+        self._A0 = torch.cat((torch.diag(self._mK_null), torch.diag(-self.D_null),
+                              (self.K_null * self.q0).unsqueeze(1)), 1)
+        self._io = _StepBuffers()
         self._np = None
         self.max_ratio = 0.0       # max |τ_i| / τ_max,i seen (before saturation)
         self.saturated_steps = 0   # control steps in which at least one joint was clipped
@@ -126,42 +128,16 @@ class TaskSpaceImpedance:
     def reset_stats(self) -> None:
         self.max_ratio, self.saturated_steps = 0.0, 0
 
-    def _pack(self, m: RobotModel, p_d, R_d, v_d, a_d) -> torch.Tensor:
-        """Everything one step needs in one float64 buffer (one NumPy → torch conversion).
+    def _pack(self, m: RobotModel, p_d, R_d, v_d, a_d) -> tuple:
+        """Write one step's inputs into the shared buffers (NumPy views of torch tensors, so
+        no conversion and no per-step tensor is made) and return the law's arguments."""
+        self._io.fill(m, p_d, R_d, v_d, a_d)
+        return self._io.args + (self._A0, self.K, self.D, _W)
 
-        Layout: M (49) | J (42) | h (7) | q (7) | q̇ (7) | p − p_d (3) | ẍ_d − J̇q̇ (6) |
-        ẋ_d (6) | R (9) | R_d (9)."""
-        x = self._buf
-        x[0:49] = m.M.reshape(49)
-        x[49:91] = m.J.reshape(42)
-        x[91:98] = m.h
-        x[98:105] = m.q
-        x[105:112] = m.dq
-        x[112:115] = m.p - p_d
-        x[115:121] = -m.Jdot_dq
-        x[127:133] = 0.0
-        if a_d is not None:
-            x[115:118] += a_d
-        if v_d is not None:
-            x[121:124] = v_d
-        else:
-            x[121:124] = 0.0
-        x[133:142] = m.R.reshape(9)
-        x[142:151] = np.asarray(R_d, float).reshape(9)
-        return torch.from_numpy(x)
-
-    def _pack_np(self, m, p_d, R_d, v_d, a_d) -> np.ndarray:
-        self._pack(m, p_d, R_d, v_d, a_d)
+    def _params_np(self) -> tuple:
         if self._np is None:
-            self._np = (-self.K_null.numpy(), self.D_null.numpy(), self.q0.numpy(),
-                        self.K.numpy(), self.D.numpy(), _W.numpy())
-        return self._buf
-
-    def _inputs(self, m: RobotModel, p_d, R_d, v_d, a_d):
-        x = self._pack(m, p_d, R_d, v_d, a_d).clone()
-        return (x[0:49].view(7, 7), x[49:91].view(6, 7), x[91:98], x[98:105], x[105:112],
-                x[112:115], x[115:121], x[121:127], x[133:142].view(3, 3),
-                x[142:151].view(3, 3))
+            self._np = (self._A0.numpy(), self.K.numpy(), self.D.numpy(), _W.numpy())
+        return self._np
 
     def terms(self, m: RobotModel, p_d, R_d, v_d=None, a_d=None) -> ControlTerms:
         """All named terms of the law, computed literally (slower; for tests and plots).
@@ -169,7 +145,12 @@ class TaskSpaceImpedance:
         ``p_d, v_d, a_d``: desired pen-tip position, velocity, acceleration (3,); the desired
         angular velocity and acceleration are zero (the pen's orientation is held).
         """
-        M, J, h, q, dq, pe, _, xd_dot, R, R_d = self._inputs(m, p_d, R_d, v_d, a_d)
+        M, J, h, q, dq = (torch.as_tensor(np.asarray(a, float)) for a in (m.M, m.J, m.h, m.q, m.dq))
+        pe = torch.as_tensor(m.p - np.asarray(p_d, float))
+        R, R_d = torch.as_tensor(m.R), torch.as_tensor(np.asarray(R_d, float))
+        xd_dot = torch.zeros(6, dtype=_F64)
+        if v_d is not None:
+            xd_dot[:3] = torch.as_tensor(np.asarray(v_d, float))
         xd_ddot = torch.zeros(6, dtype=_F64)
         if a_d is not None:
             xd_ddot[:3] = torch.as_tensor(np.asarray(a_d, float))
@@ -192,12 +173,12 @@ class TaskSpaceImpedance:
 
         The same law as :meth:`terms`, regrouped into few tensor ops (see :func:`_law`).
         """
+        args = self._pack(m, p_d, R_d, v_d, a_d)
         if self.backend == "numpy":
-            tau = _law_numpy(self._pack_np(m, p_d, R_d, v_d, a_d), self._np)
+            tau = _law_numpy(self._io, self._params_np())
         else:
             with torch.inference_mode():   # no autograd bookkeeping: ~30% less overhead
-                tau = self._law(self._pack(m, p_d, R_d, v_d, a_d), self._mK_null, self.D_null,
-                                self.q0, self.K, self.D, _W).numpy()
+                tau = self._law(*args).numpy()
         ratio = np.abs(tau) / self.torque_limits
         j = int(ratio.argmax())
         r = float(ratio[j])
@@ -210,48 +191,82 @@ class TaskSpaceImpedance:
         return tau
 
 
-def _law(x, mK_null, D_null, q0, K, D, W):
-    """τ = Jᵀ[Λ(ẍ_d − J̇q̇ + Xᵀ(h − τ0)) − K x̃ − D x̃̇] + τ0 with X = M⁻¹Jᵀ.
+class _StepBuffers:
+    """One control step's inputs, preallocated once: torch tensors with NumPy views, filled
+    by :meth:`fill` in place, and the views of them the law reads (made once, not per step).
 
-    Equal to τ = JᵀF + Nτ0 because J#ᵀ = ΛXᵀ and Nτ0 = τ0 − JᵀJ#ᵀτ0; and
-    R_d φ̃ = vee(½(R R_dᵀ − R_d Rᵀ)) = W·vec(R R_dᵀ). ``x``: the buffer of
-    :meth:`TaskSpaceImpedance._pack` (``acc`` = ẍ_d − J̇q̇, ``pe`` = p − p_d).
+    ``kkt`` (13, 13) = [[M, Jᵀ], [J, 0]] and ``rhs`` (13,) = [h − τ0 (the law writes it);
+    J̇q̇ − ẍ_d]; ``J`` (6, 7); ``qdq1`` (15,) = [q; q̇; 1]; ``x_err`` (6,) = [p − p_d; R_d φ̃
+    (the law writes it)]; ``xd_dot`` (6,); ``R``, ``R_dT`` (3, 3); ``RR`` (3, 3) scratch."""
+
+    def __init__(self):
+        def zeros(*shape):
+            return torch.zeros(shape, dtype=_F64)
+
+        self.kkt, self.rhs, self.h, self.J = zeros(13, 13), zeros(13), zeros(7), zeros(6, 7)
+        self.qdq1, self.x_err, self.xd_dot = zeros(15), zeros(6), zeros(6)
+        self.R, self.R_dT, self.RR = zeros(3, 3), zeros(3, 3), zeros(3, 3)
+        self.qdq1[14] = 1.0
+        self.n = {k: getattr(self, k).numpy() for k in
+                  ("kkt", "rhs", "h", "J", "qdq1", "x_err", "xd_dot", "R", "R_dT")}
+        self.args = (self.kkt, self.rhs, self.rhs[:7], self.h, self.J, self.J.mT,
+                     self.qdq1[7:14], self.qdq1, self.x_err, self.x_err[3:], self.R, self.R_dT,
+                     self.RR, self.RR.view(9), self.xd_dot)
+
+    def fill(self, m: RobotModel, p_d, R_d, v_d, a_d) -> None:
+        n = self.n
+        kkt = n["kkt"]
+        kkt[:7, :7] = m.M
+        kkt[7:, :7] = m.J
+        kkt[:7, 7:] = m.J.T
+        n["J"][:] = m.J
+        n["h"][:] = m.h
+        n["qdq1"][:7] = m.q
+        n["qdq1"][7:14] = m.dq
+        rhs = n["rhs"]
+        rhs[7:] = m.Jdot_dq
+        if a_d is not None:
+            rhs[7:10] -= a_d
+        n["x_err"][:3] = m.p - p_d
+        n["xd_dot"][:3] = 0.0 if v_d is None else v_d
+        n["R"][:] = m.R
+        n["R_dT"][:] = np.asarray(R_d, float).T
+
+
+def _law(kkt, rhs, rhs_top, h, J, Jt, dq, qdq1, x_err, phi, R, R_dT, RR, RR9, xd_dot,
+         A0, K, D, W):
+    """τ = τ0 + Jᵀ(μ − K x̃ − D x̃̇), with μ = Λ(ẍ_d − J̇q̇ + J M⁻¹(h − τ0)) from one solve of
+    the KKT system [[M, Jᵀ], [J, 0]] [y; μ] = [h − τ0; J̇q̇ − ẍ_d].
+
+    Eliminating y gives Λ⁻¹μ = ẍ_d − J̇q̇ + J M⁻¹(h − τ0), so τ equals τ = JᵀF + Nτ0
+    (J#ᵀ = Λ J M⁻¹, Nτ0 = τ0 − JᵀJ#ᵀτ0), in eleven tensor ops instead of two Cholesky
+    factorisations and solves; R_d φ̃ = vee(½(R R_dᵀ − R_d Rᵀ)) = W·vec(R R_dᵀ). The
+    arguments are :class:`_StepBuffers`' ``args`` (``rhs_top`` = rhs[:7], ``phi`` =
+    x_err[3:], ``RR9`` = RR viewed flat are written in place), then A0 (τ0 = A0 [q; q̇; 1]),
+    K, D and W.
     """
-    parts = x.split([49, 42, 7, 7, 7, 3, 6, 6, 6, 9, 9])   # one op, views into x
-    M, J = parts[0].view(7, 7), parts[1].view(6, 7)
-    h, q, dq, pe, acc, xd_dot = parts[2], parts[3], parts[4], parts[5], parts[6], parts[7]
-    R, R_dT = parts[9].view(3, 3), parts[10].view(3, 3).mT
-    Jt = J.mT
-    tau0 = torch.addcmul(mK_null * (q - q0), D_null, dq, value=-1.0)
-    # one solve gives M⁻¹Jᵀ and M⁻¹(h − τ0); J·[M⁻¹Jᵀ | M⁻¹(h − τ0)] = [Λ⁻¹ | Xᵀ(h − τ0)]
-    B = torch.cat((Jt, (h - tau0).unsqueeze(1)), 1)
-    JX = J @ torch.cholesky_solve(B, torch.linalg.cholesky_ex(M)[0])
-    b = (acc + JX[:, 6]).unsqueeze(1)
-    Lam_b = torch.cholesky_solve(b, torch.linalg.cholesky_ex(JX[:, :6])[0]).squeeze(1)
-    phi = W @ (R @ R_dT).reshape(9)
-    x_err = torch.cat((pe, phi))
-    xdot_err = torch.addmv(xd_dot, J, dq, beta=-1.0)
-    G = torch.addcmul(K * x_err, D, xdot_err)
-    return torch.addmv(tau0, Jt, Lam_b - G)
+    tau0 = torch.mv(A0, qdq1)
+    torch.sub(h, tau0, out=rhs_top)
+    mu = torch.linalg.solve_ex(kkt, rhs)[0][7:]
+    torch.matmul(R, R_dT, out=RR)
+    torch.mv(W, RR9, out=phi)
+    G = torch.addcmul(K * x_err, D, torch.addmv(xd_dot, J, dq, beta=-1.0))
+    return torch.addmv(tau0, Jt, mu - G)
 
 
-def _law_numpy(x, params):
-    """:func:`_law` in float64 NumPy (same buffer layout, same regrouping)."""
-    mK_null, D_null, q0, K, D, W = params
-    M = x[0:49].reshape(7, 7)
-    J = x[49:91].reshape(6, 7)
-    h, q, dq, pe = x[91:98], x[98:105], x[105:112], x[112:115]
-    acc, xd_dot = x[115:121], x[121:127]
-    R, R_d = x[133:142].reshape(3, 3), x[142:151].reshape(3, 3)
-    tau0 = mK_null * (q - q0) - D_null * dq
-    B = np.empty((7, 7))
-    B[:, :6] = J.T
-    B[:, 6] = h - tau0
-    JX = J @ np.linalg.solve(M, B)
-    Lam_b = np.linalg.solve(JX[:, :6], acc + JX[:, 6])
-    x_err = np.concatenate((pe, W @ (R @ R_d.T).reshape(9)))
-    G = K * x_err + D * (J @ dq - xd_dot)
-    return tau0 + J.T @ (Lam_b - G)
+def _law_numpy(io: _StepBuffers, params):
+    """:func:`_law` in float64 NumPy (the same buffers, the same regrouping)."""
+    A0, K, D, W = params
+    n = io.n
+    tau0 = A0 @ n["qdq1"]
+    rhs = n["rhs"]
+    rhs[:7] = n["h"] - tau0
+    mu = np.linalg.solve(n["kkt"], rhs)[7:]
+    x_err = n["x_err"]
+    x_err[3:] = W @ (n["R"] @ n["R_dT"]).reshape(9)
+    J = n["J"]
+    G = K * x_err + D * (J @ n["qdq1"][7:14] - n["xd_dot"])
+    return tau0 + J.T @ (mu - G)
 
 
 def _scripted(fn):

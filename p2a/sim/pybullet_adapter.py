@@ -202,7 +202,7 @@ class PyBullet:
         ``local_position``: offset from the link's URDF origin, in the axes of its inertial
         frame (what PyBullet 3.2 actually does; its docs say "around its centre of mass").
         """
-        z = [0.0] * len(q)
+        z = _ZEROS[:len(q)] if len(q) <= len(_ZEROS) else [0.0] * len(q)
         lin, ang = pb.calculateJacobian(body, link, list(local_position), list(q),
                                         z if dq is None else list(dq), z,
                                         physicsClientId=self._id)
@@ -230,8 +230,7 @@ class PyBullet:
     def link_frame(self, body: int, link: int) -> tuple[np.ndarray, np.ndarray]:
         """World position (3,) and rotation (3, 3) of a link's URDF frame."""
         s = pb.getLinkState(body, link, computeForwardKinematics=1, physicsClientId=self._id)
-        R = np.array(pb.getMatrixFromQuaternion(s[5], physicsClientId=self._id)).reshape(3, 3)
-        return np.array(s[4]), R
+        return np.array(s[4]), _matrix_from_quat(s[5])   # no second call into PyBullet
 
     def link_inertial_offset(self, body: int, link: int) -> tuple[np.ndarray, np.ndarray]:
         """Centre-of-mass frame relative to the URDF link frame: position (3,), rotation (3, 3)."""
@@ -261,13 +260,18 @@ class PyBullet:
         return rgb.copy(), V, P
 
 
+_ZEROS = (0.0,) * 16   # zero velocities / accelerations for the model calls (a tuple: shared)
+
+
 def _matrix_from_quat(q) -> np.ndarray:
-    """Rotation matrix (3, 3) from a PyBullet quaternion (x, y, z, w)."""
+    """Rotation matrix (3, 3) from a PyBullet quaternion (x, y, z, w), normalised as Bullet's
+    own ``getMatrixFromQuaternion`` does (s = 2 / |q|²)."""
     x, y, z, w = q
+    s = 2.0 / (x * x + y * y + z * z + w * w)
     return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        [1 - s * (y * y + z * z), s * (x * y - z * w), s * (x * z + y * w)],
+        [s * (x * y + z * w), 1 - s * (x * x + z * z), s * (y * z - x * w)],
+        [s * (x * z - y * w), s * (y * z + x * w), 1 - s * (x * x + y * y)],
     ])
 
 

@@ -228,27 +228,38 @@ class CachedPredictor:
             self.groups.append((g, j, L, alpha))
         self._iso = False
         if kind[0] != "module":
-            # Single-input fast path (rollouts): per group the scaled inputs, L⁻¹ and weights,
-            # stacked so one set of array operations serves every group.
-            js = [g[1] for g in self.groups]
-            n = len(self.X)
-            self._ls = self.lengthscale[js][:, None, :]                          # (G, 1, D)
-            self._Xs = self.X[None, :, :] / self._ls                              # (G, N, D)
-            # RBF with one lengthscale per group (no ARD: GeoGP's default): |x − X|² once,
-            # expanded into one BLAS product, serves every group (the rollout's hot loop).
-            # Its cancellation near d = 0 is harmless to exp(−d²/2ℓ²); the Matérn kernels
-            # take √d², which it would spoil (see _sq_dist), so they keep the differences.
-            ls = self._ls[:, 0, :]
-            self._iso = (kind[0] == "rbf" and bool(np.all(ls == ls[:, :1]))
-                         and bool(np.all(ls > 0)))
-            if self._iso:
-                self._inv_ls2 = (1.0 / ls[:, 0] ** 2)[:, None]                    # (G, 1)
-                self._X_sq = np.einsum("nd,nd->n", self.X, self.X)                # (N,)
-            self._Linv = np.stack([scipy.linalg.solve_triangular(L, np.eye(n), lower=True)
-                                   for _, _, L, _ in self.groups])                 # (G, N, N)
-            self._alpha = [a for _, _, _, a in self.groups]
-            self._sf2 = self.outputscale[js]
-            self._cols = [g for g, _, _, _ in self.groups]
+            self._prepare_fast_path()
+
+    def _prepare_fast_path(self) -> None:
+        """Single-input fast path (rollouts): per group the scaled inputs, L⁻¹ and weights,
+        stacked so one set of array operations serves every group.
+
+        RBF with one lengthscale per group (no ARD: GeoGP's default) gets more: |x − X|²
+        expanded into one BLAS product serves every group, and the mean's weights σf² α are
+        stacked as rows (G, N) (untied: each group one output) or kept (N, m) (tied). The
+        expansion's cancellation near d = 0 is harmless to exp(−d²/2ℓ²); the Matérn kernels
+        take √d², which it would spoil (see _sq_dist), so they keep the differences."""
+        js = [g[1] for g in self.groups]
+        n = len(self.X)
+        self._ls = self.lengthscale[js][:, None, :]                              # (G, 1, D)
+        self._Xs = self.X[None, :, :] / self._ls                                  # (G, N, D)
+        self._Linv = np.stack([scipy.linalg.solve_triangular(L, np.eye(n), lower=True)
+                               for _, _, L, _ in self.groups])                     # (G, N, N)
+        self._alpha = [a for _, _, _, a in self.groups]
+        self._sf2 = self.outputscale[js]
+        self._cols = [g for g, _, _, _ in self.groups]
+        ls = self._ls[:, 0, :]
+        self._iso = (self.kind[0] == "rbf" and bool(np.all(ls == ls[:, :1]))
+                     and bool(np.all(ls > 0)))
+        if not self._iso:
+            return
+        self._inv_ls2 = (1.0 / ls[:, 0] ** 2)[:, None]                            # (G, 1)
+        self._half_inv_ls2 = -0.5 * self._inv_ls2
+        self._X_sq = np.einsum("nd,nd->n", self.X, self.X)                        # (N,)
+        single = all(len(cols) == 1 for cols in self._cols)
+        self._order = np.array([c[0] for c in self._cols]) if single else None
+        self._w = (np.stack([self._sf2[i] * a[:, 0] for i, a in enumerate(self._alpha)])
+                   if single else self._sf2[0] * self._alpha[0])
 
     def _from_d2(self, d2: np.ndarray) -> np.ndarray:
         kind, nu = self.kind
@@ -320,6 +331,17 @@ class CachedPredictor:
         index, without the variance: a rollout step, whose variances are then computed for
         all its inputs at once by :meth:`predict` (one triangular solve instead of a
         memory-bound N×N product per step)."""
+        if self._iso:   # the rollout's hot loop: a handful of array operations
+            base = self._X_sq - 2.0 * (self.X @ x)
+            base += float(x @ x)
+            nearest = int(base.argmin())       # the nearest under every group's lengthscale
+            np.maximum(base, 0.0, out=base)
+            e = np.exp(base[None, :] * self._half_inv_ls2)                        # (G, N)
+            if self._order is None:                                              # tied
+                return e[0] @ self._w, nearest
+            mean = np.empty(len(self._order))
+            mean[self._order] = np.einsum("gn,gn->g", e, self._w)
+            return mean, nearest
         mean, nearest, _ = self._mean_one(x)
         return mean, nearest
 

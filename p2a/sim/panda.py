@@ -104,9 +104,7 @@ class Panda:
         self._tip_local = R_i.T @ self._tip_link
         self._zeros9 = [0.0] * 9
         self._J_prev: np.ndarray | None = None
-        self._h_f = np.zeros(2)
-        self._q_f = np.zeros(2)
-        self._dq_f = np.zeros(2)
+        self._fingers = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0))   # (h, q, q̇) of each finger joint
         self._twin: PyBullet | None = None
         self._twin_body = -1
         self._pen_vis = sim.create_cylinder(0.004, 0.08) if pen_visual else None
@@ -138,7 +136,7 @@ class Panda:
         Jdot_dq = (np.zeros(6) if self._J_prev is None
                    else ((J - self._J_prev) @ dq7) * (1.0 / self.dt))
         self._J_prev = J
-        self._h_f, self._q_f, self._dq_f = h[7:], q[7:], dq[7:]
+        self._fingers = tuple(zip(h[7:].tolist(), q9[7:], dq9[7:]))
         return RobotModel(q=q[:7], dq=dq7, M=M[:7, :7], J=J, Jdot_dq=Jdot_dq, h=h[:7],
                           p=p_h + R @ self._tip_link, R=R)
 
@@ -162,13 +160,12 @@ class Panda:
 
     def apply(self, tau_arm) -> None:
         """Send arm torques (7,) (clipped to the limits) plus the finger-holding torques."""
-        lim, fl = self.torque_limits, self.finger_limit
+        lim, fl, w = self.torque_limits, self.finger_limit, self.finger_width
         kp, kd = self.finger_gains
-        tau = np.empty(9)
-        tau[:7] = np.minimum(np.maximum(tau_arm, -lim), lim)
-        tau[7:] = self._h_f - kp * (self._q_f - self.finger_width) - kd * self._dq_f
-        tau[7:] = np.minimum(np.maximum(tau[7:], -fl), fl)
-        self.sim.set_torques(self.body, self.joints, tau.tolist())
+        tau = np.minimum(np.maximum(tau_arm, -lim), lim).tolist()
+        # two scalars each step: Python floats, not array operations
+        tau += [min(max(h - kp * (q - w) - kd * v, -fl), fl) for h, q, v in self._fingers]
+        self.sim.set_torques(self.body, self.joints, tau)
 
     def push_pen(self, force) -> None:
         """An external world-frame force (3,) N on the pen tip for the next step (a hand)."""

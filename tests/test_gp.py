@@ -118,3 +118,25 @@ def test_single_input_fast_path_equals_gpytorch(data, kernel, train):
         mean, var = gp.predictor.predict_one(x)
         assert np.abs(mean * gp.y_scale + gp.y_mean - gm[i]).max() < 1e-9
         assert np.abs(var * gp.y_scale ** 2 - gv[i]).max() < 1e-9
+
+
+@pytest.mark.parametrize("kernel, ard, train", [
+    ("rbf", False, False),                  # isotropic, tied: the expanded-distance step
+    ("rbf", False, {"iterations": 10}),     # isotropic, one group per output
+    ("rbf", True, {"iterations": 10}),      # ARD: explicit differences
+    ("matern12", False, False),             # Matérn: explicit differences
+])
+def test_rollout_step_equals_gpytorch_and_finds_the_nearest_input(data, kernel, ard, train):
+    X, Y, Xs = data
+    gp = GPModelSet(kernel=kernel, ard=ard, train=train, standardise=True).fit(X, Y)
+    p = gp.predictor
+    assert p._iso == (kernel == "rbf" and not ard)
+    gm, _ = gp.predict_gpytorch(Xs)
+    near = np.vstack([Xs, X[[3, 41]] + 1e-9])          # two inputs all but on training ones
+    for i, x in enumerate(near):
+        mean, nearest = p.mean_one_nearest(x)
+        if i < len(Xs):
+            assert np.abs(mean * gp.y_scale + gp.y_mean - gm[i]).max() < 1e-9
+        ls = p.lengthscale[p.groups[0][1]]
+        assert nearest == int(np.argmin((((X - x) / ls) ** 2).sum(1)))
+    assert p.mean_one_nearest(near[-2])[1] == 3 and p.mean_one_nearest(near[-1])[1] == 41

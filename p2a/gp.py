@@ -284,7 +284,6 @@ class CachedPredictor:
         n, m = len(Xs), self.Y.shape[1]
         mean, var = np.empty((n, m)), np.empty((n, m))
         d2 = _sq_dist(Xs, self.X) if self._iso else None     # one for all groups when it can
-
         for gi, (g, j, L, alpha) in enumerate(self.groups):
             if d2 is None:
                 ks = self._kernel(Xs, self.X, j)
@@ -332,8 +331,7 @@ class CachedPredictor:
         all its inputs at once by :meth:`predict` (one triangular solve instead of a
         memory-bound N×N product per step)."""
         if self._iso:   # the rollout's hot loop: a handful of array operations
-            base = self._X_sq - 2.0 * (self.X @ x)
-            base += float(x @ x)
+            base = self._expanded_sq_dist(x)
             nearest = int(base.argmin())       # the nearest under every group's lengthscale
             np.maximum(base, 0.0, out=base)
             e = np.exp(base[None, :] * self._half_inv_ls2)                        # (G, N)
@@ -345,14 +343,19 @@ class CachedPredictor:
         mean, nearest, _ = self._mean_one(x)
         return mean, nearest
 
+    def _expanded_sq_dist(self, x) -> np.ndarray:
+        """|x − X_n|² (N,) as |X_n|² − 2 X_n·x + |x|² (isotropic RBF only; may dip below 0
+        by rounding)."""
+        base = self._X_sq - 2.0 * (self.X @ x)
+        base += float(x @ x)
+        return base
+
     def _mean_one(self, x):
         if self.kind[0] == "module":
             mean, _ = self.predict(np.asarray(x)[None, :])
             return mean[0], int(np.argmax(self._kernel(np.asarray(x)[None, :], self.X, 0))), None
         if self._iso:
-            base = self._X_sq - 2.0 * (self.X @ x)
-            base += float(x @ x)
-            d2 = np.maximum(base, 0.0)[None, :] * self._inv_ls2                  # (G, N)
+            d2 = np.maximum(self._expanded_sq_dist(x), 0.0)[None, :] * self._inv_ls2  # (G, N)
         else:
             diff = self._Xs - x[None, None, :] / self._ls
             d2 = np.einsum("gnd,gnd->gn", diff, diff)

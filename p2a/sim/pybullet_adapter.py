@@ -202,7 +202,7 @@ class PyBullet:
         ``local_position``: offset from the link's URDF origin, in the axes of its inertial
         frame (what PyBullet 3.2 actually does; its docs say "around its centre of mass").
         """
-        z = _ZEROS[:len(q)] if len(q) <= len(_ZEROS) else [0.0] * len(q)
+        z = [0.0] * len(q)
         lin, ang = pb.calculateJacobian(body, link, list(local_position), list(q),
                                         z if dq is None else list(dq), z,
                                         physicsClientId=self._id)
@@ -258,9 +258,6 @@ class PyBullet:
         V = np.asarray(view).reshape(4, 4).T
         P = np.asarray(proj).reshape(4, 4).T
         return rgb.copy(), V, P
-
-
-_ZEROS = (0.0,) * 16   # zero velocities / accelerations for the model calls (a tuple: shared)
 
 
 def _matrix_from_quat(q) -> np.ndarray:

@@ -72,7 +72,8 @@ class TaskSpaceImpedance:
         D: task damping diagonal (6,) [N·s/m ×3, N·m·s/rad ×3]. Rotational damping much above
             ~2 is numerically unstable at 1 kHz on this Panda (wrist inertia ≈ 0.01 kg·m²).
         K_null, D_null: null-space posture stiffness / damping (scalars or (7,)).
-        q0: null-space rest posture (7,).
+        q0: null-space rest posture (7,). These three are fixed at construction (the law
+            holds them as one matrix); :meth:`set_gains` changes K and D.
         torque_limits: |τ_i| bounds (7,); commands are saturated and the event counted.
         script: run the per-step law through TorchScript (same numbers, less overhead).
         backend: ``"torch"`` (default) or ``"numpy"`` — the identical regrouped law in float64

@@ -242,7 +242,6 @@ class CachedPredictor:
         js = [g[1] for g in self.groups]
         n = len(self.X)
         self._ls = self.lengthscale[js][:, None, :]                              # (G, 1, D)
-        self._Xs = self.X[None, :, :] / self._ls                                  # (G, N, D)
         self._Linv = np.stack([scipy.linalg.solve_triangular(L, np.eye(n), lower=True)
                                for _, _, L, _ in self.groups])                     # (G, N, N)
         self._alpha = [a for _, _, _, a in self.groups]
@@ -251,7 +250,8 @@ class CachedPredictor:
         ls = self._ls[:, 0, :]
         self._iso = (self.kind[0] == "rbf" and bool(np.all(ls == ls[:, :1]))
                      and bool(np.all(ls > 0)))
-        if not self._iso:
+        if not self._iso:   # the explicit differences' scaled inputs, (G, N, D)
+            self._Xs = self.X[None, :, :] / self._ls
             return
         self._inv_ls2 = (1.0 / ls[:, 0] ** 2)[:, None]                            # (G, 1)
         self._half_inv_ls2 = -0.5 * self._inv_ls2

@@ -129,12 +129,6 @@ class TaskSpaceImpedance:
     def reset_stats(self) -> None:
         self.max_ratio, self.saturated_steps = 0.0, 0
 
-    def _pack(self, m: RobotModel, p_d, R_d, v_d, a_d) -> tuple:
-        """Write one step's inputs into the shared buffers (NumPy views of torch tensors, so
-        no conversion and no per-step tensor is made) and return the law's arguments."""
-        self._io.fill(m, p_d, R_d, v_d, a_d)
-        return self._io.args + (self._A0, self.K, self.D, _W)
-
     def _params_np(self) -> tuple:
         if self._np is None:
             self._np = (self._A0.numpy(), self.K.numpy(), self.D.numpy(), _W.numpy())
@@ -174,12 +168,14 @@ class TaskSpaceImpedance:
 
         The same law as :meth:`terms`, regrouped into few tensor ops (see :func:`_law`).
         """
-        args = self._pack(m, p_d, R_d, v_d, a_d)
+        # the step's inputs into the shared buffers (NumPy views of torch tensors: no
+        # conversion, no per-step tensor)
+        self._io.fill(m, p_d, R_d, v_d, a_d)
         if self.backend == "numpy":
             tau = _law_numpy(self._io, self._params_np())
         else:
             with torch.inference_mode():   # no autograd bookkeeping: ~30% less overhead
-                tau = self._law(*args).numpy()
+                tau = self._law(*self._io.args, self._A0, self.K, self.D, _W).numpy()
         ratio = np.abs(tau) / self.torque_limits
         j = int(ratio.argmax())
         r = float(ratio[j])

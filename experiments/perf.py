@@ -111,9 +111,7 @@ class _Swap:
 
 
 def skill_array_bytes(model: GeoGP) -> int:
-    p = model.gp.predictor
-    arrays = [model.demo, p.X, p.Y, p._Xs, p._Linv] + [a for a in p._alpha] + \
-        [L for _, _, L, _ in p.groups]
+    arrays = [model.demo] + model.gp.predictor.arrays()
     tensors = [t for t in model.gp.model.train_inputs] + [model.gp.model.train_targets]
     return int(sum(a.nbytes for a in arrays) + sum(t.numel() * t.element_size() for t in tensors))
 

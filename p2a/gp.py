@@ -261,6 +261,15 @@ class CachedPredictor:
         self._w = (np.stack([self._sf2[i] * a[:, 0] for i, a in enumerate(self._alpha)])
                    if single else self._sf2[0] * self._alpha[0])
 
+    def arrays(self) -> list[np.ndarray]:
+        """Every array this predictor holds (its memory: ``sum(a.nbytes for a in ...)``)."""
+        out = [self.X, self.Y] + [a for g in self.groups for a in (g[2], g[3])]
+        for name in ("_Xs", "_Linv", "_X_sq", "_w"):
+            a = getattr(self, name, None)
+            if isinstance(a, np.ndarray):
+                out.append(a)
+        return out
+
     def _from_d2(self, d2: np.ndarray) -> np.ndarray:
         kind, nu = self.kind
         if kind == "rbf":

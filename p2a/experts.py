@@ -122,16 +122,31 @@ class ExpertStepper:
         self.used: list[int] = []
 
     def mean_one_nearest(self, x) -> tuple[np.ndarray, int]:
+        mean, j = self._expert(x).mean_one_nearest(x)
+        return mean, self._advance(j)
+
+    def mean_doubt_nearest(self, x, floor: float = 0.0) -> tuple[np.ndarray, np.ndarray, int]:
+        """:meth:`mean_one_nearest` plus the stepping expert's doubt (see
+        :meth:`p2a.gp.CachedPredictor.mean_doubt_nearest`)."""
+        mean, doubt, j = self._expert(x).mean_doubt_nearest(x, floor)
+        return mean, doubt, self._advance(j)
+
+    def _expert(self, x):
         ex = self.experts
         if self.current is None:
             self.current = int(ex.expert_of(ex.nearest(x)[0]))
-        mean, j = ex.experts[self.current].mean_one_nearest(x)
+        return ex.experts[self.current]
+
+    def _advance(self, j: int) -> int:
+        """Record the step by the current expert, whose nearest window was its ``j``-th;
+        returns that window's index in the whole demo and hands over when it is time."""
+        ex = self.experts
         index = ex.ranges[self.current][0] + j
         self.used.append(self.current)
         deeper = int(ex.expert_of(index))
         if abs(deeper - self.current) == 1:  # into the overlap, past its middle: hand over
             self.current = deeper
-        return mean, index
+        return index
 
     def variance(self, inputs) -> np.ndarray:
         inputs = np.atleast_2d(np.asarray(inputs, dtype=np.float64))

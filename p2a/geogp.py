@@ -32,7 +32,7 @@ from p2a.features import FEATURE_KINDS, FeatureFrame, FeatureLayout, dataset
 from p2a.geometry import Similarity, arc_length, direction_features, make_alignment, start_frame
 from p2a.gp import GPModelSet, TrainSettings, parse_local_experts
 from p2a.prediction import Prediction
-from p2a.rollout import EndTest, FeatureStep, PositionDecoder, approach_end, position_variance
+from p2a.rollout import EndTest, FeatureStep, PositionDecoder, ReplayGuard, approach_end, position_variance
 from p2a.uncertainty import TubeInputs, load_calibration
 from p2a.validation import as_trajectory, positive, positive_int, require_moving
 
@@ -67,6 +67,10 @@ PRESETS: dict[str, dict] = {
         "stop_phase": 0.9,                # arm the end test once the rollout's nearest demo
                                           # window is this far through the demo (None: never)
         "max_steps_factor": 1.5,          # max_steps guard = factor × demo length
+        # where the GP's doubt (latent / prior variance) passes track_below, the rollout's
+        # phase runs on by itself; above ignore_below the step blends into the demo's own,
+        # all of it at full_at (p2a.rollout.ReplayGuard; None / False: the GP's step always)
+        "extrapolation_guard": {"ignore_below": 0.002, "track_below": 0.02, "full_at": 0.03},
         "min_prompt": None,               # fewest prompt samples accepted (None: window)
         "calibration": "default",         # tube calibration (p2a.uncertainty): name or dict
         # smooth a prompt whose sample noise exceeds threshold × its step (None: never)
@@ -79,7 +83,7 @@ PRESETS["paper"] = {
     **PRESETS["default"],
     "ard": True, "train": False, "standardise_targets": False, "alignment": "paper",
     "renormalise": False, "retime": False, "stop_at_closest": False, "land_on_end": False,
-    "stop_recover": None, "stop_phase": None,
+    "stop_recover": None, "stop_phase": None, "extrapolation_guard": None,
     "calibration": "paper", "denoise": None, "local_experts": None,
 }
 
@@ -131,6 +135,7 @@ class GeoGPConfig:
     stop_recover: float | None = _default("stop_recover")
     stop_phase: float | None = _default("stop_phase")
     max_steps_factor: float = _default("max_steps_factor")
+    extrapolation_guard: Any = _default("extrapolation_guard")
     min_prompt: int | None = _default("min_prompt")
     calibration: Any = _default("calibration")
     denoise: Any = _default("denoise")
@@ -157,6 +162,32 @@ class GeoGPConfig:
                              f"got {self.stop_recover!r}")
         if self.min_prompt is not None:
             self.min_prompt = positive_int(self.min_prompt, "min_prompt", minimum=2)
+        self.extrapolation_guard = _guard_settings(self.extrapolation_guard)
+
+
+def _guard_settings(spec) -> dict | None:
+    """``extrapolation_guard``: None or False (off; a keyword None means "not set", so
+    ``GeoGP(extrapolation_guard=False)`` turns it off), or ``{"ignore_below", "track_below",
+    "full_at"}``, doubt fractions in (0, 1] with ignore_below < full_at (``ValueError``
+    otherwise)."""
+    spec = plain(spec)
+    if spec is None or spec is False:
+        return None
+    keys = ("ignore_below", "track_below", "full_at")
+    if not isinstance(spec, dict) or set(spec) != set(keys):
+        raise ValueError("extrapolation_guard must be None, False or {ignore_below, "
+                         f"track_below, full_at}}, got {spec!r}")
+    out = {}
+    for key in keys:
+        value = positive(spec[key], f"extrapolation_guard.{key}")
+        if value > 1:
+            raise ValueError(f"extrapolation_guard.{key} is a fraction of the prior variance, "
+                             f"must be <= 1, got {value!r}")
+        out[key] = float(value)
+    if out["ignore_below"] >= out["full_at"]:
+        raise ValueError("extrapolation_guard.ignore_below must be below full_at, got "
+                         f"{out['ignore_below']!r} >= {out['full_at']!r}")
+    return out
 
 
 _HYDRA_KEYS = ("_target_", "_recursive_", "_convert_", "_partial_")
@@ -399,7 +430,9 @@ class GeoGP:
         out = np.empty((max_steps, layout.dim))
         xi = np.empty((max_steps, layout.n_xi))
         stepper = gp.predictor.stepper()
-        step = FeatureStep(stepper, layout, gp.y_scale, gp.y_mean, c.renormalise)
+        guard = None if c.extrapolation_guard is None else ReplayGuard(
+            self.frame, self.demo, w, **c.extrapolation_guard)
+        step = FeatureStep(stepper, layout, gp.y_scale, gp.y_mean, c.renormalise, guard)
         prev = hist[-1].copy()
         reason, h = "max_steps", 0
         inputs = np.empty((max_steps, layout.inputs(w)))

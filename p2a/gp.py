@@ -246,6 +246,7 @@ class CachedPredictor:
                                for _, _, L, _ in self.groups])                     # (G, N, N)
         self._alpha = [a for _, _, _, a in self.groups]
         self._sf2 = self.outputscale[js]
+        self._share = self._sf2 / (self._sf2 + self.noise[js])  # σf² / (σf² + σn²), (G,)
         self._cols = [g for g, _, _, _ in self.groups]
         ls = self._ls[:, 0, :]
         self._iso = (self.kind[0] == "rbf" and bool(np.all(ls == ls[:, :1]))
@@ -340,17 +341,52 @@ class CachedPredictor:
         all its inputs at once by :meth:`predict` (one triangular solve instead of a
         memory-bound N×N product per step)."""
         if self._iso:   # the rollout's hot loop: a handful of array operations
-            base = self._expanded_sq_dist(x)
-            nearest = int(base.argmin())       # the nearest under every group's lengthscale
-            np.maximum(base, 0.0, out=base)
-            e = np.exp(base[None, :] * self._half_inv_ls2)                        # (G, N)
-            if self._order is None:                                              # tied
-                return e[0] @ self._w, nearest
-            mean = np.empty(len(self._order))
-            mean[self._order] = np.einsum("gn,gn->g", e, self._w)
-            return mean, nearest
+            e, nearest = self._iso_weights(x)
+            return self._iso_mean(e), nearest
         mean, nearest, _ = self._mean_one(x)
         return mean, nearest
+
+    def mean_doubt_nearest(self, x, floor: float = 0.0) -> tuple[np.ndarray, np.ndarray, int]:
+        """:meth:`mean_one_nearest` plus each output's *doubt* (m,): its latent variance as
+        a fraction of its prior variance, about 0 on the training inputs and 1 where the GP
+        knows nothing (far from them, where the mean falls back to the prior's).
+
+        Doubts certainly below ``floor`` are returned as 0 without the N × N solve (the
+        isotropic path): conditioning on the nearest training input alone leaves the larger
+        variance, so doubt ≤ 1 − σf² e² / (σf² + σn²), e = k(x, x_nearest) / σf²."""
+        if self._iso:
+            e, nearest = self._iso_weights(x)
+            if floor > 0.0:
+                en = e[:, nearest]
+                if 1.0 - (self._share * en * en).min() < floor:
+                    return self._iso_mean(e), np.zeros(self.Y.shape[1]), nearest
+            v = np.matmul(self._Linv, e[:, :, None])[:, :, 0]
+            doubt_g = 1.0 - self._sf2 * np.einsum("gi,gi->g", v, v)    # k = σf² e
+            doubt = np.empty(self.Y.shape[1])
+            for gi, cols in enumerate(self._cols):
+                doubt[cols] = doubt_g[gi]
+            return self._iso_mean(e), np.clip(doubt, 0.0, 1.0), nearest
+        mean, var, nearest = self.predict_one_nearest(x)
+        if self.kind[0] == "module":
+            x2 = np.asarray(x, dtype=np.float64)[None, :]
+            prior = np.array([self._kernel(x2, x2, j)[0, 0] for j in range(self.Y.shape[1])])
+        else:
+            prior = self.outputscale
+        return mean, np.clip(var / prior, 0.0, 1.0), nearest
+
+    def _iso_weights(self, x) -> tuple[np.ndarray, int]:
+        """exp(−|x − X_n|² / 2ℓ_g²) (G, N) and the nearest training input (isotropic RBF)."""
+        base = self._expanded_sq_dist(x)
+        nearest = int(base.argmin())       # the nearest under every group's lengthscale
+        np.maximum(base, 0.0, out=base)
+        return np.exp(base[None, :] * self._half_inv_ls2), nearest
+
+    def _iso_mean(self, e: np.ndarray) -> np.ndarray:
+        if self._order is None:                                              # tied
+            return e[0] @ self._w
+        mean = np.empty(len(self._order))
+        mean[self._order] = np.einsum("gn,gn->g", e, self._w)
+        return mean
 
     def _expanded_sq_dist(self, x) -> np.ndarray:
         """|x − X_n|² (N,) as |X_n|² − 2 X_n·x + |x|² (isotropic RBF only; may dip below 0

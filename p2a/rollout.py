@@ -1,7 +1,8 @@
 """The GeoGP rollout in parts: the step, the decoding, the variance and the stopping rule.
 
 :class:`FeatureStep` turns one window of ζ into the next feature ξ̃ (the GP's mean increment,
-then back onto the sphere); :class:`PositionDecoder` maps a feature to a position in the
+then back onto the sphere; :class:`ReplayGuard` hands it to the demo's own step where the GP
+extrapolates); :class:`PositionDecoder` maps a feature to a position in the
 prompt's frame; :func:`position_variance` linearises the decoding to give each predicted
 sample's positional variance; :class:`EndTest` is the stopping rule, and
 :func:`approach_end` lands a stopped prediction on the end point. ``GeoGP._rollout`` only
@@ -24,7 +25,10 @@ class FeatureStep:
 
     ``stepper`` is the GP's rollout view (``mean_one_nearest(x) -> (mean, nearest)``, the
     mean in the GP's standardised units); ``y_scale``, ``y_mean`` (n_xi,) undo the
-    standardisation. With ``renormalise`` the new direction is put back on the sphere.
+    standardisation. With ``renormalise`` the new direction is put back on the sphere. With a
+    ``guard`` (:class:`ReplayGuard`; the stepper then answers ``mean_doubt_nearest(x) ->
+    (mean, doubt, nearest)``) the step blends into the demo's own where the GP doubts, and
+    the index returned is the guard's phase.
 
     >>> class Zero:
     ...     def mean_one_nearest(self, x): return np.zeros(3), 0
@@ -33,17 +37,93 @@ class FeatureStep:
     (array([0.6, 1. , 0.5]), 0)
     """
 
-    def __init__(self, stepper, layout: FeatureLayout, y_scale, y_mean, renormalise: bool):
-        self.mean_one = stepper.mean_one_nearest
+    def __init__(self, stepper, layout: FeatureLayout, y_scale, y_mean, renormalise: bool,
+                 guard: ReplayGuard | None = None):
         self.layout, self.renormalise = layout, renormalise
         self.y_scale, self.y_mean = y_scale, y_mean
+        self.guard = guard
+        self.mean_one = stepper.mean_one_nearest
+        if guard is not None:
+            self.mean_doubt = stepper.mean_doubt_nearest
 
     def __call__(self, window: np.ndarray, prev: np.ndarray) -> tuple[np.ndarray, int]:
-        mean, nearest = self.mean_one(window)
+        if self.guard is None:
+            mean, nearest = self.mean_one(window)
+        else:
+            mean, doubt, nearest = self.mean_doubt(window, self.guard.ignore_below)
         nxt = prev + mean * self.y_scale + self.y_mean
         if self.renormalise:
             nxt = self.layout.renormalised(nxt)
-        return nxt, nearest
+        if self.guard is None:
+            return nxt, nearest
+        blended, phase = self.guard(prev, nxt, float(doubt.max()), nearest)
+        if self.renormalise and blended is not nxt:
+            blended = self.layout.renormalised(blended)
+        return blended, phase
+
+
+class ReplayGuard:
+    """Where the GP extrapolates, its step is handed over to the demonstration's own step.
+
+    Far from every training window the GP's mean falls back to its prior (the mean
+    increment), and a rollout that has left the demo's windows — another person's prompt
+    meeting a cusp or a sharp corner slightly off the demo's path — drifts away and runs to
+    the step guard. The GP says when: its *doubt* δ, the latent variance as a fraction of the
+    prior variance (largest over the outputs; :meth:`p2a.gp.CachedPredictor.mean_doubt_nearest`).
+    With weight a = (δ − δ₀) / (``full_at`` − δ₀), clipped to [0, 1], δ₀ = ``ignore_below``,
+    the next feature is (1 − a) ξ̃_GP + a ξ̃_replay, where ξ̃_replay is the previous sample
+    moved by the demo's step at the rollout's phase (in the demo frame; ``frame`` encodes
+    and decodes). The phase is the nearest training window while δ < ``track_below``, and
+    advances one window per step after that, so the replay goes on through the
+    demonstration instead of repeating one step. On the demo's own windows δ < δ₀ and the
+    step is the GP's alone (and the stepper need not solve for δ there).
+
+    ``demo`` (T, d) in the frame's coordinates; ``window`` w: training window i ends at demo
+    sample i + w − 1, so its next step is demo[i + w] − demo[i + w − 1].
+
+    >>> from p2a.geometry import rotation
+    >>> demo = np.c_[np.linspace(0.0, 1.0, 12), np.zeros(12)]
+    >>> frame = FeatureFrame(demo[0], rotation(0.0), 1.0)
+    >>> guard = ReplayGuard(frame, demo, window=2, full_at=0.1, track_below=0.05, ignore_below=0.01)
+    >>> nxt, phase = guard(frame.encode(demo[3:4])[0], np.array([9.0, 9.0, 9.0]), 1.0, 2)
+    >>> np.allclose(frame.decode(nxt[None]), demo[4]), phase     # all doubt: the demo's step
+    (True, 2)
+    """
+
+    def __init__(self, frame: FeatureFrame, demo: np.ndarray, window: int, full_at: float,
+                 track_below: float, ignore_below: float):
+        if not 0.0 <= ignore_below < full_at:
+            raise ValueError(f"ignore_below ({ignore_below!r}) must be >= 0 and below "
+                             f"full_at ({full_at!r})")
+        self.frame, self.window = frame, window
+        self.steps = np.diff(np.asarray(demo, dtype=float), axis=0) @ frame.axes  # frame axes
+        self.full_at, self.track_below, self.ignore_below = full_at, track_below, ignore_below
+        self.phase: int | None = None
+
+    def __call__(self, prev: np.ndarray, gp_next: np.ndarray, doubt: float,
+                 nearest: int) -> tuple[np.ndarray, int]:
+        """The next feature (n_xi,) from the previous one, the GP's proposal, its doubt and
+        its nearest training window; and the rollout's phase (a training window index)."""
+        if self.phase is None or doubt < self.track_below:
+            self.phase = nearest
+        else:
+            self.phase = min(self.phase + 1, len(self.steps) - self.window)
+        a = min((doubt - self.ignore_below) / (self.full_at - self.ignore_below), 1.0)
+        if a <= 0.0:
+            return gp_next, self.phase
+        return (1.0 - a) * gp_next + a * self._replayed(prev), self.phase
+
+    def _replayed(self, prev: np.ndarray) -> np.ndarray:
+        """``prev`` moved by the demo's step at the phase: FeatureFrame.encode(decode(prev) +
+        step) for one sample, in the frame's axes (a few scalar operations)."""
+        r_max = self.frame.r_max
+        u = 2.0 * prev[1:] - 1.0
+        q = (prev[0] * r_max / (math.hypot(*u) or 1.0)) * u + self.steps[self.phase + self.window - 1]
+        r = math.hypot(*q)
+        out = np.empty(len(prev))
+        out[0] = r / r_max
+        out[1:] = (q / r + 1.0) / 2.0 if r > 0 else prev[1:]   # at the origin: keep the direction
+        return out
 
 
 class PositionDecoder:

@@ -52,6 +52,11 @@ def test_a_rollout_moves_through_neighbouring_experts_only():
     for x in X[100:1100:3]:                        # walk along the data, as a rollout does
         _, index = st.mean_one_nearest(x)
     assert np.all(np.abs(np.diff(st.used)) <= 1)
+    again = local.stepper()                        # with the doubt: the same walk
+    for j, x in enumerate(X[100:1100:3]):
+        mean, doubt, index = again.mean_doubt_nearest(x)
+        assert again.used[-1] == st.used[j] and doubt.max() < 0.05
+    assert again.used == st.used
     assert st.used[0] == 0 and st.used[-1] == len(local.experts) - 1
     inputs = X[100:1100:3]
     assert np.allclose(st.variance(inputs), local.predict_with(inputs, st.used)[1])

@@ -321,3 +321,59 @@ def test_segments_preset_continues_a_mid_skill_prompt(demos):
     assert seg.info["matched_start"] == pytest.approx(60, abs=2)
     assert shape_error(T.apply(demo[139:]), np.vstack([T.apply(demo[139:140]), seg.positions])) < 0.02
     assert GeoGP().fit(demo).predict(prompt).info["matched_start"] == 0
+
+
+def test_replay_guard_hands_the_step_to_the_demo_where_the_gp_doubts():
+    """ReplayGuard on its own: no doubt keeps the GP's proposal and tracks its nearest window;
+    full doubt is the demo's own step from the previous sample, the phase running on by one
+    window per step; in between, the convex blend."""
+    from p2a.features import FeatureFrame
+    from p2a.geometry import rotation
+    from p2a.rollout import ReplayGuard
+
+    t = np.linspace(0.0, 1.0, 30)
+    demo = np.c_[t, 0.3 * t ** 2]
+    frame = FeatureFrame(demo[0], rotation(0.0), 1.0)
+    guard = ReplayGuard(frame, demo, window=3, full_at=0.1, track_below=0.05, ignore_below=0.01)
+    prev = frame.encode(demo[6:7])[0]
+    proposal = prev + 0.01
+    nxt, phase = guard(prev, proposal, 0.0, 4)
+    assert np.array_equal(nxt, proposal) and phase == 4
+    nxt, phase = guard(prev, proposal, 0.5, 17)        # doubt: the phase runs on from 4
+    assert phase == 5 and np.allclose(frame.decode(nxt[None])[0], demo[6] + demo[8] - demo[7])
+    assert guard(prev, proposal, 0.01, 5) == (proposal, 5)    # below ignore_below: the GP's
+    half, _ = ReplayGuard(frame, demo, 3, 0.1, 0.05, 0.0)(prev, proposal, 0.05, 4)
+    replay = frame.encode((demo[6] + demo[7] - demo[6])[None])[0]
+    assert np.allclose(half, 0.5 * proposal + 0.5 * replay)
+    end = ReplayGuard(frame, demo, 3, 0.1, 0.05, 0.0)
+    for _ in range(40):                                # never past the last window
+        _, phase = end(prev, proposal, 1.0, 25)
+    assert phase == len(demo) - 1 - 3
+
+
+def test_the_guard_keeps_a_rollout_that_leaves_the_demos_windows_on_the_shape():
+    """A warped repeat of the limaçon (largest offset 2 % of its diagonal) cut at 30 %: the
+    GP's rollout leaves the demo's windows at the inner loop and, without the guard, drifts
+    on its prior mean to the step guard; with it, the demo's steps carry it through and it
+    stops at the end. An exact prefix stays on the demo's windows and is as exact either
+    way."""
+    from p2a.bench.repeats import repeat_cases
+    from p2a.corpus import get_shape
+
+    demo = get_shape("limacon").points
+    case = repeat_cases([("limacon", demo)], [0.3], [0.0], warps=[0.02])[0]
+    guarded, free = GeoGP().fit(demo), GeoGP(extrapolation_guard=False).fit(demo)
+    on, off = guarded.predict(case.prompt), free.predict(case.prompt)
+    assert on.stop_reason == "converged" and shape_error(case.truth, on.positions) < 0.03
+    assert off.stop_reason == "max_steps" and shape_error(case.truth, off.positions) > 0.1
+    T = Similarity(1.7, 2.0, np.array([0.4, -0.3]))
+    truth = T.apply(demo[90:])
+    for exact in (m.predict(T.apply(demo[:90])) for m in (guarded, free)):
+        assert exact.steps == len(truth) and shape_error(truth, exact.positions) < 2e-3
+    assert guarded.config.extrapolation_guard == PRESETS["default"]["extrapolation_guard"]
+    assert GeoGP("paper").config.extrapolation_guard is None
+    ok = {"ignore_below": 0.002, "track_below": 0.02, "full_at": 0.03}
+    for bad in ({**ok, "full_at": 0.0}, {**ok, "full_at": 2.0}, {**ok, "ignore_below": 0.05},
+                {"full_at": 0.03}, "on"):
+        with pytest.raises(ValueError, match="extrapolation_guard"):
+            GeoGP(extrapolation_guard=bad)

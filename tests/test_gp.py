@@ -140,3 +140,24 @@ def test_rollout_step_equals_gpytorch_and_finds_the_nearest_input(data, kernel, 
         ls = p.lengthscale[p.groups[0][1]]
         assert nearest == int(np.argmin((((X - x) / ls) ** 2).sum(1)))
     assert p.mean_one_nearest(near[-2])[1] == 3 and p.mean_one_nearest(near[-1])[1] == 41
+
+
+@pytest.mark.parametrize("kernel, ard, train", [
+    ("rbf", False, False), ("rbf", False, {"iterations": 10}), ("rbf", True, {"iterations": 10}),
+    ("matern12", False, False),
+])
+def test_doubt_is_the_latent_variance_over_the_prior_variance(data, kernel, ard, train):
+    """mean_doubt_nearest: the same mean and nearest input as the rollout step, and per output
+    the latent variance ÷ σf² — about 0 on a training input, 1 far from all of them."""
+    X, Y, Xs = data
+    gp = GPModelSet(kernel=kernel, ard=ard, train=train, standardise=True).fit(X, Y)
+    p = gp.predictor
+    _, var = p.predict(Xs)
+    for i, x in enumerate(Xs):
+        mean, doubt, nearest = p.mean_doubt_nearest(x)
+        m1, n1 = p.mean_one_nearest(x)
+        assert np.allclose(mean, m1, atol=1e-12) and nearest == n1
+        assert np.allclose(doubt, var[i] / p.outputscale, atol=1e-9)
+    assert p.mean_doubt_nearest(X[5])[1].max() < 0.1      # at most about σn² ÷ σf²
+    far = p.mean_doubt_nearest(X[5] + 1e3)
+    assert np.allclose(far[1], 1.0) and np.allclose(far[0], 0.0, atol=1e-12)

@@ -73,6 +73,13 @@ class NaiveStep:
         mean, _ = self.predict_one(x)
         return mean, self.fast.mean_one_nearest(x)[1]   # the stopping rule's phase: cheap
 
+    def mean_doubt_nearest(self, x, floor=0.0):
+        """The extrapolation guard's view: the doubt from the same posterior call (the naive
+        path computes it at every step; ``floor`` is the fast path's shortcut)."""
+        mean, var = self.predict_one(x)
+        doubt = np.clip(var / self.fast.outputscale, 0.0, 1.0)
+        return mean, doubt, self.fast.mean_one_nearest(x)[1]
+
 
 def love_step(gp, x):
     """GPyTorch's own fast path: one posterior call with ``fast_pred_var`` (LOVE variances)."""
@@ -99,6 +106,7 @@ class _Swap:
     def __init__(self, fast, naive):
         self._fast, self.predict_one = fast, naive.predict_one
         self.mean_one_nearest = naive.mean_one_nearest
+        self.mean_doubt_nearest = naive.mean_doubt_nearest
 
     def stepper(self):
         return self

@@ -225,6 +225,20 @@ def config_from(spec=None, **overrides) -> GeoGPConfig:
     return GeoGPConfig(**spec)
 
 
+def config_of_state(stored: dict) -> GeoGPConfig:
+    """The :class:`GeoGPConfig` a checkpoint stored, every field as it was saved — a None
+    stays None (:func:`config_from` reads None as "not set" and would put the default
+    back, so a ``paper`` skill would come back with the default's stopping rules). Fields
+    that a checkpoint from an older version lacks take today's defaults."""
+    if not isinstance(stored, dict):
+        raise ValueError(f"checkpoint config must be a mapping, got {type(stored).__name__}")
+    known = {f.name for f in fields(GeoGPConfig)}
+    unknown = sorted(set(stored) - known)
+    if unknown:
+        raise ValueError(f"checkpoint config holds unknown GeoGP settings {unknown}")
+    return GeoGPConfig(**copy.deepcopy(dict(stored)))
+
+
 class GeoGP:
     """Geometry-invariant one-shot GP skill model.
 
@@ -473,7 +487,7 @@ class GeoGP:
     @classmethod
     def from_state(cls, state: dict) -> GeoGP:
         try:
-            model = cls(state["config"])
+            model = cls(config_of_state(state["config"]))
             return model.fit(checkpoint.to_numpy(state["demo"]), _gp_state=dict(state["gp"]))
         except (KeyError, TypeError, AttributeError) as exc:
             raise ValueError(f"checkpoint holds no valid GeoGP state: {exc!r}") from None

@@ -22,7 +22,7 @@ import numpy as np
 
 from p2a import checkpoint
 from p2a.config import plain
-from p2a.geogp import GeoGP, config_from
+from p2a.geogp import GeoGP, config_from, config_of_state
 from p2a.open_set import load_open_set
 from p2a.prediction import Prediction
 from p2a.skill_index import SignatureIndex
@@ -199,7 +199,9 @@ class SkillLibrary:
     @classmethod
     def from_state(cls, state: dict) -> SkillLibrary:
         try:
-            lib = cls(**state["config"])
+            stored = dict(state["config"])
+            stored["model"] = config_of_state(stored["model"])   # a None stays None
+            lib = cls(**stored)
             names, skills = state["names"], state["skills"]
             if len(names) != len(skills):
                 raise ValueError("names and skills differ in length")

@@ -35,6 +35,28 @@ def test_library_round_trip(demos, tmp_path):
     assert np.array_equal(back.complete(prompt)[1].positions, lib.complete(prompt)[1].positions)
 
 
+def test_settings_saved_as_none_come_back_as_none(demos, tmp_path):
+    """A paper-preset skill (no stop recovery, no phase test, no guard, no denoising) and a
+    library of them load with those settings off, not with the default's, and predict the
+    same; a stored setting this version does not know is a clear error."""
+    model = GeoGP("paper").fit(demos["alpha"])
+    model.save(tmp_path / "paper.pt")
+    back = GeoGP.load(tmp_path / "paper.pt")
+    assert back.config == model.config
+    assert back.config.stop_recover is None and back.config.extrapolation_guard is None
+    prompt = Similarity(1.4, -0.6, np.array([0.2, 0.1])).apply(demos["alpha"][:70])
+    assert np.array_equal(back.predict(prompt).positions, model.predict(prompt).positions)
+    lib = SkillLibrary(model="paper")
+    lib.add("alpha", demos["alpha"])
+    lib.save(tmp_path / "lib.pt")
+    again = SkillLibrary.load(tmp_path / "lib.pt")
+    assert again.model_config == lib.model_config and again["alpha"].config == model.config
+    state = model.state()
+    state["config"]["no_such_setting"] = 1
+    with pytest.raises(ValueError, match="no_such_setting"):
+        GeoGP.from_state(state)
+
+
 def test_bad_files_raise_value_error(trained, tmp_path):
     empty = tmp_path / "empty.pt"
     empty.write_bytes(b"")

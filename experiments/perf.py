@@ -73,12 +73,12 @@ class NaiveStep:
         mean, _ = self.predict_one(x)
         return mean, self.fast.mean_one_nearest(x)[1]   # the stopping rule's phase: cheap
 
-    def mean_doubt_nearest(self, x, floor=0.0):
-        """The extrapolation guard's view: the doubt from the same posterior call (the naive
-        path computes it at every step; ``floor`` is the fast path's shortcut)."""
-        mean, var = self.predict_one(x)
-        doubt = np.clip(var / self.fast.outputscale, 0.0, 1.0)
-        return mean, doubt, self.fast.mean_one_nearest(x)[1]
+    def mean_doubt_nearest(self, x):
+        """The extrapolation guard's view: the mean from the posterior call, the doubt and the
+        phase from the fast path (both cheap)."""
+        mean, _ = self.predict_one(x)
+        _, doubt, nearest = self.fast.mean_doubt_nearest(x)
+        return mean, doubt, nearest
 
 
 def love_step(gp, x):

@@ -125,10 +125,10 @@ class ExpertStepper:
         mean, j = self._expert(x).mean_one_nearest(x)
         return mean, self._advance(j)
 
-    def mean_doubt_nearest(self, x, floor: float = 0.0) -> tuple[np.ndarray, np.ndarray, int]:
+    def mean_doubt_nearest(self, x) -> tuple[np.ndarray, np.ndarray, int]:
         """:meth:`mean_one_nearest` plus the stepping expert's doubt (see
         :meth:`p2a.gp.CachedPredictor.mean_doubt_nearest`)."""
-        mean, doubt, j = self._expert(x).mean_doubt_nearest(x, floor)
+        mean, doubt, j = self._expert(x).mean_doubt_nearest(x)
         return mean, doubt, self._advance(j)
 
     def _expert(self, x):

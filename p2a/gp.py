@@ -248,6 +248,9 @@ class CachedPredictor:
         self._sf2 = self.outputscale[js]
         self._share = self._sf2 / (self._sf2 + self.noise[js])  # σf² / (σf² + σn²), (G,)
         self._cols = [g for g, _, _, _ in self.groups]
+        self._group_of = np.empty(self.Y.shape[1], dtype=int)       # output -> its group
+        for gi, cols in enumerate(self._cols):
+            self._group_of[cols] = gi
         ls = self._ls[:, 0, :]
         self._iso = (self.kind[0] == "rbf" and bool(np.all(ls == ls[:, :1]))
                      and bool(np.all(ls > 0)))
@@ -346,33 +349,29 @@ class CachedPredictor:
         mean, nearest, _ = self._mean_one(x)
         return mean, nearest
 
-    def mean_doubt_nearest(self, x, floor: float = 0.0) -> tuple[np.ndarray, np.ndarray, int]:
-        """:meth:`mean_one_nearest` plus each output's *doubt* (m,): its latent variance as
-        a fraction of its prior variance, about 0 on the training inputs and 1 where the GP
-        knows nothing (far from them, where the mean falls back to the prior's).
-
-        Doubts certainly below ``floor`` are returned as 0 without the N × N solve (the
-        isotropic path): conditioning on the nearest training input alone leaves the larger
-        variance, so doubt ≤ 1 − σf² e² / (σf² + σn²), e = k(x, x_nearest) / σf²."""
+    def mean_doubt_nearest(self, x) -> tuple[np.ndarray, np.ndarray, int]:
+        """:meth:`mean_one_nearest` plus each output's *doubt* (m,): the latent variance ÷
+        the prior variance of the GP conditioned on the training input nearest ``x`` alone,
+        1 − σf² e² / (σf² + σn²) with e = k(x, x_nearest) / σf²: σn² ÷ (σf² + σn²) on a
+        training input (about 0.001 for GeoGP's defaults), 1 far from all of them (where the
+        mean falls back to the prior's). Conditioning on all the data can only lower the
+        variance, so it bounds the full GP's latent variance ÷ σf² from above; it costs
+        O(N), not the O(N²) solve of the full one.
+        A kernel module (``kind`` "module") gets the full GP's ratio."""
         if self._iso:
             e, nearest = self._iso_weights(x)
-            if floor > 0.0:
-                en = e[:, nearest]
-                if 1.0 - (self._share * en * en).min() < floor:
-                    return self._iso_mean(e), np.zeros(self.Y.shape[1]), nearest
-            v = np.matmul(self._Linv, e[:, :, None])[:, :, 0]
-            doubt_g = 1.0 - self._sf2 * np.einsum("gi,gi->g", v, v)    # k = σf² e
-            doubt = np.empty(self.Y.shape[1])
-            for gi, cols in enumerate(self._cols):
-                doubt[cols] = doubt_g[gi]
-            return self._iso_mean(e), np.clip(doubt, 0.0, 1.0), nearest
-        mean, var, nearest = self.predict_one_nearest(x)
+            return self._iso_mean(e), self._one_point_doubt(e[:, nearest]), nearest
         if self.kind[0] == "module":
+            mean, var, nearest = self.predict_one_nearest(x)
             x2 = np.asarray(x, dtype=np.float64)[None, :]
             prior = np.array([self._kernel(x2, x2, j)[0, 0] for j in range(self.Y.shape[1])])
-        else:
-            prior = self.outputscale
-        return mean, np.clip(var / prior, 0.0, 1.0), nearest
+            return mean, np.clip(var / prior, 0.0, 1.0), nearest
+        mean, nearest, k = self._mean_one(x)
+        return mean, self._one_point_doubt(k.max(axis=1) / self._sf2), nearest
+
+    def _one_point_doubt(self, e: np.ndarray) -> np.ndarray:
+        """Per output (m,), from each group's largest normalised kernel value ``e`` (G,)."""
+        return (1.0 - self._share * e * e)[self._group_of]     # in [0, 1]: share < 1, e ≤ 1
 
     def _iso_weights(self, x) -> tuple[np.ndarray, int]:
         """exp(−|x − X_n|² / 2ℓ_g²) (G, N) and the nearest training input (isotropic RBF)."""

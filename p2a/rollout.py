@@ -50,7 +50,7 @@ class FeatureStep:
         if self.guard is None:
             mean, nearest = self.mean_one(window)
         else:
-            mean, doubt, nearest = self.mean_doubt(window, self.guard.ignore_below)
+            mean, doubt, nearest = self.mean_doubt(window)
         nxt = prev + mean * self.y_scale + self.y_mean
         if self.renormalise:
             nxt = self.layout.renormalised(nxt)
@@ -69,14 +69,15 @@ class ReplayGuard:
     increment), and a rollout that has left the demo's windows — another person's prompt
     meeting a cusp or a sharp corner slightly off the demo's path — drifts away and runs to
     the step guard. The GP says when: its *doubt* δ, the latent variance as a fraction of the
-    prior variance (largest over the outputs; :meth:`p2a.gp.CachedPredictor.mean_doubt_nearest`).
+    prior variance given the nearest training window (an upper bound on the full GP's, at no
+    extra cost per step; largest over the outputs; :meth:`p2a.gp.CachedPredictor.mean_doubt_nearest`).
     With weight a = (δ − δ₀) / (``full_at`` − δ₀), clipped to [0, 1], δ₀ = ``ignore_below``,
     the next feature is (1 − a) ξ̃_GP + a ξ̃_replay, where ξ̃_replay is the previous sample
     moved by the demo's step at the rollout's phase (in the demo frame; ``frame`` encodes
     and decodes). The phase is the nearest training window while δ < ``track_below``, and
     advances one window per step after that, so the replay goes on through the
     demonstration instead of repeating one step. On the demo's own windows δ < δ₀ and the
-    step is the GP's alone (and the stepper need not solve for δ there).
+    step is the GP's alone.
 
     ``demo`` (T, d) in the frame's coordinates; ``window`` w: training window i ends at demo
     sample i + w − 1, so its next step is demo[i + w] − demo[i + w − 1].

@@ -146,9 +146,10 @@ def test_rollout_step_equals_gpytorch_and_finds_the_nearest_input(data, kernel, 
     ("rbf", False, False), ("rbf", False, {"iterations": 10}), ("rbf", True, {"iterations": 10}),
     ("matern12", False, False),
 ])
-def test_doubt_is_the_latent_variance_over_the_prior_variance(data, kernel, ard, train):
-    """mean_doubt_nearest: the same mean and nearest input as the rollout step, and per output
-    the latent variance ÷ σf² — about 0 on a training input, 1 far from all of them."""
+def test_doubt_is_the_one_point_variance_ratio_and_bounds_the_full_one(data, kernel, ard, train):
+    """mean_doubt_nearest: the same mean and nearest input as the rollout step; per output
+    the latent ÷ prior variance given the nearest training input alone, which is at least
+    the full GP's ratio — σn² ÷ (σf² + σn²) on a training input, 1 far from all of them."""
     X, Y, Xs = data
     gp = GPModelSet(kernel=kernel, ard=ard, train=train, standardise=True).fit(X, Y)
     p = gp.predictor
@@ -157,7 +158,12 @@ def test_doubt_is_the_latent_variance_over_the_prior_variance(data, kernel, ard,
         mean, doubt, nearest = p.mean_doubt_nearest(x)
         m1, n1 = p.mean_one_nearest(x)
         assert np.allclose(mean, m1, atol=1e-12) and nearest == n1
-        assert np.allclose(doubt, var[i] / p.outputscale, atol=1e-9)
-    assert p.mean_doubt_nearest(X[5])[1].max() < 0.1      # at most about σn² ÷ σf²
+        for j in range(Y.shape[1]):
+            k = p._kernel(x[None, :], X, j)[0].max()        # the nearest under output j's kernel
+            sf2, sn2 = p.outputscale[j], p.noise[j]
+            assert np.isclose(doubt[j], 1 - k * k / (sf2 * (sf2 + sn2)), atol=1e-9)
+        assert np.all(doubt >= var[i] / p.outputscale - 1e-9)
+    at = p.mean_doubt_nearest(X[5])[1]              # on a training input: σn² ÷ (σf² + σn²)
+    assert np.allclose(at, p.noise / (p.outputscale + p.noise), atol=1e-9)
     far = p.mean_doubt_nearest(X[5] + 1e3)
     assert np.allclose(far[1], 1.0) and np.allclose(far[0], 0.0, atol=1e-12)

@@ -399,11 +399,10 @@ class CachedPredictor:
             mean, _ = self.predict(np.asarray(x)[None, :])
             return mean[0], int(np.argmax(self._kernel(np.asarray(x)[None, :], self.X, 0))), None
         if self._iso:
-            d2 = np.maximum(self._expanded_sq_dist(x), 0.0)[None, :] * self._inv_ls2  # (G, N)
-        else:
-            diff = self._Xs - x[None, None, :] / self._ls
-            d2 = np.einsum("gnd,gnd->gn", diff, diff)
-        k = self._sf2[:, None] * self._from_d2(d2)                                # (G, N)
+            e, nearest = self._iso_weights(x)
+            return self._iso_mean(e), nearest, self._sf2[:, None] * e
+        diff = self._Xs - x[None, None, :] / self._ls
+        k = self._sf2[:, None] * self._from_d2(np.einsum("gnd,gnd->gn", diff, diff))  # (G, N)
         mean = np.empty(self.Y.shape[1])
         for gi, cols in enumerate(self._cols):
             mean[cols] = k[gi] @ self._alpha[gi]

@@ -27,6 +27,8 @@ gate:                        # the tube gates the robot (p2a.sim.gate); skill si
   max_fraction: 0.3          # ... down to min_speed at this fraction, and hold where it exceeds it
   min_speed: 0.3
 blend_samples: 10
+head_samples: 16             # the arm starts once this many predicted samples are planned and checked;
+                             # the rest is planned while it draws them (0: wait for the whole plan)
 hold_time: 1.0
 ramp: 0.3
 truncate: null

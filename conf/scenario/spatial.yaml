@@ -35,6 +35,8 @@ gate:                        # the tube gates the robot (p2a.sim.gate)
   max_fraction: 0.3
   min_speed: 0.3
 blend_samples: 10            # samples over which the held pose blends into the prediction
+head_samples: 16             # the arm starts once this many predicted samples are planned and checked;
+                             # the rest is planned while it draws them (0: wait for the whole plan)
 hold_time: 1.0               # s to hold when there is nothing to execute
 ramp: 0.3                    # s to start from / come to rest
 truncate: null               # execute at most this many predicted samples (tests)

@@ -183,7 +183,7 @@ def _run(setup, world, lib, metrics, wall0) -> TakeoverResult:
     metrics["release_detection_ms"] = (det.released_at - release_time) * 1e3
     world.desired = world.pen_board() * [1, 1, 0]      # hold where the operator left it
 
-    def predict(p):
+    def predict(p, max_steps=None):
         c = live.classification_of(p)
         if not c.committed:   # wait for more prompt: the arm holds and says why
             why = (f"no skill fits (best {c.best})" if c.unknown
@@ -193,7 +193,8 @@ def _run(setup, world, lib, metrics, wall0) -> TakeoverResult:
                     probabilities={k_: float(v) for k_, v in c.probabilities.items()},
                     scores={k_: float(v) for k_, v in c.scores.items()})
         skill = lib[c.skill]   # continued from the alignment the classification found
-        return skill.predict(p, alignment=c.alignments[c.skill]), skill.demo, info
+        return (skill.predict(p, max_steps, alignment=c.alignments[c.skill]), skill.demo,
+                info)
 
     plan = plan_takeover(world, predict, prompt_arr, sc)
     world.hold(plan.commit_at - world.t, "auto")       # the arm holds while the computer thinks

@@ -144,7 +144,10 @@ class Plan:
     """A takeover decided at ``t_fire``: the continuation (None when nothing could be
     predicted), why not, and when the arm may start (after the computing time, in sim time).
 
-    ``executable``: there is something to execute; ``prediction``: the model's output."""
+    ``executable``: there is something to execute; ``prediction``: the model's output;
+    ``predict_ms``, ``plan_ms``: the whole continuation's computing time; ``head_samples``:
+    the predicted samples the arm started on before the rest was ready (0: it waited for the
+    whole plan), ``head_ms`` the time they took (see :func:`plan_takeover`)."""
 
     t_fire: float
     commit_at: float
@@ -154,6 +157,8 @@ class Plan:
     extra: dict | None = None
     predict_ms: float = 0.0
     plan_ms: float = 0.0
+    head_samples: int = 0
+    head_ms: float | None = None
 
     @property
     def executable(self) -> bool:
@@ -161,11 +166,32 @@ class Plan:
 
 
 def plan_takeover(world, predict, prompt: np.ndarray, sc: dict) -> Plan:
-    """Predict (``predict(prompt)`` -> (prediction, the skill's demonstration (T, 2), extra
-    dict); ``ValueError``: nothing recognisable), plan, gate and check the continuation. Wall
-    time spent is charged to the simulation: the arm may start at ``commit_at`` = now + that
-    time, on the 1 ms grid."""
+    """Predict (``predict(prompt, max_steps=None)`` -> (prediction, the skill's
+    demonstration (T, d), extra dict); ``ValueError``: nothing recognisable), plan, gate and
+    check the continuation. Wall time spent is charged to the simulation: the arm may start
+    at ``commit_at`` = now + that time, on the 1 ms grid.
+
+    With ``sc["head_samples"]`` = n > 0 (and ``infeasible="prefix"``) the arm does not wait
+    for the whole plan, as a controller that plans while it moves would not: the first n
+    predicted samples are predicted, gated and checked first, and the arm starts on them;
+    the whole continuation is computed after (from scratch, the head included) and must be
+    ready before the arm has drawn the head. The head is used only when the whole plan
+    begins with exactly its knots and speeds (the rollout, its tube, the gate and the reach
+    check are causal, so it does unless the head ended differently), and only when the
+    whole plan took no longer than drawing the head; otherwise the arm waits for both."""
     t_fire = world.t
+    n_head = int(sc.get("head_samples") or 0)
+    head, head_s = None, 0.0
+    if n_head > 0 and sc.get("infeasible", "prefix") == "prefix":
+        w = time.perf_counter()
+        try:
+            pred_h, demo_h, _ = predict(prompt, max_steps=n_head)
+        except ValueError:
+            pred_h = None
+        if pred_h is not None:
+            head = plan_continuation(world, pred_h, prompt[-1], sc,
+                                     skill_size(demo_h, pred_h.transform.scale))
+        head_s = time.perf_counter() - w
     w = time.perf_counter()
     try:
         pred, demo, extra = predict(prompt)
@@ -175,9 +201,22 @@ def plan_takeover(world, predict, prompt: np.ndarray, sc: dict) -> Plan:
     predict_s = time.perf_counter() - w
     cont = plan_continuation(world, pred, prompt[-1], sc, skill_size(demo, pred.transform.scale))
     plan_s = time.perf_counter() - w - predict_s
-    wait = math.ceil((predict_s + plan_s) / world.dt - 1e-9) * world.dt
+    whole_s = predict_s + plan_s
+    start_s, started_on = head_s + whole_s, 0
+    if (head is not None and head.samples > 0 and _begins_with(cont, head)
+            and whole_s <= (len(head.timed(sc["sample_dt"])) - 1) * sc["sample_dt"]):
+        start_s, started_on = head_s, head.samples
+    wait = math.ceil(start_s / world.dt - 1e-9) * world.dt
     return Plan(t_fire, t_fire + wait, cont, cont.reason, pred, extra, predict_s * 1e3,
-                plan_s * 1e3)
+                plan_s * 1e3, started_on, head_s * 1e3 if head is not None else None)
+
+
+def _begins_with(cont: Continuation, head: Continuation, atol: float = 1e-9) -> bool:
+    """The whole continuation starts with the head's knots and speeds (to ``atol`` m)."""
+    n = len(head.knots)
+    return (len(cont.knots) >= n
+            and np.allclose(cont.knots[:n], head.knots, rtol=0.0, atol=atol)
+            and np.allclose(cont.speed[:n - 1], head.speed[:n - 1], rtol=0.0, atol=atol))
 
 
 def execute(world, cont: Continuation, sc: dict) -> float:

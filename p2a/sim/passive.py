@@ -88,8 +88,8 @@ def _run(setup, world, gp, metrics, wall0) -> TakeoverResult:
 
 
 def _teleoperate(setup, world, gp) -> Teleoperation:
-    def predict(p):
-        pred = gp.predict(p)
+    def predict(p, max_steps=None):
+        pred = gp.predict(p, max_steps)
         return pred, gp.demo, dict(scale=float(pred.transform.scale),
                                    angle_deg=float(np.degrees(pred.transform.angle)))
 

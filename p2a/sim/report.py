@@ -94,7 +94,8 @@ def prediction_metrics(plan) -> dict:
     pred = plan.prediction
     out = dict(prediction_stop_reason=str(pred.stop_reason),
                prediction_samples=int(len(pred.positions)),
-               predict_ms=plan.predict_ms, plan_ms=plan.plan_ms)
+               predict_ms=plan.predict_ms, plan_ms=plan.plan_ms,
+               head_samples=plan.head_samples, head_ms=plan.head_ms)
     if pred.tube_inputs is not None and pred.calibration is not None:
         out.update(alignment_misfit=float(pred.tube_inputs.misfit),
                    tube_calibration=pred.calibration.name)

@@ -258,6 +258,9 @@ class _Takeover:
     sample_dt: float = setting(0.05, POSITIVE)    # 20 Hz: commands, measured prompt, prediction
     gate: Gate = nested(Gate)
     blend_samples: int = setting(10, integer(1))  # the held pose blends into the prediction
+    # the arm starts once this many predicted samples are planned and checked; the rest is
+    # planned while it draws them (0: wait for the whole plan; p2a.sim.continuation)
+    head_samples: int = setting(16, integer(0))
     hold_time: float = setting(1.0, NONNEG)       # s to hold when there is nothing to execute
     ramp: float = setting(0.3, NONNEG)            # s to start from / come to rest
     truncate: int | None = setting(None, optional(integer(1)))  # execute at most this many (tests)

@@ -127,8 +127,8 @@ def _teleoperate_and_take_over(setup, world, gp, metrics, wall0, trace) -> Takeo
     if world.stopped:
         return _finish(setup, world, metrics, reflex_stop(world), "reflex", wall0, trace)
 
-    def predict(p):
-        pred = gp.predict(p)
+    def predict(p, max_steps=None):
+        pred = gp.predict(p, max_steps)
         return pred, gp.demo, dict(scale=float(pred.transform.scale))
 
     tele = teleoperate(world, sc, intended, predict, sample=_sample_in_air, move=_move_in_air)

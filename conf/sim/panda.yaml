@@ -32,7 +32,7 @@ travel: {lift: 0.02, speed: 0.08}
 safety:                      # like libfranka's reflexes: sustained saturation stops the arm
   saturation_ms: 20.0        # torque saturated this long -> brake (gravity compensated) and abort
   stop_time: 0.05            # s, time constant of the joint-space braking
-reach:                       # checked before any autonomous motion (p2a.sim.reach)
+reach:                       # checked before the arm draws a path (p2a.sim.reach)
   tolerance: 0.001           # m, largest IK residual accepted
   joint_margin: 0.02         # rad kept from every joint limit
   spacing: 0.004             # m of path between points put through IK

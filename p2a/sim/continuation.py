@@ -94,7 +94,7 @@ def _board_knots(hold: np.ndarray, P: np.ndarray) -> np.ndarray:
 
 def plan_continuation(world, pred, prompt_last, sc: dict, size: float) -> Continuation:
     """Knots for the autonomous path, gated by the prediction's tube and checked against the
-    board and the arm before any motion. A planar prediction (H, 2) is drawn on the board; a
+    board and the arm before it draws any of it. A planar prediction (H, 2) is drawn on the board; a
     spatial one (H, 3) is followed in the board frame (u, v, h).
 
     ``size``: the skill's size on the board (:func:`~p2a.sim.gate.skill_size`);

@@ -1,5 +1,5 @@
 """Can the arm execute a board path? The board's drawable area, inverse-kinematics residuals
-along the path and the joint limits, checked before the arm moves."""
+along the path and the joint limits, checked before the arm draws the path (p2a.sim.continuation)."""
 
 from __future__ import annotations
 

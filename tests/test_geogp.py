@@ -103,6 +103,28 @@ def test_max_steps_is_respected(models, demos):
     assert np.all(np.diff(free.position_std) >= 0)
 
 
+@settings(max_examples=10, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(T=similarities, frac=st.floats(0.15, 0.7), pace=st.sampled_from([0.8, 1.0, 1.3]),
+       noise=st.sampled_from([0.0, 0.002]), cap=st.integers(1, 40))
+def test_a_capped_prediction_is_the_head_of_the_whole_one(models, demos, T, frac, pace, noise,
+                                                          cap):
+    """predict(prompt, max_steps=n) is the first n samples of predict(prompt), positions and
+    tube, for retimed and denoised prompts too: a takeover starts the arm on that head while
+    it computes the rest (p2a.sim.continuation.plan_takeover)."""
+    from p2a.data import resample
+    demo = demos["treble_clef"]
+    prompt = resample(T.apply(demo[:int(frac * len(demo))]), pen_speed=0.04 * pace * T.scale)
+    prompt = prompt + noise * T.scale * np.random.default_rng(cap).standard_normal(prompt.shape)
+    model = models["default"]
+    whole, head = model.predict(prompt), model.predict(prompt, max_steps=cap)
+    n = min(cap, whole.steps)
+    assert head.steps == n
+    scale = T.scale * np.ptp(demo, axis=0).max()
+    assert np.allclose(head.positions, whole.positions[:n], rtol=0, atol=1e-12 * scale)
+    assert np.allclose(head.tube(0.95), whole.tube(0.95)[:n], rtol=1e-9, atol=0)
+
+
 # --------------------------------------------------------------------------- the paper's claim
 @pytest.mark.parametrize("kind", ["translation", "rotation", "scaling"])
 @pytest.mark.parametrize("name, preset", [("alpha", "paper"), ("s", "paper"),

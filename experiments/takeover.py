@@ -87,11 +87,11 @@ def console_line(name: str, m: dict) -> str:
 def run(cfg: DictConfig, out: Path):
     """Check the settings, run the scenario, write its files into ``out``; returns the
     :class:`~p2a.sim.report.TakeoverResult`. Raises ``SettingError`` before any simulation."""
+    s = _settings(cfg)      # before the simulator and the plots are imported: bad input fails fast
     from p2a.atomic import atomic_open
     from p2a.sim.render import Video, board_png, spatial_png
     from p2a.sim.scenarios import run_active, run_passive, run_spatial
 
-    s = _settings(cfg)
     out.mkdir(parents=True, exist_ok=True)
     OmegaConf.save(cfg, out / "config.yaml", resolve=True)
     app = s["app"]

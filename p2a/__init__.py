@@ -1,14 +1,42 @@
 """p2a — Prompt2Auto: one demonstration in, a geometry-invariant skill out.
 
 >>> from p2a import GeoGP, SkillLibrary
+
+The names below are imported on first use (PEP 562), so a tool that only needs a light
+module — an app checking its settings, ``p2a.sim.settings`` — does not pay for torch and
+GPyTorch.
 """
 
-from p2a.baselines import CartesianGP, ProcrustesReplay
-from p2a.geogp import GeoGP, GeoGPConfig
-from p2a.geometry import Similarity
-from p2a.prediction import Prediction
-from p2a.skills import Classification, SkillLibrary
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING
+
+#: public name -> the module that defines it
+_EXPORTS = {"GeoGP": "p2a.geogp", "GeoGPConfig": "p2a.geogp", "CartesianGP": "p2a.baselines",
+            "ProcrustesReplay": "p2a.baselines", "SkillLibrary": "p2a.skills",
+            "Classification": "p2a.skills", "Similarity": "p2a.geometry",
+            "Prediction": "p2a.prediction"}
 
 __all__ = ["GeoGP", "GeoGPConfig", "CartesianGP", "ProcrustesReplay", "SkillLibrary",
            "Classification", "Similarity", "Prediction"]
 __version__ = "0.1.0"
+
+if TYPE_CHECKING:
+    from p2a.baselines import CartesianGP, ProcrustesReplay
+    from p2a.geogp import GeoGP, GeoGPConfig
+    from p2a.geometry import Similarity
+    from p2a.prediction import Prediction
+    from p2a.skills import Classification, SkillLibrary
+
+
+def __getattr__(name: str):
+    if name not in _EXPORTS:
+        raise AttributeError(f"module 'p2a' has no attribute {name!r}")
+    value = getattr(importlib.import_module(_EXPORTS[name]), name)
+    globals()[name] = value          # the next access is a plain lookup
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_EXPORTS))

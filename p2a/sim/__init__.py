@@ -26,23 +26,63 @@ Example:
     ...     w.place([0.0, 0.0])
     ...     bool(w.board.touching(w.robot.pen_pose()[0]))
     True
+
+The names below are imported on first use (PEP 562): ``p2a.sim.settings`` and the
+apps' setting checks do not load PyBullet or torch.
 """
 
-from .controller import ControlTerms, TaskSpaceImpedance, orientation_error
-from .link import Channel, Watchdog, simulate_link
-from .outcome import Goals
-from .panda import PANDA_TORQUE_LIMITS, Panda, RobotModel
-from .pybullet_adapter import PyBullet
-from .reach import Reach, check_path
-from .reference import PathReference
-from .scenarios import TakeoverResult, run_active, run_passive
-from .settings import SettingError
-from .teleop import HandDrag, ReleaseDetector, TeleOperator
-from .whiteboard import Ink, Whiteboard, distance_to_polyline
-from .world import World, WorldConfig
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING
+
+#: submodule -> the public names it defines
+_SUBMODULES = {
+    ".controller": ("ControlTerms", "TaskSpaceImpedance", "orientation_error"),
+    ".link": ("Channel", "Watchdog", "simulate_link"),
+    ".outcome": ("Goals",),
+    ".panda": ("PANDA_TORQUE_LIMITS", "Panda", "RobotModel"),
+    ".pybullet_adapter": ("PyBullet",),
+    ".reach": ("Reach", "check_path"),
+    ".reference": ("PathReference",),
+    ".scenarios": ("TakeoverResult", "run_active", "run_passive"),
+    ".settings": ("SettingError",),
+    ".teleop": ("HandDrag", "ReleaseDetector", "TeleOperator"),
+    ".whiteboard": ("Ink", "Whiteboard", "distance_to_polyline"),
+    ".world": ("World",),
+    ".world_config": ("WorldConfig",),
+}
+_EXPORTS = {name: module for module, names in _SUBMODULES.items() for name in names}
 
 __all__ = ["PyBullet", "Panda", "RobotModel", "PANDA_TORQUE_LIMITS", "TaskSpaceImpedance",
            "orientation_error", "ControlTerms", "Whiteboard", "Ink", "distance_to_polyline",
            "PathReference", "Channel", "Watchdog", "simulate_link", "TeleOperator", "HandDrag",
            "ReleaseDetector", "World", "WorldConfig", "run_passive", "run_active",
            "TakeoverResult", "Goals", "SettingError", "Reach", "check_path"]
+
+if TYPE_CHECKING:
+    from .controller import ControlTerms, TaskSpaceImpedance, orientation_error
+    from .link import Channel, Watchdog, simulate_link
+    from .outcome import Goals
+    from .panda import PANDA_TORQUE_LIMITS, Panda, RobotModel
+    from .pybullet_adapter import PyBullet
+    from .reach import Reach, check_path
+    from .reference import PathReference
+    from .scenarios import TakeoverResult, run_active, run_passive
+    from .settings import SettingError
+    from .teleop import HandDrag, ReleaseDetector, TeleOperator
+    from .whiteboard import Ink, Whiteboard, distance_to_polyline
+    from .world import World
+    from .world_config import WorldConfig
+
+
+def __getattr__(name: str):
+    if name not in _EXPORTS:
+        raise AttributeError(f"module 'p2a.sim' has no attribute {name!r}")
+    value = getattr(importlib.import_module(_EXPORTS[name], __name__), name)
+    globals()[name] = value          # the next access is a plain lookup
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_EXPORTS))

@@ -374,7 +374,7 @@ def store_schemas() -> None:
     from hydra.core.config_store import ConfigStore
 
     from .outcome import Goals
-    from .world import WorldConfig
+    from .world_config import WorldConfig
 
     store = ConfigStore.instance()
     for name, cls in SCENARIO_TYPES.items():

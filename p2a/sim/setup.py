@@ -13,7 +13,7 @@ from p2a.geometry import Similarity
 from .outcome import Goals
 from .settings import SettingError, check_goals, check_sim, resolve, resolve_scenario
 from .whiteboard import Whiteboard
-from .world import WorldConfig
+from .world_config import WorldConfig
 
 __all__ = ["Setup", "prepare", "similarity"]
 

@@ -79,3 +79,25 @@ def test_missing_strokes_count_against_coverage():
     assert ink_coverage(full[:30] + full[70:], line) == pytest.approx(0.6, abs=0.02)
     assert ink_coverage([[x, 0.0025] for x, _ in full], line) == 0.0   # too far: not inked
     assert ink_coverage([], line) == 0.0
+
+
+def test_checking_settings_loads_neither_torch_nor_matplotlib():
+    """The apps check every setting first; that takes neither torch, GPyTorch nor matplotlib
+    (a bad key is told in about a second, not after their multi-second imports)."""
+    import subprocess
+    import sys
+
+    code = ("import sys\n"
+            "from p2a.sim.settings import SettingError, store_schemas\n"
+            "from p2a.sim.setup import _goals, _world\n"
+            "from p2a.sim.settings import resolve_scenario\n"
+            "store_schemas(); resolve_scenario('passive'); _world({}); _goals(None)\n"
+            "try:\n"
+            "    resolve_scenario('passive', {'channel': {'loss': 2.0}})\n"
+            "except SettingError as e:\n"
+            "    print(e)\n"
+            "print(sorted(m for m in ('torch', 'gpytorch', 'matplotlib') "
+            "if m in sys.modules))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout.splitlines()
+    assert out == ["scenario.channel.loss=2.0 must be in [0, 1)", "[]"]

@@ -94,8 +94,8 @@ def _board_knots(hold: np.ndarray, P: np.ndarray) -> np.ndarray:
 
 def plan_continuation(world, pred, prompt_last, sc: dict, size: float) -> Continuation:
     """Knots for the autonomous path, gated by the prediction's tube and checked against the
-    board and the arm before it draws any of it. A planar prediction (H, 2) is drawn on the board; a
-    spatial one (H, 3) is followed in the board frame (u, v, h).
+    board and the arm before it draws any of it. A planar prediction (H, 2) is drawn on the
+    board; a spatial one (H, 3) is followed in the board frame (u, v, h).
 
     ``size``: the skill's size on the board (:func:`~p2a.sim.gate.skill_size`);
     ``sc``: scenario settings (``gate``, ``truncate``, ``blend_samples``, ``infeasible``).
@@ -180,18 +180,7 @@ def plan_takeover(world, predict, prompt: np.ndarray, sc: dict) -> Plan:
     check are causal, so it does unless the head ended differently), and only when the
     whole plan took no longer than drawing the head; otherwise the arm waits for both."""
     t_fire = world.t
-    n_head = int(sc.get("head_samples") or 0)
-    head, head_s = None, 0.0
-    if n_head > 0 and sc.get("infeasible", "prefix") == "prefix":
-        w = time.perf_counter()
-        try:
-            pred_h, demo_h, _ = predict(prompt, max_steps=n_head)
-        except ValueError:
-            pred_h = None
-        if pred_h is not None:
-            head = plan_continuation(world, pred_h, prompt[-1], sc,
-                                     skill_size(demo_h, pred_h.transform.scale))
-        head_s = time.perf_counter() - w
+    head, head_s = _planned_head(world, predict, prompt, sc)
     w = time.perf_counter()
     try:
         pred, demo, extra = predict(prompt)
@@ -208,7 +197,23 @@ def plan_takeover(world, predict, prompt: np.ndarray, sc: dict) -> Plan:
         start_s, started_on = head_s, head.samples
     wait = math.ceil(start_s / world.dt - 1e-9) * world.dt
     return Plan(t_fire, t_fire + wait, cont, cont.reason, pred, extra, predict_s * 1e3,
-                plan_s * 1e3, started_on, head_s * 1e3 if head is not None else None)
+                plan_s * 1e3, started_on, head_s * 1e3 if head_s else None)
+
+
+def _planned_head(world, predict, prompt: np.ndarray, sc: dict):
+    """The continuation of the first ``head_samples`` predicted samples and the seconds it
+    took; (None, 0) when there is to be no head (none asked for, or ``infeasible="refuse"``,
+    which must see the whole path first), (None, seconds) when nothing was recognisable."""
+    n = int(sc.get("head_samples") or 0)
+    if n <= 0 or sc.get("infeasible", "prefix") != "prefix":
+        return None, 0.0
+    w = time.perf_counter()
+    try:
+        pred, demo, _ = predict(prompt, max_steps=n)
+    except ValueError:
+        return None, time.perf_counter() - w
+    head = plan_continuation(world, pred, prompt[-1], sc, skill_size(demo, pred.transform.scale))
+    return head, time.perf_counter() - w
 
 
 def _begins_with(cont: Continuation, head: Continuation, atol: float = 1e-9) -> bool:

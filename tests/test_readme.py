@@ -1,0 +1,35 @@
+"""The README's quickstart runs as written and prints what its comments say."""
+
+import contextlib
+import io
+import re
+from pathlib import Path
+
+import matplotlib
+
+README = Path(__file__).resolve().parents[1] / "README.md"
+PRINTED = re.compile(r"^(print\(pred\.steps.*\))\s+#\s*(.+)$")
+
+
+def _quickstart_blocks() -> list[str]:
+    text = README.read_text()
+    section = text.split("## Quickstart", 1)[1].split("\n## ", 1)[0]
+    return re.findall(r"```python\n(.*?)```", section, flags=re.S)
+
+
+def test_quickstart_runs_and_prints_what_it_says(tmp_path, monkeypatch):
+    matplotlib.use("Agg")
+    monkeypatch.chdir(tmp_path)                 # the library block writes skills.pt
+    blocks = _quickstart_blocks()
+    assert len(blocks) >= 3
+    namespace: dict = {}
+    for block in blocks:
+        said = [m.group(2) for m in map(PRINTED.match, block.splitlines()) if m]
+        out = io.StringIO()
+        with contextlib.redirect_stdout(out):
+            exec(compile(block, str(README), "exec"), namespace)
+        printed = out.getvalue().splitlines()
+        for expected in said:   # "218 converged 1.5", "130 converged (129 remain)"
+            words = expected.split(" (")[0].split()
+            assert any(line.split()[:len(words)] == words for line in printed), (expected, printed)
+    assert (tmp_path / "skills.pt").exists()

@@ -10,7 +10,14 @@ __all__ = ["WorldConfig"]
 
 @dataclass
 class WorldConfig:
-    """World settings (the ``sim`` config group); every field has a working default."""
+    """World settings (the ``sim`` config group); every field has a working default.
+    :meth:`from_config` merges overrides into the defaults (nested dicts key by key) and
+    names unknown keys.
+
+    >>> cfg = WorldConfig.from_config({"dt": 0.002, "safety": {"saturation_ms": 10.0}})
+    >>> cfg.dt, cfg.safety
+    (0.002, {'saturation_ms': 10.0, 'stop_time': 0.05})
+    """
 
     gui: bool = False
     realtime: bool = False            # GUI: sleep so that the simulation runs in real time

@@ -8,7 +8,7 @@ import pytest
 MODULES = ["pybullet_adapter", "panda", "controller", "whiteboard", "reference", "teleop",
            "link", "reach", "outcome", "settings", "setup", "continuation", "report", "passive",
            "active", "gate", "remote", "spatial",
-           "world", "render", "scenarios", "timing", "__init__"]
+           "world", "world_config", "render", "scenarios", "timing", "__init__"]
 
 
 @pytest.mark.parametrize("name", MODULES)

@@ -9,8 +9,9 @@ GPyTorch.
 
 from __future__ import annotations
 
-import importlib
 from typing import TYPE_CHECKING
+
+from p2a._lazy import lazy_exports
 
 #: public name -> the module that defines it
 _EXPORTS = {"GeoGP": "p2a.geogp", "GeoGPConfig": "p2a.geogp", "CartesianGP": "p2a.baselines",
@@ -30,13 +31,4 @@ if TYPE_CHECKING:
     from p2a.skills import Classification, SkillLibrary
 
 
-def __getattr__(name: str):
-    if name not in _EXPORTS:
-        raise AttributeError(f"module 'p2a' has no attribute {name!r}")
-    value = getattr(importlib.import_module(_EXPORTS[name]), name)
-    globals()[name] = value          # the next access is a plain lookup
-    return value
-
-
-def __dir__():
-    return sorted(set(globals()) | set(_EXPORTS))
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -6,7 +6,7 @@ import importlib
 import pytest
 
 MODULES = ["validation", "config", "atomic", "geometry", "features", "gp", "prediction", "geogp", "baselines",
-           "skills", "metrics", "checkpoint", "data", "rollout", "space_corpus", "open_set"]
+           "skills", "metrics", "checkpoint", "data", "rollout", "space_corpus", "open_set", "_lazy"]
 
 
 @pytest.mark.parametrize("name", MODULES)

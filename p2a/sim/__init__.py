@@ -28,13 +28,14 @@ Example:
     True
 
 The names below are imported on first use (PEP 562): ``p2a.sim.settings`` and the
-apps' setting checks do not load PyBullet or torch.
+apps' setting checks do not load torch.
 """
 
 from __future__ import annotations
 
-import importlib
 from typing import TYPE_CHECKING
+
+from p2a._lazy import lazy_exports
 
 #: submodule -> the public names it defines
 _SUBMODULES = {
@@ -76,13 +77,4 @@ if TYPE_CHECKING:
     from .world_config import WorldConfig
 
 
-def __getattr__(name: str):
-    if name not in _EXPORTS:
-        raise AttributeError(f"module 'p2a.sim' has no attribute {name!r}")
-    value = getattr(importlib.import_module(_EXPORTS[name], __name__), name)
-    globals()[name] = value          # the next access is a plain lookup
-    return value
-
-
-def __dir__():
-    return sorted(set(globals()) | set(_EXPORTS))
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

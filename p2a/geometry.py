@@ -496,7 +496,7 @@ class ProcrustesAlignment(AlignmentStrategy):
                  pace_range: float | None = None, pace_weight: float = 0.0,
                  segments: bool = False, start_weight: float = 0.0, start_penalty: float = 0.0,
                  coarse_points: int | None = None, start_stride: int | None = None,
-                 refine_top: int | None = None):
+                 refine_top: int | None = None, start_factor: float = 1.0):
         self.points = positive_int(points, "procrustes points", minimum=3)
         self.coarse_points = (self.points if coarse_points is None
                               else positive_int(coarse_points, "coarse_points", minimum=3))
@@ -517,6 +517,9 @@ class ProcrustesAlignment(AlignmentStrategy):
         self.start_penalty = float(start_penalty)
         if not np.isfinite(self.start_penalty) or self.start_penalty < 0:
             raise ValueError(f"start_penalty must be >= 0, got {start_penalty!r}")
+        self.start_factor = float(start_factor)
+        if not np.isfinite(self.start_factor) or self.start_factor < 1:
+            raise ValueError(f"start_factor must be >= 1, got {start_factor!r}")
 
     def _paced(self, lengths: np.ndarray, k: int) -> np.ndarray:
         """Prefix lengths within a factor ``pace_range`` of the prompt's k samples (a prompt
@@ -568,7 +571,11 @@ class ProcrustesAlignment(AlignmentStrategy):
         every candidate of every demo. A candidate is a demo segment (start, length): starts
         at 0 only, unless ``segments`` — then any start, with ``start_weight`` × (start ÷ demo
         length) + ``start_penalty`` (for any start > 0) added to the objective: a prior for
-        prompts that begin where the demo did.
+        prompts that begin where the demo did. ``start_factor`` is a prior for ranking demos
+        only (:attr:`Alignment.score`): a segment that starts after the demo's start counts
+        its residual that many times, so another skill's segment must fit clearly better than
+        a skill's own start to outrank it; the continuation still follows the segment that
+        fits best.
         Coarse-to-fine: every ``stride``-th length (and every ``start_stride``-th start,
         default ``stride``), resampled to ``coarse_points``, then every one around the three
         best coarse candidates of each demo (the residual varies smoothly with both) — of
@@ -592,7 +599,7 @@ class ProcrustesAlignment(AlignmentStrategy):
         def fit(cands, fitter=fits, points=None):
             starts = np.concatenate([parts[i][0] + parts[i][1][c[:, 0]] for i, c in enumerate(cands)])
             stops = np.concatenate([parts[i][0] + parts[i][1][c.sum(1) - 1] for i, c in enumerate(cands)])
-            res = self._fit(xy, arcs, fitter, (starts, stops), points)
+            res = residual = self._fit(xy, arcs, fitter, (starts, stops), points)
             c = np.concatenate(cands)
             if self.pace_weight:  # tempo prior: penalise segments far from the prompt's pace
                 res = res + self.pace_weight * np.log(c[:, 1] / k_prompt) ** 2
@@ -601,33 +608,42 @@ class ProcrustesAlignment(AlignmentStrategy):
                 res = res + self.start_weight * c[:, 0] / n
             if self.start_penalty:  # a start of its own is one more degree of freedom
                 res = res + self.start_penalty * (c[:, 0] > 0)
-            return res
+            return res, res + (self.start_factor - 1.0) * residual * (c[:, 0] > 0)
 
         spaces = [space for _, _, space in parts]
         if self.stride > 1 or self.coarse_points != self.points:
             coarse = [self._coarse(*space) for space in spaces]
-            cands = self._refined(coarse, fit(coarse, coarse_fits, self.coarse_points), spaces)
+            cands = self._refined(coarse, *fit(coarse, coarse_fits, self.coarse_points), spaces)
             if self.coarse_points != self.points:   # the refined ones at coarse resolution
-                cands = self._best_of(cands, fit(cands, coarse_fits, self.coarse_points), 8)
+                cands = self._best_of(cands, *fit(cands, coarse_fits, self.coarse_points), 8)
         else:
             cands = [self._candidates(*space) for space in spaces]
-        res = fit(cands)
+        res, ranked = fit(cands)
         out, k, length = [], 0, path_length(prompt)
         for c in cands:
             i = k + int(np.argmin(res[k:k + len(c)]))
+            # the score is the best-ranked segment's: not the chosen one's where start_factor
+            # makes this demo's own start outrank the segment that fits best
+            j = k + int(np.argmin(ranked[k:k + len(c)]))
             start, L = (int(v) for v in c[i - k])
-            k += len(c)
             T = fits.similarity(i)
-            residual = fits.mean_distance(i) / length
-            prior = (self.pace_weight * float(np.log(L / k_prompt)) ** 2
-                     + self.start_weight * start / len(parts[len(out)][1])
-                     + self.start_penalty * (start > 0))
-            out.append(Alignment(T, residual, L, {
+            out.append(Alignment(T, fits.mean_distance(i) / length, L, {
                 "objective": float(res[i]),
                 "alignment": self.name, "matched_length": L, "matched_start": start,
                 "scale": T.scale, **({"heading_demo": 0.0, "heading_prompt": T.angle}
-                                     if T.dim == 2 else {})}, start, residual + prior))
+                                     if T.dim == 2 else {})}, start,
+                self._score(fits.mean_distance(j) / length, c[j - k], len(parts[len(out)][1]),
+                            k_prompt)))
+            k += len(c)
         return out
+
+    def _score(self, residual: float, candidate, n_demo: int, k_prompt: int) -> float:
+        """A candidate (start, length)'s ranking score: its ``residual`` (mean distance ÷ the
+        prompt's path length; × ``start_factor`` after the demo's start) plus the priors."""
+        start, L = (int(v) for v in candidate)
+        return (residual * (self.start_factor if start else 1.0)
+                + self.pace_weight * float(np.log(L / k_prompt)) ** 2
+                + self.start_weight * start / n_demo + self.start_penalty * (start > 0))
 
     def _starts(self, n: int) -> np.ndarray:
         return np.arange(n) if self.segments else np.zeros(1, int)
@@ -653,13 +669,14 @@ class ProcrustesAlignment(AlignmentStrategy):
         return coarse if len(coarse) else self._candidates(n, lengths)
 
     @staticmethod
-    def _best_of(cands: list, res: np.ndarray, keep: int) -> list:
-        """Per demo, its ``keep`` candidates of lowest objective ``res`` (all demos end to
-        end), in their original order."""
+    def _best_of(cands: list, res: np.ndarray, ranked: np.ndarray, keep: int) -> list:
+        """Per demo, its ``keep`` candidates of lowest objective ``res`` and its ``keep`` of
+        lowest ranking objective ``ranked`` (all demos end to end), in their original order."""
         out, k = [], 0
         for c in cands:
-            r, k = res[k:k + len(c)], k + len(c)
-            out.append(c[np.sort(np.argsort(r, kind="stable")[:keep])])
+            r, q, k = res[k:k + len(c)], ranked[k:k + len(c)], k + len(c)
+            best = np.union1d(np.argsort(r, kind="stable")[:keep], np.argsort(q, kind="stable")[:keep])
+            out.append(c[best])
         return out
 
     def _around(self, start: int, length: int, n: int, lengths: np.ndarray) -> np.ndarray:
@@ -675,22 +692,23 @@ class ProcrustesAlignment(AlignmentStrategy):
         grid = self._grid(starts, lengths[np.abs(lengths - length) <= reach], n)
         return grid[np.abs(grid.sum(axis=1) - (start + length)) <= ds + self.stride]
 
-    def _refined(self, coarse: list, res: np.ndarray, spaces: list) -> list:
+    def _refined(self, coarse: list, res: np.ndarray, ranked: np.ndarray, spaces: list) -> list:
         """Per demo, the candidates near (:meth:`_around`) its three
-        best ``coarse`` ones (and of its best prefix, when segments are searched), for the
-        ``refine_top`` demos whose coarse best is best; every other demo keeps only its coarse
-        best. ``res``: the coarse objectives, all demos end to end; ``spaces``: per demo
-        (n, paced lengths)."""
+        best ``coarse`` ones, its three best-ranked ones when they differ (``start_factor``),
+        and its best prefix when segments are searched, for the
+        ``refine_top`` demos whose coarse best ranks best; every other demo keeps only its
+        coarse best (and its best-ranked one). ``res``, ``ranked``: the coarse objectives and
+        ranking objectives, all demos end to end; ``spaces``: per demo (n, paced lengths)."""
         bounds = np.cumsum([0] + [len(c) for c in coarse])
-        bests = [float(res[bounds[i]:bounds[i + 1]].min()) for i in range(len(coarse))]
+        bests = [float(ranked[bounds[i]:bounds[i + 1]].min()) for i in range(len(coarse))]
         top = set(np.argsort(bests)[: self.refine_top or len(coarse)].tolist())
         refined = []
         for i, (c, (n, lengths)) in enumerate(zip(coarse, spaces)):
-            r = res[bounds[i]:bounds[i + 1]]
+            r, rank = res[bounds[i]:bounds[i + 1]], ranked[bounds[i]:bounds[i + 1]]
             if i not in top:                      # not a contender: its coarse best only
-                refined.append(c[[int(np.argmin(r))]])
+                refined.append(c[sorted({int(np.argmin(r)), int(np.argmin(rank))})])
                 continue
-            best = c[np.argsort(r)[:3]]
+            best = c[np.union1d(np.argsort(r)[:3], np.argsort(rank)[:3])]
             prefix = c[:, 0] == 0
             if self.segments and prefix.any():  # and the best prefix, always
                 best = np.vstack([best, c[prefix][np.argmin(r[prefix])]])

@@ -228,6 +228,37 @@ def test_fast_segment_search_finds_the_segment_a_mid_skill_prompt_covers():
     assert all(x.score >= y.score - 1e-12 for x, y in zip(a[1:], b[1:]))   # coarse ≥ refined
 
 
+def test_start_factor_ranks_skills_by_their_own_start_and_continues_from_the_best_segment():
+    """A prompt of a wave: skill A's demo begins with it (slightly warped), skill B's demo holds
+    it after a lead-in (warped less). Without the prior, B's segment outranks A's start; with
+    start_factor 2 a segment counts its residual twice and A ranks first, while B's alignment
+    (what a continuation would follow) is the same segment as before."""
+    t = np.linspace(0, 1, 120)
+
+    def wave(warp):
+        return np.c_[t, 0.3 * np.sin(5 * t) + warp * np.sin(9 * t)]
+
+    arc = np.linspace(0, np.pi, 61)[:-1]
+    B = np.vstack([np.c_[np.linspace(-0.6, 0, 61)[:-1], -0.4 * np.sin(arc)], wave(0.012)])
+    demos = [wave(0.015), B]
+    prompt = Similarity(1.5, 0.3, [0.1, 0.2]).apply(wave(0.0)[:60])
+    plain = ProcrustesAlignment(segments=True).align_many(demos, prompt)
+    prior = ProcrustesAlignment(segments=True, start_factor=2.0).align_many(demos, prompt)
+    assert plain[1].score < plain[0].score and abs(plain[1].matched_start - 60) <= 1
+    assert prior[0].score < prior[1].score
+    assert prior[0].matched_start == 0 and prior[0].score == pytest.approx(plain[0].score)
+    assert (prior[1].matched_start, prior[1].matched_length) == (plain[1].matched_start,
+                                                               plain[1].matched_length)
+    assert prior[1].residual == plain[1].residual
+    assert prior[1].score == pytest.approx(2 * plain[1].residual)
+    # the coarse-to-fine search ranks the same way
+    fast = ProcrustesAlignment(segments=True, coarse_points=16, start_stride=8, refine_top=1,
+                               start_factor=2.0).align_many(demos, prompt)
+    assert fast[0].score < fast[1].score
+    with pytest.raises(ValueError, match="start_factor"):
+        ProcrustesAlignment(segments=True, start_factor=0.5)
+
+
 @pytest.mark.parametrize("bad", [{"coarse_points": 2}, {"start_stride": 0}, {"refine_top": -1}])
 def test_fast_segment_settings_are_checked(bad):
     with pytest.raises(ValueError):

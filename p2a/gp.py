@@ -2,8 +2,12 @@
 predictor for rollouts.
 
 GPyTorch owns the model, the kernels and hyperparameter training (exact marginal log
-likelihood). Rollouts call the model once per step, and one GPyTorch call costs about a
-millisecond whatever its size (DESIGN.md, speed facts), so :class:`CachedPredictor` keeps the
+likelihood, MAP under the model's priors). For the default kernel (RBF, one lengthscale per
+output) :mod:`p2a.mll` computes that same likelihood with its gradient in closed form (3.7 ms
+per evaluation for a 200-sample demo, against 22 ms through GPyTorch's autograd, 2-core
+Xeon); any other kernel trains through GPyTorch's MLL. Rollouts call the model once per
+step, and one GPyTorch call costs about a millisecond whatever its size (DESIGN.md, speed
+facts), so :class:`CachedPredictor` keeps the
 Cholesky factor and weights from fit time and evaluates ARD RBF / Matérn kernels in NumPy
 (one kernel evaluation serves every output when their hyperparameters are tied, as in the
 paper). Other kernels fall back to evaluating the GPyTorch kernel module. Both paths agree
@@ -22,6 +26,7 @@ import scipy.linalg
 import torch
 
 from p2a.config import plain
+from p2a.mll import NotPositiveDefinite, RBFMarginalLikelihood
 from p2a.validation import positive, positive_int
 
 KERNELS = {
@@ -128,7 +133,10 @@ class TrainSettings:
 
 # Below this many training points the likelihood's tensors are so small that torch's
 # intra-op threads cost more than they give: a 190-point fit takes 88 ms on one thread and
-# 170 ms on two (2-core CPU); at 400 points two threads are 20 % faster.
+# 170 ms on two (2-core CPU); at 400 points two threads are 20 % faster. That is for
+# GPyTorch's MLL; the closed-form path (p2a.mll) trains on one thread whatever the size: a
+# 1000-sample fit (400 training windows) took 0.64 s on one and 1.2–1.35 s on two (2-core
+# Xeon, median of 5).
 SINGLE_THREAD_BELOW = 300
 
 
@@ -143,6 +151,22 @@ def _torch_threads(n: int):
     finally:
         if n != before:
             torch.set_num_threads(before)
+
+
+@contextlib.contextmanager
+def flush_denormals():
+    """Run the block with subnormal floats read and written as zero on this thread, then
+    restore the default (torch.set_flush_denormal sets the CPU's FTZ/DAZ bits, so NumPy and
+    SciPy code on this thread obeys them too). A demonstration's far-apart windows give
+    kernel entries and Cholesky factors below 1e-308, where float arithmetic is up to 20×
+    slower: a 1000-sample fit took 2.3 s instead of 0.55 s (2-core Xeon), with the same
+    hyperparameters. Values that small change no sum of these matrices."""
+    supported = torch.set_flush_denormal(True)
+    try:
+        yield
+    finally:
+        if supported:
+            torch.set_flush_denormal(False)
 
 
 def parse_local_experts(spec) -> dict | None:
@@ -466,15 +490,16 @@ class GPModelSet:
                 model.load_state_dict(raw_state)
             except (RuntimeError, KeyError) as exc:
                 raise ValueError(f"stored GP state does not fit this model: {exc}") from None
-        else:
-            self._initialise(model, likelihood, X)
-            if self.train_settings is not None:
-                self._train(model, X, Yn)
-        model.eval()
-        likelihood.eval()
-        self.model, self.likelihood = model, likelihood
-        self.X, self.Yn = X, Yn
-        self.predictor = self._build_predictor()
+        with flush_denormals():
+            if raw_state is None:
+                self._initialise(model, likelihood, X)
+                if self.train_settings is not None:
+                    self._train(model, X, Yn)
+            model.eval()
+            likelihood.eval()
+            self.X, self.Yn = X, Yn
+            self.model, self.likelihood = model, likelihood
+            self.predictor = self._build_predictor()
         return self
 
     def _model(self, tx, ty, prior=None):
@@ -523,31 +548,44 @@ class GPModelSet:
         sub.train()
         likelihood.train()
         mll = gpytorch.mlls.ExactMarginalLogLikelihood(likelihood, sub)
-        params = list(sub.parameters())  # likelihood is a submodule of the ExactGP
-        threads = 1 if len(idx) < SINGLE_THREAD_BELOW else torch.get_num_threads()
-        with gpytorch.settings.max_cholesky_size(10**6), _torch_threads(threads):
-            if s.optimizer == "adam":
-                opt = torch.optim.Adam(params, lr=s.lr)
-                for _ in range(s.iterations):
-                    opt.zero_grad()
-                    loss = -mll(sub(tx), ty).sum()
-                    loss.backward()
-                    opt.step()
-            else:
-                opt = torch.optim.LBFGS(params, lr=s.lr, max_iter=s.iterations,
-                                        line_search_fn="strong_wolfe")
-
-                def closure():
-                    opt.zero_grad()
-                    loss = -mll(sub(tx), ty).sum()
-                    loss.backward()
-                    return loss
-
-                opt.step(closure)
+        objectives = [(lambda: mll(sub(tx), ty),
+                       1 if len(idx) < SINGLE_THREAD_BELOW else torch.get_num_threads())]
+        if RBFMarginalLikelihood.applies(sub):   # the same MLL, its gradient in closed form
+            objectives.insert(0, (RBFMarginalLikelihood.of(sub, X[idx]), 1))
+        for objective, threads in objectives:
+            try:
+                with gpytorch.settings.max_cholesky_size(10**6), _torch_threads(threads):
+                    self._maximise(list(sub.parameters()), objective)
+                break
+            except NotPositiveDefinite:   # start again through GPyTorch (it adds jitter)
+                sub.load_state_dict(model.state_dict(), strict=False)
         learned = {k: v.detach() for k, v in sub.named_parameters()}
         with torch.no_grad():
             for k, v in model.named_parameters():
                 v.copy_(learned[k])
+
+    def _maximise(self, params: list, objective) -> None:
+        """Run the configured optimiser on ``params`` (the likelihood is a submodule of the
+        ExactGP, so they include its noise) to maximise ``objective()`` summed over outputs."""
+        s = self.train_settings
+        if s.optimizer == "adam":
+            opt = torch.optim.Adam(params, lr=s.lr)
+            for _ in range(s.iterations):
+                opt.zero_grad()
+                loss = -objective().sum()
+                loss.backward()
+                opt.step()
+            return
+        opt = torch.optim.LBFGS(params, lr=s.lr, max_iter=s.iterations,
+                                line_search_fn="strong_wolfe")
+
+        def closure():
+            opt.zero_grad()
+            loss = -objective().sum()
+            loss.backward()
+            return loss
+
+        opt.step(closure)
 
     def _build_predictor(self) -> CachedPredictor:
         base = self.model.covar_module.base_kernel

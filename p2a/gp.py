@@ -9,8 +9,9 @@ Xeon); any other kernel trains through GPyTorch's MLL. Rollouts call the model o
 step, and one GPyTorch call costs about a millisecond whatever its size (DESIGN.md, speed
 facts), so :class:`CachedPredictor` keeps the Cholesky factor and weights from fit time and
 evaluates ARD RBF / Matérn kernels in NumPy (one kernel evaluation serves every output when
-their hyperparameters are tied, as in the paper). Other kernels fall back to evaluating the GPyTorch kernel module. Both paths agree
-with GPyTorch's posterior to 1e-9 in float64 (tests/test_gp.py).
+their hyperparameters are tied, as in the paper). Other kernels fall back to evaluating the
+GPyTorch kernel module. Both paths agree with GPyTorch's posterior to 1e-9 in float64
+(tests/test_gp.py).
 """
 
 from __future__ import annotations
@@ -159,12 +160,14 @@ def flush_denormals():
     SciPy code on this thread obeys them too). A demonstration's far-apart windows give
     kernel entries and Cholesky factors below 1e-308, where float arithmetic is up to 20×
     slower: a 1000-sample fit took 2.3 s instead of 0.55 s (2-core Xeon), with the same
-    hyperparameters. Values that small change no sum of these matrices."""
+    hyperparameters. Values that small change no sum of these matrices. A caller who had
+    turned flushing on keeps it on."""
+    was_on = float(torch.tensor(1e-310, dtype=torch.float64) * 1.0) == 0.0   # no getter
     supported = torch.set_flush_denormal(True)
     try:
         yield
     finally:
-        if supported:
+        if supported and not was_on:
             torch.set_flush_denormal(False)
 
 

@@ -110,3 +110,10 @@ def test_denormals_are_flushed_only_inside_the_fit(windows):
     assert float(tiny * 1.0) > 0.0
     _fit_hyperparameters(*windows)
     assert float(tiny * 1.0) > 0.0
+    torch.set_flush_denormal(True)      # a caller's own setting is kept
+    try:
+        with flush_denormals():
+            pass
+        assert float(tiny * 1.0) == 0.0
+    finally:
+        torch.set_flush_denormal(False)

@@ -693,12 +693,12 @@ class ProcrustesAlignment(AlignmentStrategy):
         return grid[np.abs(grid.sum(axis=1) - (start + length)) <= ds + self.stride]
 
     def _refined(self, coarse: list, res: np.ndarray, ranked: np.ndarray, spaces: list) -> list:
-        """Per demo, the candidates near (:meth:`_around`) its three
-        best ``coarse`` ones, its three best-ranked ones when they differ (``start_factor``),
-        and its best prefix when segments are searched, for the
-        ``refine_top`` demos whose coarse best ranks best; every other demo keeps only its
-        coarse best (and its best-ranked one). ``res``, ``ranked``: the coarse objectives and
-        ranking objectives, all demos end to end; ``spaces``: per demo (n, paced lengths)."""
+        """Per demo, the candidates near (:meth:`_around`) its three best ``coarse`` ones,
+        its three best-ranked ones where they differ (``start_factor``), and its best prefix
+        when segments are searched, for the ``refine_top`` demos whose coarse best ranks
+        best; every other demo keeps only its coarse best (and its best-ranked one).
+        ``res``, ``ranked``: the coarse objectives and ranking objectives, all demos end to
+        end; ``spaces``: per demo (n, paced lengths)."""
         bounds = np.cumsum([0] + [len(c) for c in coarse])
         bests = [float(ranked[bounds[i]:bounds[i + 1]].min()) for i in range(len(coarse))]
         top = set(np.argsort(bests)[: self.refine_top or len(coarse)].tolist())

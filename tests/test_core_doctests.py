@@ -6,7 +6,8 @@ import importlib
 import pytest
 
 MODULES = ["validation", "config", "atomic", "geometry", "features", "gp", "prediction", "geogp", "baselines",
-           "skills", "metrics", "checkpoint", "data", "rollout", "space_corpus", "open_set", "_lazy"]
+           "skills", "metrics", "checkpoint", "data", "rollout", "space_corpus", "open_set", "_lazy",
+           "mll"]
 
 
 @pytest.mark.parametrize("name", MODULES)

@@ -618,12 +618,18 @@ class ProcrustesAlignment(AlignmentStrategy):
                 cands = self._best_of(cands, *fit(cands, coarse_fits, self.coarse_points), 8)
         else:
             cands = [self._candidates(*space) for space in spaces]
-        res, ranked = fit(cands)
-        out, k, length = [], 0, path_length(prompt)
-        for c in cands:
+        return self._alignments(cands, *fit(cands), fits, [len(p[1]) for p in parts],
+                                path_length(prompt), k_prompt)
+
+    def _alignments(self, cands: list, res, ranked, fits, n_demos: list, length: float,
+                    k_prompt: int) -> list[Alignment]:
+        """Per demo, the :class:`Alignment` of its best-fitting candidate (lowest ``res``,
+        all demos end to end), scored by its best-ranked one (lowest ``ranked``): the two
+        differ only where ``start_factor`` makes the demo's own start outrank the segment
+        that fits best."""
+        out, k = [], 0
+        for c, n_demo in zip(cands, n_demos):
             i = k + int(np.argmin(res[k:k + len(c)]))
-            # the score is the best-ranked segment's: not the chosen one's where start_factor
-            # makes this demo's own start outrank the segment that fits best
             j = k + int(np.argmin(ranked[k:k + len(c)]))
             start, L = (int(v) for v in c[i - k])
             T = fits.similarity(i)
@@ -632,8 +638,7 @@ class ProcrustesAlignment(AlignmentStrategy):
                 "alignment": self.name, "matched_length": L, "matched_start": start,
                 "scale": T.scale, **({"heading_demo": 0.0, "heading_prompt": T.angle}
                                      if T.dim == 2 else {})}, start,
-                self._score(fits.mean_distance(j) / length, c[j - k], len(parts[len(out)][1]),
-                            k_prompt)))
+                self._score(fits.mean_distance(j) / length, c[j - k], n_demo, k_prompt)))
             k += len(c)
         return out
 

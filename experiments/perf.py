@@ -170,9 +170,9 @@ def bench_fit(cfg, model_cfg, rng):
     for n in cfg.fit.lengths:
         demo = demo_of_length(2, int(n), rng)
         GeoGP(model_cfg).fit(demo)  # warm-up (first GPyTorch calls)
-        fit = median_time(lambda d=demo: GeoGP(model_cfg).fit(d), max(3, cfg.repeats // 2))
-        fixed = median_time(lambda d=demo: GeoGP(model_cfg, train=False).fit(d),
-                            max(3, cfg.repeats // 2))
+        # all repeats (a fit takes 0.1-0.7 s): the machine's own drift is as large as a goal's margin
+        fit = median_time(lambda d=demo: GeoGP(model_cfg).fit(d), cfg.repeats)
+        fixed = median_time(lambda d=demo: GeoGP(model_cfg, train=False).fit(d), cfg.repeats)
         rows.append({"demo_length": int(n), "fit_s": fit, "fit_fixed_s": fixed,
                      "train": OmegaConf.to_container(OmegaConf.create(
                          {"train": GeoGP(model_cfg).config.train}))["train"]})

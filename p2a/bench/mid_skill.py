@@ -41,15 +41,16 @@ def mid_skill_rows(make_model, shapes, starts=(0.0, 0.1, 0.25, 0.4), length: flo
             a = int(np.searchsorted(s, float(start) * s[-1]))
             b = max(int(np.searchsorted(s, s[a] + length * s[-1])), a + min_prompt)
             pred = model.predict(target[a:b])
-            named = {} if library is None else {"classified_as": library.classify(target[a:b]).best}
-            if named:
-                named["top1"] = named["classified_as"] == case.shape
-            rows.append({**named, "case": case.case_id, "shape": case.shape, "start": float(start),
-                         "shape_error": float(shape_error(target[b:], pred.positions))
-                         if pred.steps else 1.0,
-                         "matched_start": int(pred.info.get("matched_start", -1)),
-                         "steps": pred.steps, "horizon": len(target) - b,
-                         "stop_reason": pred.stop_reason})
+            row = {"case": case.case_id, "shape": case.shape, "start": float(start),
+                   "shape_error": float(shape_error(target[b:], pred.positions))
+                   if pred.steps else 1.0,
+                   "matched_start": int(pred.info.get("matched_start", -1)),
+                   "steps": pred.steps, "horizon": len(target) - b,
+                   "stop_reason": pred.stop_reason}
+            if library is not None:
+                best = library.classify(target[a:b]).best
+                row.update(classified_as=best, top1=best == case.shape)
+            rows.append(row)
     return rows
 
 

@@ -553,7 +553,7 @@ class GPModelSet:
         objectives = [(lambda: mll(sub(tx), ty),
                        1 if len(idx) < SINGLE_THREAD_BELOW else torch.get_num_threads())]
         if RBFMarginalLikelihood.applies(sub):   # the same MLL, its gradient in closed form
-            objectives.insert(0, (RBFMarginalLikelihood.of(sub, X[idx]), 1))
+            objectives.insert(0, (RBFMarginalLikelihood(sub, _sq_dist(X[idx], X[idx])), 1))
         for objective, threads in objectives:
             try:
                 with gpytorch.settings.max_cholesky_size(10**6), _torch_threads(threads):

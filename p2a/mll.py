@@ -26,7 +26,7 @@ and the optimiser takes the same steps. Any other kernel trains through GPyTorch
     ...     def forward(self, z):
     ...         return gpytorch.distributions.MultivariateNormal(self.mean_module(z), self.covar_module(z))
     >>> model = GP().double()
-    >>> fast = RBFMarginalLikelihood.of(model, x[0].numpy())
+    >>> fast = RBFMarginalLikelihood(model, (x[0] - x[0].mT) ** 2)   # squared distances
     >>> reference = gpytorch.mlls.ExactMarginalLogLikelihood(lik, model)(model(x), y)
     >>> bool(torch.allclose(fast(), reference, rtol=1e-12))
     True
@@ -37,7 +37,6 @@ from __future__ import annotations
 import math
 
 import gpytorch
-import numpy as np
 import torch
 
 
@@ -87,9 +86,10 @@ class RBFMarginalLikelihood:
     """``ExactMarginalLogLikelihood(likelihood, model)(model(x), y)`` — log evidence plus the
     model's log priors, ÷ n, one per output (m,) — for an :class:`p2a.gp`-style batched
     ExactGP (zero mean, ``ScaleKernel(RBFKernel)`` with one lengthscale per output, Gaussian
-    likelihood), computed from the inputs' squared distances (fixed during training)."""
+    likelihood), computed from the training inputs' squared distances ``d2`` (n, n), which
+    stay fixed during training (:func:`p2a.gp._sq_dist`)."""
 
-    def __init__(self, model, d2: np.ndarray):
+    def __init__(self, model, d2):
         self.model = model
         self.d2 = torch.as_tensor(d2, dtype=torch.float64)
         self.y = model.train_targets
@@ -111,13 +111,6 @@ class RBFMarginalLikelihood:
                 and tuple(model.likelihood.noise.shape) == (m, 1)
                 and not list(model.added_loss_terms())
                 and all(name.endswith("lengthscale_prior") for name, *_ in model.named_priors()))
-
-    @classmethod
-    def of(cls, model, x: np.ndarray) -> RBFMarginalLikelihood:
-        """For ``model`` trained on inputs ``x`` (n, d)."""
-        from scipy.spatial.distance import cdist
-
-        return cls(model, cdist(x, x, "sqeuclidean"))
 
     def __call__(self) -> torch.Tensor:
         model = self.model

@@ -7,7 +7,7 @@ import pytest
 import torch
 
 import p2a.mll as mll_module
-from p2a.gp import GPModelSet, flush_denormals
+from p2a.gp import GPModelSet, _sq_dist, flush_denormals
 from p2a.mll import NotPositiveDefinite, RBFMarginalLikelihood
 
 F64 = torch.float64
@@ -48,7 +48,7 @@ def test_value_and_gradient_equal_gpytorch(seed, prior):
     reference = gpytorch.mlls.ExactMarginalLogLikelihood(likelihood, model)
     with gpytorch.settings.max_cholesky_size(10**6):
         want, want_grad = _value_and_grad(model, lambda: reference(model(tx), ty))
-    got, got_grad = _value_and_grad(model, RBFMarginalLikelihood.of(model, X))
+    got, got_grad = _value_and_grad(model, RBFMarginalLikelihood(model, _sq_dist(X, X)))
     assert got == pytest.approx(want, rel=1e-11)
     for a, b in zip(got_grad, want_grad):
         assert torch.allclose(a, b, rtol=1e-8, atol=1e-11)

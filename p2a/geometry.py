@@ -608,6 +608,8 @@ class ProcrustesAlignment(AlignmentStrategy):
                 res = res + self.start_weight * c[:, 0] / n
             if self.start_penalty:  # a start of its own is one more degree of freedom
                 res = res + self.start_penalty * (c[:, 0] > 0)
+            if self.start_factor == 1.0:   # ranking = fitting: the same array, sorted once
+                return res, res
             return res, res + (self.start_factor - 1.0) * residual * (c[:, 0] > 0)
 
         spaces = [space for _, _, space in parts]
@@ -680,8 +682,10 @@ class ProcrustesAlignment(AlignmentStrategy):
         out, k = [], 0
         for c in cands:
             r, q, k = res[k:k + len(c)], ranked[k:k + len(c)], k + len(c)
-            best = np.union1d(np.argsort(r, kind="stable")[:keep], np.argsort(q, kind="stable")[:keep])
-            out.append(c[best])
+            best = np.argsort(r, kind="stable")[:keep]
+            if ranked is not res:
+                best = np.union1d(best, np.argsort(q, kind="stable")[:keep])
+            out.append(c[np.sort(best)])
         return out
 
     def _around(self, start: int, length: int, n: int, lengths: np.ndarray) -> np.ndarray:
@@ -713,7 +717,8 @@ class ProcrustesAlignment(AlignmentStrategy):
             if i not in top:                      # not a contender: its coarse best only
                 refined.append(c[sorted({int(np.argmin(r)), int(np.argmin(rank))})])
                 continue
-            best = c[np.union1d(np.argsort(r)[:3], np.argsort(rank)[:3])]
+            best = np.argsort(r)[:3]
+            best = c[best if ranked is res else np.union1d(best, np.argsort(rank)[:3])]
             prefix = c[:, 0] == 0
             if self.segments and prefix.any():  # and the best prefix, always
                 best = np.vstack([best, c[prefix][np.argmin(r[prefix])]])

@@ -15,7 +15,8 @@ fit:                       # (c) fit time
   lengths: [200, 1000]
 controller:                # (d) one 1 kHz control step vs a bare physics step
   enabled: true
-  steps: 2000
+  steps: 500                 # steps per block; control and bare physics blocks alternate
+  blocks: 15                 # blocks of each (medians over them)
 long:                      # (f) long demos: one exact GP up to exact_up_to, local experts for all
   enabled: true
   lengths: [1000, 2000, 5000, 10000, 20000]

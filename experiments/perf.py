@@ -283,7 +283,8 @@ def bench_controller(cfg):
         from p2a.sim.timing import control_step_timings
     except ImportError as exc:  # the simulator is an optional part of this benchmark
         return {"skipped": f"p2a.sim not available: {exc}"}
-    return control_step_timings(steps=int(cfg.controller.steps), repeats=int(cfg.repeats))
+    return control_step_timings(steps=int(cfg.controller.steps),
+                                repeats=int(cfg.controller.blocks))
 
 
 def markdown(results: dict) -> str:
@@ -305,9 +306,11 @@ def markdown(results: dict) -> str:
                      f"(hyperparameters by MAP); {r['fit_fixed_s'] * 1e3:.0f} ms fixed |")
     for backend, d in results.get("controller", {}).get("backends", {}).items():
         lines.append(f"| (d) 1 kHz step, {backend} controller + physics | "
-                     f"{d['control_step_us']:.0f} µs (law alone {d['control_law_us']:.0f} µs, "
-                     f"bare physics step {d['physics_step_us']:.0f} µs); real-time factor "
-                     f"{d['real_time_factor']:.1f} |")
+                     f"{d['control_step_us']:.0f} µs = {d['ratio']:.1f}× the bare physics step "
+                     f"({d['physics_step_us']:.0f} µs); law alone {d['control_law_us']:.0f} µs, "
+                     f"{d['control_law_rebuilt_us']:.0f} µs with the gain matrix rebuilt, at "
+                     f"{d['model_evaluations_per_step']:.2f} model evaluations a step; "
+                     f"real-time factor {d['real_time_factor']:.1f} |")
     for r in results.get("long", []):
         lines.append(f"| (f) {r['demo_length']}-sample demo, {r['model']} | fit "
                      f"{r['fit_s']:.2f} s + predict {r['predict_s']:.2f} s, peak "

@@ -16,12 +16,13 @@ robot:
   pen_offset: 0.16           # hand frame -> pen tip along the hand z axis (m)
   joint_noise: 1.0e-4        # bound of the joint-measurement noise (rad)
   seed: 0
+  model_every: 50            # evaluate M and J at least every 50 steps (20 Hz), reuse them between,
+  model_tolerance: 0.002     # ... and as soon as a joint has moved this far (rad) since the last
 controller:
   K: [1500.0, 1500.0, 1500.0, 40.0, 40.0, 40.0]   # N/m x3, N·m/rad x3
   D: [80.0, 80.0, 80.0, 2.0, 2.0, 2.0]            # N·s/m x3, N·m·s/rad x3
   K_null: 10.0
   D_null: 1.0
-  script: true               # TorchScript the per-step law (same numbers, less overhead)
   backend: torch             # torch (the law as specified) | numpy (same law, for speed comparison)
 compliant:                   # hand guiding: no stiffness along the board, pen held on it
   K: [0.0, 0.0, 1500.0, 40.0, 40.0, 40.0]

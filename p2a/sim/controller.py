@@ -18,7 +18,6 @@ rows live. Only the null-space part N g of gravity is left to τ0 (it moves no t
 
 from __future__ import annotations
 
-import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -75,7 +74,6 @@ class TaskSpaceImpedance:
         q0: null-space rest posture (7,). These three are fixed at construction (the law
             holds them as one matrix); :meth:`set_gains` changes K and D.
         torque_limits: |τ_i| bounds (7,); commands are saturated and the event counted.
-        script: run the per-step law through TorchScript (same numbers, less overhead).
         backend: ``"torch"`` (default) or ``"numpy"`` — the identical regrouped law in float64
             NumPy, for speed comparisons (tests check both agree with :meth:`terms`).
 
@@ -92,24 +90,25 @@ class TaskSpaceImpedance:
 
     def __init__(self, K=(1500.0, 1500.0, 1500.0, 40.0, 40.0, 40.0),
                  D=(80.0, 80.0, 80.0, 2.0, 2.0, 2.0), K_null=10.0, D_null=1.0, q0=None,
-                 torque_limits=PANDA_TORQUE_LIMITS, script: bool = True,
-                 backend: str = "torch") -> None:
+                 torque_limits=PANDA_TORQUE_LIMITS, backend: str = "torch") -> None:
         if backend not in ("torch", "numpy"):
             raise ValueError(f"controller backend must be 'torch' or 'numpy', got {backend!r}")
         self.backend = backend
         self.set_gains(K, D)
-        self._law = _get_law(script)
         self.K_null = torch.as_tensor(np.broadcast_to(np.asarray(K_null, float), (7,)).copy())
         self.D_null = torch.as_tensor(np.broadcast_to(np.asarray(D_null, float), (7,)).copy())
         self._mK_null = -self.K_null
         self.q0 = torch.as_tensor(np.zeros(7) if q0 is None else np.asarray(q0, float).copy())
         self.torque_limits = np.asarray(torque_limits, float)
+        self._limits = self.torque_limits.tolist()
         self._I7 = torch.eye(7, dtype=_F64)
         # τ0 = A0 · [q; q̇; 1] (the null-space posture law as one matrix-vector product)
         self._A0 = torch.cat((torch.diag(self._mK_null), torch.diag(-self.D_null),
                               (self.K_null * self.q0).unsqueeze(1)), 1)
         self._io = _StepBuffers()
-        self._np = None
+        self._B = torch.zeros(7, 46, dtype=_F64)   # the gain matrix (GainMatrix)
+        self._B_from = (None, None)                 # the (M, J) arrays B was built from
+        self.rebuilds = 0                           # how many times B was built
         self.max_ratio = 0.0       # max |τ_i| / τ_max,i seen (before saturation)
         self.saturated_steps = 0   # control steps in which at least one joint was clipped
         self.last_ratio = 0.0      # the last step's max |τ_i| / τ_max,i, its joint (0-based)
@@ -124,15 +123,11 @@ class TaskSpaceImpedance:
             raise ValueError("stiffness and damping must be non-negative")
         self.K = torch.as_tensor(K)
         self.D = torch.as_tensor(D)
-        self._np = None   # NumPy copies of the parameters, rebuilt on next use
+        self._B_from = (None, None)   # B depends on the gains: rebuilt at the next step
+        self._gains = None            # the GainMatrix of these gains, made at first use
 
     def reset_stats(self) -> None:
         self.max_ratio, self.saturated_steps = 0.0, 0
-
-    def _params_np(self) -> tuple:
-        if self._np is None:
-            self._np = (self._A0.numpy(), self.K.numpy(), self.D.numpy(), _W.numpy())
-        return self._np
 
     def terms(self, m: RobotModel, p_d, R_d, v_d=None, a_d=None) -> ControlTerms:
         """All named terms of the law, computed literally (slower; for tests and plots).
@@ -166,19 +161,24 @@ class TaskSpaceImpedance:
     def torque(self, m: RobotModel, p_d, R_d, v_d=None, a_d=None) -> np.ndarray:
         """Joint torques (7,) for the desired pen pose, saturated to the torque limits.
 
-        The same law as :meth:`terms`, regrouped into few tensor ops (see :func:`_law`).
+        The same law as :meth:`terms`, regrouped as τ = B z (:class:`GainMatrix`): the gain
+        matrix B (7, 46) is a function of M and J and is rebuilt only when the snapshot
+        carries other M or J arrays than the last one did (:class:`~p2a.sim.panda.Panda`
+        hands out the same arrays until it evaluates them again); z holds the step's
+        measurements. The step's work is then one matrix-vector product.
         """
-        # the step's inputs into the shared buffers (NumPy views of torch tensors: no
-        # conversion, no per-step tensor)
-        self._io.fill(m, p_d, R_d, v_d, a_d)
+        if m.M is not self._B_from[0] or m.J is not self._B_from[1]:
+            self._rebuild(m)
+        io = self._io
+        io.fill(m, p_d, R_d, v_d, a_d)   # into NumPy views of the torch buffer z
         if self.backend == "numpy":
-            tau = _law_numpy(self._io, self._params_np())
-        else:
-            with torch.inference_mode():   # no autograd bookkeeping: ~30% less overhead
-                tau = self._law(*self._io.args, self._A0, self.K, self.D, _W).numpy()
-        ratio = np.abs(tau) / self.torque_limits
-        j = int(ratio.argmax())
-        r = float(ratio[j])
+            tau = self._B.numpy() @ io.zn
+        else:   # into a preallocated tensor, returned as a NumPy copy (callers may keep it)
+            torch.mv(self._B, io.z, out=io.tau)
+            tau = io.tau_n.copy()
+        ratios = [abs(t) / lim for t, lim in zip(tau.tolist(), self._limits)]   # 7 floats
+        r = max(ratios)
+        j = ratios.index(r)
         self.last_ratio, self.last_joint, self.last_saturated = r, j, r > 1.0
         if r > self.max_ratio:
             self.max_ratio = r
@@ -187,103 +187,100 @@ class TaskSpaceImpedance:
             tau = np.clip(tau, -self.torque_limits, self.torque_limits)
         return tau
 
+    def _rebuild(self, m: RobotModel) -> None:
+        if self._gains is None:
+            self._gains = GainMatrix(self._A0, self.K, self.D)
+        self._gains.build(m.M, m.J, self._B.numpy() if self.backend == "numpy" else self._B)
+        self._B_from = (m.M, m.J)
+        self.rebuilds += 1
+
+
+#: the layout of the measurement vector z of :class:`GainMatrix`: name → slice
+Z_LAYOUT = dict(q=slice(0, 7), dq=slice(7, 14), one=slice(14, 15), h=slice(15, 22),
+                rhs=slice(22, 28), pe=slice(28, 31), RR=slice(31, 40), xd_dot=slice(40, 46))
+
+
+class GainMatrix:
+    """The matrix B (7, 46) of the law τ = B z as a function of M and J, for
+
+        z = [q; q̇; 1; h; J̇q̇ − ẍ_d; p − p_d; vec(R R_dᵀ); ẋ_d]   (46,)   (``Z_LAYOUT``).
+
+    With S = J#ᵀ = Λ J M⁻¹, the law τ = JᵀF + Nτ0 of :meth:`TaskSpaceImpedance.terms` is
+
+        τ = (I − JᵀS) τ0 + JᵀS h − JᵀΛ (J̇q̇ − ẍ_d) − JᵀK x̃ − JᵀD (J q̇ − ẋ_d),
+
+    with τ0 = A0 [q; q̇; 1] and R_d φ̃ = W vec(R R_dᵀ): linear in z while M and J stay
+    fixed. [S, −Λ] is the bottom block row of the inverse of the KKT matrix
+    [[M, Jᵀ], [J, 0]], so B = C + Jᵀ (E + [S, −Λ] P) with constant C, P and E (E's q̇
+    columns −D J aside). :meth:`build` takes one 13 × 13 factorisation, a solve and a
+    product.
+
+    Args:
+        A0: the null-space posture law (7, 15); K, D: the gain diagonals (6,) (torch).
+
+    Example:
+        >>> import numpy as np, torch
+        >>> one = torch.ones(6, dtype=torch.float64)
+        >>> g = GainMatrix(torch.zeros(7, 15, dtype=torch.float64), one, one)
+        >>> B = torch.empty(7, 46, dtype=torch.float64)
+        >>> g.build(np.eye(7), np.eye(6, 7), B)
+        >>> float(B[:, Z_LAYOUT["h"]].trace())   # JᵀS = JᵀJ here: h passes on its task rows
+        6.0
+    """
+
+    def __init__(self, A0: torch.Tensor, K: torch.Tensor, D: torch.Tensor) -> None:
+        L = Z_LAYOUT
+        self.C = torch.zeros(7, 46, dtype=_F64)
+        self.C[:, :15] = A0
+        self.P = torch.zeros(13, 46, dtype=_F64)
+        self.P[:7, :15] = -A0
+        self.P[:7, L["h"]] = torch.eye(7, dtype=_F64)
+        self.P[7:, L["rhs"]] = torch.eye(6, dtype=_F64)
+        self.E = torch.zeros(6, 46, dtype=_F64)
+        self.E[:3, L["pe"]] = -torch.diag(torch.as_tensor(K[:3], dtype=_F64))
+        self.E[3:, L["RR"]] = -(torch.as_tensor(K[3:], dtype=_F64)[:, None] * _W)
+        self.E[:, L["xd_dot"]] = torch.diag(torch.as_tensor(D, dtype=_F64))
+        self.kkt, self.Y = torch.zeros(13, 13, dtype=_F64), torch.zeros(6, 46, dtype=_F64)
+        # NumPy views of the buffers: small fills are cheaper through NumPy than torch indexing
+        self._n = {k: getattr(self, k).numpy() for k in ("C", "P", "E", "kkt", "Y")}
+        self._mD = -np.asarray(D, float)[:, None]
+
+    def build(self, M, J, out) -> None:
+        """Write B for M (7, 7) and J (6, 7) (NumPy) into ``out`` (7, 46): a torch tensor
+        (built with torch), or a NumPy array (built with NumPy)."""
+        n = self._n
+        kkt, E = n["kkt"], n["E"]
+        kkt[:7, :7] = M
+        kkt[7:, :7] = J
+        kkt[:7, 7:] = J.T
+        E[:, Z_LAYOUT["dq"]] = self._mD * J
+        if isinstance(out, np.ndarray):
+            np.matmul(np.linalg.inv(kkt)[7:], n["P"], out=n["Y"])
+            n["Y"] += E
+            np.matmul(J.T, n["Y"], out=out)
+            out += n["C"]
+        else:   # an LU factorisation and solve: half the cost of torch's inverse here
+            LU, pivots, _ = torch.linalg.lu_factor_ex(self.kkt)
+            torch.add(self.E, torch.linalg.lu_solve(LU, pivots, self.P)[7:], out=self.Y)
+            torch.addmm(self.C, torch.from_numpy(np.asarray(J, float)).mT, self.Y, out=out)
+
 
 class _StepBuffers:
-    """One control step's inputs, preallocated once: torch tensors with NumPy views, filled
-    by :meth:`fill` in place, and the views of them the law reads (made once, not per step).
+    """One control step's measurement vector z (46,) of :class:`GainMatrix` and the torques
+    τ (7,): torch tensors preallocated once, z filled in place through its NumPy view by
+    :meth:`fill`."""
 
-    ``kkt`` (13, 13) = [[M, Jᵀ], [J, 0]] and ``rhs`` (13,) = [h − τ0 (the law writes it);
-    J̇q̇ − ẍ_d]; ``J`` (6, 7); ``qdq1`` (15,) = [q; q̇; 1]; ``x_err`` (6,) = [p − p_d; R_d φ̃
-    (the law writes it)]; ``xd_dot`` (6,); ``R``, ``R_dT`` (3, 3); ``RR`` (3, 3) scratch."""
+    _ONE, _ZERO3, _ZERO6 = np.ones(1), np.zeros(3), np.zeros(6)
 
     def __init__(self):
-        def zeros(*shape):
-            return torch.zeros(shape, dtype=_F64)
-
-        self.kkt, self.rhs, self.h, self.J = zeros(13, 13), zeros(13), zeros(7), zeros(6, 7)
-        self.qdq1, self.x_err, self.xd_dot = zeros(15), zeros(6), zeros(6)
-        self.R, self.R_dT, self.RR = zeros(3, 3), zeros(3, 3), zeros(3, 3)
-        self.qdq1[14] = 1.0
-        self.n = {k: getattr(self, k).numpy() for k in
-                  ("kkt", "rhs", "h", "J", "qdq1", "x_err", "xd_dot", "R", "R_dT")}
-        self.args = (self.kkt, self.rhs, self.rhs[:7], self.h, self.J, self.J.mT,
-                     self.qdq1[7:14], self.qdq1, self.x_err, self.x_err[3:], self.R, self.R_dT,
-                     self.RR, self.RR.view(9), self.xd_dot)
+        self.z = torch.zeros(46, dtype=_F64)
+        self.zn = self.z.numpy()
+        self.tau = torch.zeros(7, dtype=_F64)   # the torch law's output
+        self.tau_n = self.tau.numpy()
 
     def fill(self, m: RobotModel, p_d, R_d, v_d, a_d) -> None:
-        n = self.n
-        kkt = n["kkt"]
-        kkt[:7, :7] = m.M
-        kkt[7:, :7] = m.J
-        kkt[:7, 7:] = m.J.T
-        n["J"][:] = m.J
-        n["h"][:] = m.h
-        n["qdq1"][:7] = m.q
-        n["qdq1"][7:14] = m.dq
-        rhs = n["rhs"]
-        rhs[7:] = m.Jdot_dq
-        if a_d is not None:
-            rhs[7:10] -= a_d
-        n["x_err"][:3] = m.p - p_d
-        n["xd_dot"][:3] = 0.0 if v_d is None else v_d
-        n["R"][:] = m.R
-        n["R_dT"][:] = np.asarray(R_d, float).T
-
-
-def _law(kkt, rhs, rhs_top, h, J, Jt, dq, qdq1, x_err, phi, R, R_dT, RR, RR9, xd_dot,
-         A0, K, D, W):
-    """τ = τ0 + Jᵀ(μ − K x̃ − D x̃̇), with μ = Λ(ẍ_d − J̇q̇ + J M⁻¹(h − τ0)) from one solve of
-    the KKT system [[M, Jᵀ], [J, 0]] [y; μ] = [h − τ0; J̇q̇ − ẍ_d].
-
-    Eliminating y gives Λ⁻¹μ = ẍ_d − J̇q̇ + J M⁻¹(h − τ0), so τ equals τ = JᵀF + Nτ0
-    (J#ᵀ = Λ J M⁻¹, Nτ0 = τ0 − JᵀJ#ᵀτ0), in eleven tensor ops instead of two Cholesky
-    factorisations and solves; R_d φ̃ = vee(½(R R_dᵀ − R_d Rᵀ)) = W·vec(R R_dᵀ). The
-    arguments are :class:`_StepBuffers`' ``args`` (``rhs_top`` = rhs[:7], ``phi`` =
-    x_err[3:], ``RR9`` = RR viewed flat are written in place), then A0 (τ0 = A0 [q; q̇; 1]),
-    K, D and W.
-    """
-    tau0 = torch.mv(A0, qdq1)
-    torch.sub(h, tau0, out=rhs_top)
-    mu = torch.linalg.solve_ex(kkt, rhs)[0][7:]
-    torch.matmul(R, R_dT, out=RR)
-    torch.mv(W, RR9, out=phi)
-    G = torch.addcmul(K * x_err, D, torch.addmv(xd_dot, J, dq, beta=-1.0))
-    return torch.addmv(tau0, Jt, mu - G)
-
-
-def _law_numpy(io: _StepBuffers, params):
-    """:func:`_law` in float64 NumPy (the same buffers, the same regrouping)."""
-    A0, K, D, W = params
-    n = io.n
-    tau0 = A0 @ n["qdq1"]
-    rhs = n["rhs"]
-    rhs[:7] = n["h"] - tau0
-    mu = np.linalg.solve(n["kkt"], rhs)[7:]
-    x_err = n["x_err"]
-    x_err[3:] = W @ (n["R"] @ n["R_dT"]).reshape(9)
-    J = n["J"]
-    G = K * x_err + D * (J @ n["qdq1"][7:14] - n["xd_dot"])
-    return tau0 + J.T @ (mu - G)
-
-
-def _scripted(fn):
-    """TorchScript the law when possible (about 40% less per-step overhead), else eager."""
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            return torch.jit.script(fn)
-    except Exception:  # pragma: no cover - TorchScript unavailable
-        return fn
-
-
-_law_scripted = None
-
-
-def _get_law(script: bool):
-    global _law_scripted
-    if not script:
-        return _law
-    if _law_scripted is None:
-        _law_scripted = _scripted(_law)
-    return _law_scripted
-
+        # one concatenation into z: fewer NumPy calls than a slice assignment per part
+        rhs = m.Jdot_dq if a_d is None else m.Jdot_dq - np.concatenate((a_d, self._ZERO3))
+        xd_dot = self._ZERO6 if v_d is None else np.concatenate((v_d, self._ZERO3))
+        RR = (m.R @ np.asarray(R_d, float).T).reshape(9)
+        np.concatenate((m.q, m.dq, self._ONE, m.h, rhs, m.p - p_d, RR, xd_dot), out=self.zn)

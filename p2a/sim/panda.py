@@ -23,10 +23,15 @@ class RobotModel:
         q, dq: arm joint positions / velocities, (7,).
         M: arm inertia matrix with the fingers locked, (7, 7).
         J: pen-tip geometric Jacobian [linear; angular], (6, 7).
-        Jdot_dq: J̇ q̇ with J̇ from a finite difference over one control step, (6,).
+        Jdot_dq: J̇ q̇, J̇ a finite difference between the last two evaluations of J, (6,).
         h: C(q, q̇) q̇ + g(q) from inverse dynamics at zero acceleration, (7,).
         p: pen-tip position in the world, (3,).
         R: pen (= hand) orientation in the world, (3, 3); its z axis points along the pen.
+
+    ``q, dq, h, p, R`` are read every step. ``M``, ``J`` and ``Jdot_dq`` are evaluated
+    at most every ``model_every`` steps (see :class:`Panda`); snapshots between two
+    evaluations share the very same ``M`` and ``J`` arrays, which is how the controller knows
+    it may reuse what it derived from them.
     """
 
     q: np.ndarray
@@ -56,6 +61,12 @@ class Panda:
         finger_width: finger joint position to hold, m.
         joint_noise: bound b of the joint-measurement noise ω_q ~ U(-b, b), rad.
         seed: noise seed.
+        model_every: evaluate the mass matrix and the Jacobian every this many calls of
+            :meth:`model` (control steps) and reuse them in between; 1 (default) evaluates
+            them every step. They change with q only: at drawing speeds the joints move a few
+            mrad in 10 ms.
+        model_tolerance: evaluate them earlier when any joint has moved more than this (rad)
+            since the last evaluation; 0 turns the test off.
 
     Example:
         >>> from p2a.sim import PyBullet, Panda
@@ -76,7 +87,16 @@ class Panda:
 
     def __init__(self, sim: PyBullet, base_position=(0.0, 0.0, 0.0), pen_offset: float = 0.16,
                  q_home=None, finger_width: float = 0.01, finger_gains=(400.0, 4.0),
-                 joint_noise: float = 0.0, seed: int = 0, pen_visual: bool = False) -> None:
+                 joint_noise: float = 0.0, seed: int = 0, pen_visual: bool = False,
+                 model_every: int = 1, model_tolerance: float = 0.0) -> None:
+        if int(model_every) != model_every or model_every < 1:
+            raise ValueError(f"model_every must be an integer >= 1, got {model_every!r}")
+        if not model_tolerance >= 0:
+            raise ValueError(f"model_tolerance must be >= 0 rad, got {model_tolerance!r}")
+        self.model_every = int(model_every)
+        self.model_tolerance = float(model_tolerance)
+        #: how many times :meth:`model` evaluated M and J (the rest reused them)
+        self.model_evaluations = 0
         self.sim = sim
         self.dt = sim.dt
         self.base_position = np.asarray(base_position, float)
@@ -86,6 +106,7 @@ class Panda:
         self.joints = list(self.ARM_JOINTS + self.FINGER_JOINTS)
         sim.disable_motors(self.body, self.joints)
         self.torque_limits = PANDA_TORQUE_LIMITS.copy()
+        self._limits = self.torque_limits.tolist()
         info = sim.joint_info(self.body)
         #: arm joint position limits (7, 2) [lower, upper], rad (the URDF's)
         self.joint_limits = np.array([[info[j]["lower"], info[j]["upper"]]
@@ -103,7 +124,9 @@ class Panda:
         self._tip_link = np.array([0.0, 0.0, self.pen_offset])
         self._tip_local = R_i.T @ self._tip_link
         self._zeros9 = [0.0] * 9
-        self._J_prev: np.ndarray | None = None
+        self._J_prev: np.ndarray | None = None   # None: evaluate M and J at the next call
+        self._M = self._J = self._Jdot_dq = self._q_eval = None
+        self._since = 0                           # model() calls since the last evaluation
         self._fingers = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0))   # (h, q, q̇) of each finger joint
         self._twin: PyBullet | None = None
         self._twin_body = -1
@@ -117,6 +140,7 @@ class Panda:
         full = np.concatenate([q, [self.finger_width] * 2])
         self.sim.reset_joints(self.body, self.joints, full)
         self._J_prev = None
+        self._since = 0
 
     def state(self) -> tuple[np.ndarray, np.ndarray]:
         """Arm joint positions and velocities, each (7,)."""
@@ -124,26 +148,37 @@ class Panda:
         return q[:7], dq[:7]
 
     def model(self) -> RobotModel:
-        """Read the state and evaluate M, J, J̇q̇, h, pen pose (one call per control step)."""
+        """Read the state and the pen pose, and evaluate h, J̇q̇ and (when due) M and J; one
+        call per control step."""
         sim, b = self.sim, self.body
         q9, dq9 = sim.joint_states_lists(b, self.joints)
-        M = sim.mass_matrix(b, q9)
-        J = sim.jacobian(b, self.HAND_LINK, self._tip_local, q9)[:, :7]
         h = sim.inverse_dynamics(b, q9, dq9, self._zeros9)
-        p_h, R = sim.link_frame(b, self.HAND_LINK)
-        q, dq = np.array(q9), np.array(dq9)
-        dq7 = dq[:7]
-        Jdot_dq = (np.zeros(6) if self._J_prev is None
-                   else ((J - self._J_prev) @ dq7) * (1.0 / self.dt))
-        self._J_prev = J
-        self._fingers = tuple(zip(h[7:].tolist(), q9[7:], dq9[7:]))
-        return RobotModel(q=q[:7], dq=dq7, M=M[:7, :7], J=J, Jdot_dq=Jdot_dq, h=h[:7],
-                          p=p_h + R @ self._tip_link, R=R)
+        p, R = sim.link_frame(b, self.HAND_LINK, self._tip_link)
+        self._since += 1
+        if (self._J_prev is None or self._since >= self.model_every
+                or (self.model_tolerance > 0   # seven floats: plain Python beats NumPy here
+                    and max(abs(a - b) for a, b in zip(q9, self._q_eval)) > self.model_tolerance)):
+            self._evaluate_model(q9, dq9)
+        self._fingers = tuple(zip(h[7:], q9[7:], dq9[7:]))
+        qdh = np.array(q9[:7] + dq9[:7] + list(h[:7]))   # one array, three views of it
+        return RobotModel(q=qdh[:7], dq=qdh[7:14], M=self._M, J=self._J, Jdot_dq=self._Jdot_dq,
+                          h=qdh[14:], p=p, R=R)
+
+    def _evaluate_model(self, q9, dq9) -> None:
+        sim, b = self.sim, self.body
+        J = sim.jacobian(b, self.HAND_LINK, self._tip_local, q9)[:, :7]
+        # J̇q̇ from the last two evaluations of J, self._since steps apart; held until the next
+        self._Jdot_dq = (np.zeros(6) if self._J_prev is None else
+                         ((J - self._J_prev) @ np.array(dq9[:7])) * (1.0 / (self.dt * self._since)))
+        self._M = sim.mass_matrix(b, q9)[:7, :7]
+        self._J = self._J_prev = J
+        self._q_eval = q9[:7]
+        self._since = 0
+        self.model_evaluations += 1
 
     def pen_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """True pen-tip position (3,) and orientation (3, 3) in the world."""
-        p_h, R = self.sim.link_frame(self.body, self.HAND_LINK)
-        return p_h + R @ self._tip_link, R
+        return self.sim.link_frame(self.body, self.HAND_LINK, self._tip_link)
 
     def update_pen_visual(self) -> None:
         """Move the optional pen cylinder to the hand (for GUI / camera frames)."""
@@ -160,10 +195,11 @@ class Panda:
 
     def apply(self, tau_arm) -> None:
         """Send arm torques (7,) (clipped to the limits) plus the finger-holding torques."""
-        lim, fl, w = self.torque_limits, self.finger_limit, self.finger_width
+        fl, w = self.finger_limit, self.finger_width
         kp, kd = self.finger_gains
-        tau = np.minimum(np.maximum(tau_arm, -lim), lim).tolist()
-        # two scalars each step: Python floats, not array operations
+        # nine scalars each step: Python floats, not array operations (cheaper at 1 kHz)
+        arm = tau_arm.tolist() if isinstance(tau_arm, np.ndarray) else [float(t) for t in tau_arm]
+        tau = [min(max(t, -lim), lim) for t, lim in zip(arm, self._limits)]
         tau += [min(max(h - kp * (q - w) - kd * v, -fl), fl) for h, q, v in self._fingers]
         self.sim.set_torques(self.body, self.joints, tau)
 

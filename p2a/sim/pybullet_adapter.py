@@ -208,10 +208,11 @@ class PyBullet:
                                         physicsClientId=self._id)
         return np.array((lin, ang)).reshape(6, len(q))
 
-    def inverse_dynamics(self, body: int, q, dq, ddq) -> np.ndarray:
-        """Recursive Newton–Euler τ = M q̈ + C q̇ + g, (n,)."""
-        return np.asarray(pb.calculateInverseDynamics(body, list(q), list(dq), list(ddq),
-                                                      physicsClientId=self._id))
+    def inverse_dynamics(self, body: int, q, dq, ddq) -> tuple:
+        """Recursive Newton–Euler τ = M q̈ + C q̇ + g, n floats (a tuple, as PyBullet gives
+        it: the 1 kHz loop takes it apart without NumPy calls)."""
+        return pb.calculateInverseDynamics(body, list(q), list(dq), list(ddq),
+                                           physicsClientId=self._id)
 
     def inverse_kinematics(self, body: int, link: int, position, R, rest=None,
                            iterations: int = 200) -> np.ndarray:
@@ -227,10 +228,18 @@ class PyBullet:
         return np.asarray(q)
 
     # ------------------------------------------------------------------ kinematics
-    def link_frame(self, body: int, link: int) -> tuple[np.ndarray, np.ndarray]:
-        """World position (3,) and rotation (3, 3) of a link's URDF frame."""
+    def link_frame(self, body: int, link: int, point=None) -> tuple[np.ndarray, np.ndarray]:
+        """World position (3,) and rotation R (3, 3) of a link's URDF frame; with ``point``
+        (3,) in the link frame, the position is that point's, origin + R · point."""
         s = pb.getLinkState(body, link, computeForwardKinematics=1, physicsClientId=self._id)
-        return np.array(s[4]), _matrix_from_quat(s[5])   # no second call into PyBullet
+        R = _rows_from_quat(s[5])   # no second call into PyBullet
+        x, y, z = s[4]
+        if point is not None:   # three dot products of three floats: plain Python is fastest
+            a, b, c = point
+            x += R[0][0] * a + R[0][1] * b + R[0][2] * c
+            y += R[1][0] * a + R[1][1] * b + R[1][2] * c
+            z += R[2][0] * a + R[2][1] * b + R[2][2] * c
+        return np.array((x, y, z)), np.array(R)
 
     def link_inertial_offset(self, body: int, link: int) -> tuple[np.ndarray, np.ndarray]:
         """Centre-of-mass frame relative to the URDF link frame: position (3,), rotation (3, 3)."""
@@ -263,13 +272,18 @@ class PyBullet:
 def _matrix_from_quat(q) -> np.ndarray:
     """Rotation matrix (3, 3) from a PyBullet quaternion (x, y, z, w), normalised as Bullet's
     own ``getMatrixFromQuaternion`` does (s = 2 / |q|²)."""
+    return np.array(_rows_from_quat(q))
+
+
+def _rows_from_quat(q) -> list:
+    """:func:`_matrix_from_quat` as three rows of Python floats."""
     x, y, z, w = q
     s = 2.0 / (x * x + y * y + z * z + w * w)
-    return np.array([
+    return [
         [1 - s * (y * y + z * z), s * (x * y - z * w), s * (x * z + y * w)],
         [s * (x * y + z * w), 1 - s * (x * x + z * z), s * (y * z - x * w)],
         [s * (x * z - y * w), s * (y * z + x * w), 1 - s * (x * x + y * y)],
-    ])
+    ]
 
 
 def _quat_from_matrix(R) -> list[float]:

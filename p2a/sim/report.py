@@ -107,7 +107,8 @@ def base_metrics(world, wall_total: float) -> dict:
     if world is None:
         return dict(real_time_factor=None, real_time_factor_total=None, step_us=None,
                     sim_time_s=0.0, wall_time_s=wall_total, max_torque_ratio=None,
-                    saturated_steps=None, max_command_step_mm=None)
+                    saturated_steps=None, max_command_step_mm=None,
+                    model_evaluations_per_step=None)
     sim_time = world.t
     return dict(
         # simulated time / wall time spent in the 1 kHz loop (control + physics + ink)
@@ -119,6 +120,8 @@ def base_metrics(world, wall_total: float) -> dict:
         sim_time_s=sim_time, wall_time_s=wall_total,
         max_torque_ratio=world.ctrl.max_ratio, saturated_steps=world.ctrl.saturated_steps,
         max_command_step_mm=world.max_command_step * 1e3,
+        # how often M and J were evaluated (p2a.sim.panda.Panda: model_every, model_tolerance)
+        model_evaluations_per_step=world.robot.model_evaluations / max(world.steps, 1),
     )
 
 

@@ -350,9 +350,10 @@ _RULES = {name: rules_of(cls) for name, cls in SCENARIO_TYPES.items()}
 _SIM_RULES = dict(
     gui=boolean, realtime=boolean, dt=number(0, 0.01, lo_open=True), threads=optional(integer(1)),
     board=dict(centre=vector(3), size=vector(2, POSITIVE), margin=NONNEG, touch_tolerance=POSITIVE),
-    robot=dict(pen_offset=POSITIVE, joint_noise=NONNEG, seed=integer(0)),
+    robot=dict(pen_offset=POSITIVE, joint_noise=NONNEG, seed=integer(0), model_every=integer(1),
+               model_tolerance=NONNEG),
     controller=dict(K=vector(6, NONNEG), D=vector(6, NONNEG), K_null=NONNEG, D_null=NONNEG,
-                    script=boolean, backend=choice("torch", "numpy")),
+                    backend=choice("torch", "numpy")),
     compliant=dict(K=vector(6, NONNEG), D=vector(6, NONNEG)),
     ink_spacing=POSITIVE, settle=NONNEG, travel=dict(lift=POSITIVE, speed=POSITIVE),
     safety=dict(saturation_ms=POSITIVE, stop_time=number(0.002, lo_open=False)),

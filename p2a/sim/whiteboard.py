@@ -111,20 +111,24 @@ class Ink:
         self.spacing = float(spacing)
         self.sim = sim
         self.colours = colours or {}
-        self._strokes: dict[str, list[list[np.ndarray]]] = {}
-        self._last: np.ndarray | None = None
+        self._strokes: dict[str, list[list[tuple]]] = {}   # board (u, v) per ink point
+        self._last: tuple | None = None
         self._line_from: np.ndarray | None = None
         self.gui_spacing = 2e-3
         self._phase: str | None = None
+        self._centre = board.centre.tolist()
+        self._axes = board.R.tolist()   # rows: world x, y, z; columns: board u, v, normal
 
     def record(self, p_world, phase: str) -> None:
         """Add the pen tip (3,) world position if it touches the board (called at 1 kHz)."""
         b = self.board
-        d = p_world - b.centre
-        if abs(float(d @ b.R[:, 2])) > b.touch_tolerance:
+        # three 3-vectors: Python floats (one conversion) are cheaper than NumPy calls here
+        x, y, z = (v - c for v, c in zip(np.asarray(p_world, float).tolist(), self._centre))
+        (ux, vx, nx), (uy, vy, ny), (uz, vz, nz) = self._axes
+        if abs(x * nx + y * ny + z * nz) > b.touch_tolerance:
             self._last = None
             return
-        uv = d @ b.R[:, :2]
+        uv = (x * ux + y * uy + z * uz, x * vx + y * vy + z * vz)
         new_stroke = self._last is None or phase != self._phase
         if not new_stroke and math.hypot(uv[0] - self._last[0], uv[1] - self._last[1]) < self.spacing:
             return

@@ -128,7 +128,7 @@ class World:
         if self._track is not None:
             e = m.p - p_w
             self._track.append(math.sqrt(float(e @ e)))
-        if phase != "travel" and self.steps > 0:
+        if phase != "travel" and self.steps > 0 and p_b is not self.desired:
             d = p_b - self.desired
             d = math.sqrt(float(d @ d))
             if d > self.max_command_step:

@@ -24,10 +24,13 @@ class WorldConfig:
     dt: float = 1e-3
     board: dict = field(default_factory=lambda: dict(centre=[0.5, 0.0, 0.15], size=[0.6, 0.4],
                                                      margin=0.02, touch_tolerance=1e-3))
-    robot: dict = field(default_factory=lambda: dict(pen_offset=0.16, joint_noise=1e-4, seed=0))
+    # model_every / model_tolerance: M and J evaluated every this many steps, or earlier
+    # once a joint has moved this far (rad) (p2a.sim.panda.Panda)
+    robot: dict = field(default_factory=lambda: dict(pen_offset=0.16, joint_noise=1e-4, seed=0,
+                                                     model_every=50, model_tolerance=0.002))
     controller: dict = field(default_factory=lambda: dict(
         K=[1500.0, 1500.0, 1500.0, 40.0, 40.0, 40.0], D=[80.0, 80.0, 80.0, 2.0, 2.0, 2.0],
-        K_null=10.0, D_null=1.0, script=True, backend="torch"))
+        K_null=10.0, D_null=1.0, backend="torch"))
     compliant: dict = field(default_factory=lambda: dict(
         K=[0.0, 0.0, 1500.0, 40.0, 40.0, 40.0], D=[25.0, 25.0, 80.0, 2.0, 2.0, 2.0]))
     ink_spacing: float = 2e-4

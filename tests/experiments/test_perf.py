@@ -13,7 +13,8 @@ ROOT = Path(__file__).resolve().parents[2]
 def test_perf_small_run_writes_json(tmp_path):
     out = tmp_path / "perf"
     args = [f"hydra.run.dir={out}", "repeats=2", "step.calls=20", "latency.skills=4",
-            "fit.lengths=[120]", "controller.steps=200", "long.lengths=[700]",
+            "fit.lengths=[120]", "controller.steps=200", "controller.blocks=2",
+            "long.lengths=[700]",
             "long.exact_up_to=700", "long.experts.size=300", "library.sizes=[30]",
             "library.prompts_per_shape=1"]
     env = dict(os.environ, MPLBACKEND="Agg")
@@ -27,7 +28,14 @@ def test_perf_small_run_writes_json(tmp_path):
     assert 0 < b["classify_ms"] and 0 < b["complete_ms"] and math.isfinite(b["speedup_vs_naive"])
     assert res["fit"][0]["demo_length"] == 120 and res["fit"][0]["fit_fixed_s"] > 0
     assert res["memory"]["arrays_per_skill_kib"] > 0
-    assert "(a) one step" in (out / "perf.md").read_text()
+    md = (out / "perf.md").read_text()
+    assert "(a) one step" in md and "× the bare physics step" in md
+    d = res["controller"]["backends"]["torch"]
+    assert d["ratio"] > 1 and d["control_step_us"] > d["physics_step_us"] > 0
+    # the world's default: M and J evaluated one step in model_every while the arm holds still
+    from p2a.sim.world_config import WorldConfig
+    every = WorldConfig().robot["model_every"]
+    assert every > 1 and abs(d["model_evaluations_per_step"] - 1 / every) < 0.01
     exact, local = res["long"]
     assert exact["model"] == "one exact GP" and local["model"].startswith("local experts")
     for r in (exact, local):

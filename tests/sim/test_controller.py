@@ -47,12 +47,12 @@ def test_orientation_error_matches_scipy(seed):
     np.testing.assert_allclose(phi, np.sin(theta) * rv / theta, atol=1e-12)
 
 
-@pytest.mark.parametrize("backend, script", [("torch", True), ("torch", False), ("numpy", False)])
-def test_fast_law_equals_literal_law(world, backend, script):
+@pytest.mark.parametrize("backend", ["torch", "numpy"])
+def test_fast_law_equals_literal_law(world, backend):
     m = _random_state(world)
     R_d = Rotation.from_rotvec([0.05, -0.1, 0.02]).as_matrix() @ m.R
     ctrl = TaskSpaceImpedance(q0=world.robot.q_home + 0.05, torque_limits=np.full(7, 1e9),
-                              backend=backend, script=script, K_null=7.0, D_null=0.5)
+                              backend=backend, K_null=7.0, D_null=0.5)
     args = (m, m.p + [0.01, -0.02, 0.005], R_d, np.array([0.05, 0.0, 0.01]), np.array([0.2, -0.1, 0]))
     literal = ctrl.terms(*args).tau.numpy()
     np.testing.assert_allclose(ctrl.torque(*args), literal, rtol=1e-10, atol=1e-10)
@@ -148,8 +148,77 @@ def test_the_controller_defaults_are_the_worlds():
     sig = inspect.signature(TaskSpaceImpedance.__init__).parameters
     world = WorldConfig().controller
     yaml = OmegaConf.load(Path(__file__).resolve().parents[2] / "conf" / "sim" / "panda.yaml")
-    for key in ("K", "D", "K_null", "D_null", "script", "backend"):
+    for key in ("K", "D", "K_null", "D_null", "backend"):
         default = sig[key].default
         default = list(default) if isinstance(default, tuple) else default
         assert world[key] == default, key
         assert OmegaConf.to_container(yaml.controller)[key] == default, key
+
+
+def test_mass_matrix_and_jacobian_evaluated_every_k_steps(world):
+    """model_every = 4: M and J are evaluated at one step in four and shared in between; the
+    state, h and the pen pose are read every step."""
+    from p2a.sim import Panda
+
+    r = Panda(world.sim, model_every=4)
+    rng = np.random.default_rng(5)
+    models = []
+    for _ in range(8):
+        world.sim.reset_joints(r.body, r.joints, list(r.q_home + rng.normal(0, 0.1, 7)) + [0.01] * 2)
+        models.append(r.model())
+    assert r.model_evaluations == 2                     # calls 1 and 5
+    for i in (1, 2, 3):
+        assert models[i].M is models[0].M and models[i].J is models[0].J
+    assert models[4].M is not models[0].M
+    exact = world.robot                                 # model_every = 1: every call evaluates
+    for i in (3, 4):
+        q9 = list(models[i].q) + [0.01] * 2
+        world.sim.reset_joints(exact.body, exact.joints, q9)
+        e = exact.model()
+        np.testing.assert_allclose(models[i].q, e.q)
+        np.testing.assert_allclose(models[i].h, e.h, atol=1e-12)
+        np.testing.assert_allclose(models[i].p, e.p, atol=1e-12)
+        same = np.allclose(models[i].J, e.J, atol=1e-9)
+        assert same == (i == 4)                         # the stale J differs; the fresh one is exact
+
+
+def test_a_joint_moving_past_the_tolerance_forces_an_evaluation(world):
+    from p2a.sim import Panda
+
+    r = Panda(world.sim, model_every=100, model_tolerance=0.01)
+    r.model()
+    q = r.q_home.copy()
+    for dq, evaluated in ((0.005, False), (0.009, False), (0.02, True)):
+        q[2] = r.q_home[2] + dq
+        world.sim.reset_joints(r.body, r.joints, list(q) + [0.01] * 2)
+        before = r.model_evaluations
+        r.model()
+        assert (r.model_evaluations > before) == evaluated, dq
+    with pytest.raises(ValueError, match="model_every"):
+        Panda(world.sim, model_every=0)
+    with pytest.raises(ValueError, match="model_tolerance"):
+        Panda(world.sim, model_tolerance=-1.0)
+
+
+@pytest.mark.parametrize("backend", ["torch", "numpy"])
+def test_gain_matrix_rebuilt_only_for_new_model_or_gains(world, backend):
+    """τ = B z: B is rebuilt when M or J change (new arrays) or the gains change, and the
+    torque equals the literal law for the snapshot given, stale or not."""
+    import dataclasses
+
+    ctrl = TaskSpaceImpedance(q0=world.robot.q_home, torque_limits=np.full(7, 1e9), backend=backend)
+    m = _random_state(world, seed=4)
+    target = m.p + [0.01, 0.0, -0.01]
+    ctrl.torque(m, target, m.R)
+    moved = dataclasses.replace(m, q=m.q + 0.01, dq=m.dq * 0.5, h=m.h + 0.1)   # same M, J
+    np.testing.assert_allclose(ctrl.torque(moved, target, m.R), ctrl.terms(moved, target, m.R).tau,
+                               rtol=1e-10, atol=1e-10)
+    assert ctrl.rebuilds == 1
+    other = dataclasses.replace(m, M=m.M * 1.1)
+    np.testing.assert_allclose(ctrl.torque(other, target, m.R), ctrl.terms(other, target, m.R).tau,
+                               rtol=1e-10, atol=1e-10)
+    assert ctrl.rebuilds == 2
+    ctrl.set_gains([900.0] * 3 + [30.0] * 3, [60.0] * 3 + [1.5] * 3)
+    np.testing.assert_allclose(ctrl.torque(other, target, m.R), ctrl.terms(other, target, m.R).tau,
+                               rtol=1e-10, atol=1e-10)
+    assert ctrl.rebuilds == 3

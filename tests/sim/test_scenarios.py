@@ -35,6 +35,7 @@ def test_short_passive_takeover(tmp_path):
     assert m["watchdog_timeout_ms"] >= 200                   # the configured floor
     assert m["max_torque_ratio"] < 1.0 and m["saturated_steps"] == 0
     assert m["max_command_step_mm"] < 0.5                   # no jump at the takeover
+    assert 0 < m["model_evaluations_per_step"] < 0.5        # M and J not evaluated every step
     assert m["reach"]["kind"] == "ok" and m["reach"]["checked"] >= 2
     assert len(r.ink.points("auto")) > 10
     png = board_png(tmp_path / "b.png", r)

@@ -7,7 +7,8 @@
 (b) takeover latency: ``classify`` + ``complete`` on a library of 200-sample demos with a
     100-sample prompt, against a naive rollout (GPyTorch call per step) of the same length;
 (c) fit time for 200- and 1000-sample demos, as configured (hyperparameters by MAP) and fixed;
-(d) the controller: one 1 kHz step (controller + physics) vs a bare physics step;
+(d) the controller: one 1 kHz step (controller + physics) vs a bare physics step, holding a pose
+    and drawing a circle;
 (e) memory per skill in a library (traced heap growth and the arrays a skill holds).
 (f) long demonstrations: fit + predict time, peak memory and exact-prefix accuracy against
 the demo's length, one exact GP vs local experts (:mod:`p2a.experts`), with a plot.
@@ -310,7 +311,9 @@ def markdown(results: dict) -> str:
                      f"({d['physics_step_us']:.0f} µs); law alone {d['control_law_us']:.0f} µs, "
                      f"{d['control_law_rebuilt_us']:.0f} µs with the gain matrix rebuilt, at "
                      f"{d['model_evaluations_per_step']:.2f} model evaluations a step; "
-                     f"real-time factor {d['real_time_factor']:.1f} |")
+                     f"real-time factor {d['real_time_factor']:.1f}; drawing a circle at 0.1 m/s "
+                     f"{d['drawing_step_us']:.0f} µs = {d['drawing_ratio']:.1f}×, "
+                     f"{d['drawing_model_evaluations_per_step']:.2f} model evaluations a step |")
     for r in results.get("long", []):
         lines.append(f"| (f) {r['demo_length']}-sample demo, {r['model']} | fit "
                      f"{r['fit_s']:.2f} s + predict {r['predict_s']:.2f} s, peak "

@@ -32,6 +32,9 @@ def test_perf_small_run_writes_json(tmp_path):
     assert "(a) one step" in md and "× the bare physics step" in md
     d = res["controller"]["backends"]["torch"]
     assert d["ratio"] > 1 and d["control_step_us"] > d["physics_step_us"] > 0
+    assert d["drawing_ratio"] > 1 and d["drawing_step_us"] > 0
+    # drawing moves the joints: M and J are evaluated more often than while holding
+    assert d["drawing_model_evaluations_per_step"] > d["model_evaluations_per_step"]
     # the world's default: M and J evaluated one step in model_every while the arm holds still
     from p2a.sim.world_config import WorldConfig
     every = WorldConfig().robot["model_every"]

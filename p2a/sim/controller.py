@@ -25,7 +25,7 @@ import torch
 
 from .panda import PANDA_TORQUE_LIMITS, RobotModel
 
-__all__ = ["TaskSpaceImpedance", "orientation_error", "ControlTerms"]
+__all__ = ["TaskSpaceImpedance", "orientation_error", "ControlTerms", "GainMatrix", "Z_LAYOUT"]
 
 _F64 = torch.float64
 
@@ -164,8 +164,9 @@ class TaskSpaceImpedance:
         The same law as :meth:`terms`, regrouped as τ = B z (:class:`GainMatrix`): the gain
         matrix B (7, 46) is a function of M and J and is rebuilt only when the snapshot
         carries other M or J arrays than the last one did (:class:`~p2a.sim.panda.Panda`
-        hands out the same arrays until it evaluates them again); z holds the step's
-        measurements. The step's work is then one matrix-vector product.
+        hands out the same arrays until it evaluates them again, and never changes them in
+        place); z holds the step's measurements. The step's work is then one
+        matrix-vector product.
         """
         if m.M is not self._B_from[0] or m.J is not self._B_from[1]:
             self._rebuild(m)

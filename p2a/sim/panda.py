@@ -23,7 +23,8 @@ class RobotModel:
         q, dq: arm joint positions / velocities, (7,).
         M: arm inertia matrix with the fingers locked, (7, 7).
         J: pen-tip geometric Jacobian [linear; angular], (6, 7).
-        Jdot_dq: J̇ q̇, J̇ a finite difference between the last two evaluations of J, (6,).
+        Jdot_dq: J̇ q̇ at the last evaluation of J: J̇ the finite difference between the last
+            two evaluations, q̇ then, (6,).
         h: C(q, q̇) q̇ + g(q) from inverse dynamics at zero acceleration, (7,).
         p: pen-tip position in the world, (3,).
         R: pen (= hand) orientation in the world, (3, 3); its z axis points along the pen.
@@ -64,7 +65,8 @@ class Panda:
         model_every: evaluate the mass matrix and the Jacobian every this many calls of
             :meth:`model` (control steps) and reuse them in between; 1 (default) evaluates
             them every step. They change with q only: at drawing speeds the joints move a few
-            mrad in 10 ms.
+            mrad in 10 ms. The world's default (``WorldConfig.robot``) is 50 with a
+            ``model_tolerance`` of 2 mrad.
         model_tolerance: evaluate them earlier when any joint has moved more than this (rad)
             since the last evaluation; 0 turns the test off.
 

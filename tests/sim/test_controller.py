@@ -222,3 +222,27 @@ def test_gain_matrix_rebuilt_only_for_new_model_or_gains(world, backend):
     np.testing.assert_allclose(ctrl.torque(other, target, m.R), ctrl.terms(other, target, m.R).tau,
                                rtol=1e-10, atol=1e-10)
     assert ctrl.rebuilds == 3
+
+
+def test_reusing_the_model_between_evaluations_keeps_the_tracking():
+    """The world's default (M and J every 50 steps or 2 mrad) tracks an 8 cm circle within
+    3 % (RMS) of evaluating them every step, with the same torque margin."""
+    from p2a.sim.world import World, WorldConfig
+
+    rms, ratio = {}, {}
+    for every in (1, WorldConfig().robot["model_every"]):
+        w = World(WorldConfig(robot={**WorldConfig().robot, "model_every": every}))
+        try:
+            w.place([0.04, 0.0])
+            th = np.linspace(0, 2 * np.pi, 41)
+            knots = np.column_stack([0.04 * np.cos(th), 0.04 * np.sin(th), np.zeros_like(th)])
+            w.ctrl.reset_stats()
+            err = w.follow(PathReference(knots, dt=0.05, ramp=0.2, t0=w.t), "auto", settle=0.0,
+                           track=True)
+            rms[every], ratio[every] = np.sqrt(np.mean(err ** 2)), w.ctrl.max_ratio
+            evaluated = w.robot.model_evaluations / w.steps
+        finally:
+            w.close()
+    assert evaluated < 0.2                                   # the default did reuse M and J
+    assert abs(rms[every] - rms[1]) < 0.03 * rms[1]
+    assert abs(ratio[every] - ratio[1]) < 0.03 * ratio[1]

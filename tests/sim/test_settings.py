@@ -44,6 +44,8 @@ def test_bad_settings_name_key_and_value(name, over, msg):
 def test_world_goals_and_model_are_checked_too():
     with pytest.raises(SettingError, match=r"sim\.robot\.joint_noise=-1 must be >= 0"):
         prepare("passive", sim={"robot": {"joint_noise": -1}})
+    with pytest.raises(SettingError, match=r"sim\.robot\.model_every=0 must be an integer >= 1"):
+        prepare("passive", sim={"robot": {"model_every": 0}})
     with pytest.raises(SettingError, match=r"sim\.wobble"):
         prepare("passive", sim={"wobble": 1})
     with pytest.raises(SettingError, match=r"goals\.tracking_rms_mm=0 must be > 0"):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import operator
 from dataclasses import dataclass
 
 import numpy as np
@@ -158,8 +159,8 @@ class Panda:
         p, R = sim.link_frame(b, self.HAND_LINK, self._tip_link)
         self._since += 1
         if (self._J_prev is None or self._since >= self.model_every
-                or (self.model_tolerance > 0   # seven floats: plain Python beats NumPy here
-                    and max(abs(a - b) for a, b in zip(q9, self._q_eval)) > self.model_tolerance)):
+                or (self.model_tolerance > 0   # seven floats: map in C beats NumPy calls here
+                    and max(map(abs, map(operator.sub, q9, self._q_eval))) > self.model_tolerance)):
             self._evaluate_model(q9, dq9)
         self._fingers = tuple(zip(h[7:], q9[7:], dq9[7:]))
         qdh = np.array(q9[:7] + dq9[:7] + list(h[:7]))   # one array, three views of it
@@ -201,7 +202,9 @@ class Panda:
         kp, kd = self.finger_gains
         # nine scalars each step: Python floats, not array operations (cheaper at 1 kHz)
         arm = tau_arm.tolist() if isinstance(tau_arm, np.ndarray) else [float(t) for t in tau_arm]
-        tau = [min(max(t, -lim), lim) for t, lim in zip(arm, self._limits)]
+        # comparisons, no calls; a NaN passes through (as np.clip would pass it)
+        tau = [t if -lim <= t <= lim else (lim if t > lim else (-lim if t < -lim else t))
+               for t, lim in zip(arm, self._limits)]
         tau += [min(max(h - kp * (q - w) - kd * v, -fl), fl) for h, q, v in self._fingers]
         self.sim.set_torques(self.body, self.joints, tau)
 

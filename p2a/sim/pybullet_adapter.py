@@ -7,6 +7,7 @@ panda-gym's thin adapter): robot, task and scenarios only see NumPy arrays.
 from __future__ import annotations
 
 import contextlib
+import operator
 import os
 import sys
 
@@ -184,7 +185,7 @@ class PyBullet:
     def joint_states_lists(self, body: int, joints) -> tuple[list, list]:
         """Positions and velocities as Python lists (the form PyBullet's model calls take)."""
         st = pb.getJointStates(body, joints, physicsClientId=self._id)
-        return [s[0] for s in st], [s[1] for s in st]
+        return list(map(_FIRST, st)), list(map(_SECOND, st))
 
     def set_torques(self, body: int, joints, tau) -> None:
         """Apply joint torques (N·m / N) for the next step."""
@@ -267,6 +268,9 @@ class PyBullet:
         V = np.asarray(view).reshape(4, 4).T
         P = np.asarray(proj).reshape(4, 4).T
         return rgb.copy(), V, P
+
+
+_FIRST, _SECOND = operator.itemgetter(0), operator.itemgetter(1)
 
 
 def _matrix_from_quat(q) -> np.ndarray:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import operator
 
 import numpy as np
 
@@ -123,7 +124,7 @@ class Ink:
         """Add the pen tip (3,) world position if it touches the board (called at 1 kHz)."""
         b = self.board
         # three 3-vectors: Python floats (one conversion) are cheaper than NumPy calls here
-        x, y, z = (v - c for v, c in zip(np.asarray(p_world, float).tolist(), self._centre))
+        x, y, z = map(operator.sub, np.asarray(p_world, float).tolist(), self._centre)
         (ux, vx, nx), (uy, vy, ny), (uz, vz, nz) = self._axes
         if abs(x * nx + y * ny + z * nz) > b.touch_tolerance:
             self._last = None

@@ -74,6 +74,12 @@ class _Circle:
         self.k += n
 
 
+def _alternating(fn, physics, steps: int, repeats: int) -> np.ndarray:
+    """(repeats, 2) seconds per step of ``fn`` and ``physics``, timed in alternate blocks."""
+    return np.array([[_median_per_step(f, steps, 1) for f in (fn, physics)]
+                     for _ in range(repeats)])
+
+
 def _evaluations_per_step(world, fn, steps: int) -> float:
     n0, e0 = world.steps, world.robot.model_evaluations
     fn(steps)
@@ -109,15 +115,14 @@ def _time_backend(backend: str, steps: int, repeats: int) -> dict:
             for i in range(n):
                 world.ctrl.torque(fresh[i & 1], m.p, world.R_d)
 
-        held = np.array([[_median_per_step(fn, steps, 1) for fn in (control, physics)]
-                         for _ in range(repeats)])
+        held = _alternating(control, physics, steps, repeats)
         law_only = _median_per_step(law, steps, repeats)
         law_rebuilt_s = _median_per_step(law_rebuilt, steps, repeats)
         held_evaluated = _evaluations_per_step(world, control, steps)
-        circle = _Circle(world, duration=(2 * repeats + 2) * steps * dt + 0.5)
-        circle.run(int(round(circle.ramp / dt)))            # up to speed, untimed
-        drawing = np.array([[_median_per_step(fn, steps, 1) for fn in (circle.run, physics)]
-                            for _ in range(repeats)])
+        ramp = 0.5   # s from rest to speed, untimed; then the timed blocks and one more
+        circle = _Circle(world, ramp=ramp, duration=ramp + (repeats + 2) * steps * dt)
+        circle.run(int(round(ramp / dt)))
+        drawing = _alternating(circle.run, physics, steps, repeats)
         drawing_evaluated = _evaluations_per_step(world, circle.run, steps)
         stopped = world.stopped
     finally:

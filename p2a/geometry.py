@@ -635,12 +635,14 @@ class ProcrustesAlignment(AlignmentStrategy):
             j = k + int(np.argmin(ranked[k:k + len(c)]))
             start, L = (int(v) for v in c[i - k])
             T = fits.similarity(i)
-            out.append(Alignment(T, fits.mean_distance(i) / length, L, {
+            residual = fits.mean_distance(i) / length
+            out.append(Alignment(T, residual, L, {
                 "objective": float(res[i]),
                 "alignment": self.name, "matched_length": L, "matched_start": start,
                 "scale": T.scale, **({"heading_demo": 0.0, "heading_prompt": T.angle}
                                      if T.dim == 2 else {})}, start,
-                self._score(fits.mean_distance(j) / length, c[j - k], n_demo, k_prompt)))
+                self._score(residual if j == i else fits.mean_distance(j) / length, c[j - k],
+                            n_demo, k_prompt)))
             k += len(c)
         return out
 

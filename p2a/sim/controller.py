@@ -100,7 +100,6 @@ class TaskSpaceImpedance:
         self._mK_null = -self.K_null
         self.q0 = torch.as_tensor(np.zeros(7) if q0 is None else np.asarray(q0, float).copy())
         self.torque_limits = np.asarray(torque_limits, float)
-        self._limits = self.torque_limits.tolist()
         self._I7 = torch.eye(7, dtype=_F64)
         # τ0 = A0 · [q; q̇; 1] (the null-space posture law as one matrix-vector product)
         self._A0 = torch.cat((torch.diag(self._mK_null), torch.diag(-self.D_null),
@@ -177,7 +176,7 @@ class TaskSpaceImpedance:
         else:   # into a preallocated tensor, returned as a NumPy copy (callers may keep it)
             torch.mv(self._B, io.z, out=io.tau)
             tau = io.tau_n.copy()
-        ratios = [abs(t) / lim for t, lim in zip(tau.tolist(), self._limits)]   # 7 floats
+        ratios = [abs(t) / lim for t, lim in zip(tau.tolist(), self.torque_limits.tolist())]
         r = max(ratios)
         j = ratios.index(r)
         self.last_ratio, self.last_joint, self.last_saturated = r, j, r > 1.0

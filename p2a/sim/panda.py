@@ -109,7 +109,6 @@ class Panda:
         self.joints = list(self.ARM_JOINTS + self.FINGER_JOINTS)
         sim.disable_motors(self.body, self.joints)
         self.torque_limits = PANDA_TORQUE_LIMITS.copy()
-        self._limits = self.torque_limits.tolist()
         info = sim.joint_info(self.body)
         #: arm joint position limits (7, 2) [lower, upper], rad (the URDF's)
         self.joint_limits = np.array([[info[j]["lower"], info[j]["upper"]]
@@ -127,7 +126,8 @@ class Panda:
         self._tip_link = np.array([0.0, 0.0, self.pen_offset])
         self._tip_local = R_i.T @ self._tip_link
         self._zeros9 = [0.0] * 9
-        self._J_prev: np.ndarray | None = None   # None: evaluate M and J at the next call
+        # the last evaluated M, J, J̇q̇ and the joints they were evaluated at; J None: evaluate
+        # them at the next call
         self._M = self._J = self._Jdot_dq = self._q_eval = None
         self._since = 0                           # model() calls since the last evaluation
         self._fingers = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0))   # (h, q, q̇) of each finger joint
@@ -142,7 +142,7 @@ class Panda:
         q = self.q_home if q is None else np.asarray(q, float)
         full = np.concatenate([q, [self.finger_width] * 2])
         self.sim.reset_joints(self.body, self.joints, full)
-        self._J_prev = None
+        self._J = None
         self._since = 0
 
     def state(self) -> tuple[np.ndarray, np.ndarray]:
@@ -158,7 +158,7 @@ class Panda:
         h = sim.inverse_dynamics(b, q9, dq9, self._zeros9)
         p, R = sim.link_frame(b, self.HAND_LINK, self._tip_link)
         self._since += 1
-        if (self._J_prev is None or self._since >= self.model_every
+        if (self._J is None or self._since >= self.model_every
                 or (self.model_tolerance > 0   # seven floats: map in C beats NumPy calls here
                     and max(map(abs, map(operator.sub, q9, self._q_eval))) > self.model_tolerance)):
             self._evaluate_model(q9, dq9)
@@ -171,10 +171,10 @@ class Panda:
         sim, b = self.sim, self.body
         J = sim.jacobian(b, self.HAND_LINK, self._tip_local, q9)[:, :7]
         # J̇q̇ from the last two evaluations of J, self._since steps apart; held until the next
-        self._Jdot_dq = (np.zeros(6) if self._J_prev is None else
-                         ((J - self._J_prev) @ np.array(dq9[:7])) * (1.0 / (self.dt * self._since)))
+        self._Jdot_dq = (np.zeros(6) if self._J is None else
+                         ((J - self._J) @ np.array(dq9[:7])) * (1.0 / (self.dt * self._since)))
         self._M = sim.mass_matrix(b, q9)[:7, :7]
-        self._J = self._J_prev = J
+        self._J = J
         self._q_eval = q9[:7]
         self._since = 0
         self.model_evaluations += 1
@@ -204,7 +204,7 @@ class Panda:
         arm = tau_arm.tolist() if isinstance(tau_arm, np.ndarray) else [float(t) for t in tau_arm]
         # comparisons, no calls; a NaN passes through (as np.clip would pass it)
         tau = [t if -lim <= t <= lim else (lim if t > lim else (-lim if t < -lim else t))
-               for t, lim in zip(arm, self._limits)]
+               for t, lim in zip(arm, self.torque_limits.tolist())]
         tau += [min(max(h - kp * (q - w) - kd * v, -fl), fl) for h, q, v in self._fingers]
         self.sim.set_torques(self.body, self.joints, tau)
 

@@ -75,8 +75,7 @@ def test_null_space_torque_does_not_move_task_frame(world):
     # and in simulation: gravity compensation + a strong null-space torque moves the joints
     # but not the pen
     r = world.robot
-    world.sim.reset_joints(r.body, r.joints, list(r.q_home) + [0.01, 0.01])
-    r._J_prev = None
+    r.reset()                     # home posture, at rest; M and J evaluated afresh
     p0 = r.model().p
     for _ in range(200):
         m = r.model()

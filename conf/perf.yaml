@@ -26,6 +26,7 @@ library:                   # (g) 26 LASA skills among distractors, grown through
   enabled: true
   sizes: [30, 100, 300, 1000]
   prompts_per_shape: 2       # other people's half prompts per LASA shape
+  ceiling: true              # also the best any shape's demo could do among the distractors
 model:                     # GeoGP settings used throughout (GeoGP(): the best preset)
   preset: default
 output: perf.json

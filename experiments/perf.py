@@ -14,7 +14,8 @@
 the demo's length, one exact GP vs local experts (:mod:`p2a.experts`), with a plot.
 (g) library size: classify + complete time, top-1 and adding a skill, for libraries of the 26
 single-shape LASA skills among distractor skills (:mod:`p2a.bench.distractors`), other
-people's half prompts, with a plot.
+people's half prompts, with a plot; and the rendition ceiling: the top-1 that the best of
+each shape's other renditions would reach among the same distractors.
 All numbers are medians over ``repeats``; ratios come from the same run.
 """
 
@@ -221,7 +222,7 @@ def bench_library(cfg, model_cfg, out_dir: Path) -> list[dict]:
     distractors; at each size, every prompt is classified and completed."""
     from p2a.bench import lasa
     from p2a.bench.cases import make_cases, skill_library_demos
-    from p2a.bench.distractors import distractors
+    from p2a.bench.distractors import distractors, rendition_ceiling
 
     c = cfg.library
     single = [n for n in lasa.shape_names() if not n.startswith(lasa.MIXED_PREFIX)]
@@ -231,7 +232,8 @@ def bench_library(cfg, model_cfg, out_dir: Path) -> list[dict]:
     lib = SkillLibrary(model=model_cfg)
     for n in single:
         lib.add(n, demos[n])
-    extra = iter(distractors(max(c.sizes) - len(single), seed=int(cfg.seed)))
+    rivals = distractors(max(c.sizes) - len(single), seed=int(cfg.seed))
+    extra = iter(rivals)
     rows = []
     for size in sorted(set([len(single), *c.sizes])):
         add_times = []
@@ -252,11 +254,16 @@ def bench_library(cfg, model_cfg, out_dir: Path) -> list[dict]:
                      "indexed": len(lib) > lib.index_settings["above"]})
         log.info("library of %d: top-1 %.3f, classify + complete %.1f ms", len(lib),
                  rows[-1]["top1"], rows[-1]["complete_ms"])
-    _plot_library(rows, out_dir / "library_size.png")
-    return rows
+    ceiling = None
+    if c.ceiling:
+        ceiling = rendition_ceiling(cases, [d for _, d in rivals], lib[single[0]].alignment)
+        log.info("rendition ceiling among %d distractors: %.3f (the reference demo: %.3f)",
+                 ceiling["rivals"], ceiling["ceiling"], ceiling["reference"])
+    _plot_library(rows, out_dir / "library_size.png", ceiling)
+    return rows, ceiling
 
 
-def _plot_library(rows, path):
+def _plot_library(rows, path, ceiling=None):
     import matplotlib
 
     matplotlib.use("Agg")
@@ -270,6 +277,10 @@ def _plot_library(rows, path):
                 title="Time")
     axes[0].legend(fontsize=8)
     axes[1].plot(n, [r["top1"] for r in rows], "o-")
+    if ceiling is not None:
+        axes[1].axhline(ceiling["ceiling"], color="k", ls=":", lw=1,
+                        label=f"ceiling among {ceiling['rivals']} distractors")
+        axes[1].legend(fontsize=8)
     axes[1].set(xscale="log", xlabel="skills in the library (26 LASA + distractors)",
                 ylabel="top-1, other people's half prompts", ylim=(0, 1), title="Accuracy")
     for ax in axes:
@@ -324,6 +335,11 @@ def markdown(results: dict) -> str:
         lines.append(f"| (g) library of {r['skills']} skills{' (indexed)' if r['indexed'] else ''}"
                      f" | classify + complete {r['complete_ms']:.1f} ms, top-1 {r['top1']:.3f} "
                      f"on {r['prompts']} prompts{add} |")
+    ceiling = results.get("library_ceiling")
+    if ceiling:
+        lines.append(f"| (g) rendition ceiling among {ceiling['rivals']} distractors | top-1 at most "
+                     f"{ceiling['ceiling']:.3f} for any choice of each shape's demo, "
+                     f"{ceiling['reference']:.3f} with the library's; {ceiling['prompts']} prompts |")
     m = results["memory"]
     lines.append(f"| (e) memory per skill | {m['heap_per_skill_kib']:.0f} KiB traced heap "
                  f"({m['arrays_per_skill_kib']:.0f} KiB of arrays) |")
@@ -353,7 +369,7 @@ def main(cfg: DictConfig) -> dict:
         results["long"] = bench_long(cfg, model_cfg, out_dir)
     if cfg.library.enabled:
         log.info("(g) library size")
-        results["library"] = bench_library(cfg, model_cfg, out_dir)
+        results["library"], results["library_ceiling"] = bench_library(cfg, model_cfg, out_dir)
     (out_dir / cfg.output).write_text(json.dumps(results, indent=2))
     table = markdown(results)
     (out_dir / "perf.md").write_text(table + "\n")

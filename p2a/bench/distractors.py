@@ -7,6 +7,9 @@ polygons with rounded corners) warped by a random radial profile and opened at a
 point. They come from their own seeds — never the corpus's (:mod:`p2a.corpus`) — and no
 setting is tuned on them.
 
+:func:`rendition_ceiling` measures how far any choice of a shape's demonstration could take a
+classifier that ranks skills by alignment score against such distractors.
+
     >>> demos = distractors(3)
     >>> len(demos), demos[0][1].shape
     (3, (200, 2))
@@ -65,4 +68,46 @@ def distractors(n: int, seed: int = 0, samples: int = 200) -> list[tuple[str, np
     return out
 
 
-__all__ = ["distractors"]
+def rendition_ceiling(cases, rivals, alignment) -> dict:
+    """How far a library that ranks by ``alignment``'s score could go against ``rivals``.
+
+    ``cases`` are :class:`p2a.bench.cases.Case` prompts of LASA shapes (another person's demo,
+    moved); ``rivals`` are demonstrations (each (T, 2)) that are none of the shapes. For each
+    prompt, every *other* rendition of its shape (each person's demo but the prompt's own, the
+    library's reference demo among them) and every rival is aligned with it. Returns
+    ``prompts``; ``ceiling``, the share of prompts where some rendition scores better than
+    every rival: the top-1 of a library that held, for every prompt, the one rendition that
+    suits it best (an oracle), so no choice of demonstration does better; ``reference``, the
+    share where the library's reference demo beats every rival; and per prompt
+    ``best_rendition`` / ``best_rival`` scores.
+
+    >>> from p2a import GeoGP
+    >>> from p2a.bench.cases import make_cases
+    >>> cases = make_cases(["CShape"], fractions=[0.5], jitter=[0.0], max_targets=1)
+    >>> line = np.c_[np.linspace(0, 0.1, 200), np.zeros(200)]
+    >>> rendition_ceiling(cases, [line], GeoGP().alignment)["ceiling"]
+    1.0
+    """
+    from p2a.bench import lasa
+
+    rivals = [np.asarray(r, float) for r in rivals]
+    if not cases or not rivals:
+        raise ValueError("rendition_ceiling needs at least one case and one rival")
+    renditions: dict[str, list[np.ndarray]] = {}
+    best_rendition, best_rival, reference = [], [], []
+    for case in cases:
+        if case.shape not in renditions:
+            renditions[case.shape] = lasa.load_shape(case.shape, n_samples=len(case.target))
+        others = [(i, d) for i, d in enumerate(renditions[case.shape]) if i != case.demo]
+        scores = [a.score for a in alignment.align_many([d for _, d in others], case.prompt)]
+        rival = min(a.score for a in alignment.align_many(rivals, case.prompt))
+        best_rendition.append(min(scores))
+        best_rival.append(rival)
+        reference.append(scores[[i for i, _ in others].index(case.reference)] < rival)
+    beats = np.array(best_rendition) < np.array(best_rival)
+    return {"prompts": len(cases), "rivals": len(rivals), "ceiling": float(beats.mean()),
+            "reference": float(np.mean(reference)), "best_rendition": best_rendition,
+            "best_rival": best_rival}
+
+
+__all__ = ["distractors", "rendition_ceiling"]

@@ -48,3 +48,6 @@ def test_perf_small_run_writes_json(tmp_path):
     assert [r["skills"] for r in lib] == [26, 30] and lib[1]["add_skill_s"] > 0
     assert all(0 <= r["top1"] <= 1 and r["complete_ms"] > 0 for r in lib)
     assert (out / "library_size.png").stat().st_size > 0
+    ceiling = res["library_ceiling"]
+    assert ceiling["prompts"] == 26 and ceiling["rivals"] == 4 and 0 <= ceiling["ceiling"] <= 1
+    assert len(ceiling["best_rival"]) == 26 and "rendition ceiling among 4" in md

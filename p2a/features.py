@@ -74,12 +74,17 @@ class FeatureLayout:
     def renormalised(xi: np.ndarray) -> np.ndarray:
         """One ξ̃ (n_xi,) with its direction put back on the unit sphere (circle) and r̃ ≥ 0:
         a rollout step's feature, which the GP's increment has moved off the sphere."""
-        u = 2 * xi[1:] - 1
-        norm = math.hypot(*u) or 1.0
-        out = np.empty(len(xi))
-        out[0] = max(xi[0], 0.0)
-        out[1:] = (u / norm + 1) / 2
-        return out
+        return np.array(renormalised_floats(xi.tolist()))
+
+
+def renormalised_floats(xi: list[float]) -> list[float]:
+    """:meth:`FeatureLayout.renormalised` on Python floats, with the same operations (so
+    the same results): a rollout step's three or four numbers, where NumPy's cost per call
+    is most of the time."""
+    r, *v = xi
+    u = [2.0 * a - 1.0 for a in v]
+    norm = math.hypot(*u) or 1.0
+    return [max(r, 0.0), *[(a / norm + 1.0) / 2.0 for a in u]]
 
 
 @dataclass(frozen=True)

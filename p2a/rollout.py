@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from p2a.features import FeatureFrame, FeatureLayout
+from p2a.features import FeatureFrame, FeatureLayout, renormalised_floats
 from p2a.geometry import Similarity
 
 
@@ -41,6 +41,10 @@ class FeatureStep:
                  guard: ReplayGuard | None = None):
         self.layout, self.renormalise = layout, renormalise
         self.y_scale, self.y_mean = y_scale, y_mean
+        # the step's arithmetic on its 1 + d numbers runs on Python floats, in NumPy's order
+        # of operations (so with its results); NumPy's cost per call dominated it
+        self._scale = np.broadcast_to(y_scale, layout.n_xi).tolist()
+        self._offset = np.broadcast_to(y_mean, layout.n_xi).tolist()
         self.guard = guard
         self.mean_one = stepper.mean_one_nearest
         if guard is not None:
@@ -51,15 +55,16 @@ class FeatureStep:
             mean, nearest = self.mean_one(window)
         else:
             mean, doubt, nearest = self.mean_doubt(window)
-        nxt = prev + mean * self.y_scale + self.y_mean
+        before = prev.tolist()
+        nxt = [p + m * s + o for p, m, s, o in zip(before, mean.tolist(), self._scale, self._offset)]
         if self.renormalise:
-            nxt = self.layout.renormalised(nxt)
+            nxt = renormalised_floats(nxt)
         if self.guard is None:
-            return nxt, nearest
-        blended, phase = self.guard(prev, nxt, float(doubt.max()), nearest)
+            return np.array(nxt), nearest
+        blended, phase = self.guard(before, nxt, float(doubt.max()), nearest)
         if self.renormalise and blended is not nxt:
-            blended = self.layout.renormalised(blended)
-        return blended, phase
+            blended = renormalised_floats(blended)
+        return np.array(blended), phase
 
 
 class ReplayGuard:
@@ -87,7 +92,7 @@ class ReplayGuard:
     >>> frame = FeatureFrame(demo[0], rotation(0.0), 1.0)
     >>> guard = ReplayGuard(frame, demo, window=2, full_at=0.1, track_below=0.05, ignore_below=0.01)
     >>> nxt, phase = guard(frame.encode(demo[3:4])[0], np.array([9.0, 9.0, 9.0]), 1.0, 2)
-    >>> np.allclose(frame.decode(nxt[None]), demo[4]), phase     # all doubt: the demo's step
+    >>> np.allclose(frame.decode(np.array([nxt])), demo[4]), phase     # all doubt: the demo's step
     (True, 2)
     """
 
@@ -98,13 +103,15 @@ class ReplayGuard:
                              f"full_at ({full_at!r})")
         self.frame, self.window = frame, window
         self.steps = np.diff(np.asarray(demo, dtype=float), axis=0) @ frame.axes  # frame axes
+        self._step_lists = self.steps.tolist()   # one row a step, as Python floats
         self.full_at, self.track_below, self.ignore_below = full_at, track_below, ignore_below
         self.phase: int | None = None
 
-    def __call__(self, prev: np.ndarray, gp_next: np.ndarray, doubt: float,
-                 nearest: int) -> tuple[np.ndarray, int]:
-        """The next feature (n_xi,) from the previous one, the GP's proposal, its doubt and
-        its nearest training window; and the rollout's phase (a training window index)."""
+    def __call__(self, prev, gp_next, doubt: float, nearest: int) -> tuple[list[float], int]:
+        """The next feature (n_xi floats) from the previous one and the GP's proposal (each
+        n_xi floats: a list or an array), its doubt and its nearest training window; and the
+        rollout's phase (a training window index). ``gp_next`` itself comes back where the
+        GP is trusted."""
         if self.phase is None or doubt < self.track_below:
             self.phase = nearest
         else:
@@ -112,19 +119,21 @@ class ReplayGuard:
         a = min((doubt - self.ignore_below) / (self.full_at - self.ignore_below), 1.0)
         if a <= 0.0:
             return gp_next, self.phase
-        return (1.0 - a) * gp_next + a * self._replayed(prev), self.phase
+        return ([(1.0 - a) * g + a * r for g, r in zip(gp_next, self._replayed(prev))],
+                self.phase)
 
-    def _replayed(self, prev: np.ndarray) -> np.ndarray:
+    def _replayed(self, prev) -> list[float]:
         """``prev`` moved by the demo's step at the phase: FeatureFrame.encode(decode(prev) +
         step) for one sample, in the frame's axes (a few scalar operations)."""
         r_max = self.frame.r_max
-        u = 2.0 * prev[1:] - 1.0
-        q = (prev[0] * r_max / (math.hypot(*u) or 1.0)) * u + self.steps[self.phase + self.window - 1]
+        r0, *v = (float(x) for x in prev)
+        u = [2.0 * a - 1.0 for a in v]
+        k = r0 * r_max / (math.hypot(*u) or 1.0)
+        q = [k * a + b for a, b in zip(u, self._step_lists[self.phase + self.window - 1])]
         r = math.hypot(*q)
-        out = np.empty(len(prev))
-        out[0] = r / r_max
-        out[1:] = (q / r + 1.0) / 2.0 if r > 0 else prev[1:]   # at the origin: keep the direction
-        return out
+        if r > 0:
+            return [r / r_max, *[(a / r + 1.0) / 2.0 for a in q]]
+        return [0.0, *v]   # at the origin: keep the direction
 
 
 class PositionDecoder:
@@ -139,13 +148,18 @@ class PositionDecoder:
 
     def __init__(self, frame: FeatureFrame, T: Similarity):
         self.origin = T.apply(frame.origin)
+        self._origin = self.origin.tolist()
         self.matrix = (T.scale * frame.r_max) * (T.rotation @ frame.axes)
         self.scale = T.scale * frame.r_max      # prompt units per unit of r̃
 
     def one(self, xi: np.ndarray) -> np.ndarray:
         """One ξ̃ (1 + d,) -> one position (d,)."""
-        u = 2 * xi[1:] - 1
-        return self.origin + (xi[0] / (math.hypot(*u) or 1.0)) * (self.matrix @ u)
+        r, *v = xi.tolist()
+        u = [2.0 * a - 1.0 for a in v]
+        k = r / (math.hypot(*u) or 1.0)
+        # the product stays NumPy's (its rounding differs from the plain sums); the rest is
+        # elementwise, where floats give NumPy's results at a fraction of its cost per call
+        return np.array([o + k * m for o, m in zip(self._origin, (self.matrix @ u).tolist())])
 
     def many(self, xi: np.ndarray) -> np.ndarray:
         """ξ̃ (T, 1 + d) -> positions (T, d)."""

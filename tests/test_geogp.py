@@ -362,7 +362,7 @@ def test_replay_guard_hands_the_step_to_the_demo_where_the_gp_doubts():
     nxt, phase = guard(prev, proposal, 0.0, 4)
     assert np.array_equal(nxt, proposal) and phase == 4
     nxt, phase = guard(prev, proposal, 0.5, 17)        # doubt: the phase runs on from 4
-    assert phase == 5 and np.allclose(frame.decode(nxt[None])[0], demo[6] + demo[8] - demo[7])
+    assert phase == 5 and np.allclose(frame.decode(np.array([nxt]))[0], demo[6] + demo[8] - demo[7])
     assert guard(prev, proposal, 0.01, 5) == (proposal, 5)    # below ignore_below: the GP's
     half, _ = ReplayGuard(frame, demo, 3, 0.1, 0.05, 0.0)(prev, proposal, 0.05, 4)
     replay = frame.encode((demo[6] + demo[7] - demo[6])[None])[0]

@@ -673,6 +673,10 @@ class ProcrustesAlignment(AlignmentStrategy):
         ``start_stride``-th start (default ``stride``) of the candidates; all if that leaves
         none."""
         keep = lengths if len(lengths) <= 8 * self.stride else lengths[::self.stride]
+        if not self.segments:   # prefixes: start 0 with each kept length (no grid to build)
+            keep, lengths = keep[keep <= n], lengths[lengths <= n]
+            return np.column_stack([np.zeros(len(keep if len(keep) else lengths), int),
+                                    keep if len(keep) else lengths])
         starts = self._starts(n)
         coarse = self._grid(starts[starts % (self.start_stride or self.stride) == 0], keep, n)
         return coarse if len(coarse) else self._candidates(n, lengths)
@@ -721,8 +725,13 @@ class ProcrustesAlignment(AlignmentStrategy):
                 continue
             best = np.argsort(r)[:3]
             best = c[best if ranked is res else np.union1d(best, np.argsort(rank)[:3])]
+            if not self.segments:   # prefixes: the lengths near the best, in one mask
+                fit_in = lengths[lengths <= n]
+                near = np.abs(fit_in[:, None] - best[None, :, 1]).min(axis=1) <= self.stride
+                refined.append(np.column_stack([np.zeros(int(near.sum()), int), fit_in[near]]))
+                continue
             prefix = c[:, 0] == 0
-            if self.segments and prefix.any():  # and the best prefix, always
+            if prefix.any():  # and the best prefix, always
                 best = np.vstack([best, c[prefix][np.argmin(r[prefix])]])
             near = [self._around(int(b0), int(b1), n, lengths) for b0, b1 in best]
             refined.append(np.unique(np.concatenate(near), axis=0))

@@ -262,14 +262,17 @@ class CachedPredictor:
         self.kind = kind
         m = self.Y.shape[1]
         rows = np.column_stack([self.lengthscale, self.outputscale, self.noise])
+        if not (np.isfinite(self.X).all() and np.isfinite(self.Y).all() and np.isfinite(rows).all()):
+            raise ValueError("CachedPredictor inputs, targets or hyperparameters contain NaN or inf")
         self.tied = kind[0] != "module" and bool(np.all(rows == rows[0]))
         groups = [list(range(m))] if self.tied else [[j] for j in range(m)]
         self.groups = []
         for g in groups:
             j = g[0]
             K = self._kernel(self.X, self.X, j) + self.noise[j] * np.eye(len(self.X))
-            L = scipy.linalg.cholesky(K, lower=True)
-            alpha = scipy.linalg.cho_solve((L, True), self.Y[:, g])
+            # finite (checked above), so the factorisations need not scan for NaN and inf
+            L = scipy.linalg.cholesky(K, lower=True, check_finite=False)
+            alpha = scipy.linalg.cho_solve((L, True), self.Y[:, g], check_finite=False)
             self.groups.append((g, j, L, alpha))
         self._iso = False
         if kind[0] != "module":
@@ -287,7 +290,8 @@ class CachedPredictor:
         js = [g[1] for g in self.groups]
         n = len(self.X)
         self._ls = self.lengthscale[js][:, None, :]                              # (G, 1, D)
-        self._Linv = np.stack([scipy.linalg.solve_triangular(L, np.eye(n), lower=True)
+        self._Linv = np.stack([scipy.linalg.solve_triangular(L, np.eye(n), lower=True,
+                                                             check_finite=False)
                                for _, _, L, _ in self.groups])                     # (G, N, N)
         self._alpha = [a for _, _, _, a in self.groups]
         self._sf2 = self.outputscale[js]

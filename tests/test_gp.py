@@ -191,3 +191,14 @@ def test_a_fit_pauses_the_garbage_collector_and_resumes_it_as_it_was(data, monke
     with pytest.raises(ValueError):
         GPModelSet(train=True).fit(X[:1], Y[:1])
     assert gc.isenabled()
+
+
+def test_the_cached_predictor_names_non_finite_input(data):
+    X, Y, _ = data
+    bad = X.copy()
+    bad[3, 2] = np.nan
+    args = (np.ones((3, 6)), np.ones(3), np.full(3, 0.01), ("rbf", None))
+    with pytest.raises(ValueError, match="NaN or inf"):
+        CachedPredictor(bad, Y, *args)
+    with pytest.raises(ValueError, match="NaN or inf"):
+        CachedPredictor(X, Y, np.full((3, 6), np.inf), *args[1:])

@@ -93,6 +93,8 @@ class RBFMarginalLikelihood:
         self.model = model
         self.d2 = torch.as_tensor(d2, dtype=torch.float64)
         self.y = model.train_targets
+        # GPyTorch walks every submodule to list them; they stay the same during training
+        self.priors = [(module, prior, closure) for _, module, prior, closure, _ in model.named_priors()]
 
     @staticmethod
     def applies(model) -> bool:
@@ -118,7 +120,7 @@ class RBFMarginalLikelihood:
         res = _RBFLogDensity.apply(model.covar_module.base_kernel.lengthscale.reshape(m),
                                    model.covar_module.outputscale.reshape(m),
                                    model.likelihood.noise.reshape(m), self.d2, self.y)
-        for _, module, prior, closure, _ in model.named_priors():   # as GPyTorch adds them
+        for module, prior, closure in self.priors:   # as GPyTorch adds them
             term = prior.log_prob(closure(module))
             res = res + term.view(*term.shape[:res.ndim], -1).sum(dim=-1)
         return res / self.y.shape[-1]

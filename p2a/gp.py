@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import contextlib
 import copy
-import gc
 from dataclasses import dataclass
 
 import gpytorch
@@ -170,24 +169,6 @@ def flush_denormals():
     finally:
         if supported and not was_on:
             torch.set_flush_denormal(False)
-
-
-@contextlib.contextmanager
-def collections_paused():
-    """Run the block with Python's cyclic garbage collector paused, then resume it if it was
-    running. A fit allocates thousands of short-lived GPyTorch and autograd objects, which
-    set off collections of the whole heap: in a process holding 300 skills one full
-    collection took 234 ms. Over four runs of thirty 200-sample fits (/tmp script, 2-core
-    Xeon) the medians were 78–84 ms with collections and 74–80 ms paused, the worst fits
-    87–290 ms against 80–101 ms. Memory is still reference-counted meanwhile; only cycles
-    wait for the next collection."""
-    was_on = gc.isenabled()
-    gc.disable()
-    try:
-        yield
-    finally:
-        if was_on:
-            gc.enable()
 
 
 def parse_local_experts(spec) -> dict | None:
@@ -515,7 +496,7 @@ class GPModelSet:
                 model.load_state_dict(raw_state)
             except (RuntimeError, KeyError) as exc:
                 raise ValueError(f"stored GP state does not fit this model: {exc}") from None
-        with flush_denormals(), collections_paused():
+        with flush_denormals():
             if raw_state is None:
                 median = self._prior_median(X)   # one nearest-neighbour query serves both
                 self._initialise(model, likelihood, median)

@@ -169,30 +169,6 @@ def test_doubt_is_the_one_point_variance_ratio_and_bounds_the_full_one(data, ker
     assert np.allclose(far[1], 1.0) and np.allclose(far[0], 0.0, atol=1e-12)
 
 
-def test_a_fit_pauses_the_garbage_collector_and_resumes_it_as_it_was(data, monkeypatch):
-    import gc
-
-    from p2a import gp as gp_module
-
-    seen = []
-    train = gp_module.GPModelSet._train
-    monkeypatch.setattr(gp_module.GPModelSet, "_train",
-                        lambda self, *a: (seen.append(gc.isenabled()), train(self, *a))[1])
-    X, Y, _ = data
-    assert gc.isenabled()
-    GPModelSet(train=True).fit(X, Y)
-    assert seen == [False] and gc.isenabled()
-    gc.disable()
-    try:
-        GPModelSet(train=True).fit(X, Y)
-        assert not gc.isenabled()            # a caller's paused collector stays paused
-    finally:
-        gc.enable()
-    with pytest.raises(ValueError):
-        GPModelSet(train=True).fit(X[:1], Y[:1])
-    assert gc.isenabled()
-
-
 def test_the_cached_predictor_names_non_finite_input(data):
     X, Y, _ = data
     bad = X.copy()

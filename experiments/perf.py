@@ -277,10 +277,12 @@ def _plot_library(rows, path, ceiling=None):
                 title="Time")
     axes[0].legend(fontsize=8)
     axes[1].plot(n, [r["top1"] for r in rows], "o-")
-    if ceiling is not None:
-        axes[1].axhline(ceiling["ceiling"], color="k", ls=":", lw=1,
-                        label=f"ceiling among {ceiling['rivals']} distractors")
-        axes[1].legend(fontsize=8)
+    if ceiling is not None:   # it holds for the largest library, whose distractors it used
+        axes[1].plot([n[-1]], [ceiling["ceiling"]], "k*", ms=10,
+                     label="ceiling: the best rendition of each shape")
+        axes[1].axhline(rows[0]["top1"] - 0.02, color="k", ls=":", lw=1,
+                        label=f"{n[0]} skills' top-1 − 2 points")
+        axes[1].legend(fontsize=8, loc="lower left")
     axes[1].set(xscale="log", xlabel="skills in the library (26 LASA + distractors)",
                 ylabel="top-1, other people's half prompts", ylim=(0, 1), title="Accuracy")
     for ax in axes:

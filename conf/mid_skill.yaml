@@ -12,8 +12,8 @@ methods:                     # name -> GeoGP settings (p2a.GeoGP.from_config)
   prefix_only: {alignment: {name: procrustes, pace_range: 1.5, pace_weight: 0.3}}
   segments: {preset: segments}     # GeoGP("segments"): coarse to fine, the 2 best skills refined
   # the same, with a start prior for ranking skills (p2a.geometry.ProcrustesAlignment start_factor)
-  segments_start_prior: {preset: segments, alignment: {name: procrustes, pace_range: 1.5, pace_weight: 0.3, segments: true, coarse_points: 16, start_stride: 8, refine_top: 2, start_factor: 2.0}}
-  segments_exhaustive: {alignment: {name: procrustes, pace_range: 1.5, pace_weight: 0.3, segments: true}}
+  segments_start_prior: {preset: segments, alignment: {name: procrustes, pace_range: 1.5, pace_weight: 3.0, segments: true, coarse_points: 16, start_stride: 8, refine_top: 2, start_factor: 2.0}}
+  segments_exhaustive: {alignment: {name: procrustes, pace_range: 1.5, pace_weight: 3.0, segments: true}}
 hydra:
   run:
     dir: outputs/mid_skill/${now:%Y-%m-%d_%H-%M-%S}

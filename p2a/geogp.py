@@ -90,13 +90,20 @@ PRESETS["paper"] = {
 # The default with segment alignment, for prompts that may start part-way through a skill:
 # the prompt is matched to any demo segment and the rollout continues from its end. Coarse to
 # fine — a 16-point pass over every 8th start, the 2 best skills refined — so a 30-skill
-# classify + complete stays within one 20 Hz sample (experiments.perf (b)). Not the default:
-# on the LASA dev half it classifies prefix prompts worse (top-1 0.63 against 0.76 at f = 0.5:
-# other skills' segments fit too) and continues them a little worse (0.050 against 0.045).
+# classify + complete took 22 ms (experiments.perf (b), an earlier run; 55–57 ms in a slow
+# phase of the machine, against 27–31 ms for the default). Not the default: on the LASA dev
+# half it classifies prefix prompts worse (top-1 0.63 against 0.76 at f = 0.5 with the old
+# tempo prior: other skills' segments fit too) and continues them a little worse (0.051
+# against 0.046).
+# Its tempo prior is ten times the default's: with start and length both free, the segment of
+# a length near the prompt's (in samples) is the likelier match. On the dev half's 35 %
+# prompts from 10 / 25 / 40 % that took the median shape error from 0.070 / 0.090 / 0.139 to
+# 0.062 / 0.073 / 0.117 (0.3 → 3; 1 and 10 did less in the exhaustive search), start-0
+# prompts unchanged (0.051).
 PRESETS["segments"] = {
     **PRESETS["default"],
     "alignment": {**PRESETS["default"]["alignment"], "segments": True, "coarse_points": 16,
-                  "start_stride": 8, "refine_top": 2},
+                  "start_stride": 8, "refine_top": 2, "pace_weight": 3.0},
 }
 
 _D = PRESETS["default"]

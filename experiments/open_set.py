@@ -7,7 +7,8 @@ report the test half once.
 
 Writes ``open_set.json`` (the rule), ``rows.csv``, ``summary.json`` and
 ``classification_reliability.png`` into the run dir and prints, per half and prompt
-fraction, how prompts of known and of absent shapes commit; then the expected calibration
+fraction, how prompts of known and of absent shapes commit, and the ceiling of any rule of
+this form (per-band thresholds chosen on the half itself); then the expected calibration
 error of the 30-skill library's probabilities (the benchmark's library, every LASA set's
 demo 0) on other people's single-shape prompts.
 """
@@ -123,6 +124,23 @@ def summarise(rows: list[dict]) -> dict:
     return out
 
 
+def ceiling_rows(rows: list[dict], edges: list, share: float) -> dict:
+    """Per fraction f ≥ 0.5: the share of known prompts at f that per-band thresholds chosen
+    on these rows could commit correctly while at most ``share`` of the absent prompts at
+    f ≥ 0.5 commit (:func:`p2a.open_set.threshold_ceiling`)."""
+    from p2a.open_set import threshold_ceiling
+
+    absent = [(r["score"], r["matched_fraction"]) for r in rows
+              if not r["known"] and r["fraction"] >= 0.5]
+    out = {}
+    for f in sorted({r["fraction"] for r in rows if r["fraction"] >= 0.5}):
+        known = [r for r in rows if r["known"] and r["fraction"] == f]
+        right = [(r["score"], r["matched_fraction"]) for r in known
+                 if r["best"] == r["shape"] and not r["ambiguous"]]
+        out[repr(f)] = threshold_ceiling(absent, right, edges, share)["committed"] / len(known)
+    return out
+
+
 @hydra.main(config_path="../conf", config_name="open_set", version_base=None)
 def main(cfg: DictConfig) -> None:
     from p2a.open_set import fit_open_set
@@ -141,17 +159,26 @@ def main(cfg: DictConfig) -> None:
         w.writeheader()
         w.writerows(rows)
     summary = {h: summarise([r for r in rows if r["half"] == h]) for h in ("dev", "test")}
+    ceilings = {h: ceiling_rows([r for r in rows if r["half"] == h], list(cfg.edges),
+                                float(cfg.quantile)) for h in ("dev", "test")}
+    for h, c in ceilings.items():
+        for f, v in c.items():
+            summary[h][f]["known_correct_ceiling"] = v
     (out / "summary.json").write_text(json.dumps(summary, indent=1))
     print("thresholds per matched-fraction band:",
           ", ".join(f"[{a:g}, {b:g}): {t:.4f}" for a, b, t in
                     zip(rule.edges[:-1], rule.edges[1:], rule.thresholds)))
     print("| half | f | known: correct commits | known: wrong commits | absent: commits | "
-          "wrong or absent commits, of all |")
-    print("|---|---|---|---|---|---|")
+          "wrong or absent commits, of all | ceiling of correct commits |")
+    print("|---|---|---|---|---|---|---|")
     for h, s in summary.items():
         for f, v in s.items():
+            ceiling = v.get("known_correct_ceiling")
             print(f"| {h} | {float(f):g} | {v['known_correct']:.3f} | {v['known_wrong']:.3f} | "
-                  f"{v['absent_committed']:.3f} | {v['wrong_of_all']:.3f} |")
+                  f"{v['absent_committed']:.3f} | {v['wrong_of_all']:.3f} | "
+                  f"{'—' if ceiling is None else f'{ceiling:.3f}'} |")
+    print(f"ceiling: the most correct commits of any per-band thresholds chosen on the half itself "
+          f"that let at most {cfg.quantile:g} of its absent prompts at f >= 0.5 commit")
     cal = calibration_of_probabilities(cfg)
     from p2a.bench.reliability import plot_reliability
 

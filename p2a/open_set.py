@@ -25,7 +25,7 @@ from importlib import resources
 
 import numpy as np
 
-__all__ = ["OpenSetRule", "fit_open_set", "load_open_set"]
+__all__ = ["OpenSetRule", "fit_open_set", "load_open_set", "threshold_ceiling"]
 
 
 @dataclass
@@ -75,6 +75,40 @@ def fit_open_set(absent: list[tuple[float, float]], edges, quantile: float = 0.0
                   else overall for b in range(len(edges) - 1)]
     return OpenSetRule(edges, thresholds, name, dict(info or {}, quantile=quantile,
                                                     prompts=int(len(a))))
+
+
+def threshold_ceiling(absent, known, edges, share: float = 0.02) -> dict:
+    """The most prompts of known shapes that *any* per-band thresholds could commit while at
+    most ``share`` of the absent-shape prompts commit: the ceiling of every rule of
+    :class:`OpenSetRule`'s form, its thresholds chosen on these very prompts (an oracle).
+
+    ``absent``: (best score, matched fraction) of absent-shape prompts; ``known``: the same of
+    known-shape prompts whose best skill is the right one (the only ones a rule can commit
+    correctly). Admitting an absent prompt lifts its band's threshold to the next absent
+    score there, so the lowest ones of each band go first; a small dynamic programme shares
+    the ⌊share × absent⌋ admissions between the bands. Returns ``committed`` (known prompts
+    strictly below their band's threshold) and ``allowed`` (absent prompts let through).
+
+    >>> threshold_ceiling([(0.02, 0.5), (0.03, 0.5)], [(0.01, 0.5), (0.025, 0.5)], [0, 1], 0.5)
+    {'committed': 2, 'allowed': 1}
+    """
+    a = np.asarray(absent, float).reshape(-1, 2)
+    k = np.asarray(known, float).reshape(-1, 2)
+    edges = np.asarray(edges, float)
+    allowed = int(np.floor(share * len(a) + 1e-9))
+
+    def band(x):
+        return np.clip(np.searchsorted(edges, x[:, 1], side="right") - 1, 0, len(edges) - 2)
+
+    ba, bk = band(a), band(k)
+    best = np.zeros(allowed + 1, int)            # most known commits with j admissions so far
+    for b in range(len(edges) - 1):
+        cut = np.append(np.sort(a[ba == b, 0]), np.inf)   # threshold after j admissions: cut[j]
+        scores = k[bk == b, 0]
+        gain = [int(np.sum(scores < cut[min(j, len(cut) - 1)])) for j in range(allowed + 1)]
+        best = np.array([max(best[i - j] + gain[j] for j in range(i + 1))
+                         for i in range(allowed + 1)])
+    return {"committed": int(best[-1]), "allowed": allowed}
 
 
 def load_open_set(spec) -> OpenSetRule | None:

@@ -60,3 +60,26 @@ def test_the_rule_travels_in_the_checkpoint(library, tmp_path):
     back = SkillLibrary.load(tmp_path / "lib.pt")
     assert back.open_set == library.open_set == load_open_set("default")
     assert SkillLibrary().open_set is None                # off unless asked for
+
+
+def test_threshold_ceiling_is_the_best_any_per_band_thresholds_can_do():
+    """The dynamic programme against trying every set of admitted absent prompts."""
+    import itertools
+
+    from p2a.open_set import threshold_ceiling
+
+    rng = np.random.default_rng(4)
+    edges = [0.0, 0.3, 0.6, 1.0]
+    for _ in range(30):
+        absent = np.c_[rng.random(12) * 0.05, rng.random(12)]
+        known = np.c_[rng.random(15) * 0.04, rng.random(15)]
+        share = rng.choice([0.0, 0.1, 0.2])
+        allowed = int(np.floor(share * len(absent) + 1e-9))
+        band = lambda x: np.clip(np.searchsorted(edges, x[:, 1], side="right") - 1, 0, 2)  # noqa: E731
+        brute = 0
+        for admit in itertools.combinations(range(len(absent)), allowed):
+            rest = np.delete(absent, list(admit), axis=0)
+            t = np.array([rest[band(rest) == b, 0].min(initial=np.inf) for b in range(3)])
+            brute = max(brute, int(np.sum(known[:, 0] < t[band(known)])))
+        assert threshold_ceiling(absent, known, edges, share) == {"committed": brute,
+                                                                  "allowed": allowed}

@@ -674,9 +674,10 @@ class ProcrustesAlignment(AlignmentStrategy):
         none."""
         keep = lengths if len(lengths) <= 8 * self.stride else lengths[::self.stride]
         if not self.segments:   # prefixes: start 0 with each kept length (no grid to build)
-            keep, lengths = keep[keep <= n], lengths[lengths <= n]
-            return np.column_stack([np.zeros(len(keep if len(keep) else lengths), int),
-                                    keep if len(keep) else lengths])
+            chosen = keep[keep <= n]
+            if not len(chosen):
+                chosen = lengths[lengths <= n]
+            return np.column_stack([np.zeros(len(chosen), int), chosen])
         starts = self._starts(n)
         coarse = self._grid(starts[starts % (self.start_stride or self.stride) == 0], keep, n)
         return coarse if len(coarse) else self._candidates(n, lengths)

@@ -217,9 +217,11 @@ def bench_long(cfg, model_cfg, out_dir: Path) -> list[dict]:
     return rows
 
 
-def bench_library(cfg, model_cfg, out_dir: Path) -> list[dict]:
+def bench_library(cfg, model_cfg, out_dir: Path) -> tuple[list[dict], dict | None]:
     """(g): one library grown through ``sizes``: the 26 single-shape LASA skills, then
-    distractors; at each size, every prompt is classified and completed."""
+    distractors; at each size, every prompt is classified and completed. Returns the rows
+    and, with ``library.ceiling``, the rendition ceiling among all the distractors
+    (:func:`p2a.bench.distractors.rendition_ceiling`; else None)."""
     from p2a.bench import lasa
     from p2a.bench.cases import make_cases, skill_library_demos
     from p2a.bench.distractors import distractors, rendition_ceiling

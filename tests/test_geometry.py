@@ -259,6 +259,33 @@ def test_start_factor_ranks_skills_by_their_own_start_and_continues_from_the_bes
         ProcrustesAlignment(segments=True, start_factor=0.5)
 
 
+@pytest.mark.parametrize("start_factor", [1.0, 2.0])
+def test_pruning_by_the_tempo_penalty_leaves_every_segment_search_as_it_was(start_factor,
+                                                                           monkeypatch):
+    """The coarse segment pass fits only candidates whose tempo penalty could still put them
+    among their demo's three best; the alignments equal those of fitting every candidate,
+    bit for bit, for moved prompts from anywhere in random splines."""
+    from p2a.bench.distractors import distractors
+
+    demos = [d for _, d in distractors(12, seed=7)]
+    rng = np.random.default_rng(3)
+    settings = dict(pace_range=1.5, pace_weight=3.0, segments=True, coarse_points=16,
+                    start_stride=8, refine_top=2, start_factor=start_factor)
+    prompts = []
+    for i in range(8):
+        d = demos[i]
+        a = int(rng.integers(0, 120))
+        prompts.append(Similarity(rng.uniform(0.5, 2), rng.uniform(-3, 3), rng.normal(size=2))
+                       .apply(d[a:a + int(rng.integers(30, 80))]))
+    pruned = [ProcrustesAlignment(**settings).align_many(demos, p) for p in prompts]
+    monkeypatch.setattr(ProcrustesAlignment, "_pruned",
+                        lambda self, coarse, fit, k: (coarse, *fit(coarse)))
+    full = [ProcrustesAlignment(**settings).align_many(demos, p) for p in prompts]
+    for a, b in zip(pruned, full):
+        assert [(x.score, x.residual, x.matched_start, x.matched_length) for x in a] == \
+            [(y.score, y.residual, y.matched_start, y.matched_length) for y in b]
+
+
 @pytest.mark.parametrize("bad", [{"coarse_points": 2}, {"start_stride": 0}, {"refine_top": -1}])
 def test_fast_segment_settings_are_checked(bad):
     with pytest.raises(ValueError):

@@ -90,8 +90,8 @@ PRESETS["paper"] = {
 # The default with segment alignment, for prompts that may start part-way through a skill:
 # the prompt is matched to any demo segment and the rollout continues from its end. Coarse to
 # fine — a 16-point pass over every 8th start, the 2 best skills refined — so a 30-skill
-# classify + complete took 22 ms (experiments.perf (b), an earlier run; 55–57 ms in a slow
-# phase of the machine, against 27–31 ms for the default). Not the default: on the LASA dev
+# classify + complete took 22 ms (experiments.perf (b), an earlier run; 45–49 ms in a slow
+# phase of the machine, against 18–30 ms for the default). Not the default: on the LASA dev
 # half it classifies prefix prompts worse (top-1 0.63 against 0.76 at f = 0.5 with the old
 # tempo prior: other skills' segments fit too) and continues them a little worse (0.051
 # against 0.046).

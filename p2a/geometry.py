@@ -8,6 +8,7 @@ turns or scales the similarity found, and nothing else.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -615,7 +616,7 @@ class ProcrustesAlignment(AlignmentStrategy):
         spaces = [space for _, _, space in parts]
         if self.stride > 1 or self.coarse_points != self.points:
             coarse = [self._coarse(*space) for space in spaces]
-            coarse_fit = lambda c: fit(c, coarse_fits, self.coarse_points)  # noqa: E731
+            coarse_fit = functools.partial(fit, fitter=coarse_fits, points=self.coarse_points)
             if self.segments and self.pace_weight > 0:
                 coarse, res, ranked = self._pruned(coarse, coarse_fit, k_prompt)
             else:

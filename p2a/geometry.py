@@ -739,10 +739,8 @@ class ProcrustesAlignment(AlignmentStrategy):
     def _around(self, start: int, length: int, n: int, lengths: np.ndarray) -> np.ndarray:
         """The candidates whose start is within the coarse start spacing ``ds`` of ``start``
         and whose end is within ``ds`` + ``stride`` of ``start + length``: both ends of the
-        segment free to move as far as the coarse grid lies apart (prefix-only: the start
-        stays 0 and the length moves by ``stride``)."""
-        if not self.segments:
-            return self._grid(np.zeros(1, int), lengths[np.abs(lengths - length) <= self.stride], n)
+        segment free to move as far as the coarse grid lies apart (segments only; prefixes are
+        refined by one mask in :meth:`_refined`)."""
         ds = self.start_stride or self.stride
         starts = np.arange(max(start - ds, 0), min(start + ds, n - 1) + 1)
         reach = 2 * ds + self.stride

@@ -603,7 +603,7 @@ class ProcrustesAlignment(AlignmentStrategy):
             res = residual = self._fit(xy, arcs, fitter, (starts, stops), points)
             c = np.concatenate(cands)
             if self.pace_weight:  # tempo prior: penalise segments far from the prompt's pace
-                res = res + self.pace_weight * np.log(c[:, 1] / k_prompt) ** 2
+                res = res + self._pace_penalty(c, k_prompt)
             if self.start_weight:
                 n = np.concatenate([np.full(len(ci), len(parts[i][1])) for i, ci in enumerate(cands)])
                 res = res + self.start_weight * c[:, 0] / n
@@ -615,19 +615,33 @@ class ProcrustesAlignment(AlignmentStrategy):
 
         spaces = [space for _, _, space in parts]
         if self.stride > 1 or self.coarse_points != self.points:
-            coarse = [self._coarse(*space) for space in spaces]
-            coarse_fit = functools.partial(fit, fitter=coarse_fits, points=self.coarse_points)
-            if self.segments and self.pace_weight > 0:
-                coarse, res, ranked = self._pruned(coarse, coarse_fit, k_prompt)
-            else:
-                res, ranked = coarse_fit(coarse)
-            cands = self._refined(coarse, res, ranked, spaces)
-            if self.coarse_points != self.points:   # the refined ones at coarse resolution
-                cands = self._best_of(cands, *fit(cands, coarse_fits, self.coarse_points), 8)
+            cands = self._coarse_to_fine(spaces, functools.partial(
+                fit, fitter=coarse_fits, points=self.coarse_points), k_prompt)
         else:
             cands = [self._candidates(*space) for space in spaces]
         return self._alignments(cands, *fit(cands), fits, [len(p[1]) for p in parts],
                                 path_length(prompt), k_prompt)
+
+    def _coarse_to_fine(self, spaces: list, coarse_fit, k_prompt: int) -> list:
+        """Per demo, the candidates left for the fit at full resolution (:meth:`align_many`):
+        the coarse grid (pruned by the tempo prior for segments), refined around its best,
+        and with ``coarse_points`` below ``points`` only the 8 best of those at coarse
+        resolution. ``coarse_fit(cands) -> (res, ranked)`` fits at coarse resolution;
+        ``spaces``: per demo (n, paced lengths)."""
+        coarse = [self._coarse(*space) for space in spaces]
+        if self.segments and self.pace_weight > 0:
+            coarse, res, ranked = self._pruned(coarse, coarse_fit, k_prompt)
+        else:
+            res, ranked = coarse_fit(coarse)
+        cands = self._refined(coarse, res, ranked, spaces)
+        if self.coarse_points != self.points:   # the refined ones at coarse resolution
+            cands = self._best_of(cands, *coarse_fit(cands), 8)
+        return cands
+
+    def _pace_penalty(self, cands: np.ndarray, k_prompt: int) -> np.ndarray:
+        """The tempo prior's term (C,) of candidates (C, 2) (start, length) for a k-sample
+        prompt: ``pace_weight`` × log(length ÷ k)²."""
+        return self.pace_weight * np.log(cands[:, 1] / k_prompt) ** 2
 
     def _alignments(self, cands: list, res, ranked, fits, n_demos: list, length: float,
                     k_prompt: int) -> list[Alignment]:
@@ -699,7 +713,7 @@ class ProcrustesAlignment(AlignmentStrategy):
         three best of each demo; 38 % of the coarse candidates were never fitted (30 dev-half
         prompts against the 26 LASA skills, ``GeoGP("segments")``), and a 30-skill classify
         took 24–27 ms instead of 39–40 ms (/tmp script, 2-core Xeon)."""
-        pens = [self.pace_weight * np.log(c[:, 1] / k_prompt) ** 2 for c in coarse]
+        pens = [self._pace_penalty(c, k_prompt) for c in coarse]
         first = [p <= np.partition(p, len(p) // 3)[len(p) // 3] if len(p) else p > 0 for p in pens]
         res1, ranked1 = fit([c[m] for c, m in zip(coarse, first)])
         bounds = np.cumsum([0] + [int(m.sum()) for m in first])

@@ -39,10 +39,10 @@ class FeatureStep:
 
     def __init__(self, stepper, layout: FeatureLayout, y_scale, y_mean, renormalise: bool,
                  guard: ReplayGuard | None = None):
-        self.layout, self.renormalise = layout, renormalise
-        self.y_scale, self.y_mean = y_scale, y_mean
+        self.renormalise = renormalise
         # the step's arithmetic on its 1 + d numbers runs on Python floats, in NumPy's order
-        # of operations (so with its results); NumPy's cost per call dominated it
+        # of operations (so with its results); NumPy's cost per call dominated it. The
+        # standardisation's scale and offset are kept as floats only
         self._scale = np.broadcast_to(y_scale, layout.n_xi).tolist()
         self._offset = np.broadcast_to(y_mean, layout.n_xi).tolist()
         self.guard = guard

@@ -5,7 +5,7 @@ methods:                     # calibration name -> how the benchmark builds and 
   default:  {model: {_target_: p2a.GeoGP}, horizon: model, repeat: true}   # also default_repeat
   paper:    {model: {_target_: p2a.GeoGP, preset: paper}, horizon: model}
   cartesian_gp: {model: {_target_: p2a.CartesianGP}, horizon: demo}
-  procrustes_replay: {model: {_target_: p2a.ProcrustesReplay, pace_range: 1.5, pace_weight: 0.3}, horizon: model}
+  procrustes_replay: {model: {_target_: p2a.ProcrustesReplay, pace_range: 1.5, pace_weight: 0.3, tempo_range: 4.0, tempo_factor: 2.0, coarse_points: 32}, horizon: model}
 only: null                   # a list of method names to run (null: all)
 calibrate:                   # the dev half: what the calibration is fitted on
   fractions: [0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.6]

@@ -9,7 +9,7 @@ seed: 0
 max_targets: null           # other people's demos per shape (null: all)
 classify: true              # also top-1 of a 26-skill library built with each method's settings
 methods:                     # name -> GeoGP settings (p2a.GeoGP.from_config)
-  prefix_only: {alignment: {name: procrustes, pace_range: 1.5, pace_weight: 0.3}}
+  prefix_only: {}                  # GeoGP(): prefixes only
   segments: {preset: segments}     # GeoGP("segments"): coarse to fine, the 2 best skills refined
   # the same, with a start prior for ranking skills (p2a.geometry.ProcrustesAlignment start_factor)
   segments_start_prior: {preset: segments, alignment: {name: procrustes, pace_range: 1.5, pace_weight: 3.0, segments: true, coarse_points: 16, start_stride: 8, refine_top: 2, start_factor: 2.0}}

@@ -53,8 +53,13 @@ PRESETS: dict[str, dict] = {
         # hyperparameters from the demo: MAP under a lengthscale prior (p2a.gp.TrainSettings)
         "train": True,
         "standardise_targets": True,      # the GP sees increments scaled to unit variance
-        # Procrustes with a tempo prior for time-sampled prompts (20 Hz streams)
-        "alignment": {"name": "procrustes", "pace_range": 1.5, "pace_weight": 0.3},
+        # Procrustes with a tempo prior for time-sampled prompts (20 Hz streams): prefixes
+        # within 1.5× of the prompt's samples, 0.3·log²(L/k) added to the misfit; one drawn
+        # up to 4× faster or slower must fit twice as well (README, "Prompts drawn at another
+        # pace"). A 32-point coarse pass, and in a library the 8 best skills refined.
+        "alignment": {"name": "procrustes", "pace_range": 1.5, "pace_weight": 0.3,
+                      "tempo_range": 4.0, "tempo_factor": 2.0, "coarse_points": 32,
+                      "refine_top": 8},
         "heading_samples": 3,             # samples in the start-heading chord
         "renormalise": True,              # put predicted (cos, sin) back on the unit circle
         "retime": True,                   # roll out at the demo's pace, return at the prompt's
@@ -95,15 +100,16 @@ PRESETS["paper"] = {
 # half it classifies prefix prompts worse (top-1 0.63 against 0.76 at f = 0.5 with the old
 # tempo prior: other skills' segments fit too) and continues them a little worse (0.051
 # against 0.046).
-# Its tempo prior is ten times the default's: with start and length both free, the segment of
-# a length near the prompt's (in samples) is the likelier match. On the dev half's 35 %
-# prompts from 10 / 25 / 40 % that took the median shape error from 0.070 / 0.090 / 0.139 to
-# 0.062 / 0.073 / 0.117 (0.3 → 3; 1 and 10 did less in the exhaustive search), start-0
-# prompts unchanged (0.051).
+# Its tempo prior is the default's range of 1.5, without the wider tempo range and ten times
+# as heavy: with start and length both free, the segment of a length near the prompt's (in
+# samples) is the likelier match. On the dev half's 35 % prompts from 10 / 25 / 40 % that
+# took the median shape error from 0.070 / 0.090 / 0.139 to 0.062 / 0.073 / 0.117 (weight
+# 0.3 → 3; 1 and 10 did less in the exhaustive search), start-0 prompts unchanged (0.051).
+# So a segment prompt must be drawn at about the demo's pace (within 1.5×).
 PRESETS["segments"] = {
     **PRESETS["default"],
-    "alignment": {**PRESETS["default"]["alignment"], "segments": True, "coarse_points": 16,
-                  "start_stride": 8, "refine_top": 2, "pace_weight": 3.0},
+    "alignment": {"name": "procrustes", "segments": True, "pace_range": 1.5, "pace_weight": 3.0,
+                  "coarse_points": 16, "start_stride": 8, "refine_top": 2},
 }
 
 _D = PRESETS["default"]

@@ -477,7 +477,13 @@ class ProcrustesAlignment(AlignmentStrategy):
 
     With ``pace_range`` ρ only prefixes of k/ρ … k·ρ samples are candidates for a k-sample
     prompt: a tempo prior for prompts sampled in time (20 Hz streams), which keeps a short,
-    featureless prefix blown up many times from matching a long prompt.
+    featureless prefix blown up many times from matching a long prompt; ``pace_weight`` w
+    adds w·log²(L/k) to the residual of a prefix of L samples. With ``tempo_range`` τ ≥ ρ,
+    prefixes of k/τ … k·τ samples are candidates too, for a prompt drawn at another pace, but
+    one outside k/ρ … k·ρ must earn it: its residual counts ``tempo_factor`` times, plus the
+    penalty at the range's edge, w·log²ρ. A featureless prompt, which fits many lengths about
+    equally, so keeps a length near its own, and a shaped one drawn twice as fast still finds
+    its prefix.
 
     The prompt and every candidate demo prefix are resampled by arc length to the same
     ``points`` samples; for each prefix the least-squares similarity has a closed form (in
@@ -497,7 +503,8 @@ class ProcrustesAlignment(AlignmentStrategy):
                  pace_range: float | None = None, pace_weight: float = 0.0,
                  segments: bool = False, start_weight: float = 0.0, start_penalty: float = 0.0,
                  coarse_points: int | None = None, start_stride: int | None = None,
-                 refine_top: int | None = None, start_factor: float = 1.0):
+                 refine_top: int | None = None, start_factor: float = 1.0,
+                 tempo_range: float | None = None, tempo_factor: float = 2.0):
         self.points = positive_int(points, "procrustes points", minimum=3)
         self.coarse_points = (self.points if coarse_points is None
                               else positive_int(coarse_points, "coarse_points", minimum=3))
@@ -521,6 +528,14 @@ class ProcrustesAlignment(AlignmentStrategy):
         self.start_factor = float(start_factor)
         if not np.isfinite(self.start_factor) or self.start_factor < 1:
             raise ValueError(f"start_factor must be >= 1, got {start_factor!r}")
+        self.tempo_range = None if tempo_range is None else positive(tempo_range, "tempo_range")
+        if self.tempo_range is not None and (self.pace_range is None
+                                             or self.tempo_range < self.pace_range):
+            raise ValueError(f"tempo_range needs a pace_range and must be >= it, got "
+                             f"tempo_range={tempo_range!r}, pace_range={pace_range!r}")
+        self.tempo_factor = float(tempo_factor)
+        if not np.isfinite(self.tempo_factor) or self.tempo_factor < 1:
+            raise ValueError(f"tempo_factor must be >= 1, got {tempo_factor!r}")
 
     def _paced(self, lengths: np.ndarray, k: int) -> np.ndarray:
         """Prefix lengths within a factor ``pace_range`` of the prompt's k samples (a prompt
@@ -528,7 +543,8 @@ class ProcrustesAlignment(AlignmentStrategy):
         the nearest length if none is."""
         if self.pace_range is None:
             return lengths
-        keep = lengths[(lengths >= k / self.pace_range) & (lengths <= k * self.pace_range)]
+        reach = self.pace_range if self.tempo_range is None else self.tempo_range
+        keep = lengths[(lengths >= k / reach) & (lengths <= k * reach)]
         if len(keep):
             return keep
         return lengths[[int(np.argmin(np.abs(np.log(lengths / k))))]]
@@ -600,8 +616,9 @@ class ProcrustesAlignment(AlignmentStrategy):
         def fit(cands, fitter=fits, points=None):
             starts = np.concatenate([parts[i][0] + parts[i][1][c[:, 0]] for i, c in enumerate(cands)])
             stops = np.concatenate([parts[i][0] + parts[i][1][c.sum(1) - 1] for i, c in enumerate(cands)])
-            res = residual = self._fit(xy, arcs, fitter, (starts, stops), points)
             c = np.concatenate(cands)
+            res = residual = self._paced_fit(self._fit(xy, arcs, fitter, (starts, stops), points),
+                                             c, k_prompt)
             if self.pace_weight:  # tempo prior: penalise segments far from the prompt's pace
                 res = res + self._pace_penalty(c, k_prompt)
             if self.start_weight:
@@ -640,8 +657,20 @@ class ProcrustesAlignment(AlignmentStrategy):
 
     def _pace_penalty(self, cands: np.ndarray, k_prompt: int) -> np.ndarray:
         """The tempo prior's term (C,) of candidates (C, 2) (start, length) for a k-sample
-        prompt: ``pace_weight`` × log(length ÷ k)²."""
-        return self.pace_weight * np.log(cands[:, 1] / k_prompt) ** 2
+        prompt: ``pace_weight`` × log(length ÷ k)², held at its value at ``pace_range``'s edge
+        beyond it when ``tempo_range`` admits such lengths."""
+        pace = np.log(cands[:, 1] / k_prompt) ** 2
+        if self.tempo_range is not None:
+            pace = np.minimum(pace, np.log(self.pace_range) ** 2)
+        return self.pace_weight * pace
+
+    def _paced_fit(self, residual: np.ndarray, cands: np.ndarray, k_prompt: int) -> np.ndarray:
+        """Residuals (C,) of candidates (C, 2) as they count: ``tempo_factor`` times for a
+        length outside ``pace_range`` that ``tempo_range`` admits."""
+        if self.tempo_range is None:
+            return residual
+        outside = np.abs(np.log(cands[:, 1] / k_prompt)) > np.log(self.pace_range)
+        return np.where(outside, self.tempo_factor * residual, residual)
 
     def _alignments(self, cands: list, res, ranked, fits, n_demos: list, length: float,
                     k_prompt: int) -> list[Alignment]:
@@ -669,9 +698,11 @@ class ProcrustesAlignment(AlignmentStrategy):
     def _score(self, residual: float, candidate, n_demo: int, k_prompt: int) -> float:
         """A candidate (start, length)'s ranking score: its ``residual`` (mean distance ÷ the
         prompt's path length; × ``start_factor`` after the demo's start) plus the priors."""
-        start, L = (int(v) for v in candidate)
-        return (residual * (self.start_factor if start else 1.0)
-                + self.pace_weight * float(np.log(L / k_prompt)) ** 2
+        c = np.asarray(candidate, dtype=int).reshape(1, 2)
+        start = int(c[0, 0])
+        return (float(self._paced_fit(np.array([residual]), c, k_prompt)[0])
+                * (self.start_factor if start else 1.0)
+                + float(self._pace_penalty(c, k_prompt)[0])
                 + self.start_weight * start / n_demo + self.start_penalty * (start > 0))
 
     def _starts(self, n: int) -> np.ndarray:

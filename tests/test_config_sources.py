@@ -85,8 +85,8 @@ def test_peer_model_entries_write_their_python_defaults(entry, cls):
     the entry says why it differs (the replay shares GeoGP's tempo prior)."""
     node = {k: v for k, v in _yaml("model", entry)["model"].items() if k != "_target_"}
     defaults = _defaults(cls)
-    shared_with_geogp = {"pace_range": PRESETS["default"]["alignment"]["pace_range"],
-                         "pace_weight": PRESETS["default"]["alignment"]["pace_weight"]}
+    shared = ("pace_range", "pace_weight", "tempo_range", "tempo_factor", "coarse_points")
+    shared_with_geogp = {k: PRESETS["default"]["alignment"][k] for k in shared}
     for key, value in node.items():
         expected = shared_with_geogp[key] if cls is ProcrustesReplay and key in shared_with_geogp \
             else defaults[key]

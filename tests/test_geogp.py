@@ -199,20 +199,17 @@ def test_bad_demo_leaves_model_unchanged(demos):
         model.predict(demos["s"][:60], max_steps=0)
 
 
-@pytest.mark.parametrize("speed, pace_range", [(0.5, None), (0.7, 1.5), (1.0, 1.5), (1.4, 1.5),
-                                               (2.0, None)])
-def test_prompt_drawn_at_another_pace_still_completes(demos, speed, pace_range):
+@pytest.mark.parametrize("speed", [0.5, 0.7, 1.0, 1.4, 2.0])
+def test_prompt_drawn_at_another_pace_still_completes(demos, speed):
     """A prompt drawn slower or faster than the demo (resampled at another pen speed) is
     retimed to the demo's pace for the rollout; the end point comes back within 5 mm and the
     prediction is returned at the prompt's pace. The default preset's tempo prior admits
-    paces within 1.5×; beyond that the prior is switched off (as the GUI does)."""
+    paces from 1/4 to 4 times the demo's (before it admitted 1.5×, and 0.5 and 2 failed)."""
     from p2a.data import resample
     demo = resample(demos["treble_clef"][::3], pen_speed=0.04)
     T = Similarity(0.7, -0.4, np.array([0.01, 0.0]))
     prompt = resample(T.apply(demo[:45]), pen_speed=0.028 * speed)
-    align = {"name": "procrustes", "pace_range": pace_range,
-             "pace_weight": 0.3 if pace_range else 0.0}
-    pred = GeoGP(preset="default", alignment=align).fit(demo).predict(prompt)
+    pred = GeoGP().fit(demo).predict(prompt)
     assert pred.stop_reason == "converged"
     assert np.hypot(*(pred.positions[-1] - T.apply(demo[-1]))) < 0.005
     step = np.median(np.linalg.norm(np.diff(pred.positions, axis=0), axis=1))

@@ -122,6 +122,35 @@ def test_tempo_prior_keeps_prefixes_near_the_prompt_pace(demos):
             ProcrustesAlignment(**bad)
 
 
+def test_tempo_range_finds_the_prefix_of_a_prompt_drawn_twice_as_fast(demos):
+    """A shaped prompt drawn twice as fast as the demo: outside the pace range, its prefix
+    fits far more than twice as well and wins, and its score counts its residual twice plus
+    the penalty at the range's edge."""
+    from p2a.bench.tempo import redrawn
+
+    demo = demos["treble_clef"]
+    prompt = redrawn(1.3 * demo, 2.0)[:60]            # the first ~120 demo samples, in 60
+    narrow_alignment = ProcrustesAlignment(pace_range=1.5, pace_weight=0.3)
+    narrow = narrow_alignment.align(demo, prompt)
+    wide = ProcrustesAlignment(pace_range=1.5, pace_weight=0.3, tempo_range=4.0)
+    found = wide.align(demo, prompt)
+    assert narrow.matched_length <= 90 and abs(found.matched_length - 120) <= 2
+    assert found.residual < 0.01 and narrow.residual > 5 * found.residual
+    assert found.score == pytest.approx(2.0 * found.residual + 0.3 * np.log(1.5) ** 2)
+    # the factor is what a length outside the range must beat: a huge one keeps it inside
+    strict = ProcrustesAlignment(pace_range=1.5, pace_weight=0.3, tempo_range=4.0,
+                                 tempo_factor=1e6).align(demo, prompt)
+    assert strict.matched_length == narrow.matched_length
+    # within the pace range nothing changes
+    same = 1.3 * demo[:120]
+    assert wide.align(demo, same).matched_length == 120
+    assert wide.align(demo, same).score == narrow_alignment.align(demo, same).score
+    for bad in ({"tempo_range": 4.0}, {"pace_range": 2.0, "tempo_range": 1.5},
+                {"pace_range": 1.5, "tempo_range": 4.0, "tempo_factor": 0.5}):
+        with pytest.raises(ValueError, match="tempo_"):
+            ProcrustesAlignment(**bad)
+
+
 def test_segment_alignment_finds_where_a_mid_skill_prompt_lies(demos):
     from p2a import GeoGP, ProcrustesReplay
     from p2a.metrics import shape_error

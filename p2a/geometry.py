@@ -538,9 +538,9 @@ class ProcrustesAlignment(AlignmentStrategy):
             raise ValueError(f"tempo_factor must be >= 1, got {tempo_factor!r}")
 
     def _paced(self, lengths: np.ndarray, k: int) -> np.ndarray:
-        """Prefix lengths within a factor ``pace_range`` of the prompt's k samples (a prompt
-        sampled in time at the demo's rate and drawn at up to that many times its tempo);
-        the nearest length if none is."""
+        """Prefix lengths within a factor ``pace_range`` (``tempo_range`` when set) of the
+        prompt's k samples (a prompt sampled in time at the demo's rate and drawn at up to that
+        many times its tempo); the nearest length if none is."""
         if self.pace_range is None:
             return lengths
         reach = self.pace_range if self.tempo_range is None else self.tempo_range
@@ -697,7 +697,8 @@ class ProcrustesAlignment(AlignmentStrategy):
 
     def _score(self, residual: float, candidate, n_demo: int, k_prompt: int) -> float:
         """A candidate (start, length)'s ranking score: its ``residual`` (mean distance ÷ the
-        prompt's path length; × ``start_factor`` after the demo's start) plus the priors."""
+        prompt's path length; × ``tempo_factor`` outside ``pace_range``, × ``start_factor``
+        after the demo's start) plus the priors."""
         c = np.asarray(candidate, dtype=int).reshape(1, 2)
         start = int(c[0, 0])
         return (float(self._paced_fit(np.array([residual]), c, k_prompt)[0])

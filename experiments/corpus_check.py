@@ -3,6 +3,7 @@
     python -m experiments.corpus_check                 # GeoGP() on both halves
     python -m experiments.corpus_check half=dev        # the half settings are chosen on
     python -m experiments.corpus_check corpus=space    # the 3-D corpus (p2a.space_corpus)
+    python -m experiments.corpus_check rate=2          # prompts drawn twice as fast
 
 Writes rows.csv and summary.json into the run dir and prints a markdown table by kind.
 """
@@ -31,7 +32,7 @@ def run(cfg: DictConfig, out: Path) -> dict:
     build, kinds = (corpus, KINDS) if cfg.corpus == "planar" else (space_corpus, SPACE_KINDS)
     shapes = build(seed=int(cfg.seed), half=cfg.half)
     rows = exact_prefix_rows(lambda: instantiate(node, _convert_="all"), shapes,
-                             list(cfg.fractions), seed=int(cfg.seed))
+                             list(cfg.fractions), seed=int(cfg.seed), rate=float(cfg.rate))
     with open(out / "rows.csv", "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))
         w.writeheader()

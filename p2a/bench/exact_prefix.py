@@ -40,20 +40,25 @@ def _similarity(seed: int, name: str, fraction: float, dim: int = 2) -> Similari
 
 
 def exact_prefix_rows(make_model, shapes, fractions=(0.3, 0.5, 0.7), seed: int = 0,
-                      min_prompt: int = 12) -> list[dict]:
+                      min_prompt: int = 12, rate: float = 1.0) -> list[dict]:
     """One row per (shape, fraction): ``shape_error``, ``stop_error`` (both ÷ the true
-    continuation's path length), ``steps``, ``horizon``, ``stop_reason``, ``fit_s``."""
+    continuation's path length), ``steps``, ``horizon``, ``stop_reason``, ``fit_s``. With
+    ``rate`` ≠ 1 the prompt and its truth are the shape redrawn that many times as fast
+    (:func:`p2a.bench.tempo.redrawn`): the same path in 1/rate as many samples."""
+    from p2a.bench.tempo import redrawn
+
     rows = []
     for shape in shapes:
         demo = shape.points
         t0 = time.perf_counter()
         model = make_model().fit(demo)
         fit_s = time.perf_counter() - t0
+        drawn = demo if float(rate) == 1.0 else redrawn(demo, rate)
         for f in fractions:
             T = _similarity(seed, shape.name, f, demo.shape[1])
-            k = cut_index(demo, float(f), min_prompt)
-            pred = model.predict(T.apply(demo[:k]))
-            truth = T.apply(demo[k:])
+            k = cut_index(drawn, float(f), min_prompt)
+            pred = model.predict(T.apply(drawn[:k]))
+            truth = T.apply(drawn[k:])
             length = path_length(truth)
             if pred.steps:
                 err = shape_error(truth, pred.positions)
@@ -61,7 +66,8 @@ def exact_prefix_rows(make_model, shapes, fractions=(0.3, 0.5, 0.7), seed: int =
             else:
                 err = stop = float("nan")
             rows.append({"shape": shape.name, "kind": shape.kind, "half": shape.half,
-                         "fraction": float(f), "shape_error": float(err), "stop_error": stop,
+                         "fraction": float(f), "rate": float(rate), "shape_error": float(err),
+                         "stop_error": stop,
                          "steps": pred.steps, "horizon": len(truth),
                          "stop_reason": pred.stop_reason, "fit_s": fit_s})
     return rows

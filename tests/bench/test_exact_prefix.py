@@ -32,3 +32,18 @@ def test_exact_prefix_rows_flag_a_wrong_model():
 
     rows = exact_prefix_rows(WrongReplay, corpus(kinds="cornered")[:2], fractions=[0.5])
     assert summarise(rows)["median_shape_error"] > 0.02
+
+
+def test_geogp_default_is_exact_on_corpus_prompts_drawn_at_another_pace():
+    """The corpus redrawn at half and twice the pace (``python -m experiments.corpus_check
+    rate=0.5`` / ``rate=2``): GeoGP() still gives the shape back; with the tempo prior of
+    1.5× alone (the default before its tempo range) almost every case failed."""
+    shapes = [c for c in corpus() if c.kind in ("closed", "spiral", "random_smooth", "cornered")][::2]
+    narrow = {"name": "procrustes", "pace_range": 1.5, "pace_weight": 0.3}
+    for rate in (0.5, 2.0):
+        s = summarise(exact_prefix_rows(GeoGP, shapes, fractions=[0.5], rate=rate))
+        assert s["cases"] >= 15
+        assert s["median_shape_error"] <= 0.005 and s["within_2pct"] >= 0.9 * s["cases"], s
+        old = summarise(exact_prefix_rows(lambda: GeoGP(alignment=narrow), shapes,
+                                          fractions=[0.5], rate=rate))
+        assert old["median_shape_error"] > 0.05, old

@@ -53,9 +53,13 @@ def main(cfg: DictConfig) -> None:
     from p2a.bench.cases import skill_library_demos
     from p2a.bench.tempo import tempo_rows
 
+    rates = [float(r) for r in cfg.rates]
+    if cfg.half not in ("dev", "test"):
+        raise SystemExit(f"error: half must be 'dev' or 'test', got {cfg.half!r}")
+    if not rates or not all(np.isfinite(r) and r > 0 for r in rates):
+        raise SystemExit(f"error: rates must be paces > 0, got {list(cfg.rates)!r}")
     single = [n for n in lasa.shape_names() if not n.startswith(lasa.MIXED_PREFIX)]
     shapes = [n for n in lasa.split_halves()[cfg.half] if n in single]
-    rates = [float(r) for r in cfg.rates]
     demos = skill_library_demos() if cfg.classify else {}
     out = {}
     for name, spec in OmegaConf.to_container(cfg.methods, resolve=True).items():

@@ -25,3 +25,14 @@ def test_tempo_app_reports_every_method_and_pace(tmp_path):
     assert max(default["failed"].values()) < 0.25
     assert default["top1"]["2"] > narrow["top1"]["2"] and "top1" not in res["replay"]
     assert "| default |" in proc.stdout and "top-1 of a library" in proc.stdout
+
+
+def test_tempo_app_refuses_a_bad_pace_in_one_line(tmp_path):
+    for bad in ("rates=[0.5,0]", "half=train"):
+        proc = subprocess.run([sys.executable, "-m", "experiments.tempo", bad,
+                               f"hydra.run.dir={tmp_path / 'bad'}"],
+                              cwd=ROOT, env=dict(os.environ, MPLBACKEND="Agg"),
+                              capture_output=True, text=True, timeout=120)
+        assert proc.returncode != 0
+        assert proc.stderr.strip().splitlines()[-1].startswith("error: "), proc.stderr[-500:]
+        assert not (tmp_path / "bad" / "tempo.json").exists()

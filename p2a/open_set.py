@@ -28,6 +28,13 @@ import numpy as np
 __all__ = ["OpenSetRule", "fit_open_set", "load_open_set", "threshold_ceiling"]
 
 
+def _bands(edges, fractions) -> np.ndarray:
+    """The band (between ``edges``) of each matched fraction; one past the last edge falls in
+    the last band, one below the first in the first."""
+    return np.clip(np.searchsorted(edges, np.asarray(fractions, float), side="right") - 1, 0,
+                   len(edges) - 2)
+
+
 @dataclass
 class OpenSetRule:
     """Thresholds (B,) on the best score, one per band of matched fraction between ``edges``
@@ -49,8 +56,7 @@ class OpenSetRule:
 
     def threshold(self, fraction: float) -> float:
         """τ for a prompt covering ``fraction`` of its best skill."""
-        band = int(np.searchsorted(self.edges, float(fraction), side="right")) - 1
-        return self.thresholds[min(max(band, 0), len(self.thresholds) - 1)]
+        return self.thresholds[int(_bands(self.edges, float(fraction)))]
 
     def unknown(self, score: float, fraction: float) -> bool:
         """Whether a best score ``score`` at matched ``fraction`` is too poor to be known."""
@@ -70,7 +76,7 @@ def fit_open_set(absent: list[tuple[float, float]], edges, quantile: float = 0.0
         raise ValueError(f"need at least 20 absent-shape prompts to fit an open-set rule, got {len(a)}")
     edges = [float(v) for v in edges]
     overall = float(np.quantile(a[:, 0], quantile))
-    band = np.clip(np.searchsorted(edges, a[:, 1], side="right") - 1, 0, len(edges) - 2)
+    band = _bands(edges, a[:, 1])
     thresholds = [float(np.quantile(a[band == b, 0], quantile)) if np.sum(band == b) >= 20
                   else overall for b in range(len(edges) - 1)]
     return OpenSetRule(edges, thresholds, name, dict(info or {}, quantile=quantile,
@@ -96,11 +102,7 @@ def threshold_ceiling(absent, known, edges, share: float = 0.02) -> dict:
     k = np.asarray(known, float).reshape(-1, 2)
     edges = np.asarray(edges, float)
     allowed = int(np.floor(share * len(a) + 1e-9))
-
-    def band(x):
-        return np.clip(np.searchsorted(edges, x[:, 1], side="right") - 1, 0, len(edges) - 2)
-
-    ba, bk = band(a), band(k)
+    ba, bk = _bands(edges, a[:, 1]), _bands(edges, k[:, 1])
     best = np.zeros(allowed + 1, int)            # most known commits with j admissions so far
     for b in range(len(edges) - 1):
         cut = np.append(np.sort(a[ba == b, 0]), np.inf)   # threshold after j admissions: cut[j]

@@ -169,6 +169,16 @@ def make_cases(shapes, fractions=(0.2, 0.3, 0.5), jitter=(0.0, 0.0005), seed: in
     return cases
 
 
+def with_models(cases, make_model):
+    """Each case with a model fitted on its reference demo, ``make_model().fit(demo)``, once
+    per shape (every case of a shape shares its model): yields ``(case, model)``."""
+    fitted = {}
+    for case in cases:
+        if case.shape not in fitted:
+            fitted[case.shape] = make_model().fit(case.reference_demo)
+        yield case, fitted[case.shape]
+
+
 def skill_library_demos(reference: int = 0, n_samples: int = 200, unit_scale: float = 0.004,
                         resample: str = "time", surface: str | None = None) -> dict[str, np.ndarray]:
     """One prepared demonstration per LASA shape (all 30), for the skill library (on the

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from p2a.bench.cases import make_cases
+from p2a.bench.cases import make_cases, with_models
 from p2a.geometry import arc_length
 from p2a.metrics import shape_error
 
@@ -31,11 +31,9 @@ def mid_skill_rows(make_model, shapes, starts=(0.0, 0.1, 0.25, 0.4), length: flo
     ``classified_as`` (its best skill) and ``top1`` (that skill is the case's shape)."""
     cases = make_cases(shapes, fractions=[length], jitter=[0.0], seed=seed,
                        max_targets=max_targets)
-    fitted, rows = {}, []
-    for case in cases:
-        if case.shape not in fitted:
-            fitted[case.shape] = make_model().fit(case.reference_demo)
-        model, target = fitted[case.shape], case.target
+    rows = []
+    for case, model in with_models(cases, make_model):
+        target = case.target
         s = arc_length(target)
         for start in starts:
             a = int(np.searchsorted(s, float(start) * s[-1]))

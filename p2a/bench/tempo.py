@@ -20,7 +20,7 @@ import zlib
 
 import numpy as np
 
-from p2a.bench.cases import cut_index, make_cases
+from p2a.bench.cases import cut_index, make_cases, with_models
 from p2a.metrics import shape_error
 
 
@@ -48,11 +48,8 @@ def tempo_rows(make_model, shapes, rates=(0.5, 1.0, 2.0), fraction: float = 0.5,
     jitter (std, in the prompt's units) is drawn once per case and rate, from ``seed``."""
     cases = make_cases(shapes, fractions=[fraction], jitter=[0.0], seed=seed,
                        max_targets=max_targets)
-    fitted, rows = {}, []
-    for case in cases:
-        if case.shape not in fitted:
-            fitted[case.shape] = make_model().fit(case.reference_demo)
-        model = fitted[case.shape]
+    rows = []
+    for case, model in with_models(cases, make_model):
         for rate in rates:
             target = redrawn(case.target, rate)
             k = cut_index(target, float(fraction), min_prompt)

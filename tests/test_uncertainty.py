@@ -22,19 +22,61 @@ def _records(rng, n):
     return out
 
 
-def test_conformal_tube_covers_held_out_data_at_the_nominal_rate():
-    rng = np.random.default_rng(0)
-    cal = fit_calibration(_records(rng, 300), "synthetic")
+def _held_out_scores(cal, rng, n=300):
     A, B = [], []
-    for r in _records(rng, 300):      # held out: fresh draws
+    for r in _records(rng, n):      # held out: fresh draws
         a, b = scores(r["positions"], cal.sigma(r["inputs"]), r["truth"])
         A.append(a)
         B.append(b)
-    A, B = np.concatenate(A), np.concatenate(B)
-    for level in (0.5, 0.8, 0.95):
-        got = np.mean(coverage(A, B, cal.quantile(level)))
-        assert got == pytest.approx(level, abs=0.03)
+    return np.concatenate(A), np.concatenate(B)
+
+
+def _binomial_tolerance(level, n_fit, n_test, z=4.0):
+    """How far held-out coverage may stray from ``level`` by chance: the conformal quantile
+    is itself a sample quantile of ``n_fit`` scores, and the coverage is read on ``n_test``,
+    so the binomial variance is level (1 − level)(1/n_fit + 1/n_test); z standard deviations."""
+    return z * np.sqrt(level * (1 - level) * (1 / n_fit + 1 / n_test))
+
+
+@pytest.fixture(scope="module")
+def synthetic():
+    rng = np.random.default_rng(0)
+    cal = fit_calibration(_records(rng, 300), "synthetic")
+    return cal, _held_out_scores(cal, rng)
+
+
+@pytest.mark.parametrize("level", [0.5, 0.8, 0.95])
+def test_conformal_tube_covers_held_out_data_at_the_nominal_rate(synthetic, level):
+    """Coverage (the mean of its two readings, which the conformal quantile is chosen on) at
+        three levels, within a binomial tolerance of the sample sizes. The same check refuses a
+    tube 20 % wider or narrower, and a 95 % tube read at 0.93, so it is tight enough to see them."""
+    cal, (A, B) = synthetic
+    n_fit = cal.info["samples_a"]
+    tol = _binomial_tolerance(level, n_fit, len(A))
+
+    def off(q):
+        return abs(np.mean(coverage(A, B, q)) - level)
+
+    q = cal.quantile(level)
+    assert off(q) <= tol
+    wrong = [0.8 * q, 1.2 * q] + ([cal.quantile(level - 0.02)] if level == 0.95 else [])
+    for w in wrong:
+        assert off(w) > tol
     assert cal.coef[1] > 0.5          # it learned that the error grows with the misfit
+
+
+def test_tube_is_the_documented_formula_at_the_calibrated_levels(demos):
+    """tube(level) = q(level) · P · exp(β · [1, log(misfit + 1e-4), log(spread + 1e-3),
+    log(horizon + 1e-2)]), with q read from the calibration's own table at its levels."""
+    pred = GeoGP().fit(demos["alpha"]).predict(Similarity(1.3, 0.4, np.zeros(2)).apply(demos["alpha"][:70]))
+    cal, inp = pred.calibration, pred.tube_inputs
+    x = np.stack([np.ones(len(inp.horizon)), np.full(len(inp.horizon), np.log(inp.misfit + 1e-4)),
+                  np.log(inp.spread + 1e-3), np.log(inp.horizon + 1e-2)], axis=1)
+    sigma = inp.path_length * np.exp(x @ cal.coef)
+    for level in (0.5, 0.8, 0.95):
+        (i,) = np.flatnonzero(np.isclose(cal.levels, level))
+        assert np.allclose(pred.tube(level), cal.quantiles[i] * sigma, rtol=1e-12, atol=0)
+    assert np.allclose(pred.position_std, cal.quantile(0.6827) * sigma, rtol=1e-12, atol=0)
 
 
 def test_tube_moves_with_the_prompt_and_is_refused_outside_its_range(demos):

@@ -1,6 +1,13 @@
 # Tube calibration (p2a.uncertainty): fit on the LASA dev half, report the test half once.
 #   python -m experiments.calibrate                         # all four methods, writes run dir
 #   python -m experiments.calibrate write_bundled=true docs=true   # refresh p2a/_calibration + docs/
+# Sharded (e.g. on SLURM, docs/cluster.md), then merged: the same files, bit for bit:
+#   python -m experiments.calibrate -m hydra/launcher=slurm shard.count=4 shard.index=0,1,2,3
+#   python -m experiments.calibrate merge=[multirun/calibrate/<date>]
+defaults:
+  - override hydra/launcher: local   # joblib, 2 processes; hydra/launcher=slurm on SLURM
+  - _self_
+
 methods:                     # calibration name -> how the benchmark builds and calls the model
   default:  {model: {_target_: p2a.GeoGP}, horizon: model, repeat: true}   # also default_repeat
   paper:    {model: {_target_: p2a.GeoGP, preset: paper}, horizon: model}
@@ -20,10 +27,17 @@ evaluate:                    # the test half, the issue's protocol
   jitter: [0.0005]
   levels: [0.5, 0.8, 0.95]
 seed: 0
+shard:                       # count > 1: complete one shard's cases (round robin over the sorted
+  index: 0                   # shapes) and save them as records.npz + shard.json; no fit
+  count: 1
+merge: null                  # folders holding shards (searched recursively): fit from their records
 write_bundled: false         # also write p2a/_calibration/<name>.json (the shipped calibrations)
 docs: false                  # also write docs/uncertainty_*.png
 hydra:
   run:
     dir: outputs/calibrate/${now:%Y-%m-%d_%H-%M-%S}
+  sweep:
+    dir: multirun/calibrate/${now:%Y-%m-%d_%H-%M-%S}
+    subdir: ${hydra.job.num}_shard${shard.index}
   job:
     chdir: false

@@ -8,6 +8,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 from hydra import compose, initialize_config_dir
 from hydra.utils import instantiate
@@ -43,14 +44,15 @@ def test_tiny_benchmark_writes_sane_outputs(tmp_path):
     for r in rows:
         assert r["error"] == "" and r["method"] == "geogp" and r["shape"] == "Angle"
         se, E, t = float(r["shape_error"]), float(r["E"]), float(r["time_s"])
-        assert math.isfinite(se) and se >= 0 and E >= 0 and 0 < t < 10 and int(r["steps"]) > 0
+        assert math.isfinite(se) and se >= 0 and E >= 0 and math.isfinite(t) and int(r["steps"]) > 0
     cls = _rows(out / "classification.csv")
     assert len(cls) == 2 and all(r["library_size"] == "30" for r in cls)
     assert all(r["predicted"] for r in cls)
     assert "GeoGP (default)" in (out / "summary.md").read_text()
     res = json.loads((out / "results.json").read_text())
     med = res["completion"]["geogp"]["dev"]["shape_error"]["median"]
-    assert math.isfinite(med)
+    # Angle is a dev shape: the summary's median is the median of the two rows written
+    assert med == pytest.approx(float(np.median([float(r["shape_error"]) for r in rows])), rel=1e-12)
 
 
 def test_two_job_joblib_multirun_then_summarise(tmp_path):
@@ -123,8 +125,9 @@ def test_slurm_launcher_config_is_documented():
     assert "submitit_slurm" in text and "python -m experiments.benchmark -m" in text
 
 
-def test_slurm_launcher_composes_when_submitit_is_installed():
-    pytest.importorskip("hydra_plugins.hydra_submitit_launcher")
+def test_slurm_launcher_composes():
+    import hydra_plugins.hydra_submitit_launcher  # noqa: F401  (the slurm extra, in dev)
+
     cfg = _cfg(["hydra/launcher=slurm"], hydra_cfg=True)
     assert "submitit" in cfg.hydra.launcher._target_.lower()
     assert cfg.hydra.launcher.cpus_per_task == 2

@@ -5,7 +5,6 @@ import os
 import re
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -61,14 +60,12 @@ def test_app_runs_the_spatial_scenario(tmp_path):
     ("scenario.infeasible=drag", "scenario.infeasible=drag must be one of prefix, refuse"),
 ])
 def test_app_reports_bad_input_in_one_line_before_simulating(tmp_path, override, message):
-    t = time.perf_counter()
     out = _app(tmp_path, override)
     assert out.returncode == 2
     assert "Traceback" not in out.stderr
     errors = [ln for ln in out.stderr.splitlines() if ln.startswith("error:")]
     assert len(errors) == 1 and message in errors[0], out.stderr
     assert not (tmp_path / "metrics.json").exists()        # nothing was simulated
-    assert time.perf_counter() - t < 60
 
 
 def test_app_exit_status_is_nonzero_for_an_aborted_run(tmp_path):

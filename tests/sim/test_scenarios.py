@@ -1,16 +1,38 @@
-"""Short, headless versions of both takeover scenarios: each ends in a true outcome."""
+"""Short, headless versions of both takeover scenarios: each ends in a true outcome.
+
+The computing time that a takeover charges to the simulation is read from a fake clock
+that advances :data:`TICK` a reading, so the runs do not depend on this machine's speed and
+the latency is exact."""
 
 import numpy as np
 import pytest
 
-pytest.importorskip("p2a.geogp")
-
-from p2a.sim.render import board_png  # noqa: E402
-from p2a.sim.scenarios import run_active, run_passive  # noqa: E402
+from p2a.sim import continuation
+from p2a.sim.render import board_png
+from p2a.sim.scenarios import run_active, run_passive
 
 KEYS = {"outcome", "reason", "goals_missed", "ink_coverage", "ink_error_mm", "tracking_rms_mm",
         "takeover_latency_ms", "real_time_factor", "max_torque_ratio", "stop_reason"}
 SHORT = dict(demo="s", draw_demo=False, cut_fraction=0.35, truncate=12)
+
+
+TICK = 0.05     # s per clock reading
+
+
+class Clock:
+    def __init__(self):
+        self.now = 0.0
+
+    def perf_counter(self):
+        self.now += TICK
+        return self.now
+
+
+@pytest.fixture(autouse=True)
+def clock(monkeypatch):
+    c = Clock()
+    monkeypatch.setattr(continuation, "time", c)
+    return c
 
 
 def _held_still(r, tol=2e-3):
@@ -28,7 +50,11 @@ def test_short_passive_takeover(tmp_path):
     assert "coverage" in " ".join(m["goals_missed"]) and 0 < m["ink_coverage"] < 0.95
     assert m["ink_error_mm"] < 5.0
     assert m["tracking_rms_mm"] < 2.0
-    assert 0 < m["takeover_latency_ms"] < 2000
+    # the head of the plan took one tick, the whole plan two more, less than drawing the
+    # head takes: the arm starts on the head, one tick after the firing
+    assert m["head_samples"] > 0
+    assert [m["head_ms"], m["predict_ms"], m["plan_ms"]] == pytest.approx([1e3 * TICK] * 3, abs=1e-9)
+    assert m["takeover_latency_ms"] == 1e3 * TICK
     assert m["takeover_true"] is True and m["false_alarms"] == 0
     # the firing came one learnt timeout after the last packet: timeout + latency + jitter + 1 step
     assert 0 < m["watchdog_delay_ms"] <= m["watchdog_timeout_ms"] + 60 + 1
@@ -161,8 +187,10 @@ def test_released_too_early_the_operator_is_told_to_keep_drawing():
     follows a committed classification (here the gate then holds part-way, and says so)."""
     m = run_active(dict(release_fraction=0.04, keep_drawing=dict(retries=3))).metrics
     assert m["keep_drawing"] == 1 and m["committed_at_release"] and m["skill"] == "s"
-    assert m["executed_samples"] > 0 and m["takeover_latency_ms"] > 0
-    assert m["outcome"] in ("completed", "held") and "no skill recognisable" not in m["reason"]
+    assert m["executed_samples"] > 0 and m["takeover_latency_ms"] == 1e3 * TICK
+    assert m["outcome"] == "held" and m["stop_reason"] == "gated"
+    assert m["reason"].startswith("held where the prediction stops being trusted")
+    assert m["executed_samples"] == m["prediction_samples"] - m["gate_cut"]
 
 
 def test_settings_are_checked_before_anything_is_simulated():

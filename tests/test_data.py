@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import torch
 
 from p2a import data
 from p2a.data import (
@@ -121,7 +122,6 @@ def test_resample_short_polyline_keeps_both_ends():
 
 
 def test_resample_accepts_torch():
-    torch = pytest.importorskip("torch")
     out = resample(torch.tensor([[0.0, 0.0], [1.0, 0.0]]), times=torch.tensor([0.0, 1.0]), dt=0.5)
     np.testing.assert_allclose(out[:, 0], [0.0, 0.5, 1.0])
 

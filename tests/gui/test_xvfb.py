@@ -1,6 +1,10 @@
 """The real window under Xvfb: open it, draw with events, save a screenshot.
 
-Skips cleanly where Xvfb or an interactive matplotlib backend (Tk, Qt) is missing.
+The TkAgg backend: Tk ships with Python (Debian: python3-tk) and needs nothing more than an
+X server. Qt is not tested: a Qt binding is a large wheel that also needs a set of xcb
+system libraries, and the GUI's code paths (blitting, the event loop, the canvas buffer) are
+matplotlib's, the same under either toolkit. Where Xvfb or Tk is missing the test skips,
+naming which; CI installs both and fails on any skip (tests/conftest.py).
 """
 
 from __future__ import annotations
@@ -81,13 +85,6 @@ SCRIPT = textwrap.dedent(
 )
 
 
-def _backends():
-    found = []
-    if importlib.util.find_spec("tkinter") is not None:
-        found.append("TkAgg")
-    if any(importlib.util.find_spec(m) for m in ("PyQt6", "PySide6", "PyQt5", "PySide2")):
-        found.append("QtAgg")
-    return found
 
 
 @pytest.fixture(scope="module")
@@ -117,10 +114,10 @@ def xvfb_display():
             proc.kill()
 
 
-@pytest.mark.parametrize("backend", ["TkAgg", "QtAgg"])
-def test_real_window_under_xvfb(backend, tmp_path, xvfb_display):
-    if backend not in _backends():
-        pytest.skip(f"{backend}: its GUI toolkit is not installed")
+def test_real_window_under_xvfb(tmp_path, xvfb_display):
+    backend = "TkAgg"
+    if importlib.util.find_spec("tkinter") is None:
+        pytest.skip("TkAgg: tkinter is not installed (Debian: python3-tk)")
     shot = tmp_path / f"gui_{backend}.png"
     env = dict(os.environ, DISPLAY=xvfb_display, MPLBACKEND=backend)
     env.pop("WAYLAND_DISPLAY", None)
@@ -129,9 +126,7 @@ def test_real_window_under_xvfb(backend, tmp_path, xvfb_display):
     res = subprocess.run(
         [sys.executable, str(probe), backend], env=env, capture_output=True, text=True, timeout=60
     )
-    if "OPENED" not in res.stdout:  # e.g. Qt without its xcb system libraries
-        last = (res.stderr.strip().splitlines() or ["?"])[-1]
-        pytest.skip(f"{backend} cannot open a window here: {last}")
+    assert "OPENED" in res.stdout, f"{backend} cannot open a window: {res.stderr[-2000:]}"
     script = tmp_path / "drive.py"
     script.write_text(SCRIPT)
     res = subprocess.run(

@@ -37,7 +37,8 @@ def _run(name: str) -> doctest.TestResults:
 @pytest.mark.parametrize("name", [m for m in MODULES if m not in WITHOUT_EXAMPLES])
 def test_docstring_examples(name):
     result = _run(name)
-    assert result.attempted > 0, f"{name} has no runnable docstring example"
+    assert result.attempted > 0, (f"{name} has no runnable docstring example: give it one, or "
+                                  "name it in WITHOUT_EXAMPLES (tests/test_doctests.py)")
     assert result.failed == 0
 
 

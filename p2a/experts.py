@@ -10,7 +10,8 @@ O(N·size²), memory O(N·size). This is the mixture-of-local-experts idea of th
 public prototype, with hard assignment.
 
 A rollout holds one expert at a time (:meth:`LocalExperts.stepper`): it starts with the
-expert around the training window nearest to its first input, and moves to the neighbouring
+expert around the place the alignment matched the prompt's end to (else the training window
+nearest to its first input), and moves to the neighbouring
 expert once its nearest training window lies deeper inside that one. It never jumps further:
 a long demo repeats itself (loops, letters), and a window-based state cannot tell which
 repeat it is on, so the phase is tracked instead of looked up.
@@ -107,18 +108,22 @@ class LocalExperts:
         mean, var, _ = self.predict_one_nearest(x)
         return mean, var
 
-    def stepper(self) -> ExpertStepper:
-        """A fresh rollout's view: one expert at a time, phase tracked (module docstring)."""
-        return ExpertStepper(self)
+    def stepper(self, phase: int | None = None) -> ExpertStepper:
+        """A fresh rollout's view: one expert at a time, phase tracked (module docstring).
+        ``phase``: the training window the rollout starts at, where known (the alignment's
+        matched end); None: the one nearest the first input."""
+        return ExpertStepper(self, phase)
 
 
 class ExpertStepper:
     """One rollout through :class:`LocalExperts`: :meth:`mean_one_nearest` per step, then
     :meth:`variance` for all the steps' inputs at once (each by the expert that stepped it)."""
 
-    def __init__(self, experts: LocalExperts):
+    def __init__(self, experts: LocalExperts, phase: int | None = None):
         self.experts = experts
         self.current: int | None = None
+        if phase is not None:   # the matched place, not the nearest window: a repeat is nearer at times
+            self.current = int(experts.expert_of(min(max(int(phase), 0), len(experts.X) - 1)))
         self.used: list[int] = []
 
     def mean_one_nearest(self, x) -> tuple[np.ndarray, int]:

@@ -32,7 +32,8 @@ from p2a.features import FEATURE_KINDS, FeatureFrame, FeatureLayout, dataset
 from p2a.geometry import Similarity, arc_length, direction_features, make_alignment, start_frame
 from p2a.gp import GPModelSet, TrainSettings, parse_local_experts
 from p2a.prediction import Prediction
-from p2a.rollout import EndTest, FeatureStep, PositionDecoder, ReplayGuard, approach_end, position_variance
+from p2a.rollout import (EndTest, FeatureStep, PositionDecoder, ReplayGuard, approach_end, end_phase,
+                         position_variance)
 from p2a.uncertainty import TubeInputs, load_calibration
 from p2a.validation import as_trajectory, positive, positive_int, require_moving
 
@@ -71,6 +72,8 @@ PRESETS: dict[str, dict] = {
         "stop_recover": 2.0,
         "stop_phase": 0.9,                # arm the end test once the rollout's nearest demo
                                           # window is this far through the demo (None: never)
+        "stop_past_visits": True,         # and past the demo's own last earlier pass by its
+                                          # end point (p2a.rollout.end_phase)
         "max_steps_factor": 1.5,          # max_steps guard = factor × demo length
         # where the GP's doubt (latent / prior variance) passes track_below, the rollout's
         # phase runs on by itself; above ignore_below the step blends into the demo's own,
@@ -80,15 +83,16 @@ PRESETS: dict[str, dict] = {
         "calibration": "default",         # tube calibration (p2a.uncertainty): name or dict
         # smooth a prompt whose sample noise exceeds threshold × its step (None: never)
         "denoise": {"threshold": 0.1, "window": 9, "order": 3},
-        # above this many training windows, local exact GPs along the demo (p2a.experts)
-        "local_experts": {"above": 1500, "size": 400, "overlap": 100},
+        # above this many training windows, local exact GPs along the demo (p2a.experts), each
+        # shorter than the gap between a repeated letter's two passes in a long word
+        "local_experts": {"above": 1500, "size": 100, "overlap": 25},
     },
 }
 PRESETS["paper"] = {
     **PRESETS["default"],
     "ard": True, "train": False, "standardise_targets": False, "alignment": "paper",
     "renormalise": False, "retime": False, "stop_at_closest": False, "land_on_end": False,
-    "stop_recover": None, "stop_phase": None, "extrapolation_guard": None,
+    "stop_recover": None, "stop_phase": None, "stop_past_visits": False, "extrapolation_guard": None,
     "calibration": "paper", "denoise": None, "local_experts": None,
 }
 
@@ -147,6 +151,7 @@ class GeoGPConfig:
     land_on_end: bool = _default("land_on_end")
     stop_recover: float | None = _default("stop_recover")
     stop_phase: float | None = _default("stop_phase")
+    stop_past_visits: bool = _default("stop_past_visits")
     max_steps_factor: float = _default("max_steps_factor")
     extrapolation_guard: Any = _default("extrapolation_guard")
     min_prompt: int | None = _default("min_prompt")
@@ -307,6 +312,8 @@ class GeoGP:
         gp = GPModelSet(c.kernel, c.lengthscale, c.outputscale, c.noise, c.train,
                         c.standardise_targets, c.ard, c.local_experts).fit(X, Y, raw_state=_gp_state)
         layout = FeatureLayout(demo.shape[1], c.features)
+        self.end_phase = end_phase(demo, c.stop_tolerance * frame.r_max, c.stop_phase,
+                                   c.stop_past_visits)
         self.demo, self.frame, self.gp, self.layout = demo, frame, gp, layout
         return self
 
@@ -382,8 +389,9 @@ class GeoGP:
         rate = len(prompt) / found.matched_length if retimed else 1.0
         steps = guard if max_steps is None else int(np.ceil(max_steps / rate))
         hist = self.frame.encode(local)
-        positions, stds, pos_var, reason = self._rollout(hist, T_rel, steps, stop,
-                                                         guarded=max_steps is None)
+        positions, stds, pos_var, reason = self._rollout(
+            hist, T_rel, steps, stop, guarded=max_steps is None,
+            phase=found.matched_start + found.matched_length - c.window)
         positions, stds, pos_var, reason = self._at_prompt_pace(
             (positions, stds, pos_var), reason, rel[-1], rate if retimed else None,
             guard if max_steps is None else max_steps, max_steps is not None,
@@ -437,10 +445,12 @@ class GeoGP:
         return (self.config.stop_tolerance * T.scale * self.frame.r_max,
                 float(np.sqrt(3 * self.gp.noise_variance.mean())))
 
-    def _rollout(self, hist: np.ndarray, T, max_steps: int, stop: bool, guarded: bool = False):
+    def _rollout(self, hist: np.ndarray, T, max_steps: int, stop: bool, guarded: bool = False,
+                 phase: int | None = None):
         """Roll the features forward from ``hist`` (k, 1 + d): each step (FeatureStep) is
         decoded (PositionDecoder) for the stopping rule (EndTest); the variances of all the
-        steps' inputs are computed at once afterwards (position_variance)."""
+        steps' inputs are computed at once afterwards (position_variance). ``phase``: the
+        training window the alignment matched the prompt's end to (local experts start there)."""
         c, w, gp, layout = self.config, self.config.window, self.gp, self.layout
         decoder = PositionDecoder(self.frame, T)
         end = T.apply(self.demo[-1])
@@ -448,7 +458,7 @@ class GeoGP:
         prompt_pts = decoder.many(hist)
         end_test = EndTest(
             delta_d, delta_sigma, armed=bool(np.any(np.linalg.norm(prompt_pts - end, axis=1) > 2 * delta_d)),
-            phase_at=None if c.stop_phase is None else c.stop_phase * (len(self.demo) - 1),
+            phase_at=self.end_phase,
             window=w, at_closest=c.stop_at_closest, enabled=stop,
             recover=c.stop_recover if guarded and stop else None)
         zeta = np.empty((len(hist) + max_steps, layout.n_zeta))
@@ -456,7 +466,7 @@ class GeoGP:
         n = len(hist)
         out = np.empty((max_steps, layout.dim))
         xi = np.empty((max_steps, layout.n_xi))
-        stepper = gp.predictor.stepper()
+        stepper = gp.predictor.stepper(phase)
         guard = None if c.extrapolation_guard is None else ReplayGuard(
             self.frame, self.demo, w, **c.extrapolation_guard)
         step = FeatureStep(stepper, layout, gp.y_scale, gp.y_mean, c.renormalise, guard)

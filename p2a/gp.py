@@ -359,9 +359,9 @@ class CachedPredictor:
             var[cols] = pv[gi]
         return mean, var, nearest
 
-    def stepper(self) -> CachedPredictor:
+    def stepper(self, phase: int | None = None) -> CachedPredictor:
         """A rollout's view (see :class:`p2a.experts.ExpertStepper`): this predictor holds no
-        per-rollout state, so it is its own."""
+        per-rollout state, so it is its own (``phase`` is not needed: every window is in it)."""
         return self
 
     def variance(self, inputs) -> np.ndarray:

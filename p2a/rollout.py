@@ -235,6 +235,45 @@ class EndTest:
         return self.GO
 
 
+def end_phase(demo: np.ndarray, delta_d: float, fraction: float | None,
+              past_visits: bool = True) -> float | None:
+    """The demo sample index from which the end test is in phase (:class:`EndTest`
+    ``phase_at``; None: always), for a demonstration ``demo`` (T, d) whose stopping radius is
+    ``delta_d`` (demo units).
+
+    A fixed ``fraction`` of the demo is not enough for a demonstration that passes by its own
+    end point before the end — a word whose last stroke starts where an earlier one passed, a
+    sequence of shapes crossing its last one, a small last loop that starts at the end point —:
+    a rollout passing there would stop. With ``past_visits`` such a pass is found on the demo
+    itself: a sample within the arming radius 2 δ_d of the end point whose remaining path is
+    longer than 2 d + δ_d (d its distance to the end: the rest is no approach but a detour).
+    If one lies past ``fraction``, the test is in phase only from the demo's farthest sample
+    from its end after the last such pass, so the tracked progress, not the place, tells a
+    pass from the arrival. A demo without such a pass past ``fraction`` keeps ``fraction``.
+
+    >>> t = np.linspace(0.0, 1.0, 101)
+    >>> line = np.c_[t, np.zeros_like(t)]                     # no earlier pass
+    >>> end_phase(line, 0.05, 0.9)
+    90.0
+    >>> there_and_back = np.vstack([line, line[::-1][1:], line[1:]])   # passes its end twice
+    >>> end_phase(there_and_back, 0.05, 0.3)                  # from its far end, sample 200
+    200.0
+    """
+    if fraction is None:
+        return None
+    fixed = float(fraction) * (len(demo) - 1)
+    if not past_visits:
+        return fixed
+    d = np.linalg.norm(demo - demo[-1], axis=1)
+    steps = np.linalg.norm(np.diff(demo, axis=0), axis=1)
+    rest = np.concatenate([np.cumsum(steps[::-1])[::-1], [0.0]])   # path left after each sample
+    passes = np.flatnonzero((d <= 2.0 * delta_d) & (rest > 2.0 * d + delta_d))
+    if not len(passes) or passes[-1] < fixed:
+        return fixed
+    last = int(passes[-1])
+    return max(fixed, float(last + 1 + np.argmax(d[last + 1:])))
+
+
 def approach_end(path: np.ndarray, end: np.ndarray, room: int) -> np.ndarray:
     """The samples (n, d) that finish a stopped rollout: a straight approach from the path's
     last sample to the ``end`` point, spaced like the path's last few steps, ``end`` itself

@@ -4,6 +4,7 @@
     python -m experiments.corpus_check half=dev        # the half settings are chosen on
     python -m experiments.corpus_check corpus=space    # the 3-D corpus (p2a.space_corpus)
     python -m experiments.corpus_check rate=2          # prompts drawn twice as fast
+    python -m experiments.corpus_check corpus=compound # words, sequences, 2 000-20 000 samples
 
 Writes rows.csv and summary.json into the run dir and prints a markdown table by kind.
 """
@@ -23,13 +24,18 @@ def run(cfg: DictConfig, out: Path) -> dict:
     from hydra.utils import instantiate
 
     from p2a.bench.exact_prefix import exact_prefix_rows, summarise
+    from p2a.compound_corpus import COMPOUND_KINDS, compound_corpus
     from p2a.corpus import KINDS, corpus
     from p2a.space_corpus import SPACE_KINDS, space_corpus
 
     node = OmegaConf.to_container(cfg.model, resolve=True)
-    if cfg.corpus not in ("planar", "space"):
-        raise SystemExit(f"corpus must be 'planar' or 'space', got {cfg.corpus!r}")
-    build, kinds = (corpus, KINDS) if cfg.corpus == "planar" else (space_corpus, SPACE_KINDS)
+    corpora = {"planar": (corpus, KINDS), "space": (space_corpus, SPACE_KINDS),
+               "compound": (lambda seed, half: compound_corpus(half=half), COMPOUND_KINDS)}
+    if cfg.corpus not in corpora:
+        raise SystemExit(f"corpus must be one of {sorted(corpora)}, got {cfg.corpus!r}")
+    if cfg.half not in (None, "dev", "test"):
+        raise SystemExit(f"half must be dev, test or null, got {cfg.half!r}")
+    build, kinds = corpora[cfg.corpus]
     shapes = build(seed=int(cfg.seed), half=cfg.half)
     rows = exact_prefix_rows(lambda: instantiate(node, _convert_="all"), shapes,
                              list(cfg.fractions), seed=int(cfg.seed), rate=float(cfg.rate))
@@ -47,12 +53,12 @@ def run(cfg: DictConfig, out: Path) -> dict:
         if part:
             summary[kind] = summarise(part)
     (out / "summary.json").write_text(json.dumps(summary, indent=1))
-    print("| set | cases | median shape error | worst | worst stop | ≤ 2 % | stop ≤ 3 % |")
-    print("|---|---|---|---|---|---|---|")
+    print("| set | cases | median shape error | worst | worst stop | ≤ 2 % | stop ≤ 3 % | worst length |")
+    print("|---|---|---|---|---|---|---|---|")
     for name, s in summary.items():
         print(f"| {name} | {s['cases']} | {100 * s['median_shape_error']:.3f} % | "
               f"{100 * s['worst_shape_error']:.2f} % | {100 * s['worst_stop_error']:.2f} % | "
-              f"{s['within_2pct']} | {s['stop_within_3pct']} |")
+              f"{s['within_2pct']} | {s['stop_within_3pct']} | {100 * s['worst_length_error']:.2f} % |")
     bad = [r for r in rows if not (r["shape_error"] <= 0.02 and r["stop_error"] <= 0.03)]
     for r in bad:
         print(f"missed: {r['shape']} ({r['kind']}, {r['half']}) f={r['fraction']:g}: shape "

@@ -74,11 +74,14 @@ def exact_prefix_rows(make_model, shapes, fractions=(0.3, 0.5, 0.7), seed: int =
 
 
 def summarise(rows: list[dict]) -> dict:
-    """Median and worst shape error, worst stop error, and how many rows meet the goals
-    (shape error ≤ 2 %, stop within 3 %)."""
+    """Median and worst shape error, worst stop error, the worst length error (predicted
+    samples against the true rest's, relative), and how many rows meet the goals (shape
+    error ≤ 2 %, stop within 3 %)."""
     e = np.array([r["shape_error"] for r in rows], float)
     s = np.array([r["stop_error"] for r in rows], float)
     e, s = np.where(np.isfinite(e), e, 1.0), np.where(np.isfinite(s), s, 1.0)
+    length = np.array([abs(r["steps"] - r["horizon"]) / max(r["horizon"], 1) for r in rows], float)
     return {"cases": len(rows), "median_shape_error": float(np.median(e)),
             "worst_shape_error": float(e.max()), "worst_stop_error": float(s.max()),
+            "worst_length_error": float(length.max()),
             "within_2pct": int(np.sum(e <= 0.02)), "stop_within_3pct": int(np.sum(s <= 0.03))}

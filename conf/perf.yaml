@@ -21,7 +21,7 @@ long:                      # (f) long demos: one exact GP up to exact_up_to, loc
   enabled: true
   lengths: [1000, 2000, 5000, 10000, 20000]
   exact_up_to: 4000
-  experts: {size: 400, overlap: 100}   # what GeoGP() uses above 1500 training windows
+  experts: null              # {size, overlap}; null: what GeoGP() uses above 1500 training windows
 library:                   # (g) 26 LASA skills among distractors, grown through these sizes
   enabled: true
   sizes: [30, 100, 300, 1000]

@@ -110,7 +110,7 @@ class _Swap:
         self.mean_one_nearest = naive.mean_one_nearest
         self.mean_doubt_nearest = naive.mean_doubt_nearest
 
-    def stepper(self):
+    def stepper(self, phase=None):
         return self
 
     def variance(self, inputs):
@@ -208,7 +208,8 @@ def bench_long(cfg, model_cfg, out_dir: Path) -> list[dict]:
     from p2a.bench.long_demo import long_demo_rows, plot_long_demo
 
     c = cfg.long
-    experts = dict(OmegaConf.to_container(c.experts))
+    experts = (dict(OmegaConf.to_container(c.experts)) if c.experts is not None
+               else GeoGP(model_cfg).config.local_experts)
     rows = long_demo_rows(lambda: GeoGP(model_cfg, local_experts=False),
                           [n for n in c.lengths if n <= c.exact_up_to], "one exact GP")
     rows += long_demo_rows(lambda: GeoGP(model_cfg, local_experts={**experts, "above": 1}),

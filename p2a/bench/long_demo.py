@@ -1,7 +1,8 @@
 """Long demonstrations: fit and predict time, memory and accuracy against the demo's length.
 
-A long demo is LASA shapes (each one person's first demo, 500 samples by arc length) drawn
-one after another, each starting where the last ended — a page of handwriting. For each
+A long demo is 20 different LASA shapes (each one's first demo, resampled by arc length)
+drawn one after another, each starting where the last ended — a page of handwriting, whose
+path passes near its own end point and earlier strokes long before it ends. For each
 length N the model is fitted, then given the exact first half of the demo, moved by a fixed
 similarity, and scored like the exact-prefix study (:mod:`p2a.bench.exact_prefix`). Time is
 wall clock without tracing; memory is the peak of the heap traced by tracemalloc over a
@@ -25,9 +26,12 @@ from p2a.geometry import Similarity, arc_length_resample
 from p2a.metrics import shape_error
 
 
-def long_demo(n: int, per_shape: int = 500) -> np.ndarray:
-    """(n, 2) metres: LASA shapes (sorted names, cycled) drawn one after another."""
+def long_demo(n: int, per_shape: int | None = None, shapes: int = 20) -> np.ndarray:
+    """(n, 2) metres: ``shapes`` LASA shapes (sorted names, cycled) drawn one after another,
+    each ``per_shape`` samples (None: n / shapes)."""
     names = lasa.shape_names()
+    if per_shape is None:
+        per_shape = int(np.ceil(n / shapes)) + 1
     parts, end, total, i = [], np.zeros(2), 0, 0
     while total < n:
         d = arc_length_resample(lasa.load_shape(names[i % len(names)])[0], per_shape)

@@ -41,3 +41,6 @@ hydra:
     subdir: ${hydra.job.num}_shard${shard.index}
   job:
     chdir: false
+  callbacks:            # a job that raised ends FAILED in SLURM (p2a.bench.sweeps)
+    slurm_job_status:
+      _target_: p2a.bench.sweeps.SlurmJobStatus

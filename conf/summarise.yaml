@@ -4,6 +4,7 @@
 # figures into this run's dir.
 inputs: ???             # list of folders or files
 title: LASA benchmark (cross-demo protocol)
+require_complete: true   # fail (after writing the merge) when a job's or shard's results are missing
 readme_snippet: true    # also write readme_snippet.md: the tables + the commands that made them
 
 hydra:

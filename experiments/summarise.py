@@ -7,6 +7,12 @@ Finds every ``cases.csv``, ``classification.csv`` and ``gallery.json`` under the
 writes ``cases.csv``, ``classification.csv``, ``summary.md``, ``results.json``,
 ``error_vs_fraction.png``, ``classification_vs_fraction.png`` and ``gallery.png`` into the
 run dir. A (method, case) found twice keeps the later file's row.
+
+It also checks that the inputs are whole (:mod:`p2a.bench.sweeps`): every shard of each
+sharded job, every job of each multirun. What is missing is named in ``summary.md``'s "Jobs
+and shards" section and ``jobs.json``, with the command that reruns only those shards; the
+app then fails (``require_complete=false``: it does not), after writing the merge of what
+is there.
 """
 
 from __future__ import annotations
@@ -56,15 +62,22 @@ def commands_used(inputs: list[Path]) -> list[str]:
     return out
 
 
-def run(inputs: list, out: Path, title: str = "LASA benchmark", snippet: bool = True) -> dict:
+class IncompleteSweep(RuntimeError):
+    """The inputs lack some jobs' or shards' results (named in the message)."""
+
+
+def run(inputs: list, out: Path, title: str = "LASA benchmark", snippet: bool = True,
+        require_complete: bool = False) -> dict:
     from p2a.bench.summary import (
         find_outputs,
         markdown,
         merge_galleries,
         merge_rows,
         write_csv,
+        write_json,
         write_report,
     )
+    from p2a.bench.sweeps import status_markdown, sweep_status
 
     roots = [Path(p) for p in inputs]
     missing = [str(p) for p in roots if not p.exists()]
@@ -82,6 +95,12 @@ def run(inputs: list, out: Path, title: str = "LASA benchmark", snippet: bool = 
     if class_rows:
         write_csv(out / "classification.csv", class_rows)
     agg = write_report(out, rows, class_rows, gallery, title=title)
+    status = sweep_status(roots, case_files)
+    section = status_markdown(status)
+    if section:
+        head, _, rest = (out / "summary.md").read_text().partition("\n")
+        (out / "summary.md").write_text(f"{head}\n\n{section}{rest}")
+    write_json(out / "jobs.json", status)
     log.info("merged %d case rows from %d files, %d classification rows; %s", len(rows),
              len(case_files), len(class_rows), out / "summary.md")
     if snippet:
@@ -91,14 +110,27 @@ def run(inputs: list, out: Path, title: str = "LASA benchmark", snippet: bool = 
                            + ",".join(_rel(r) for r in inputs) + "]", "```"])
         (out / "readme_snippet.md").write_text(
             f"## {title}\n\nMade with:\n\n{block}\n{text}")
-    return {"rows": len(rows), "files": [str(p) for p in case_files], "aggregate": agg}
+    if not status["complete"]:
+        what = [f"job {j['num']} of {j['sweep']} ({' '.join(j['overrides'])}): "
+                f"{j.get('state', j['status'])}" + (f" [SLURM {j['slurm_job']}]" if "slurm_job" in j else "")
+                for j in status["failed"] if not j["resolved"]]
+        what += [f"{g['method']}: shards {g['missing']} of {g['count']}"
+                 for g in status["groups"] if g["missing"]]
+        msg = ("the inputs are incomplete: " + "; ".join(what) + ". Rerun only those: "
+               + " && ".join(status["rerun"]) + f" (see {out / 'summary.md'})")
+        log.error(msg)
+        if require_complete:
+            raise IncompleteSweep(msg)
+    return {"rows": len(rows), "files": [str(p) for p in case_files], "aggregate": agg,
+            "status": status}
 
 
 @hydra.main(config_path="../conf", config_name="summarise", version_base=None)
 def main(cfg: DictConfig) -> None:
     inputs = cfg.inputs if OmegaConf.is_list(cfg.inputs) else [cfg.inputs]
     inputs = [to_absolute_path(str(p)) for p in inputs]
-    run(inputs, Path(HydraConfig.get().runtime.output_dir), cfg.title, cfg.readme_snippet)
+    run(inputs, Path(HydraConfig.get().runtime.output_dir), cfg.title, cfg.readme_snippet,
+        bool(cfg.get("require_complete", True)))
 
 
 if __name__ == "__main__":

@@ -69,7 +69,7 @@ class LocalExperts:
         self.Y = np.asarray(Y, dtype=np.float64)
         self.ranges = expert_ranges(len(self.X), self.size, self.overlap)
         self.experts = [CachedPredictor(self.X[s:e], self.Y[s:e], lengthscale, outputscale,
-                                        noise, kind) for s, e in self.ranges]
+                                        noise, kind, lapack_inverse=True) for s, e in self.ranges]
         self.noise = np.asarray(noise, dtype=np.float64)
         self._scale = np.asarray(lengthscale, dtype=np.float64)[0]
         self._tree = cKDTree(self.X / self._scale)

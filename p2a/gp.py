@@ -234,7 +234,8 @@ class CachedPredictor:
     ((2, 2), (2, 2), True)
     """
 
-    def __init__(self, X, Y, lengthscale, outputscale, noise, kind):
+    def __init__(self, X, Y, lengthscale, outputscale, noise, kind, *, lapack_inverse: bool = False):
+        self._lapack_inverse = lapack_inverse
         self.X = np.asarray(X, dtype=np.float64)
         self.Y = np.asarray(Y, dtype=np.float64)
         self.lengthscale = np.asarray(lengthscale, dtype=np.float64)
@@ -271,9 +272,7 @@ class CachedPredictor:
         js = [g[1] for g in self.groups]
         n = len(self.X)
         self._ls = self.lengthscale[js][:, None, :]                              # (G, 1, D)
-        self._Linv = np.stack([scipy.linalg.solve_triangular(L, np.eye(n), lower=True,
-                                                             check_finite=False)
-                               for _, _, L, _ in self.groups])                     # (G, N, N)
+        self._Linv = np.stack([self._triangular_inverse(L) for _, _, L, _ in self.groups])  # (G, N, N)
         self._alpha = [a for _, _, _, a in self.groups]
         self._sf2 = self.outputscale[js]
         self._share = self._sf2 / (self._sf2 + self.noise[js])  # σf² / (σf² + σn²), (G,)
@@ -294,6 +293,17 @@ class CachedPredictor:
         self._order = np.array([c[0] for c in self._cols]) if single else None
         self._w = (np.stack([self._sf2[i] * a[:, 0] for i, a in enumerate(self._alpha)])
                    if single else self._sf2[0] * self._alpha[0])
+
+    def _triangular_inverse(self, L: np.ndarray) -> np.ndarray:
+        """L⁻¹ of a lower Cholesky factor. With ``lapack_inverse`` by LAPACK's trtri (the
+        local experts': the many small solves against the identity cost 70× as much as one
+        trtri each on this machine's OpenBLAS; equal to 1e-13, not to the bit, so the single
+        exact GP keeps the solve)."""
+        if self._lapack_inverse:
+            inv, info = scipy.linalg.lapack.dtrtri(L, lower=1)
+            if info == 0:
+                return np.tril(inv)
+        return scipy.linalg.solve_triangular(L, np.eye(len(L)), lower=True, check_finite=False)
 
     def arrays(self) -> list[np.ndarray]:
         """Every array this predictor holds (its memory: ``sum(a.nbytes for a in ...)``)."""

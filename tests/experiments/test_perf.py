@@ -18,7 +18,7 @@ def test_perf_small_run_writes_json(tmp_path):
     args = [f"hydra.run.dir={out}", "repeats=2", "step.calls=20", "latency.skills=4",
             "fit.lengths=[120]", "controller.steps=200", "controller.blocks=2",
             "long.lengths=[700]",
-            "long.exact_up_to=700", "long.experts.size=300", "library.sizes=[30]",
+            "long.exact_up_to=700", "library.sizes=[30]",
             "library.prompts_per_shape=1"]
     env = dict(os.environ, MPLBACKEND="Agg")
     proc = subprocess.run([sys.executable, "-m", "experiments.perf", *args], cwd=ROOT, env=env,

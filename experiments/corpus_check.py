@@ -6,7 +6,8 @@
     python -m experiments.corpus_check rate=2          # prompts drawn twice as fast
     python -m experiments.corpus_check corpus=compound # words, sequences, 2 000-20 000 samples
 
-Writes rows.csv and summary.json into the run dir and prints a markdown table by kind.
+Writes rows.csv and summary.json into the run dir and prints a markdown table by kind; the
+compound corpus also draws its first word completed from half of it (completion.png).
 """
 
 from __future__ import annotations
@@ -59,6 +60,12 @@ def run(cfg: DictConfig, out: Path) -> dict:
         print(f"| {name} | {s['cases']} | {100 * s['median_shape_error']:.3f} % | "
               f"{100 * s['worst_shape_error']:.2f} % | {100 * s['worst_stop_error']:.2f} % | "
               f"{s['within_2pct']} | {s['stop_within_3pct']} | {100 * s['worst_length_error']:.2f} % |")
+    if cfg.corpus == "compound":   # one word completed, for the docs
+        from p2a.bench.exact_prefix import plot_completion
+
+        word = next((x for x in shapes if x.kind == "word"), None)
+        if word is not None:
+            plot_completion(lambda: instantiate(node, _convert_="all"), word, 0.5, out / "completion.png")
     bad = [r for r in rows if not (r["shape_error"] <= 0.02 and r["stop_error"] <= 0.03)]
     for r in bad:
         print(f"missed: {r['shape']} ({r['kind']}, {r['half']}) f={r['fraction']:g}: shape "

@@ -73,6 +73,38 @@ def exact_prefix_rows(make_model, shapes, fractions=(0.3, 0.5, 0.7), seed: int =
     return rows
 
 
+def plot_completion(make_model, shape, fraction: float, path) -> dict:
+    """An exact prefix of a planar ``shape`` drawn: the prompt (moved by a fixed, mildly
+    turned similarity, so a word stays readable), the model's continuation and the truth;
+    returns the case's shape error, steps, horizon and stop reason."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    demo = shape.points
+    T = Similarity(1.3, 0.15, np.array([0.1, -0.05]))
+    k = cut_index(demo, float(fraction), 12)
+    pred = make_model().fit(demo).predict(T.apply(demo[:k]))
+    truth = T.apply(demo[k:])
+    prompt = T.apply(demo[:k])
+    fig, ax = plt.subplots(figsize=(8, 3.2))
+    ax.plot(*truth[:, :2].T, color="0.75", lw=3, label="truth (the rest of the demo, moved)")
+    ax.plot(*prompt[:, :2].T, color="tab:blue", lw=1.2, label=f"prompt ({100 * fraction:.0f} %)")
+    ax.plot(*pred.positions[:, :2].T, color="tab:red", lw=0.9, label="GeoGP continuation")
+    err = shape_error(truth, pred.positions) if pred.steps else float("nan")
+    ax.set_title(f"{shape.name}: {len(demo)} samples, {pred.steps} predicted of {len(truth)}, "
+                 f"shape error {100 * err:.3f} %, {pred.stop_reason}", fontsize=9)
+    ax.set_aspect("equal")
+    ax.axis("off")
+    ax.legend(fontsize=7, loc="lower left", bbox_to_anchor=(0, -0.25), ncol=3, frameon=False)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return {"shape": shape.name, "fraction": float(fraction), "shape_error": float(err),
+            "steps": pred.steps, "horizon": len(truth), "stop_reason": pred.stop_reason}
+
+
 def summarise(rows: list[dict]) -> dict:
     """Median and worst shape error, worst stop error, the worst length error (predicted
     samples against the true rest's, relative), and how many rows meet the goals (shape

@@ -130,9 +130,11 @@ class ProMPPeer:
     is what lets the conditioned mean bend through a prompt that no rendition explains, and
     with K = 1 it is the whole covariance (the ProMP then carries no learnt variability).
 
-    ``n_weights_per_dim`` = 25: LASA's shapes have up to ~4 turns; 25 RBFs (width ~ 1/25 of the
-    phase) reproduce a rendition to well under 1 % of its size while the basis stays smooth
-    enough that a handful of conditioning points cannot make it ring.
+    ``n_weights_per_dim`` = 25: fitted to a LASA rendition (100 samples by arc length), 25 RBFs
+    miss it by at most 0.5 % of its extent in the median, 1.7 % at worst (15: 1.0 / 3.2 %; 40:
+    0.34 / 1.3 %, little more for 60 % more weights), and the dev half's shape error is flat
+    across 20-30 (median 0.054-0.057 with K = 3): enough for the shapes' corners, few enough
+    that 20 conditioning points pin the weights near the prompt.
 
     Predict (prompt (k, d)): the prompt is aligned with rendition 0 (similarity T, rendition 0
     -> prompt frame, and the matched segment); the prompt ends at phase φ = arc-length fraction

@@ -2,6 +2,8 @@
 
     python -m experiments.calibrate                                # fit on dev, report test
     python -m experiments.calibrate write_bundled=true docs=true   # refresh the shipped ones
+    python -m experiments.calibrate -m shard.count=4 shard.index=0,1,2,3   # in shards (or on SLURM:
+    python -m experiments.calibrate merge=[multirun/calibrate/<date>]       # docs/cluster.md)
 
 For each method: complete every LASA dev-half case (another person's demo, randomly moved,
 cut at several fractions, clean and jittered), fit the tube's log-scale model and its

@@ -216,15 +216,21 @@ def _ours() -> list[str]:
         try:
             env = (p / "environ").read_bytes().split(b"\0")
             cmd = (p / "cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace")
+            exe = os.path.basename(os.readlink(p / "exe"))
         except OSError:
             continue
         if f"P2A_LOCAL_SLURM={DIR}".encode() in env or (
-                str(DIR) in cmd and any(d in cmd for d in DAEMONS)):
+                str(DIR) in cmd and exe.startswith(DAEMONS)):
             found.append(f"{p.name}: {cmd[:120]}")
     return found
 
 
 def test_stop_leaves_nothing_running(cluster):
+    if os.geteuid() != 0:
+        msg = "stopping the cluster's daemons (they run as root) needs root"
+        if IN_CI:
+            pytest.fail(msg)
+        pytest.skip(msg)
     pids = [int(p.read_text()) for p in (DIR / "run").glob("*.pid")]
     assert len(pids) == len(DAEMONS) and _ours()
     stop = _script("stop")

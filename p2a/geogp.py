@@ -86,6 +86,9 @@ PRESETS: dict[str, dict] = {
         # above this many training windows, local exact GPs along the demo (p2a.experts), each
         # shorter than the gap between a repeated letter's two passes in a long word
         "local_experts": {"above": 1500, "size": 100, "overlap": 25},
+        # several renditions: their continuations weighed by a softmax over their alignment
+        # scores at this temperature; their tube calibrated on few-shot cases (p2a.renditions)
+        "renditions": {"temperature": 0.01, "calibration": "few_shot"},
     },
 }
 PRESETS["paper"] = {
@@ -158,6 +161,7 @@ class GeoGPConfig:
     calibration: Any = _default("calibration")
     denoise: Any = _default("denoise")
     local_experts: Any = _default("local_experts")
+    renditions: Any = _default("renditions")
 
     def __post_init__(self):
         self.window = positive_int(self.window, "window")
@@ -181,6 +185,7 @@ class GeoGPConfig:
         if self.min_prompt is not None:
             self.min_prompt = positive_int(self.min_prompt, "min_prompt", minimum=2)
         self.extrapolation_guard = _guard_settings(self.extrapolation_guard)
+        self.renditions = _rendition_settings(self.renditions)
 
 
 def _guard_settings(spec) -> dict | None:
@@ -206,6 +211,17 @@ def _guard_settings(spec) -> dict | None:
         raise ValueError("extrapolation_guard.ignore_below must be below full_at, got "
                          f"{out['ignore_below']!r} >= {out['full_at']!r}")
     return out
+
+
+def _rendition_settings(spec) -> dict:
+    """``renditions``: ``{"temperature": τ > 0, "calibration": a tube calibration (name or
+    dict, p2a.uncertainty)}`` (``ValueError`` otherwise)."""
+    spec = plain(spec)
+    if not isinstance(spec, dict) or set(spec) != {"temperature", "calibration"}:
+        raise ValueError(f"renditions must be {{temperature, calibration}}, got {spec!r}")
+    load_calibration(spec["calibration"])   # a bad name fails here, not at the first prediction
+    return {"temperature": positive(spec["temperature"], "renditions.temperature"),
+            "calibration": spec["calibration"]}
 
 
 _HYDRA_KEYS = ("_target_", "_recursive_", "_convert_", "_partial_")
@@ -280,6 +296,7 @@ class GeoGP:
         self.alignment = make_alignment(spec)
         self.calibration = load_calibration(plain(c.calibration))
         self.demo: np.ndarray | None = None
+        self.others: list[GeoGP] = []     # one-rendition models of renditions 2..K (few-shot)
 
     @classmethod
     def from_config(cls, cfg=None, **overrides) -> GeoGP:
@@ -295,9 +312,28 @@ class GeoGP:
     def min_prompt(self) -> int:
         return max(self.config.min_prompt or self.config.window, self.config.heading_samples + 1, 3)
 
-    def fit(self, demo, *, _gp_state=None) -> GeoGP:
-        """Learn from one demonstration ``demo`` (T, d), d = 2 or 3. Returns ``self``; on bad input raises
-        ``ValueError`` and leaves the model as it was."""
+    def fit(self, demo, *, _gp_state=None, _other_states=None) -> GeoGP:
+        """Learn from one demonstration ``demo`` (T, d), d = 2 or 3, or from a list of K
+        renditions of one skill (each (T_k, d), any lengths, placements, scales and
+        rotations, all of one d): rendition 1 is fitted as a single demonstration is, and each
+        further one gets a one-rendition model of its own (:attr:`others`; :meth:`predict`
+        combines them, :mod:`p2a.renditions`). Returns ``self``; on bad input raises
+        ``ValueError`` (naming the rendition) and leaves the model as it was."""
+        renditions = split_renditions(demo)
+        if len(renditions) > 1:
+            from p2a.renditions import check_renditions
+
+            checked = check_renditions(renditions, self.min_demo)
+            states = _other_states or [None] * (len(checked) - 1)
+            others = [GeoGP(self.config)._fit_one(r, s) for r, s in zip(checked[1:], states)]
+            self._fit_one(checked[0], _gp_state)
+            self.others = others
+            return self
+        self._fit_one(renditions[0], _gp_state)
+        self.others = []
+        return self
+
+    def _fit_one(self, demo, _gp_state=None) -> GeoGP:
         c = self.config
         demo = as_trajectory(demo, "demonstration", min_len=1)
         if len(demo) < self.min_demo:
@@ -346,8 +382,29 @@ class GeoGP:
         self._require_fit()
         return self.alignment.align(self.demo, self.check_prompt(prompt))
 
+    @property
+    def renditions(self) -> list[np.ndarray]:
+        """The demonstrations the skill was learned from (K ≥ 1), rendition 1 first."""
+        self._require_fit()
+        return [self.demo] + [m.demo for m in self.others]
+
     def predict(self, prompt, max_steps: int | None = None, stop: bool = True, *,
                 alignment=None) -> Prediction:
+        """The rest of the skill from ``prompt`` (k, d), in the prompt's frame; with several
+        renditions, every rendition's continuation weighed by how well it explains the prompt
+        (:func:`p2a.renditions.combine`). See :meth:`predict_one` for the rollout."""
+        if self.others:
+            from p2a.renditions import combine
+
+            self._require_fit()
+            prompt = self.check_prompt(prompt)
+            preds = [m.predict_one(prompt, max_steps, stop) for m in [self] + self.others]
+            return combine(preds, prompt, self.config.renditions["temperature"],
+                           load_calibration(self.config.renditions["calibration"]))
+        return self.predict_one(prompt, max_steps, stop, alignment=alignment)
+
+    def predict_one(self, prompt, max_steps: int | None = None, stop: bool = True, *,
+                    alignment=None) -> Prediction:
         """Predict the rest of the skill from ``prompt`` (k, d), in the prompt's frame.
 
         Rolls out until the stopping rule fires (``stop=True``): E_σ ≥ √3 σn and E_d ≤ δ_d,
@@ -399,7 +456,7 @@ class GeoGP:
         T = shift.compose(T_rel)
         delta_d, delta_sigma = self._thresholds(T)
         info = dict(found.info)
-        info.update(residual=found.residual, matched_length=found.matched_length,
+        info.update(residual=found.residual, score=found.score, matched_length=found.matched_length,
                     matched_start=found.matched_start, pace=rate,
                     delta_d=delta_d, delta_sigma=delta_sigma, calibration=self.calibration.name)
         inputs = TubeInputs.build(rel, positions, found.residual, np.sqrt(np.cumsum(pos_var)))
@@ -503,15 +560,22 @@ class GeoGP:
     def state(self) -> dict:
         """Checkpoint payload (plain containers and tensors only)."""
         self._require_fit()
-        return {"config": checkpoint.plain_config(asdict(self.config)),
-                "demo": checkpoint.to_tensor(self.demo),
-                "gp": self.gp.raw_state()}
+        state = {"config": checkpoint.plain_config(asdict(self.config)),
+                 "demo": checkpoint.to_tensor(self.demo),
+                 "gp": self.gp.raw_state()}
+        if self.others:   # a checkpoint of one rendition has no such key (and older ones neither)
+            state["renditions"] = [{"demo": checkpoint.to_tensor(m.demo), "gp": m.gp.raw_state()}
+                                   for m in self.others]
+        return state
 
     @classmethod
     def from_state(cls, state: dict) -> GeoGP:
         try:
             model = cls(config_of_state(state["config"]))
-            return model.fit(checkpoint.to_numpy(state["demo"]), _gp_state=dict(state["gp"]))
+            others = list(state.get("renditions", []))
+            demos = [checkpoint.to_numpy(state["demo"])] + [checkpoint.to_numpy(o["demo"]) for o in others]
+            return model.fit(demos if others else demos[0], _gp_state=dict(state["gp"]),
+                             _other_states=[dict(o["gp"]) for o in others] or None)
         except (KeyError, TypeError, AttributeError) as exc:
             raise ValueError(f"checkpoint holds no valid GeoGP state: {exc!r}") from None
 
@@ -526,7 +590,20 @@ class GeoGP:
 
     def __repr__(self):
         state = f"fitted on {len(self.demo)} samples" if self.fitted else "not fitted"
+        if self.fitted and self.others:
+            state = f"fitted on {len(self.others) + 1} renditions"
         return f"GeoGP({state}, alignment={self.alignment.name!r}, window={self.config.window})"
+
+
+def split_renditions(demo) -> list:
+    """``demo`` as a list of renditions: a list or tuple of (T, d) arrays stays a list, one
+    array (or nested list of points) becomes a list of one; ``ValueError`` for an empty list."""
+    if isinstance(demo, (list, tuple)) and len(demo) and all(np.ndim(r) == 2 or hasattr(r, "detach")
+                                                              and r.dim() == 2 for r in demo):
+        return list(demo)
+    if isinstance(demo, (list, tuple)) and not len(demo):
+        raise ValueError("no demonstration: the list of renditions is empty")
+    return [demo]
 
 
 def _land(last_prompt, positions, stds, pos_var, end, room: int):

@@ -113,13 +113,39 @@ class SkillLibrary:
         return next(iter(self._skills.values())).dim if self._skills else None
 
     def add(self, name: str, demo, replace: bool = False) -> None:
-        """Fit a skill ``name`` on ``demo`` (T, d); every skill of a library has the same d.
-        Nothing changes if that fails."""
+        """Fit a skill ``name`` on ``demo`` (T, d), or on a list of renditions of it (each
+        (T_k, d)); every skill of a library has the same d. Nothing changes if that fails."""
         if not isinstance(name, str) or not name.strip():
             raise ValueError(f"skill name must be a non-empty string, got {name!r}")
         if name in self._skills and not replace:
             raise ValueError(f"skill {name!r} already exists (pass replace=True to refit it)")
-        model = GeoGP(self.model_config).fit(demo)
+        self._put(name, GeoGP(self.model_config).fit(demo))
+
+    def learn(self, name: str, demo) -> int:
+        """Add one more rendition ``demo`` (T, d) to skill ``name`` and refit that skill only
+        (the renditions it had keep their fitted GPs); returns its number of renditions.
+        Learn only from what a person drew: the robot's own completion would teach the skill
+        its own prediction. Nothing changes if that fails.
+
+        >>> from p2a.data import load_demo
+        >>> lib = SkillLibrary(); lib.add("s", load_demo("s"))
+        >>> lib.learn("s", 1.1 * load_demo("s")[::2])
+        2
+        """
+        self._check_known(name)
+        old = self._skills[name]
+        states = [m.gp.raw_state() for m in [old] + old.others]
+        model = GeoGP(self.model_config).fit(old.renditions + [demo], _gp_state=states[0],
+                                             _other_states=states[1:] + [None])
+        self._put(name, model)
+        return len(model.renditions)
+
+    def renditions(self, name: str) -> int:
+        """How many renditions skill ``name`` was learned from."""
+        self._check_known(name)
+        return len(self._skills[name].renditions)
+
+    def _put(self, name: str, model: GeoGP) -> None:
         held = next((m.dim for n, m in self._skills.items() if n != name), model.dim)
         if held != model.dim:
             raise ValueError(f"the library holds {held}-D skills; cannot add a "
@@ -156,8 +182,13 @@ class SkillLibrary:
         if len(names) > self.index_settings["above"] and self.dim == 2:
             names = self._index.query(prompt, self.index_settings["candidates"])
         models = [self._skills[n] for n in names]  # all built from one config: one alignment
-        found = models[0].alignment.align_many([m.demo for m in models], prompt)
-        alignments = dict(zip(names, found))
+        demos = [r for m in models for r in m.renditions]   # a skill scores by its best rendition
+        owner = [i for i, m in enumerate(models) for _ in m.renditions]
+        found = models[0].alignment.align_many(demos, prompt)
+        alignments, lengths = {}, {}
+        for i, a, d in zip(owner, found, demos):
+            if names[i] not in alignments or a.score < alignments[names[i]].score:
+                alignments[names[i]], lengths[names[i]] = a, len(d)
         scores = {name: a.score for name, a in alignments.items()}
         names = list(scores)
         e = np.array([scores[n] for n in names])
@@ -167,7 +198,7 @@ class SkillLibrary:
         ambiguous = len(e) > 1 and bool(e[order[1]] - e[order[0]] < self.ambiguity_margin)
         best = names[order[0]]
         unknown = self.open_set is not None and self.open_set.unknown(
-            float(e[order[0]]), alignments[best].matched_end / len(self._skills[best].demo))
+            float(e[order[0]]), alignments[best].matched_end / lengths[best])
         return Classification(None if unknown else best, scores,
                               {n: float(v) for n, v in zip(names, p)}, ambiguous, alignments,
                               unknown, best)

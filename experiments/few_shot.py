@@ -1,0 +1,132 @@
+"""The few-shot study (p2a.bench.few_shot): a skill learned from K renditions, other demos as prompts.
+
+    python -m experiments.few_shot                  # GeoGP(), K = 1, 2, 3, 5, the test half
+    python -m experiments.few_shot half=dev         # the half settings are chosen on
+    python -m experiments.few_shot "ks=[1,3]" max_prompts=2     # a quick look
+
+For each K the prompts are the shape's demos that are not renditions (demo K on); the K = 1
+model is also scored on each K's prompts, so every ratio compares the same prompts. Writes
+rows.csv, summary.json and few_shot.png (median, p90 and tube coverage against K) into the
+run dir and prints one table row per K.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import hydra
+from hydra.core.hydra_config import HydraConfig
+from omegaconf import DictConfig, OmegaConf
+
+
+def _shapes(cfg) -> list[str]:
+    from p2a.bench import lasa
+
+    if cfg.half not in ("dev", "test", None):
+        raise SystemExit(f"error: half must be dev, test or null, got {cfg.half!r}")
+    halves = lasa.split_halves()
+    names = halves["dev"] + halves["test"] if cfg.half is None else halves[cfg.half]
+    names = [n for n in names if not n.startswith(lasa.MIXED_PREFIX)]
+    return names[: cfg.max_shapes] if cfg.max_shapes else names
+
+
+def summary_table(rows: list[dict], ks) -> list[dict]:
+    """Per (method, K): median and p90 shape error, their ratios to the same method's K = 1
+    model on the same prompts, tube coverage at 50 / 80 / 95 %, the 95 % width ratio and the
+    fit time."""
+    from p2a.bench.few_shot import summarise_few_shot
+
+    out = []
+    for method in dict.fromkeys(r["method"] for r in rows):
+        mine = [r for r in rows if r["method"] == method]
+        for k in ks:
+            part = [r for r in mine if r["k"] == k]
+            if not part:
+                continue
+            ids = {r["case"] for r in part}
+            base = [r for r in mine if r["k"] == 1 and r["case"] in ids]
+            s = {"method": method, **summarise_few_shot([{**r, "half": "all"} for r in part])[0], "k": k}
+            if base and k != 1:
+                b = summarise_few_shot([{**r, "half": "all"} for r in base])[0]
+                s.update(median_ratio=s["median"] / b["median"], p90_ratio=s["p90"] / b["p90"])
+            out.append(s)
+    return out
+
+
+def run(cfg: DictConfig, out: Path) -> list[dict]:
+    from hydra.utils import instantiate
+
+    from p2a.bench.few_shot import few_shot_rows
+
+    ks = [int(k) for k in cfg.ks]
+    if not ks or min(ks) < 1:
+        raise SystemExit(f"error: ks must be positive rendition counts, got {list(cfg.ks)}")
+    if 1 not in ks:
+        ks = [1] + ks
+    methods = {"GeoGP": OmegaConf.to_container(cfg.model, resolve=True)}
+    methods.update({name: OmegaConf.to_container(node, resolve=True)
+                    for name, node in (cfg.peers or {}).items()})
+    shapes, rows = _shapes(cfg), []
+    for label, node in methods.items():
+        got = few_shot_rows(lambda node=node: instantiate(node, _convert_="all"), shapes, ks=ks,
+                            fractions=list(cfg.fractions), jitter=list(cfg.jitter),
+                            first_prompt=1, seed=int(cfg.seed), max_prompts=cfg.max_prompts)
+        rows += [{**r, "method": label} for r in got
+                 if r["k"] == 1 or int(r["case"].split("/")[2][1:]) >= r["k"]]
+    with open(out / "rows.csv", "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=sorted({key for r in rows for key in r}))
+        w.writeheader()
+        w.writerows(rows)
+    table = summary_table(rows, ks)
+    (out / "summary.json").write_text(json.dumps(table, indent=1))
+    _plot(table, out / "few_shot.png")
+    print("| method | K | cases | median | p90 | median ÷ K=1 | p90 ÷ K=1 | cover 50 / 80 / 95 % | "
+          "95 % width ÷ distance | fit s |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for s in table:
+        print(f"| {s['method']} | {s['k']} | {s['cases']} | {s['median']:.4f} | {s['p90']:.4f} | "
+              f"{s.get('median_ratio', 1.0):.2f} | {s.get('p90_ratio', 1.0):.2f} | "
+              f"{s.get('covered_0.5', float('nan')):.3f} / {s.get('covered_0.8', float('nan')):.3f} / "
+              f"{s.get('covered_0.95', float('nan')):.3f} | {s.get('width_ratio', float('nan')):.2f} | "
+              f"{s['fit_s']:.3f} |")
+    return table
+
+
+def _plot(table: list[dict], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.4))
+    for method in dict.fromkeys(s["method"] for s in table):
+        mine = [s for s in table if s["method"] == method]
+        k = [s["k"] for s in mine]
+        line, = axes[0].plot(k, [s["median"] for s in mine], "o-", label=f"{method} median")
+        axes[0].plot(k, [s["p90"] for s in mine], "s--", color=line.get_color(), label=f"{method} p90")
+        if method == "GeoGP":
+            for level in (0.5, 0.8, 0.95):
+                axes[1].plot(k, [s.get(f"covered_{level:g}", float("nan")) for s in mine], "o-",
+                             label=f"{level:.0%} tube")
+                axes[1].axhline(level, color="0.7", lw=0.8)
+    axes[0].set(xlabel="renditions K", ylabel="shape error", title="Accuracy")
+    axes[1].set(xlabel="renditions K", ylabel="truth inside", title="GeoGP tube coverage", ylim=(0, 1.02))
+    for ax in axes:
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+@hydra.main(config_path="../conf", config_name="few_shot", version_base=None)
+def main(cfg: DictConfig) -> None:
+    out = Path(HydraConfig.get().runtime.output_dir)
+    run(cfg, out)
+    print(f"outputs: {out}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,119 @@
+"""The few-shot study: a skill learned from K renditions, prompted by the shape's other demos.
+
+For each single-shape LASA set, demos 0 … K−1 are the renditions and each remaining demo
+(``first_prompt`` on, so every K sees the same prompts) is a prompt: moved by a random
+similarity (scale 0.5–2, rotation, shift ±0.2 m), cut at each fraction of its arc length and
+jittered, as :func:`p2a.bench.cases.make_cases` makes the benchmark's cases. Scored: the shape
+error of the continuation and whether the truth lies in the tube.
+
+    >>> from p2a import GeoGP
+    >>> rows = few_shot_rows(GeoGP, ["Sshape"], ks=[1, 2], fractions=[0.5], max_prompts=1)
+    >>> [r["k"] for r in rows], all(r["shape_error"] < 0.2 for r in rows)
+    ([1, 2], True)
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from p2a.bench.cases import make_cases
+from p2a.bench.lasa import load_shape
+from p2a.metrics import shape_error
+from p2a.uncertainty import coverage, scores
+
+__all__ = ["fit_few_shot_calibration", "few_shot_predictions", "few_shot_rows", "summarise_few_shot", "truth_coverage"]
+
+
+def few_shot_predictions(make_model, shapes, ks=(1, 2, 3, 5), fractions=(0.3, 0.5),
+                         jitter=(0.0005,), first_prompt: int | None = 5, seed: int = 0,
+                         max_prompts: int | None = None):
+    """Yield ``(shape, k, fit_s, case, prediction)`` for every case: K renditions (demos
+    0 … K−1) fitted once per (shape, K), prompts from demo ``first_prompt`` on (None: from
+    demo K on, every demo not a rendition)."""
+    for name in shapes:
+        demos = load_shape(name)
+        every = make_cases([name], fractions, jitter, seed=seed)
+        for k in ks:
+            cases = [c for c in every if c.demo >= (k if first_prompt is None else first_prompt)]
+            if max_prompts is not None:
+                cases = cases[:max_prompts]
+            t0 = time.perf_counter()
+            model = make_model().fit(demos[:k] if k > 1 else demos[0])
+            fit_s = time.perf_counter() - t0
+            for c in cases:
+                yield name, k, fit_s, c, model.predict(c.prompt)
+
+
+def few_shot_rows(make_model, shapes, ks=(1, 2, 3, 5), fractions=(0.3, 0.5), jitter=(0.0005,),
+                  first_prompt: int | None = 5, seed: int = 0, max_prompts: int | None = None,
+                  levels=(0.5, 0.8, 0.95)) -> list[dict]:
+    """One row per (shape, K, prompt) of :func:`few_shot_predictions`: ``shape_error``,
+    ``steps``, ``horizon``, ``fit_s``, the truth's coverage by the tube at each of ``levels``
+    (``covered_<level>``) and the 95 % half-width's median over the median distance to the
+    truth (``width_ratio``)."""
+    return [_row(pred, case, name, k, fit_s, levels) for name, k, fit_s, case, pred in
+            few_shot_predictions(make_model, shapes, ks, fractions, jitter, first_prompt, seed,
+                                 max_prompts)]
+
+
+def fit_few_shot_calibration(make_model, shapes, ks=(2, 3, 5), fractions=(0.2, 0.3, 0.4, 0.5),
+                             jitter=(0.0, 0.0005), seed: int = 0, name: str = "few_shot"):
+    """A tube calibration (:func:`p2a.uncertainty.fit_calibration`) for skills of several
+    renditions, fitted on the cases of ``shapes`` with K in ``ks`` (prompts: every demo not a
+    rendition)."""
+    from p2a.uncertainty import fit_calibration
+
+    records = [{"inputs": pred.tube_inputs, "positions": pred.positions, "truth": case.truth}
+               for _, _, _, case, pred in few_shot_predictions(make_model, shapes, ks, fractions,
+                                                                jitter, None, seed)
+               if pred.steps and pred.tube_inputs is not None]
+    info = {"fitted_on": "LASA few-shot cases: K renditions (demos 0..K-1), prompts the other "
+                         "demos, moved and jittered", "shapes": list(shapes), "ks": list(ks),
+            "fractions": list(fractions), "jitter": list(jitter), "cases": len(records)}
+    return fit_calibration(records, name, info)
+
+
+def truth_coverage(pred, truth: np.ndarray, level: float) -> float:
+    """The tube's coverage of one case at ``level``, read both ways as it is calibrated (the
+    mean of the predicted samples' and the true samples' shares inside the tube)."""
+    sigma = pred.calibration.sigma(pred.tube_inputs)
+    a, b = scores(pred.positions, sigma, truth)
+    return float(np.mean(coverage(a, b, pred.calibration.quantile(level))))
+
+
+def _row(pred, case, name: str, k: int, fit_s: float, levels) -> dict:
+    row = {"shape": name, "half": case.half, "k": k, "case": case.case_id, "fraction": case.fraction,
+           "steps": pred.steps, "horizon": len(case.truth), "fit_s": fit_s,
+           "stop_reason": pred.stop_reason}
+    row["shape_error"] = float(shape_error(case.truth, pred.positions)) if pred.steps else float("nan")
+    if pred.steps and pred.tube_inputs is not None:
+        for level in levels:
+            row[f"covered_{level:g}"] = float(truth_coverage(pred, case.truth, level))
+        d = np.min(np.linalg.norm(pred.positions[:, None] - case.truth[None], axis=2), axis=1)
+        row["width_ratio"] = float(np.median(pred.tube(0.95)) / max(np.median(d), 1e-12))
+    return row
+
+
+def summarise_few_shot(rows: list[dict]) -> list[dict]:
+    """Per (half, K): cases, median and p90 shape error, mean coverage per level, median width
+    ratio, median fit time."""
+    out = []
+    for half in sorted({r["half"] for r in rows}):
+        for k in sorted({r["k"] for r in rows}):
+            part = [r for r in rows if r["half"] == half and r["k"] == k]
+            if not part:
+                continue
+            e = np.array([r["shape_error"] for r in part], float)
+            e = np.where(np.isfinite(e), e, 1.0)
+            s = {"half": half, "k": k, "cases": len(part), "median": float(np.median(e)),
+                 "p90": float(np.quantile(e, 0.9)),
+                 "fit_s": float(np.median([r["fit_s"] for r in part]))}
+            for key in sorted({key for r in part for key in r if key.startswith("covered_")}):
+                s[key] = float(np.mean([r[key] for r in part if key in r]))
+            ratios = [r["width_ratio"] for r in part if "width_ratio" in r]
+            if ratios:
+                s["width_ratio"] = float(np.median(ratios))
+            out.append(s)
+    return out

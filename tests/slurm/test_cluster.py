@@ -67,6 +67,7 @@ def cluster():
         # in CI the cluster is .ci/run's to start (and install); elsewhere install nothing
         started = _script("start", **({} if IN_CI else {"P2A_SLURM_NO_INSTALL": "1"}))
         if started.returncode != 0:
+            _script("stop")   # what a failed start left running
             why = (started.stderr.strip().splitlines() or ["no output"])[-1]
             msg = f"the local SLURM cluster could not be started: {why}"
             if IN_CI:

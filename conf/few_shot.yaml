@@ -11,6 +11,8 @@ jitter: [0.0005]             # std (m) of noise added to the prompt samples
 seed: 0
 max_shapes: null             # the first that many shapes of the half (quick runs)
 max_prompts: null            # cases per (shape, K) (quick runs)
+fit_calibration: false       # fit the tube calibrations of K >= 2 on the dev half instead
+write_bundled: false         # with fit_calibration: also into p2a/_calibration (a checkout only)
 hydra:
   run:
     dir: outputs/few_shot/${now:%Y-%m-%d_%H-%M-%S}

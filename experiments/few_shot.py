@@ -3,6 +3,11 @@
     python -m experiments.few_shot                  # GeoGP(), K = 1, 2, 3, 5, the test half
     python -m experiments.few_shot half=dev         # the half settings are chosen on
     python -m experiments.few_shot "ks=[1,3]" max_prompts=2     # a quick look
+    python -m experiments.few_shot fit_calibration=true        # refit the tubes on the dev half
+
+With ``fit_calibration=true`` the app fits, for each K ≥ 2 of ``ks``, the tube calibration of
+skills of K renditions on the dev half's cases (``few_shot_<K>.json`` into the run dir, and
+into ``p2a/_calibration`` with ``write_bundled=true``) instead of reporting.
 
 For each K the prompts are the shape's demos that are not renditions (demo K on); the K = 1
 model is also scored on each K's prompts, so every ratio compares the same prompts. Writes
@@ -72,9 +77,8 @@ def run(cfg: DictConfig, out: Path) -> list[dict]:
     for label, node in methods.items():
         got = few_shot_rows(lambda node=node: instantiate(node, _convert_="all"), shapes, ks=ks,
                             fractions=list(cfg.fractions), jitter=list(cfg.jitter),
-                            first_prompt=1, seed=int(cfg.seed), max_prompts=cfg.max_prompts)
-        rows += [{**r, "method": label} for r in got
-                 if r["k"] == 1 or int(r["case"].split("/")[2][1:]) >= r["k"]]
+                            first_prompt=None, seed=int(cfg.seed), max_prompts=cfg.max_prompts)
+        rows += [{**r, "method": label} for r in got]
     with open(out / "rows.csv", "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=sorted({key for r in rows for key in r}))
         w.writeheader()
@@ -121,10 +125,35 @@ def _plot(table: list[dict], path: Path) -> None:
     plt.close(fig)
 
 
+def fit_calibrations(cfg: DictConfig, out: Path) -> list[str]:
+    """The few-shot tube calibrations, one per K ≥ 2 of ``ks``, fitted on the dev half."""
+    from hydra.utils import instantiate
+
+    from p2a.bench import lasa
+    from p2a.bench.few_shot import fit_few_shot_calibration
+
+    node = OmegaConf.to_container(cfg.model, resolve=True)
+    dev = [n for n in lasa.split_halves()["dev"] if not n.startswith(lasa.MIXED_PREFIX)]
+    written = []
+    for k in sorted({int(k) for k in cfg.ks if int(k) >= 2}):
+        cal = fit_few_shot_calibration(lambda: instantiate(node, _convert_="all"), dev, ks=(k,),
+                                       name=f"few_shot_{k}")
+        text = json.dumps(cal.to_dict(), indent=1)
+        (out / f"few_shot_{k}.json").write_text(text)
+        if cfg.write_bundled:
+            (Path(__file__).resolve().parents[1] / "p2a" / "_calibration" / f"few_shot_{k}.json").write_text(text)
+        written.append(cal.name)
+        print(f"few_shot_{k}: coef {[round(float(c), 4) for c in cal.coef]}, {cal.info['cases']} cases")
+    return written
+
+
 @hydra.main(config_path="../conf", config_name="few_shot", version_base=None)
 def main(cfg: DictConfig) -> None:
     out = Path(HydraConfig.get().runtime.output_dir)
-    run(cfg, out)
+    if cfg.fit_calibration:
+        fit_calibrations(cfg, out)
+    else:
+        run(cfg, out)
     print(f"outputs: {out}")
 
 

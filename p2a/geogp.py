@@ -219,7 +219,9 @@ def _rendition_settings(spec) -> dict:
     spec = plain(spec)
     if not isinstance(spec, dict) or set(spec) != {"temperature", "calibration"}:
         raise ValueError(f"renditions must be {{temperature, calibration}}, got {spec!r}")
-    load_calibration(spec["calibration"])   # a bad name fails here, not at the first prediction
+    from p2a.renditions import rendition_calibration
+
+    rendition_calibration(spec["calibration"], 2**31)   # a bad name fails here, not at a prediction
     return {"temperature": positive(spec["temperature"], "renditions.temperature"),
             "calibration": spec["calibration"]}
 
@@ -394,13 +396,14 @@ class GeoGP:
         renditions, every rendition's continuation weighed by how well it explains the prompt
         (:func:`p2a.renditions.combine`). See :meth:`predict_one` for the rollout."""
         if self.others:
-            from p2a.renditions import combine
+            from p2a.renditions import combine, rendition_calibration
 
             self._require_fit()
             prompt = self.check_prompt(prompt)
             preds = [m.predict_one(prompt, max_steps, stop) for m in [self] + self.others]
-            return combine(preds, prompt, self.config.renditions["temperature"],
-                           load_calibration(self.config.renditions["calibration"]))
+            spec = self.config.renditions
+            return combine(preds, prompt, spec["temperature"],
+                           rendition_calibration(spec["calibration"], len(preds)))
         return self.predict_one(prompt, max_steps, stop, alignment=alignment)
 
     def predict_one(self, prompt, max_steps: int | None = None, stop: bool = True, *,

@@ -27,7 +27,22 @@ from p2a.prediction import Prediction
 from p2a.uncertainty import TubeInputs
 from p2a.validation import as_trajectory
 
-__all__ = ["check_renditions", "combine", "rendition_weights"]
+__all__ = ["check_renditions", "combine", "rendition_calibration", "rendition_weights"]
+
+
+def rendition_calibration(spec, k: int):
+    """The tube calibration for a skill of ``k`` renditions: for a bundled name ``n``, the
+    one fitted at the largest K ≤ k (``n_<K>``, e.g. ``few_shot_3``), else ``n`` itself; a
+    dict or :class:`~p2a.uncertainty.TubeCalibration` as given."""
+    from p2a.uncertainty import bundled_calibrations, load_calibration
+
+    if isinstance(spec, str):
+        fitted = sorted((int(n.rsplit("_", 1)[1]), n) for n in bundled_calibrations()
+                        if n.startswith(spec + "_") and n.rsplit("_", 1)[1].isdigit())
+        below = [n for K, n in fitted if K <= k]
+        if below:
+            return load_calibration(below[-1])
+    return load_calibration(spec)
 
 
 def check_renditions(renditions, min_len: int) -> list[np.ndarray]:

@@ -52,7 +52,7 @@ def test_renditions_weigh_by_fit_and_stay_equivariant(s_renditions):
     size = np.ptp(moved.positions, axis=0).max()
     assert np.abs(moved.positions - T.apply(pred.positions)).max() < 1e-6 * size
     assert np.allclose(moved.tube(0.95), T.scale * pred.tube(0.95), rtol=1e-6)
-    assert pred.info["calibration"] == "few_shot"
+    assert pred.info["calibration"] == "few_shot_3"      # fitted on skills of 3 renditions
     assert rendition_weights([0.0, 0.05], 0.01)[0] > 0.99
 
 

@@ -1,0 +1,56 @@
+"""The few-shot study, run small: every method and K reported, the replay peer's K = 1 row
+equal to the plain replay on the same cases, and one-line refusals."""
+
+import csv
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _app(*args, cwd=ROOT):
+    return subprocess.run([sys.executable, "-m", "experiments.few_shot", *args], cwd=cwd,
+                          env=dict(os.environ, MPLBACKEND="Agg"), capture_output=True, text=True,
+                          timeout=300)
+
+
+def test_few_shot_app_reports_every_method_and_k(tmp_path):
+    from p2a import ProcrustesReplay
+    from p2a.bench.cases import make_cases
+    from p2a.bench.lasa import load_shape
+    from p2a.metrics import shape_error
+
+    out = tmp_path / "fs"
+    proc = _app("half=dev", "max_shapes=1", "max_prompts=2", "ks=[1,3]",
+                "~peers.ProMP", f"hydra.run.dir={out}")
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    table = json.loads((out / "summary.json").read_text())
+    assert [(s["method"], s["k"]) for s in table] == [("GeoGP", 1), ("GeoGP", 3),
+                                                      ("MultiReferenceReplay", 1),
+                                                      ("MultiReferenceReplay", 3)]
+    rows = list(csv.DictReader(open(out / "rows.csv")))
+    # K = 3 keeps only prompts from demos 3 on: none of a rendition's own
+    assert all(int(r["case"].split("/")[2][1:]) >= 3 for r in rows if r["k"] == "3")
+    # the replay peer with one rendition is ProcrustesReplay on the same cases
+    mine = [r for r in rows if r["method"] == "MultiReferenceReplay" and r["k"] == "1"]
+    cases = {c.case_id: c for c in make_cases(["Angle"], [0.3, 0.5], [0.0005])}
+    from p2a.bench.peers import REPLAY_SETTINGS
+
+    replay = ProcrustesReplay(**REPLAY_SETTINGS).fit(load_shape("Angle")[0])
+    for r in mine:
+        c = cases[r["case"]]
+        assert np.isclose(float(r["shape_error"]), shape_error(c.truth, replay.predict(c.prompt).positions))
+    assert (out / "few_shot.png").stat().st_size > 0 and "| GeoGP | 3 |" in proc.stdout
+
+
+def test_few_shot_app_refuses_bad_settings_in_one_line(tmp_path):
+    for bad in ("ks=[0,2]", "half=train"):
+        proc = _app(bad, f"hydra.run.dir={tmp_path / 'bad'}")
+        assert proc.returncode != 0
+        assert proc.stderr.strip().splitlines()[-1].startswith("error: "), proc.stderr[-500:]
+        assert not (tmp_path / "bad" / "summary.json").exists()

@@ -27,7 +27,7 @@ from p2a.gui.completer import Completer
 from p2a.gui.config import GuiConfig
 from p2a.gui.session import Session, load_session, save_session
 from p2a.gui.stroke import Stroke
-from p2a.gui.view import BoardView
+from p2a.gui.view import BoardView, skill_text
 
 log = logging.getLogger(__name__)
 
@@ -50,7 +50,13 @@ class DrawingApp:
         library: a SkillLibrary to start from (default: a new, empty one).
         fig: a matplotlib Figure to draw into (default: a new ``pyplot`` figure).
 
-    State a test or script may read: ``library``, ``demos`` (name -> ``(T, 2)``), ``current``
+    Drawing a skill that is already trained and pressing ``t`` adds the drawing as another
+    rendition of it (:meth:`SkillLibrary.learn <p2a.skills.SkillLibrary.learn>`); ``T`` makes it
+    the skill's only rendition. Only strokes drawn with the left mouse are learned, never a
+    completion the model predicted.
+
+    State a test or script may read: ``library``, ``demos`` (name -> ``(T, 2)``, a skill's first
+    rendition), ``current``
     (the skill being taught), ``completion`` (the last :class:`~p2a.gui.completer.Completion`
     or None), ``message`` (the status line), ``show_baseline`` / ``show_replay`` /
     ``show_alignment``.
@@ -132,7 +138,7 @@ class DrawingApp:
                 demo = self._library_demo(name)
                 if demo is not None:
                     self.demos[name] = demo
-        self.view.set_skills(self.demos, self.order)
+        self._show_skills()
 
     def _library_demo(self, name):
         model = self.completer.skill_model(name)
@@ -142,6 +148,22 @@ class DrawingApp:
     def order(self) -> list[str]:
         """Skill names in display order (library order)."""
         return list(self.library.names)
+
+    def renditions(self, name: str) -> int:
+        """How many renditions skill ``name`` has (0 while it is not trained)."""
+        return self.library.renditions(name) if name in self.library.names else 0
+
+    def _counts(self) -> dict[str, int]:
+        return {n: self.library.renditions(n) for n in self.library.names}
+
+    def _show_skills(self) -> None:
+        """The trained skills on the board: every rendition, labelled "name ×K" from K = 2."""
+        extra = {}
+        for n in self.library.names:
+            model = self.completer.skill_model(n)
+            if model is not None and len(model.renditions) > 1:
+                extra[n] = [np.asarray(r, dtype=np.float64) for r in model.renditions[1:]]
+        self.view.set_skills(self.demos, self.order, extra)
 
     # ------------------------------------------------------------------ status / panel
     def set_status(self, text: str, error: bool = False) -> None:
@@ -158,6 +180,7 @@ class DrawingApp:
             skill=comp.skill if comp is not None else None,
             ambiguous=bool(getattr(cls, "ambiguous", False)),
             pending=self.pending is not None and self.current not in self.library.names,
+            counts=self._counts(),
         )
 
     def _refresh_info(self) -> None:
@@ -166,7 +189,7 @@ class DrawingApp:
         if comp is not None:
             pred, cls = comp.prediction, comp.classification
             probs = sorted(cls.probabilities.items(), key=lambda kv: -kv[1])
-            head = "ambiguous" if getattr(cls, "ambiguous", False) else f"skill  {comp.skill}"
+            head = "ambiguous" if getattr(cls, "ambiguous", False) else f"skill  {skill_text(comp.skill, self.renditions(comp.skill))}"
             lines.append(head)
             lines += [f"  p({n}) = {p:.2f}" for n, p in probs[:4]]
             lines.append(f"prompt {len(comp.prompt)} samples, +{len(pred.positions)} predicted")
@@ -246,7 +269,9 @@ class DrawingApp:
                 return
             self.pending = s
             self._discard_armed = False
-            self.set_status(f"demo for '{self.current}': {len(pts)} samples; t: train it")
+            k = self.renditions(self.current)
+            self.set_status(f"demo for '{self.current}': {len(pts)} samples; " + (
+                "t: train it" if k == 0 else f"t: add it as rendition {k + 1}, T: make it the only one"))
             self._draw_stroke()
             self._refresh_panel()
         else:
@@ -272,7 +297,7 @@ class DrawingApp:
                 self.set_status(f"'{self.current}' is not trained yet: t trains it", error=True)
                 return
             self.current = names[i]
-            self.set_status(f"selected '{self.current}' (m: rename, left mouse: redraw its demo)")
+            self.set_status(f"selected '{self.current}' (m: rename, left mouse + t: add a rendition)")
             self._refresh_panel()
 
     def _draw_stroke(self) -> None:
@@ -366,6 +391,7 @@ class DrawingApp:
             baseline=self.show_baseline,
             replay=self.show_replay,
             alignment=self.show_alignment,
+            renditions=1 if comp is None else max(self.renditions(comp.skill), 1),
         )
         self._refresh_panel()
         self._refresh_info()
@@ -390,6 +416,7 @@ class DrawingApp:
             return
         action = {
             "t": self.train,
+            "T": lambda: self.train(replace=True),
             "n": self.new_skill,
             "m": self.start_rename,
             "b": lambda: self.toggle("baseline"),
@@ -420,39 +447,52 @@ class DrawingApp:
         self.set_status(f"{which} overlay {'on' if on else 'off'}")
 
     # ------------------------------------------------------------------ skills
-    def train(self) -> None:
-        """Train the drawn demo as skill ``current`` (replacing its old demo if it had one)."""
+    def train(self, replace: bool = False) -> None:
+        """Train the drawn demo as skill ``current``: a new skill, or another rendition of a
+        trained one (``replace``: its only rendition, the others dropped)."""
         if self.pending is None:
             raise ValueError("no demo to train: draw one with the left mouse first")
+        # only the person's left-mouse stroke is learned, never a predicted completion
         demo = self.pending.points(self.cfg.pen_speed, self.cfg.dt)
         if len(demo) < self.cfg.min_demo:
             raise ValueError(f"demo too short: {len(demo)} of {self.cfg.min_demo} samples; draw a longer one")
         name = self.current
-        self._add_skill(name, demo)
+        k = self._learn(name, demo, replace=replace)
         self.pending = None
         self._draw_stroke()
-        self.view.set_skills(self.demos, self.order)
-        self.set_status(f"trained '{name}' ({len(demo)} samples); n: new skill, m: rename")
+        self._show_skills()
+        what = f"trained '{name}'" if k == 1 else f"added rendition {k} to '{name}'"
+        self.set_status(f"{what} ({len(demo)} samples); n: new skill, m: rename")
         if self.prompt is not None:
             self.update_completion(final=True)
-            self.set_status(f"trained '{name}' ({len(demo)} samples); prompt re-completed")
+            self.set_status(f"{what} ({len(demo)} samples); prompt re-completed")
         self._refresh_panel()
 
-    def _add_skill(self, name: str, demo: np.ndarray) -> None:
-        """Add or refit a skill; on failure the library is as it was (SkillLibrary.add's rule)."""
-        self.library.add(name, demo, replace=name in self.library.names)
-        self.demos[name] = np.asarray(demo, dtype=np.float64)
-        self.completer.forget(name)
-
-    def teach(self, name: str, demo) -> None:
-        """Add skill ``name`` from a ``(T, 2)`` demo without drawing it (scripts, start-up)."""
+    def _learn(self, name: str, demo: np.ndarray, replace: bool = False) -> int:
+        """Add skill ``name``, or one more rendition of it (``replace``: refit it on ``demo``
+        alone); returns its number of renditions. On failure the library is as it was
+        (SkillLibrary's rule)."""
         demo = np.asarray(demo, dtype=np.float64)
-        self._add_skill(name, demo)
-        self.view.set_skills(self.demos, self.order)
+        if name in self.library.names and not replace:
+            k = self.library.learn(name, demo)
+        else:
+            self.library.add(name, demo, replace=name in self.library.names)
+            self.demos[name] = demo
+            k = 1
+        self.completer.forget(name)
+        return k
+
+    def teach(self, name: str, demo) -> int:
+        """Add skill ``name`` from a ``(T, 2)`` demo without drawing it (scripts, start-up); a
+        name already trained gets it as another rendition. Returns its number of renditions."""
+        demo = np.asarray(demo, dtype=np.float64)
+        k = self._learn(name, demo)
+        self._show_skills()
         if self.current == name or self.current in self.library.names:
             self.current = self._auto_name()
         self._refresh_panel()
-        self.set_status(f"taught '{name}' ({len(demo)} samples)")
+        self.set_status(f"taught '{name}' ({len(demo)} samples" + (f", rendition {k})" if k > 1 else ")"))
+        return k
 
     def set_prompt(self, points) -> None:
         """Use ``points`` ``(k, 2)`` as the prompt, as if drawn with the right mouse."""
@@ -500,8 +540,18 @@ class DrawingApp:
             raise ValueError("a skill name cannot be empty")
         if new == old:
             return
+        if (new in self.library.names or new in self.demos) and old not in self.library.names:
+            # an untrained drawing named like a trained skill: t adds it as a rendition of it
+            self.current = new
+            self._refresh_panel()
+            k = self.library.renditions(new) + 1 if new in self.library.names else 1
+            self.set_status(f"'{new}' is trained: t adds this drawing as its rendition {k}"
+                            if self.pending is not None else
+                            f"'{new}' is trained: draw it again and press t to add rendition {k}")
+            return
         if new in self.library.names or new in self.demos:
-            raise ValueError(f"there already is a skill called '{new}'")
+            raise ValueError(f"there already is a skill called '{new}' (select it and draw it "
+                             "again to add a rendition)")
         if old in self.library.names:
             self.library.rename(old, new)
             if old in self.demos:
@@ -511,7 +561,7 @@ class DrawingApp:
             self.current = new
         if self.completion is not None and self.completion.skill == old:
             self.update_completion(final=True)
-        self.view.set_skills(self.demos, self.order)
+        self._show_skills()
         self._refresh_panel()
         self.set_status(f"renamed '{old}' to '{new}'")
 
@@ -555,7 +605,7 @@ class DrawingApp:
         self.drawing = None
         self._sync_library_demos()
         self.current = ses.current or self._auto_name()
-        self.view.set_skills(self.demos, self.order)
+        self._show_skills()
         self._draw_stroke()
         if self.prompt is not None and self.library.names:
             self.update_completion(final=True)

@@ -11,7 +11,8 @@ from matplotlib.patches import Patch, Polygon
 
 HELP = """\
 left mouse    draw a demonstration of the current skill
-t             train it as a skill          n   start another skill
+t             train it (a trained skill: add it as a rendition)
+T             make it the skill's only rendition   n   start another skill
 m             rename the current skill (type, Enter = ok, Esc = cancel)
 click a bar   select that skill in the library panel
 right mouse   draw a prompt: GeoGP completes it live
@@ -33,6 +34,15 @@ def band_polygon(path: np.ndarray, sigma: np.ndarray, k: float = 2.0) -> np.ndar
     normal = np.column_stack([-tangent[:, 1], tangent[:, 0]])
     off = normal * (k * np.asarray(sigma, dtype=np.float64))[:, None]
     return np.vstack([path + off, (path - off)[::-1]])
+
+
+def skill_text(name: str, renditions: int = 1) -> str:
+    """A skill's label: its name, with "×K" when it has K > 1 renditions.
+
+    >>> skill_text("s"), skill_text("s", 3)
+    ('s', 's ×3')
+    """
+    return name if renditions <= 1 else f"{name} ×{renditions}"
 
 
 class BoardView:
@@ -84,6 +94,7 @@ class BoardView:
 
         self.skill_lines: dict[str, object] = {}
         self.skill_labels: dict[str, object] = {}
+        self.rendition_lines: dict[str, list] = {}   # renditions 2..K of each skill
         self.pending = line(color=col["demo"], lw=2.2, solid_capstyle="round", zorder=4)
         self.prompt = line(color=col["prompt"], lw=2.6, solid_capstyle="round", zorder=6)
         self.completion = line(color=col["completion"], lw=2.0, ls="--", zorder=5)
@@ -134,12 +145,17 @@ class BoardView:
         skills = self.cfg.colours["skills"]
         return skills[i % len(skills)]
 
-    def set_skills(self, demos: dict, order: list[str]) -> None:
-        """Draw the trained skills' demonstrations (thin, coloured, named at their start)."""
+    def set_skills(self, demos: dict, order: list[str], renditions: dict | None = None) -> None:
+        """Draw the trained skills' demonstrations (thin, coloured, named at their start);
+        ``renditions``: name -> its further renditions (drawn thinner), named "name ×K"."""
+        renditions = renditions or {}
         for name in list(self.skill_lines):
             if name not in demos:
                 self.skill_lines.pop(name).remove()
                 self.skill_labels.pop(name).remove()
+        for name in list(self.rendition_lines):
+            for ln in self.rendition_lines.pop(name):
+                ln.remove()
         for i, name in enumerate(order):
             if name not in demos:
                 continue
@@ -151,8 +167,11 @@ class BoardView:
             ln, lab = self.skill_lines[name], self.skill_labels[name]
             ln.set_data(d[:, 0], d[:, 1])
             ln.set_color(c)
+            more = [np.asarray(r) for r in renditions.get(name, [])]
+            self.rendition_lines[name] = [self.board.plot(r[:, 0], r[:, 1], lw=0.8, alpha=0.4,
+                                                          color=c, zorder=2)[0] for r in more]
             lab.set_position(d[0])
-            lab.set_text(name)
+            lab.set_text(skill_text(name, 1 + len(more)))
             lab.set_color(c)
 
     def set_line(self, line, pts) -> None:
@@ -175,8 +194,10 @@ class BoardView:
         self.heading.set_visible(False)
         self.skill_label.set_text("")
 
-    def set_completion(self, comp, *, demo=None, baseline=False, replay=False, alignment=False):
-        """Show a :class:`~p2a.gui.completer.Completion` (``None`` clears it)."""
+    def set_completion(self, comp, *, demo=None, baseline=False, replay=False, alignment=False,
+                       renditions: int = 1):
+        """Show a :class:`~p2a.gui.completer.Completion` (``None`` clears it); ``renditions``:
+        how many the recognised skill has."""
         self.clear_completion()
         if comp is None:
             return
@@ -195,7 +216,7 @@ class BoardView:
             label = "ambiguous: " + " / ".join(f"{n} {p:.2f}" for n, p in top)
             colour = "0.4"
         else:
-            label = f"{comp.skill}  p = {probs.get(comp.skill, float('nan')):.2f}"
+            label = f"{skill_text(comp.skill, renditions)}  p = {probs.get(comp.skill, float('nan')):.2f}"
             colour = self.cfg.colours["completion"]
         self.skill_label.set_text(label)
         self.skill_label.set_color(colour)
@@ -232,9 +253,11 @@ class BoardView:
         self.heading.set_visible(True)
 
     def set_panel(
-        self, names, current, probabilities=None, skill=None, ambiguous=False, pending=False
+        self, names, current, probabilities=None, skill=None, ambiguous=False, pending=False,
+        counts=None,
     ) -> None:
-        """The library panel: one bar per skill, its probability for the current prompt."""
+        """The library panel: one bar per skill, its probability for the current prompt;
+        ``counts``: name -> number of renditions (shown as "name ×K" from K = 2)."""
         ax = self.panel
         for b in list(ax.patches):
             b.remove()
@@ -252,7 +275,7 @@ class BoardView:
         ax.set_yticks(y)
         ticks = []
         for n in labels:
-            t = n + (" (untrained)" if n not in names else "")
+            t = skill_text(n, (counts or {}).get(n, 1)) + (" (untrained)" if n not in names else "")
             ticks.append(("> " if n == current else "") + t)
         ax.set_yticklabels(ticks, fontsize=9)
         ax.set_ylim(max(len(labels), 6) - 0.5, -0.5)

@@ -287,3 +287,82 @@ def test_relative_speed_samples_a_small_prompt_like_its_demo(make_app, alpha):
     step = np.linalg.norm(np.diff(app.completion.prompt[:-1], axis=0), axis=1)
     np.testing.assert_allclose(step, app.cfg.pen_speed * app.cfg.dt, rtol=0.01)  # chords
     assert not app.completion.notes
+
+
+def _ticks(app):
+    return [t.get_text() for t in app.view.panel.get_yticklabels()]
+
+
+def test_drawing_a_skill_again_adds_a_rendition(make_app, alpha, letter_s, moved):
+    app, drv = make_app()
+    teach(drv, alpha, "alpha")
+    assert app.library.renditions("alpha") == 1 and _ticks(app) == ["> alpha"]
+    drv.stroke(0.9 * alpha + 0.005, LEFT)           # alpha is current: drawn again
+    assert "t: add it as rendition 2" in app.message
+    drv.key("t")
+    assert app.library.renditions("alpha") == 2 and app.library.names == ["alpha"]
+    assert "added rendition 2 to 'alpha'" in app.message
+    assert _ticks(app) == ["> alpha ×2"]
+    assert app.view.skill_labels["alpha"].get_text() == "alpha ×2"
+    assert len(app.view.rendition_lines["alpha"]) == 1
+    # a new drawing named like a trained skill becomes its next rendition, not a refusal
+    drv.key("n")
+    drv.stroke(1.1 * alpha - 0.004, LEFT)
+    drv.key("m")
+    drv.type("alpha")
+    drv.key("enter")
+    assert app.current == "alpha" and "t adds this drawing as its rendition 3" in app.message
+    drv.key("t")
+    assert app.library.renditions("alpha") == 3 and app.library.names == ["alpha"]
+    drv.stroke(moved.apply(alpha[:35]), RIGHT)
+    assert app.completion.skill == "alpha"
+    assert app.view.skill_label.get_text().startswith("alpha ×3  p = ")
+    assert "skill  alpha ×3" in app.view.info.get_text()
+    # a trained skill renamed onto another is still refused
+    drv.key("n")
+    teach(drv, letter_s, "s")
+    drv.key("m")
+    drv.type("alpha")
+    drv.key("enter")
+    assert "already is a skill called 'alpha'" in app.message
+    assert app.library.names == ["alpha", "s"] and app.library.renditions("s") == 1
+    # T: the drawing becomes the skill's only rendition
+    drv.stroke(letter_s * 0.95, LEFT)
+    drv.key("T")
+    assert app.library.renditions("s") == 1 and "trained 's'" in app.message
+
+
+def test_a_predicted_completion_is_never_learned(make_app, alpha, moved):
+    app, drv = make_app()
+    teach(drv, alpha, "alpha")
+    drv.stroke(moved.apply(alpha[:35]), RIGHT)
+    comp = app.completion
+    assert comp is not None and len(comp.prediction.positions) > 10
+    drv.key("t")                                    # the prompt and its completion are no demo
+    assert "no demo to train" in app.message and app.library.renditions("alpha") == 1
+    drv.stroke(0.9 * alpha + 0.005, LEFT)
+    drawn = app.pending.points(app.cfg.pen_speed, app.cfg.dt)
+    drv.key("t")                                    # learned: the left-mouse stroke, as drawn
+    assert app.library.renditions("alpha") == 2
+    learned = app.library["alpha"].renditions[1]
+    np.testing.assert_array_equal(learned, drawn)
+    assert not np.isin(comp.path, learned).all(axis=1).any()   # no predicted point in it
+    np.testing.assert_array_equal(app.library["alpha"].renditions[0], app.demos["alpha"])
+
+
+def test_session_keeps_the_renditions(make_app, alpha, tmp_path):
+    app, drv = make_app()
+    teach(drv, alpha, "alpha")
+    drv.stroke(0.9 * alpha + 0.005, LEFT)
+    drv.key("t")
+    before = [r.copy() for r in app.library["alpha"].renditions]
+    drv.key("s", "c")
+    assert app.library.names == []
+    drv.key("l")
+    assert app.library.renditions("alpha") == 2 and _ticks(app) == ["> alpha ×2"]
+    for a, b in zip(app.library["alpha"].renditions, before, strict=True):
+        np.testing.assert_array_equal(a, b)
+    assert app.view.skill_labels["alpha"].get_text() == "alpha ×2"
+    drv.stroke(1.1 * alpha, LEFT)                   # learning goes on after a load
+    drv.key("t")
+    assert app.library.renditions("alpha") == 3

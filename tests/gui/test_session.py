@@ -99,3 +99,20 @@ def test_pickled_object_is_refused(tmp_path):
 def test_missing_file(tmp_path):
     with pytest.raises(ValueError, match="does not exist"):
         load_session(tmp_path / "nope.pt")
+
+
+def test_renditions_round_trip_and_one_rendition_files_still_load(tmp_path, alpha):
+    lib = SkillLibrary()
+    lib.add("alpha", alpha)
+    one = tmp_path / "one.pt"
+    save_session(one, Session({"alpha": alpha}, lib, None, "alpha"))
+    # a one-rendition skill is stored as sessions always stored it: no renditions key
+    assert "renditions" not in torch.load(one, weights_only=True)["library"]["skills"][0]
+    lib.learn("alpha", 0.9 * alpha[::2] + 0.01)
+    two = tmp_path / "two.pt"
+    save_session(two, Session({"alpha": alpha}, lib, None, "alpha"))
+    assert load_session(one).library.renditions("alpha") == 1
+    back = load_session(two).library
+    assert back.renditions("alpha") == 2
+    for a, b in zip(back["alpha"].renditions, lib["alpha"].renditions, strict=True):
+        np.testing.assert_array_equal(a, b)

@@ -4,6 +4,7 @@
 #   python -m experiments.takeover scenario=spatial     # a 3-D skill in the air above the board
 #   python -m experiments.takeover sim.gui=true         # watch it in the PyBullet window
 #   python -m experiments.takeover video=true           # also write takeover.gif
+#   python -m experiments.takeover learn=true scenario.cut_fraction=null   # learn from the operator
 # Every value is checked before anything is simulated (p2a.sim.settings).
 defaults:
   - sim: panda
@@ -27,6 +28,8 @@ video_every: 0.1             # s between frames
 video_size: [320, 240]
 video_file: takeover.gif
 picture: takeover.png
+learn: false                 # a run the operator finished themselves adds their trace as a rendition
+learn_checkpoint: learned.pt # ... and the model with it is saved here (relative to the run dir)
 
 hydra:
   run:

@@ -8,7 +8,9 @@
 Every setting is checked before anything is simulated (a bad one: one ``error:`` line, exit
 status 2). Writes metrics.json (with ``outcome`` completed / held / aborted, ``reason`` and
 the goals missed), takeover.png (and takeover.gif with video=true) and the resolved config
-into the Hydra run directory; prints one line with the outcome. Exit status 0 for completed
+into the Hydra run directory; prints one line with the outcome. With learn=true a run the
+operator finished themselves adds their trace as a rendition of the skill and saves the model
+to learn_checkpoint (:mod:`p2a.sim.learn`); a run the robot completed adds nothing. Exit status 0 for completed
 or held, 1 for aborted.
 """
 
@@ -52,12 +54,22 @@ def _settings(cfg: DictConfig) -> dict:
     app = {k: v for k, v in c.items() if k not in ("scenario", "sim", "model", "goals")}
     check(app, dict(video=boolean, video_every=number(0, lo_open=True),
                     video_size=vector(2, number(16)), video_file=text, picture=text,
-                    hydra=None), "")
+                    learn=boolean, learn_checkpoint=text, hydra=None), "")
     scenario = dict(c["scenario"])
     name = scenario.get("name", "passive")
     setup = prepare(name, scenario, c["sim"], c.get("goals"), c.get("model"))
     return dict(app=app, name=name, scenario=scenario, sim=c["sim"], model=c.get("model"),
                 goals=c.get("goals"), setup=setup)
+
+
+def _learn_path(app: dict, out: Path) -> Path:
+    """Where a learned model goes: ``learn_checkpoint``, relative to the run directory."""
+    from p2a.sim.settings import SettingError
+
+    path = out / app["learn_checkpoint"]
+    if path.is_dir():
+        raise SettingError("learn_checkpoint", app["learn_checkpoint"], "is a folder, not a file")
+    return path
 
 
 def console_line(name: str, m: dict) -> str:
@@ -81,6 +93,10 @@ def console_line(name: str, m: dict) -> str:
     if m.get("skill"):
         line += " | skill " + m["skill"] + " " + json.dumps(
             {k: round(v, 3) for k, v in m["probabilities"].items()})
+    if m.get("learned_rendition"):
+        line += f" | learned rendition {m['renditions']} of {m['learned_skill']}"
+    elif "learn_reason" in m:
+        line += f" | nothing learned: {m['learn_reason']}"
     return line
 
 
@@ -90,15 +106,20 @@ def run(cfg: DictConfig, out: Path):
     s = _settings(cfg)      # before the simulator and the plots are imported: bad input fails fast
     from p2a.atomic import atomic_open
     from p2a.sim.render import Video, board_png, spatial_png
+    from p2a.sim.learn import learn_from_run
     from p2a.sim.scenarios import run_active, run_passive, run_spatial
 
+    app = s["app"]
+    learn_path = _learn_path(app, out) if app["learn"] else None
     out.mkdir(parents=True, exist_ok=True)
     OmegaConf.save(cfg, out / "config.yaml", resolve=True)
-    app = s["app"]
     video = Video(app["video_every"], app["video_size"]) if app["video"] else None
     runner = {"passive": run_passive, "active": run_active, "spatial": run_spatial}[s["name"]]
     result = runner(s["scenario"], sim=s["sim"], model=s["model"], frame_hook=video,
                     goals=s["goals"])
+    result.metrics["learned_rendition"] = False
+    if learn_path is not None:
+        result.metrics.update(learn_from_run(result, learn_path))
     metrics = _jsonable(result.metrics)
     with atomic_open(out / "metrics.json") as fh:
         fh.write(json.dumps(metrics, indent=2).encode())

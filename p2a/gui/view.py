@@ -37,11 +37,7 @@ def band_polygon(path: np.ndarray, sigma: np.ndarray, k: float = 2.0) -> np.ndar
 
 
 def skill_text(name: str, renditions: int = 1) -> str:
-    """A skill's label: its name, with "×K" when it has K > 1 renditions.
-
-    >>> skill_text("s"), skill_text("s", 3)
-    ('s', 's ×3')
-    """
+    """A skill's label: its name, with "×K" when it has K > 1 renditions (``s ×3``)."""
     return name if renditions <= 1 else f"{name} ×{renditions}"
 
 

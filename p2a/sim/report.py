@@ -33,7 +33,7 @@ class TakeoverResult:
     prediction: np.ndarray      # (H, 2) continuation sent to the arm (may be empty)
     takeover_at: np.ndarray | None
     message: str = ""
-    extra: dict = field(default_factory=dict)
+    extra: dict = field(default_factory=dict)   # "model": the fitted model, "trace": spatial
 
     @property
     def outcome(self) -> str:
@@ -128,7 +128,8 @@ def base_metrics(world, wall_total: float) -> dict:
 def run_in_world(setup, metrics: dict, load, body, frame_hook, what: str) -> TakeoverResult:
     """The frame both scenarios share: ``load(setup)`` -> (model, fit seconds), where a
     ``ValueError`` ends the run ``aborted`` naming ``what`` could not be loaded; then
-    ``body(setup, world, model, metrics, wall0)`` in a fresh world, closed afterwards."""
+    ``body(setup, world, model, metrics, wall0)`` in a fresh world, closed afterwards; the
+    result's ``extra["model"]`` is the model."""
     from .world import World
 
     wall0 = time.perf_counter()
@@ -140,9 +141,11 @@ def run_in_world(setup, metrics: dict, load, body, frame_hook, what: str) -> Tak
     metrics["model_fit_s"] = fit_s
     world = World(setup.world, frame_hook=frame_hook)
     try:
-        return body(setup, world, model, metrics, wall0)
+        result = body(setup, world, model, metrics, wall0)
     finally:
         world.close()
+    result.extra.setdefault("model", model)      # what p2a.sim.learn adds a rendition to
+    return result
 
 
 def record_verdict(metrics: dict, stop: Stop, goals, world):

@@ -90,7 +90,9 @@ def run_spatial(scenario=None, sim=None, model=None, frame_hook=None,
         gp = GeoGP.from_config("default" if setup.model is None else setup.model).fit(learned)
         metrics["model_fit_s"] = time.perf_counter() - t
         setup.demos["learned"] = learned
-        return _teleoperate_and_take_over(setup, world, gp, metrics, wall0, trace)
+        result = _teleoperate_and_take_over(setup, world, gp, metrics, wall0, trace)
+        result.extra["model"] = gp
+        return result
     finally:
         world.close()
 

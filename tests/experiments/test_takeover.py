@@ -58,6 +58,8 @@ def test_app_runs_the_spatial_scenario(tmp_path):
     ("goals.ink_coverage=1.5", "goals.ink_coverage=1.5 must be in [0, 1]"),
     ("scenario.intended.at=[0.5,0.0]", "scenario.intended.at=[0.5,0.0] puts the intended"),
     ("scenario.infeasible=drag", "scenario.infeasible=drag must be one of prefix, refuse"),
+    ("learn=maybe", "learn=maybe must be true or false"),
+    ("learn_checkpoint=''", "learn_checkpoint= must be a non-empty string"),
 ])
 def test_app_reports_bad_input_in_one_line_before_simulating(tmp_path, override, message):
     out = _app(tmp_path, override)
@@ -76,3 +78,37 @@ def test_app_exit_status_is_nonzero_for_an_aborted_run(tmp_path):
     m = json.loads((tmp_path / "run" / "metrics.json").read_text())
     assert m["outcome"] == "aborted" and "corrupt" in m["reason"]
     assert out.stdout.startswith("passive: aborted — could not load the skill")
+
+
+FINISHED = ["scenario.demo=s", "scenario.draw_demo=false", "scenario.cut_fraction=null",
+            "scenario.operator.speed=2.0"]   # the link is never cut: the operator draws it all
+
+
+def test_learn_adds_the_trace_of_a_run_the_operator_finished(tmp_path):
+    from p2a import GeoGP
+
+    out = _app(tmp_path / "one", *FINISHED, "learn=true")
+    assert out.returncode == 0, out.stderr[-2000:]
+    m = json.loads((tmp_path / "one" / "metrics.json").read_text())
+    assert m["stop_reason"] == "operator finished"
+    assert m["learned_rendition"] is True and m["renditions"] == 2 and m["learned_skill"] == "demo"
+    assert m["learn_checkpoint"] == str(tmp_path / "one" / "learned.pt")
+    assert " | learned rendition 2 of demo" in out.stdout.splitlines()[0]
+    assert len(GeoGP.load(m["learn_checkpoint"]).renditions) == 2
+    # the next run starts from the learned skill and learns on
+    again = tmp_path / "again.pt"
+    out = _app(tmp_path / "two", *FINISHED, "learn=true", f"learn_checkpoint={again}",
+               f"scenario.checkpoint={m['learn_checkpoint']}")
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert json.loads((tmp_path / "two" / "metrics.json").read_text())["renditions"] == 3
+    assert len(GeoGP.load(again).renditions) == 3
+
+
+def test_learn_takes_nothing_from_a_run_the_robot_completed(tmp_path):
+    out = _app(tmp_path, *SHORT, "learn=true")
+    assert out.returncode == 0, out.stderr[-2000:]
+    m = json.loads((tmp_path / "metrics.json").read_text())
+    assert m["executed_samples"] > 0
+    assert m["learned_rendition"] is False and m["learn_checkpoint"] is None
+    assert not (tmp_path / "learned.pt").exists()
+    assert out.stdout.splitlines()[0].endswith(" | nothing learned: the robot drew part of it")

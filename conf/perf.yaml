@@ -27,6 +27,13 @@ library:                   # (g) 26 LASA skills among distractors, grown through
   sizes: [30, 100, 300, 1000]
   prompts_per_shape: 2       # other people's half prompts per LASA shape
   ceiling: true              # also the best any shape's demo could do among the distractors
+few_shot:                  # (h) skills of several renditions: fit, learn, classify + complete
+  enabled: true
+  renditions: 3              # K; the library is also timed at K = 1 for the ratio
+  shape: Angle               # fit: the first K LASA demos of this shape (other people's)
+  demo_length: ${latency.demo_length}
+  skills: ${latency.skills}  # the library: (b)'s skills, each learning K - 1 more renditions
+  prompt_length: ${latency.prompt_length}
 model:                     # GeoGP settings used throughout (GeoGP(): the best preset)
   preset: default
 output: perf.json

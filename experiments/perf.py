@@ -16,6 +16,10 @@ the demo's length, one exact GP vs local experts (:mod:`p2a.experts`), with a pl
 single-shape LASA skills among distractor skills (:mod:`p2a.bench.distractors`), other
 people's half prompts, with a plot; and the rendition ceiling: the top-1 that the best of
 each shape's other renditions would reach among the same distractors.
+(h) few-shot skills of K renditions: fitting K LASA demos of one shape (other people's) against
+one of them; ``SkillLibrary.learn`` of one more rendition into (b)'s library, each of its skills
+in turn, round by round until every skill has K (medians over the skills of each round); and
+classify + complete on that library with (b)'s prompt, at K = 1 before the learning and at K.
 All numbers are medians over ``repeats``; ratios come from the same run.
 """
 
@@ -266,6 +270,54 @@ def bench_library(cfg, model_cfg, out_dir: Path) -> tuple[list[dict], dict | Non
     return rows, ceiling
 
 
+def bench_few_shot(cfg, model_cfg, rng) -> dict:
+    """(h): fit time of ``renditions`` LASA demos of ``shape`` (and of its first alone); (b)'s
+    library of ``skills`` skills, each of whose renditions is its bundled demo placed anew
+    (:func:`demo_of_length`); ``learn`` times for each round that adds one rendition to every
+    skill; classify + complete at K = 1 and at K = ``renditions``."""
+    from p2a.bench import lasa
+
+    c = cfg.few_shot
+    K, n = int(c.renditions), int(c.demo_length)
+    if K < 2:
+        raise ValueError(f"few_shot.renditions must be at least 2, got {K}")
+    demos = lasa.load_shape(c.shape, n_samples=n)[:K]
+    if len(demos) < K:
+        raise ValueError(f"LASA shape {c.shape!r} has {len(demos)} demos, fewer than {K}")
+    fit_k = median_time(lambda: GeoGP(model_cfg).fit(demos), cfg.repeats)
+    fit_1 = median_time(lambda: GeoGP(model_cfg).fit(demos[0]), cfg.repeats)
+
+    lib = SkillLibrary(model=model_cfg)
+    renditions = [[demo_of_length(i, n, rng) for _ in range(K)] for i in range(int(c.skills))]
+    for i, r in enumerate(renditions):
+        lib.add(f"skill{i}", r[0])
+    prompt = Similarity(1.4, 0.6, np.array([0.2, -0.1])).apply(renditions[1][0][: c.prompt_length])
+
+    def takeover(k: int) -> dict:
+        skill, pred = lib.complete(prompt)
+        return {"renditions": k, "classified_as": skill, "rollout_steps": pred.steps,
+                "classify_ms": median_time(lambda: lib.classify(prompt), cfg.repeats) * 1e3,
+                "complete_ms": median_time(lambda: lib.complete(prompt), cfg.repeats) * 1e3}
+
+    rows = [takeover(1)]
+    learn = []
+    for k in range(1, K):   # round k: every skill learns rendition k + 1 (0-based k)
+        times = []
+        for i, r in enumerate(renditions):
+            t0 = time.perf_counter()
+            got = lib.learn(f"skill{i}", r[k])
+            times.append(time.perf_counter() - t0)
+            if got != k + 1:
+                raise RuntimeError(f"skill{i} has {got} renditions after learning, not {k + 1}")
+        learn.append({"renditions_after": k + 1, "learned": len(times),
+                      "learn_s": float(np.median(times))})
+    rows.append(takeover(K))
+    return {"shape": str(c.shape), "renditions": K, "demo_length": n, "skills": len(lib),
+            "prompt_length": int(c.prompt_length), "expected": "skill1",
+            "fit_s": fit_k, "fit_one_s": fit_1, "learn": learn, "takeover": rows,
+            "complete_ratio": rows[1]["complete_ms"] / rows[0]["complete_ms"]}
+
+
 def _plot_library(rows, path, ceiling=None):
     import matplotlib
 
@@ -345,6 +397,21 @@ def markdown(results: dict) -> str:
         lines.append(f"| (g) rendition ceiling among {ceiling['rivals']} distractors | top-1 at most "
                      f"{ceiling['ceiling']:.3f} for any choice of each shape's demo, "
                      f"{ceiling['reference']:.3f} with the library's; {ceiling['prompts']} prompts |")
+    h = results.get("few_shot")
+    if h:
+        lines.append(f"| (h) fit, {h['renditions']} renditions of {h['demo_length']} samples "
+                     f"(LASA {h['shape']}) | {h['fit_s'] * 1e3:.0f} ms; one of them "
+                     f"{h['fit_one_s'] * 1e3:.0f} ms |")
+        for r in h["learn"]:
+            lines.append(f"| (h) learn rendition {r['renditions_after']}, library of "
+                         f"{h['skills']} skills | {r['learn_s'] * 1e3:.0f} ms "
+                         f"(median of {r['learned']}) |")
+        for r in h["takeover"]:
+            lines.append(f"| (h) classify + complete, {h['skills']} skills of K = "
+                         f"{r['renditions']} ({r['rollout_steps']} steps) | "
+                         f"{r['complete_ms']:.1f} ms (classify {r['classify_ms']:.1f} ms) |")
+        lines.append(f"| (h) classify + complete, K = {h['renditions']} / K = 1 | "
+                     f"{h['complete_ratio']:.2f}× |")
     m = results["memory"]
     lines.append(f"| (e) memory per skill | {m['heap_per_skill_kib']:.0f} KiB traced heap "
                  f"({m['arrays_per_skill_kib']:.0f} KiB of arrays) |")
@@ -375,6 +442,9 @@ def main(cfg: DictConfig) -> dict:
     if cfg.library.enabled:
         log.info("(g) library size")
         results["library"], results["library_ceiling"] = bench_library(cfg, model_cfg, out_dir)
+    if cfg.few_shot.enabled:
+        log.info("(h) few-shot skills")
+        results["few_shot"] = bench_few_shot(cfg, model_cfg, rng)
     (out_dir / cfg.output).write_text(json.dumps(results, indent=2))
     table = markdown(results)
     (out_dir / "perf.md").write_text(table + "\n")

@@ -19,7 +19,7 @@ def test_perf_small_run_writes_json(tmp_path):
             "fit.lengths=[120]", "controller.steps=200", "controller.blocks=2",
             "long.lengths=[700]",
             "long.exact_up_to=700", "library.sizes=[30]",
-            "library.prompts_per_shape=1"]
+            "library.prompts_per_shape=1", "few_shot.demo_length=120"]
     env = dict(os.environ, MPLBACKEND="Agg")
     proc = subprocess.run([sys.executable, "-m", "experiments.perf", *args], cwd=ROOT, env=env,
                           capture_output=True, text=True, timeout=600)
@@ -62,3 +62,14 @@ def test_perf_small_run_writes_json(tmp_path):
     # the ceiling is the best choice of each shape's demo, the library's own among them
     assert ceiling["ceiling"] >= ceiling["reference"]
     assert len(ceiling["best_rival"]) == 26 and "rendition ceiling among 4" in md
+    # (h): 3 renditions; (b)'s 4 skills learn renditions 2 and 3, each skill once a round
+    h = res["few_shot"]
+    assert (h["renditions"], h["skills"], h["demo_length"]) == (3, 4, 120)
+    assert [(r["renditions_after"], r["learned"]) for r in h["learn"]] == [(2, 4), (3, 4)]
+    assert [r["renditions"] for r in h["takeover"]] == [1, 3]
+    for r in h["takeover"]:
+        assert r["classified_as"] == h["expected"] and r["rollout_steps"] > 0
+    timed = [h["fit_s"], h["fit_one_s"], h["complete_ratio"]] + [r["learn_s"] for r in h["learn"]]
+    timed += [r[k] for r in h["takeover"] for k in ("classify_ms", "complete_ms")]
+    assert all(math.isfinite(t) and t > 0 for t in timed)
+    assert "(h) classify + complete, 4 skills of K = 3" in md

@@ -9,6 +9,8 @@ half: test                   # dev | test | null (both); settings are chosen on 
 fractions: [0.3, 0.5]        # prompt length, as a fraction of the prompt demo's arc length
 jitter: [0.0005]             # std (m) of noise added to the prompt samples
 seed: 0
+recognition: true            # also open-set recognition per K (the bundled rule and each skill's own)
+recognition_fractions: [0.3, 0.5, 0.7, 0.9]
 max_shapes: null             # the first that many shapes of the half (quick runs)
 max_prompts: null            # cases per (shape, K) (quick runs)
 fit_calibration: false       # fit the tube calibrations of K >= 2 on the dev half instead

@@ -84,12 +84,14 @@ def run(cfg: DictConfig, out: Path) -> list[dict]:
         w.writeheader()
         w.writerows(rows)
     table = summary_table(rows, ks)
+    if cfg.recognition:
+        table += recognition_table(cfg, node_of(cfg), shapes, ks)
     (out / "summary.json").write_text(json.dumps(table, indent=1))
     _plot(table, out / "few_shot.png")
     print("| method | K | cases | median | p90 | median ÷ K=1 | p90 ÷ K=1 | cover 50 / 80 / 95 % | "
           "95 % width ÷ distance | fit s |")
     print("|---|---|---|---|---|---|---|---|---|---|")
-    for s in table:
+    for s in (s for s in table if "method" in s):
         print(f"| {s['method']} | {s['k']} | {s['cases']} | {s['median']:.4f} | {s['p90']:.4f} | "
               f"{s.get('median_ratio', 1.0):.2f} | {s.get('p90_ratio', 1.0):.2f} | "
               f"{s.get('covered_0.5', float('nan')):.3f} / {s.get('covered_0.8', float('nan')):.3f} / "
@@ -98,12 +100,36 @@ def run(cfg: DictConfig, out: Path) -> list[dict]:
     return table
 
 
+def node_of(cfg) -> dict:
+    return OmegaConf.to_container(cfg.model, resolve=True)
+
+
+def recognition_table(cfg, node: dict, shapes: list[str], ks) -> list[dict]:
+    """Open-set recognition per K (p2a.bench.few_shot.recognition_rows, the bundled rule and
+    each skill's own): printed, and returned as rows of the summary."""
+    from p2a import SkillLibrary
+    from p2a.bench.few_shot import recognition_rows, summarise_recognition
+
+    out = []
+    for k in ks:
+        rows = recognition_rows(lambda: SkillLibrary(model=node, open_set="default"), shapes, k,
+                                list(cfg.recognition_fractions), list(cfg.jitter), int(cfg.seed))
+        out += [{"recognition": True, **s} for s in summarise_recognition(rows)]
+    print("| K | f | known prompts | correct | wrong | absent prompts | absent committed |")
+    print("|---|---|---|---|---|---|---|")
+    for s in out:
+        print(f"| {s['k']} | {s['fraction']:g} | {s['known']} | {s['correct']:.3f} | {s['wrong']:.3f} | "
+              f"{s['absent']} | {s['absent_committed']:.3f} |")
+    return out
+
+
 def _plot(table: list[dict], path: Path) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    table = [s for s in table if "method" in s]
     fig, axes = plt.subplots(1, 2, figsize=(9, 3.4))
     for method in dict.fromkeys(s["method"] for s in table):
         mine = [s for s in table if s["method"] == method]

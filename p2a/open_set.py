@@ -25,7 +25,7 @@ from importlib import resources
 
 import numpy as np
 
-__all__ = ["OpenSetRule", "fit_open_set", "load_open_set", "threshold_ceiling"]
+__all__ = ["OpenSetRule", "RenditionRule", "fit_open_set", "load_open_set", "threshold_ceiling"]
 
 
 def _bands(edges, fractions) -> np.ndarray:
@@ -64,6 +64,39 @@ class OpenSetRule:
 
     def to_dict(self) -> dict:
         return asdict(self)
+
+
+@dataclass
+class RenditionRule:
+    """A skill's own acceptance rule, from its renditions: each rendition's prefixes at
+    ``fractions`` (F,), scored against the other renditions as a prompt is against the skill
+    (leave one rendition out), give ``scores`` (K, F) — how a new rendition of this skill
+    scores. A prompt whose best score exceeds ``margin`` × the largest of them at the nearest
+    fraction is not this skill. The skill's own spread sets the bar: a consistently drawn skill
+    accepts only close fits, a loosely drawn one more.
+
+    >>> rule = RenditionRule([0.3, 0.7], [[0.01, 0.004], [0.02, 0.006]], margin=1.5)
+    >>> rule.unknown(0.02, 0.25), rule.unknown(0.02, 0.8)
+    (False, True)
+    """
+
+    fractions: list
+    scores: list
+    margin: float = 1.5
+
+    def __post_init__(self):
+        self.fractions = [float(f) for f in self.fractions]
+        a = np.asarray(self.scores, float)
+        if a.ndim != 2 or a.shape[1] != len(self.fractions) or not np.all(np.isfinite(a)):
+            raise ValueError(f"rendition scores must be finite, (K, {len(self.fractions)}), got {a.shape}")
+        self.scores = a
+
+    def threshold(self, fraction: float) -> float:
+        j = int(np.argmin(np.abs(np.asarray(self.fractions) - float(fraction))))
+        return float(self.margin * self.scores[:, j].max())
+
+    def unknown(self, score: float, fraction: float) -> bool:
+        return bool(score > self.threshold(fraction))
 
 
 def fit_open_set(absent: list[tuple[float, float]], edges, quantile: float = 0.02,

@@ -16,14 +16,16 @@ a library share one dimension) aligns every skill.
 
 from __future__ import annotations
 
+import copy
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
 from p2a import checkpoint
 from p2a.config import plain
+from p2a.geometry import arc_length
 from p2a.geogp import GeoGP, config_from, config_of_state
-from p2a.open_set import load_open_set
+from p2a.open_set import RenditionRule, load_open_set
 from p2a.prediction import Prediction
 from p2a.skill_index import SignatureIndex
 from p2a.validation import positive, positive_int
@@ -66,9 +68,13 @@ class SkillLibrary:
     """
 
     def __init__(self, model=None, temperature: float = 0.005, ambiguity_margin: float = 0.003,
-                 index=None, open_set=None):
+                 index=None, open_set=None, rendition_margin: float = 2.0):
         model = plain(model)
         self.open_set = load_open_set(plain(open_set))   # None: every prompt is some skill
+        # with an open-set rule, a skill of several renditions also has its own
+        # (p2a.open_set.RenditionRule); both must accept
+        self.rendition_margin = positive(rendition_margin, "rendition_margin")
+        self._rules: dict[str, RenditionRule] = {}
         self.model_config = config_from("default" if model is None else model)
         self.temperature = positive(temperature, "temperature")
         self.ambiguity_margin = positive(ambiguity_margin, "ambiguity_margin")
@@ -83,7 +89,7 @@ class SkillLibrary:
         if not isinstance(cfg, dict):
             raise ValueError(f"SkillLibrary config must be a mapping, got {type(cfg).__name__}")
         unknown = sorted(set(cfg) - {"model", "temperature", "ambiguity_margin", "index", "open_set",
-                                     "_target_"})
+                                     "rendition_margin", "_target_"})
         if unknown:
             raise ValueError(f"unknown SkillLibrary settings {unknown}")
         return cls(**{k: v for k, v in cfg.items() if k != "_target_"})
@@ -132,13 +138,38 @@ class SkillLibrary:
         >>> lib.learn("s", 1.1 * load_demo("s")[::2])
         2
         """
+        from p2a.renditions import check_renditions
+
         self._check_known(name)
         old = self._skills[name]
-        states = [m.gp.raw_state() for m in [old] + old.others]
-        model = GeoGP(self.model_config).fit(old.renditions + [demo], _gp_state=states[0],
-                                             _other_states=states[1:] + [None])
+        checked = check_renditions(old.renditions + [demo], old.min_demo)   # names the new one
+        model = copy.copy(old)            # the fitted renditions are kept as they are
+        model.others = old.others + [GeoGP(old.config).fit(checked[-1])]
         self._put(name, model)
         return len(model.renditions)
+
+    #: prefix fractions of each rendition scored against the others (RenditionRule)
+    RULE_FRACTIONS = (0.2, 0.3, 0.5, 0.7, 0.9)
+
+    def _rule(self, name: str) -> RenditionRule | None:
+        """Skill ``name``'s own acceptance rule (None for a skill of one rendition), computed
+        from its renditions when first needed."""
+        model = self._skills[name]
+        if not model.others:
+            return None
+        if name not in self._rules:
+            demos = model.renditions
+            scores = []
+            for j, d in enumerate(demos):
+                others = demos[:j] + demos[j + 1:]
+                row = []
+                for f in self.RULE_FRACTIONS:
+                    s = arc_length(d)
+                    prompt = d[:max(int(np.searchsorted(s, f * s[-1])) + 1, model.min_prompt)]
+                    row.append(min(a.score for a in model.alignment.align_many(others, prompt)))
+                scores.append(row)
+            self._rules[name] = RenditionRule(list(self.RULE_FRACTIONS), scores, self.rendition_margin)
+        return self._rules[name]
 
     def renditions(self, name: str) -> int:
         """How many renditions skill ``name`` was learned from."""
@@ -146,6 +177,7 @@ class SkillLibrary:
         return len(self._skills[name].renditions)
 
     def _put(self, name: str, model: GeoGP) -> None:
+        self._rules.pop(name, None)
         held = next((m.dim for n, m in self._skills.items() if n != name), model.dim)
         if held != model.dim:
             raise ValueError(f"the library holds {held}-D skills; cannot add a "
@@ -159,6 +191,7 @@ class SkillLibrary:
     def remove(self, name: str) -> None:
         self._check_known(name)
         del self._skills[name]
+        self._rules.pop(name, None)
         if name in self._index.names:
             self._index.remove(name)
 
@@ -169,6 +202,7 @@ class SkillLibrary:
         if new in self._skills and new != old:
             raise ValueError(f"skill {new!r} already exists")
         self._skills = {(new if k == old else k): v for k, v in self._skills.items()}
+        self._rules.pop(old, None)
         if old in self._index.names:
             self._index.rename(old, new)
 
@@ -197,8 +231,10 @@ class SkillLibrary:
         order = np.argsort(e)
         ambiguous = len(e) > 1 and bool(e[order[1]] - e[order[0]] < self.ambiguity_margin)
         best = names[order[0]]
-        unknown = self.open_set is not None and self.open_set.unknown(
-            float(e[order[0]]), alignments[best].matched_end / lengths[best])
+        fraction = alignments[best].matched_end / lengths[best]
+        unknown = self.open_set is not None and (
+            self.open_set.unknown(float(e[order[0]]), fraction)
+            or self._rule(best) is not None and self._rule(best).unknown(float(e[order[0]]), fraction))
         return Classification(None if unknown else best, scores,
                               {n: float(v) for n, v in zip(names, p)}, ambiguous, alignments,
                               unknown, best)
@@ -222,7 +258,8 @@ class SkillLibrary:
                            "temperature": self.temperature,
                            "ambiguity_margin": self.ambiguity_margin,
                            "index": dict(self.index_settings),
-                           "open_set": None if self.open_set is None else self.open_set.to_dict()},
+                           "open_set": None if self.open_set is None else self.open_set.to_dict(),
+                           "rendition_margin": self.rendition_margin},
                 "names": self.names,
                 "skills": [m.state() for m in self._skills.values()],
                 "index": _index_state(self._index)}

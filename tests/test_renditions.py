@@ -85,3 +85,28 @@ def test_library_learns_a_rendition_and_scores_by_the_best_one(tmp_path):
     assert lib.renditions("s") == 2
     lib.save(tmp_path / "lib.pt")
     assert SkillLibrary.load(tmp_path / "lib.pt").renditions("s") == 2
+
+
+def test_a_skill_of_several_renditions_accepts_by_its_own_spread():
+    from p2a.bench.lasa import load_shape
+    from p2a.open_set import RenditionRule
+
+    g = load_shape("GShape")
+    prompt = Similarity(1.2, 0.5, [0.1, 0.0]).apply(g[4][:120])      # another demo of the shape
+    tight = SkillLibrary(open_set="default", rendition_margin=1e-6)
+    loose = SkillLibrary(open_set="default", rendition_margin=1e6)
+    off = SkillLibrary(rendition_margin=1e-6)             # no open-set rule: no own rule either
+    for lib in (tight, loose, off):
+        lib.add("G", g[:3])
+        lib.add("S", load_shape("Sshape")[0])
+    rule = tight._rule("G")
+    assert isinstance(rule, RenditionRule) and rule.scores.shape == (3, len(SkillLibrary.RULE_FRACTIONS))
+    assert tight._rule("S") is None                      # one rendition: the bundled rule alone
+    assert off.classify(prompt).committed and off.classify(prompt).skill == "G"
+    assert loose.classify(prompt).committed               # within the bundled rule and its own
+    c = tight.classify(prompt)
+    assert c.unknown and c.skill is None and c.best == "G"   # beyond its own renditions' spread
+    with pytest.raises(ValueError, match="no skill of the library fits"):
+        tight.complete(prompt)
+    tight.learn("G", g[3])                                  # a new rendition: the rule is redone
+    assert tight._rule("G").scores.shape[0] == 4

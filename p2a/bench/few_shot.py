@@ -23,7 +23,8 @@ from p2a.bench.lasa import load_shape
 from p2a.metrics import shape_error
 from p2a.uncertainty import coverage, scores
 
-__all__ = ["fit_few_shot_calibration", "few_shot_predictions", "few_shot_rows", "summarise_few_shot", "truth_coverage"]
+__all__ = ["fit_few_shot_calibration", "few_shot_predictions", "few_shot_rows", "recognition_rows",
+           "summarise_few_shot", "summarise_recognition", "truth_coverage"]
 
 
 def few_shot_predictions(make_model, shapes, ks=(1, 2, 3, 5), fractions=(0.3, 0.5),
@@ -73,6 +74,47 @@ def fit_few_shot_calibration(make_model, shapes, ks=(2, 3, 5), fractions=(0.2, 0
                          "demos, moved and jittered", "shapes": list(shapes), "ks": list(ks),
             "fractions": list(fractions), "jitter": list(jitter), "cases": len(records)}
     return fit_calibration(records, name, info)
+
+
+def recognition_rows(make_library, names, k: int, fractions=(0.3, 0.5, 0.7, 0.9),
+                     jitter=(0.0005,), seed: int = 0) -> list[dict]:
+    """Open-set recognition with K renditions: of the single-shape sets ``names``, every
+    second one (``names[0::2]``) is a skill of the library made by ``make_library()`` (demos
+    0 … K−1 as its renditions), the others are absent; every demo from K on of every set is a
+    prompt. One row per prompt: ``known``, ``committed``, ``correct`` (committed to its own
+    skill), ``wrong`` (committed to another), ``fraction``. The library should carry an
+    open-set rule (``SkillLibrary(open_set="default")``), else every prompt commits."""
+    known = list(names[0::2])
+    lib = make_library()
+    for name in known:
+        demos = load_shape(name)
+        lib.add(name, demos[:k] if k > 1 else demos[0])
+    rows = []
+    for c in make_cases(list(names), fractions, jitter, seed=seed):
+        if c.demo < k:
+            continue
+        cl = lib.classify(c.prompt)
+        rows.append({"shape": c.shape, "half": c.half, "k": k, "fraction": c.fraction,
+                     "known": c.shape in known, "committed": cl.committed,
+                     "correct": cl.committed and cl.skill == c.shape,
+                     "wrong": cl.committed and cl.skill != c.shape, "unknown": cl.unknown})
+    return rows
+
+
+def summarise_recognition(rows: list[dict]) -> list[dict]:
+    """Per (K, fraction): the share of known-shape prompts committed correctly and wrongly,
+    and of absent-shape prompts committed (to any skill)."""
+    out = []
+    for k in sorted({r["k"] for r in rows}):
+        for f in sorted({r["fraction"] for r in rows}):
+            part = [r for r in rows if r["k"] == k and r["fraction"] == f]
+            kn, ab = [r for r in part if r["known"]], [r for r in part if not r["known"]]
+            out.append({"k": k, "fraction": f, "known": len(kn), "absent": len(ab),
+                        "correct": float(np.mean([r["correct"] for r in kn])) if kn else float("nan"),
+                        "wrong": float(np.mean([r["wrong"] for r in kn])) if kn else float("nan"),
+                        "absent_committed": float(np.mean([r["committed"] for r in ab])) if ab
+                        else float("nan")})
+    return out
 
 
 def truth_coverage(pred, truth: np.ndarray, level: float) -> float:

@@ -173,7 +173,9 @@ def run_classification(method: Method, library, cases: Iterable[Case], *,
             row["time_s"] = time.perf_counter() - t0
             scores = dict(c.scores)
             ranked = sorted(scores, key=lambda n: scores[n])
-            row.update(predicted=c.skill, correct=bool(c.skill == case.shape),
+            # top-1: the best-fitting skill, whether or not the open-set rule lets it commit
+            row.update(predicted=c.best, correct=bool(c.best == case.shape),
+                       committed=bool(c.committed), unknown=bool(c.unknown),
                        rank=ranked.index(case.shape) + 1 if case.shape in ranked else -1,
                        p_true=float(c.probabilities.get(case.shape, float("nan"))),
                        ambiguous=bool(c.ambiguous), error="")

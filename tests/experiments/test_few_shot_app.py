@@ -29,7 +29,13 @@ def test_few_shot_app_reports_every_method_and_k(tmp_path):
     proc = _app("half=dev", "max_shapes=1", "max_prompts=2", "ks=[1,3]",
                 "~peers.ProMP", f"hydra.run.dir={out}")
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
-    table = json.loads((out / "summary.json").read_text())
+    everything = json.loads((out / "summary.json").read_text())
+    table = [s for s in everything if "method" in s]
+    recognition = [s for s in everything if s.get("recognition")]
+    assert [(s["k"], s["fraction"]) for s in recognition] == [(k, f) for k in (1, 3)
+                                                               for f in (0.3, 0.5, 0.7, 0.9)]
+    # one set (Angle) is the library's only skill and no set is absent
+    assert all(s["absent"] == 0 and s["known"] > 0 and s["wrong"] == 0 for s in recognition)
     assert [(s["method"], s["k"]) for s in table] == [("GeoGP", 1), ("GeoGP", 3),
                                                       ("MultiReferenceReplay", 1),
                                                       ("MultiReferenceReplay", 3)]

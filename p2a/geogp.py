@@ -384,6 +384,22 @@ class GeoGP:
         self._require_fit()
         return self.alignment.align(self.demo, self.check_prompt(prompt))
 
+    def learn(self, demo) -> GeoGP:
+        """Add one rendition ``demo`` (T, d) of the skill, keeping the fitted ones; returns
+        ``self``. ``ValueError`` naming the rendition (and the model as it was) on bad input.
+
+        >>> from p2a.data import load_demo
+        >>> model = GeoGP().fit(load_demo("s")).learn(1.2 * load_demo("s")[::2])
+        >>> len(model.renditions)
+        2
+        """
+        from p2a.renditions import check_renditions
+
+        self._require_fit()
+        checked = check_renditions(self.renditions + [demo], self.min_demo)
+        self.others = self.others + [GeoGP(self.config).fit(checked[-1])]   # a new list: copies keep theirs
+        return self
+
     @property
     def renditions(self) -> list[np.ndarray]:
         """The demonstrations the skill was learned from (K ≥ 1), rendition 1 first."""

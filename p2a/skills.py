@@ -138,13 +138,8 @@ class SkillLibrary:
         >>> lib.learn("s", 1.1 * load_demo("s")[::2])
         2
         """
-        from p2a.renditions import check_renditions
-
         self._check_known(name)
-        old = self._skills[name]
-        checked = check_renditions(old.renditions + [demo], old.min_demo)   # names the new one
-        model = copy.copy(old)            # the fitted renditions are kept as they are
-        model.others = old.others + [GeoGP(old.config).fit(checked[-1])]
+        model = copy.copy(self._skills[name]).learn(demo)   # the skill's fitted renditions kept
         self._put(name, model)
         return len(model.renditions)
 

@@ -19,6 +19,7 @@ the scenario's model with the new rendition — a :class:`~p2a.GeoGP` (passive, 
 
 from __future__ import annotations
 
+import copy
 from pathlib import Path
 
 import numpy as np
@@ -51,19 +52,6 @@ def learnable(result) -> tuple[str | None, str]:
     return "demo", "the operator finished it"
 
 
-def _with_rendition(gp, trace):
-    """``gp`` (a fitted GeoGP) with ``trace`` as one more rendition; the renditions it had
-    keep their fitted GPs (:meth:`SkillLibrary.learn <p2a.skills.SkillLibrary.learn>`)."""
-    from p2a import SkillLibrary
-
-    state = gp.state()
-    lib = SkillLibrary.from_state({"config": {**SkillLibrary().state()["config"],
-                                              "model": state["config"]},
-                                   "names": ["skill"], "skills": [state]})
-    lib.learn("skill", trace)
-    return lib["skill"]
-
-
 def learn_from_run(result, path) -> dict:
     """Learn ``result``'s trace if the operator finished the run themselves (see the module)
     and save the model with it to ``path``; nothing is written otherwise. Returns the metrics
@@ -77,7 +65,9 @@ def learn_from_run(result, path) -> dict:
     if model is None:
         out.update(learned_skill=None, learn_reason="no model was fitted")
         return out
-    library = hasattr(model, "learn")
+    from p2a import SkillLibrary
+
+    library = isinstance(model, SkillLibrary)
     if skill is None:
         if library and result.metrics.get("skill") in model:
             out["renditions"] = model.renditions(result.metrics["skill"])
@@ -89,7 +79,7 @@ def learn_from_run(result, path) -> dict:
         if library:
             k = model.learn(skill, trace)
         else:
-            model = _with_rendition(model, trace)
+            model = copy.copy(model).learn(trace)    # the fitted renditions kept as they are
             k = len(model.renditions)
     except ValueError as e:          # e.g. a trace too short to fit
         out.update(learned_skill=None, learn_reason=f"the trace could not be learned ({e})")

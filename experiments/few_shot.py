@@ -10,9 +10,11 @@ skills of K renditions on the dev half's cases (``few_shot_<K>.json`` into the r
 into ``p2a/_calibration`` with ``write_bundled=true``) instead of reporting.
 
 For each K the prompts are the shape's demos that are not renditions (demo K on); the K = 1
-model is also scored on each K's prompts, so every ratio compares the same prompts. Writes
-rows.csv, summary.json and few_shot.png (median, p90 and tube coverage against K) into the
-run dir and prints one table row per K.
+model is also scored on each K's prompts, so every ratio compares the same prompts; the
+peers (``peers``) get the same renditions. With ``recognition`` (on by default) it also runs
+open-set recognition per K (p2a.bench.few_shot.recognition_rows). Writes rows.csv,
+summary.json and few_shot.png (median, p90 and tube coverage against K) into the run dir and
+prints one table row per method and K, then the recognition table.
 """
 
 from __future__ import annotations

@@ -34,6 +34,33 @@ def scripted_prompt(spec) -> np.ndarray | None:
     return T.apply(demo[:k])
 
 
+def laid_out(demos: list, board_size: float) -> list:
+    """The demos side by side on the board, each centred in a cell of a grid (a skill does
+    not depend on where its demo was drawn), shrunk to its cell where it is larger.
+
+    >>> import numpy as np
+    >>> a, b = laid_out([np.array([[0.0, 0.0], [0.02, 0.0]])] * 2, 0.2)
+    >>> a[:, 0].mean() < 0 < b[:, 0].mean()
+    True
+    """
+    import numpy as np
+
+    if not demos:
+        return []
+    cols = int(np.ceil(np.sqrt(len(demos))))
+    rows = int(np.ceil(len(demos) / cols))
+    cell = board_size / max(cols, rows)
+    out = []
+    for i, d in enumerate(demos):
+        d = np.asarray(d, dtype=np.float64)
+        lo, hi = d.min(axis=0), d.max(axis=0)
+        shrink = min(1.0, 0.85 * cell / max(float((hi - lo).max()), 1e-12))
+        r, c = divmod(i, cols)
+        centre = np.array([(c + 0.5) * cell - cols * cell / 2, rows * cell / 2 - (r + 0.5) * cell])
+        out.append((d - (lo + hi) / 2) * shrink + centre)
+    return out
+
+
 def build(cfg: DictConfig, fig=None):
     """The :class:`~p2a.gui.DrawingApp` that ``cfg`` describes (without showing it)."""
     from p2a.data import load_demo
@@ -43,8 +70,9 @@ def build(cfg: DictConfig, fig=None):
     gui = OmegaConf.to_container(cfg.gui, resolve=True)
     gui["model"] = model_fields(cfg.get("model"))
     app = DrawingApp(gui, fig=fig)
-    for name in cfg.get("demos") or []:
-        app.teach(name, load_demo(name))
+    names = list(cfg.get("demos") or [])
+    for name, demo in zip(names, laid_out([load_demo(n) for n in names], app.cfg.board_size)):
+        app.teach(name, demo)
     if cfg.get("session"):
         app.attempt(app.load, cfg.session)  # a bad file ends up in the status line
     for overlay in cfg.get("overlays") or []:

@@ -23,8 +23,9 @@ c             clear everything                u   undo the last clear / load
 h             show / hide these keys"""
 
 
-def band_polygon(path: np.ndarray, sigma: np.ndarray, k: float = 2.0) -> np.ndarray:
-    """Outline ``(2H, 2)`` of a ±k·σ tube around ``path`` ``(H, 2)`` (σ ``(H,)``, per point)."""
+def band_polygon(path: np.ndarray, sigma: np.ndarray, k: float = 1.0) -> np.ndarray:
+    """Outline ``(2H, 2)`` of a tube of half-width k·σ around ``path`` ``(H, 2)`` (σ ``(H,)``,
+    per point; the GUI passes the calibrated 95 % half-widths, k = 1)."""
     path = np.asarray(path, dtype=np.float64)
     if len(path) < 2:
         return np.zeros((0, 2))
@@ -52,6 +53,9 @@ class BoardView:
         self.fig = fig if fig is not None else plt.figure(figsize=cfg.figsize)
         self.fig.clear()
         self.fig.set_facecolor("white")
+        manager = getattr(self.fig.canvas, "manager", None)
+        if manager is not None:   # a window's title, not "Figure 1"
+            manager.set_window_title("p2a: draw, teach and complete skills")
         half = cfg.board_size / 2
         ax = self.board = self.fig.add_axes([0.04, 0.09, 0.58, 0.86])
         ax.set_xlim(-half, half)
@@ -128,7 +132,7 @@ class BoardView:
             Line2D([], [], color=col["demo"], lw=2, label="demo"),
             Line2D([], [], color=col["prompt"], lw=2.4, label="prompt"),
             Line2D([], [], color=col["completion"], lw=2, ls="--", label="GeoGP"),
-            Patch(fc=col["band"], alpha=0.25, label="±2σ"),
+            Patch(fc=col["band"], alpha=0.25, label="95 % tube"),
             Line2D([], [], color=col["stop"], marker="X", ls="none", label="stop"),
             Line2D([], [], color=col["baseline"], ls=":", lw=1.6, label="Cartesian GP (b)"),
             Line2D([], [], color=col["replay"], ls="-.", lw=1.6, label="replay (r)"),

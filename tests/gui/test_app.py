@@ -366,3 +366,35 @@ def test_session_keeps_the_renditions(make_app, alpha, tmp_path):
     drv.stroke(1.1 * alpha, LEFT)                   # learning goes on after a load
     drv.key("t")
     assert app.library.renditions("alpha") == 3
+
+
+def test_window_title_tube_label_and_width(make_app, alpha, moved):
+    app, drv = make_app()
+    assert app.fig.canvas.manager.get_window_title() == "p2a: draw, teach and complete skills"
+    labels = [t.get_text() for t in app.view.board.get_legend().get_texts()]
+    assert "95 % tube" in labels and not any("σ" in t for t in labels)
+    teach(drv, alpha)
+    drv.stroke(moved.apply(alpha[:35]), RIGHT)
+    pred = app.completion.prediction
+    band = app.view.band.get_xy()
+    H = len(pred.positions) + 1                      # the band starts at the prompt's end
+    half = np.linalg.norm(band[:H] - band[2 * H - 1:H - 1:-1], axis=1) / 2
+    np.testing.assert_allclose(half[1:], pred.tube(0.95), rtol=1e-9)   # the calibrated half-width
+
+
+def test_bundled_demos_are_laid_out_side_by_side():
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
+    from experiments.draw import laid_out
+    from p2a.data import load_demo
+
+    names = ["alpha", "s", "heart", "spiral", "treble_clef"]
+    placed = laid_out([load_demo(n) for n in names], 0.2)
+    boxes = [(p.min(axis=0), p.max(axis=0)) for p in placed]
+    assert all(lo.min() >= -0.1 and hi.max() <= 0.1 for lo, hi in boxes)      # on the board
+    for i in range(len(boxes)):
+        for j in range(i + 1, len(boxes)):
+            (a0, a1), (b0, b1) = boxes[i], boxes[j]
+            assert np.any(a1 < b0) or np.any(b1 < a0)                          # no overlap

@@ -21,6 +21,8 @@ continuations at each sample is the variability between renditions; the tube
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from p2a.prediction import Prediction
@@ -34,15 +36,23 @@ def rendition_calibration(spec, k: int):
     """The tube calibration for a skill of ``k`` renditions: for a bundled name ``n``, the
     one fitted at the largest K ≤ k (``n_<K>``, e.g. ``few_shot_3``), else ``n`` itself; a
     dict or :class:`~p2a.uncertainty.TubeCalibration` as given."""
-    from p2a.uncertainty import bundled_calibrations, load_calibration
+    from p2a.uncertainty import load_calibration
 
     if isinstance(spec, str):
-        fitted = sorted((int(n.rsplit("_", 1)[1]), n) for n in bundled_calibrations()
-                        if n.startswith(spec + "_") and n.rsplit("_", 1)[1].isdigit())
-        below = [n for K, n in fitted if K <= k]
-        if below:
-            return load_calibration(below[-1])
+        return _bundled_for(spec, int(k))
     return load_calibration(spec)
+
+
+@functools.lru_cache(maxsize=32)
+def _bundled_for(name: str, k: int):
+    """The bundled calibration :func:`rendition_calibration` picks for a name (read once: a
+    file read per prediction would cost more than combining the renditions)."""
+    from p2a.uncertainty import bundled_calibrations, load_calibration
+
+    fitted = sorted((int(n.rsplit("_", 1)[1]), n) for n in bundled_calibrations()
+                    if n.startswith(name + "_") and n.rsplit("_", 1)[1].isdigit())
+    below = [n for K, n in fitted if K <= k]
+    return load_calibration(below[-1] if below else name)
 
 
 def check_renditions(renditions, min_len: int) -> list[np.ndarray]:

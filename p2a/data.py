@@ -1,8 +1,12 @@
 """Trajectory I/O, resampling to a fixed rate, and the bundled demonstrations.
 
-A trajectory is a float64 array ``(T, 2)`` of planar positions in metres, sampled at a fixed
-period ``dt`` (default 0.05 s, 20 Hz). Files are CSV with the header ``t,x,y`` (``x,y`` is also
-read) or ``.npy`` holding ``(T, 2)`` or ``(T, 3)`` ``[t, x, y]``.
+A trajectory is a float64 array ``(T, 2)`` of planar positions, or ``(T, 3)`` of positions in
+space, in metres, sampled at a fixed period ``dt`` (default 0.05 s, 20 Hz). Files are CSV
+whose header names the columns, ``t,x,y`` or ``t,x,y,z`` (``x,y`` and ``x,y,z``, without
+times, are also read), or ``.npy`` holding ``[x, y]`` ``(T, 2)``, ``[t, x, y]`` ``(T, 3)`` or
+``[t, x, y, z]`` ``(T, 4)``: a ``.npy`` of three columns is always planar with times, so
+3-D positions go in a ``.npy`` with their times (as :func:`save_trajectory` writes them) or
+in a CSV.
 
 The bundled demonstrations live in ``<repo>/data/demos`` (made by ``data/make_demos.py``);
 they are drawn on a 20 cm board centred at the origin, so every coordinate lies in
@@ -149,12 +153,10 @@ def _read_csv(path: Path) -> tuple[np.ndarray, np.ndarray | None]:
     except (OSError, UnicodeDecodeError) as exc:
         raise ValueError(f"cannot read trajectory file {path}: {exc}") from None
     cols = [c.strip().lower() for c in header.strip().split(",")]
-    if cols == ["t", "x", "y"]:
-        has_t = True
-    elif cols == ["x", "y"]:
-        has_t = False
-    else:
-        raise ValueError(f"{path}: header must be 't,x,y' or 'x,y', got {header.strip()!r}")
+    if cols not in _CSV_HEADERS:
+        raise ValueError(f"{path}: header must be 't,x,y' or 't,x,y,z' (or 'x,y' or 'x,y,z', "
+                         f"without times), got {header.strip()!r}")
+    has_t = cols[0] == "t"
     rows = []
     for lineno, line in enumerate(body.splitlines(), start=2):
         if not line.strip():
@@ -168,8 +170,11 @@ def _read_csv(path: Path) -> tuple[np.ndarray, np.ndarray | None]:
             raise ValueError(f"{path}:{lineno}: not a number in {line.strip()!r}") from None
     data = np.array(rows, dtype=np.float64).reshape(-1, len(cols))
     if has_t:
-        return data[:, 1:3], data[:, 0]
+        return data[:, 1:], data[:, 0]
     return data, None
+
+
+_CSV_HEADERS = (["t", "x", "y"], ["t", "x", "y", "z"], ["x", "y"], ["x", "y", "z"])
 
 
 def _read_npy(path: Path) -> tuple[np.ndarray, np.ndarray | None]:
@@ -177,44 +182,58 @@ def _read_npy(path: Path) -> tuple[np.ndarray, np.ndarray | None]:
         data = np.load(path, allow_pickle=False)
     except (OSError, ValueError, EOFError) as exc:
         raise ValueError(f"cannot read trajectory file {path}: {exc}") from None
-    if not isinstance(data, np.ndarray) or data.ndim != 2 or data.shape[1] not in (2, 3):
+    if not isinstance(data, np.ndarray) or data.ndim != 2 or data.shape[1] not in (2, 3, 4):
         shape = getattr(data, "shape", None)
-        raise ValueError(f"{path}: array must have shape (T, 2) or (T, 3) [t, x, y], got {shape}")
+        raise ValueError(f"{path}: array must have shape (T, 2) [x, y], (T, 3) [t, x, y] or "
+                         f"(T, 4) [t, x, y, z], got {shape}")
     try:
         data = data.astype(np.float64)
     except (TypeError, ValueError):
         raise ValueError(f"{path}: array is not numeric (dtype {data.dtype})") from None
-    if data.shape[1] == 3:
-        return data[:, 1:3], data[:, 0]
+    if data.shape[1] > 2:
+        return data[:, 1:], data[:, 0]
     return data, None
 
 
 def load_trajectory(path, *, return_times: bool = False):
-    """Read a trajectory file (CSV ``t,x,y`` / ``x,y``, or ``.npy`` ``(T, 2)`` / ``(T, 3)``).
+    """Read a 2-D or 3-D trajectory file.
+
+    A CSV's header says what it holds: ``t,x,y`` or ``x,y`` is planar, ``t,x,y,z`` or
+    ``x,y,z`` is 3-D (names are case- and space-insensitive). A ``.npy`` holds ``[x, y]``
+    ``(T, 2)``, ``[t, x, y]`` ``(T, 3)`` or ``[t, x, y, z]`` ``(T, 4)``.
 
     Args:
         path: file path; ``.npy`` is read as NumPy, anything else as CSV.
         return_times: also return the ``t`` column (``(T,)``, or None when the file has none).
 
     Returns:
-        ``(T, 2)`` float64 positions, or ``(positions, times)`` with ``return_times=True``.
+        ``(T, 2)`` or ``(T, 3)`` float64 positions, or ``(positions, times)`` with
+        ``return_times=True``.
 
     Raises:
-        ValueError: missing/unreadable/malformed file, wrong shape, NaN/inf, fewer than 2
-        points, or a ``t`` column that is not strictly increasing.
+        ValueError: missing/unreadable/malformed file (the message names the file and, for a
+        CSV, the line), an unknown header, wrong shape, NaN/inf, fewer than 2 points, or a
+        ``t`` column that is not strictly increasing.
 
     Example:
         >>> import tempfile, os
-        >>> f = os.path.join(tempfile.mkdtemp(), "line.csv")
+        >>> folder = tempfile.mkdtemp()
+        >>> f = os.path.join(folder, "line.csv")
         >>> save_trajectory(f, [[0.0, 0.0], [0.01, 0.0], [0.02, 0.0]])
         >>> load_trajectory(f).shape
         (3, 2)
+        >>> g = os.path.join(folder, "helix.csv")
+        >>> rows = ["t,x,y,z", "0.0,0.01,0.0,0.0", "0.05,0.0,0.01,0.002", "0.1,-0.01,0.0,0.004"]
+        >>> with open(g, "w") as fh:
+        ...     _ = fh.write("\\n".join(rows))
+        >>> load_trajectory(g)[:, 2]
+        array([0.   , 0.002, 0.004])
     """
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"cannot read trajectory file {path}: no such file")
     pos, t = _read_npy(path) if path.suffix.lower() == ".npy" else _read_csv(path)
-    pos = as_trajectory(pos, f"trajectory in {path}", dim=2)
+    pos = as_trajectory(pos, f"trajectory in {path}")
     if t is not None:
         try:
             t = _check_times(t, pos.shape[0])
@@ -224,15 +243,16 @@ def load_trajectory(path, *, return_times: bool = False):
 
 
 def save_trajectory(path, positions, dt: float = DEFAULT_DT, *, decimals: int | None = None):
-    """Write ``positions`` ``(T, 2)`` with times ``k*dt``, atomically.
+    """Write ``positions`` ``(T, 2)`` or ``(T, 3)`` with times ``k*dt``, atomically.
 
-    The suffix picks the format: ``.npy`` stores a ``(T, 3)`` ``[t, x, y]`` array, anything else
-    a CSV with header ``t,x,y``. The file is written to a temporary file in the same folder and
-    moved into place, so a reader never sees half a file.
+    The suffix picks the format: ``.npy`` stores a ``(T, 3)`` ``[t, x, y]`` or ``(T, 4)``
+    ``[t, x, y, z]`` array, anything else a CSV with header ``t,x,y`` or ``t,x,y,z``. The file
+    is written to a temporary file in the same folder and moved into place, so a reader never
+    sees half a file. :func:`load_trajectory` reads it back exactly.
 
     Args:
         path: destination.
-        positions: ``(T, 2)`` array-like, T >= 2, finite.
+        positions: ``(T, 2)`` or ``(T, 3)`` array-like, T >= 2, finite.
         dt: sampling period in seconds, > 0.
         decimals: CSV only; digits after the decimal point (default: exact round trip).
 
@@ -242,8 +262,16 @@ def save_trajectory(path, positions, dt: float = DEFAULT_DT, *, decimals: int | 
         >>> save_trajectory(f, [[0.0, 0.0], [0.01, 0.02]], dt=0.1)
         >>> load_trajectory(f, return_times=True)[1]
         array([0. , 0.1])
+        >>> g = os.path.join(tempfile.mkdtemp(), "reach.csv")
+        >>> save_trajectory(g, [[0.0, 0.0, 0.0], [0.01, 0.0, 0.02]], decimals=2)
+        >>> print(open(g).read().strip())
+        t,x,y,z
+        0.00,0.00,0.00,0.00
+        0.05,0.01,0.00,0.02
+        >>> load_trajectory(g).shape
+        (2, 3)
     """
-    pos = as_trajectory(positions, "positions", dim=2)
+    pos = as_trajectory(positions, "positions")
     dt = positive(dt, "dt")
     path = Path(path)
     t = dt * np.arange(pos.shape[0])
@@ -254,7 +282,8 @@ def save_trajectory(path, positions, dt: float = DEFAULT_DT, *, decimals: int | 
             np.save(fh, data, allow_pickle=False)
         else:
             fmt = "%.17g" if decimals is None else f"%.{int(decimals)}f"
-            np.savetxt(fh, data, fmt=fmt, delimiter=",", header="t,x,y", comments="")
+            header = "t,x,y" if pos.shape[1] == 2 else "t,x,y,z"
+            np.savetxt(fh, data, fmt=fmt, delimiter=",", header=header, comments="")
 
 
 # --------------------------------------------------------------------------- bundled demos

@@ -156,6 +156,11 @@ def load_open_set(spec) -> OpenSetRule | None:
         try:
             text = resources.files("p2a._open_set").joinpath(f"{spec}.json").read_text()
         except (FileNotFoundError, ModuleNotFoundError):
-            raise ValueError(f"no bundled open-set rule named {spec!r}") from None
+            try:
+                known = sorted(p.name[:-5] for p in resources.files("p2a._open_set").iterdir()
+                               if p.name.endswith(".json"))
+            except ModuleNotFoundError:
+                known = []
+            raise ValueError(f"no bundled open-set rule named {spec!r}; known: {known}") from None
         return OpenSetRule(**json.loads(text))
     raise ValueError(f"open_set must be None, a bundled name, a dict or an OpenSetRule, got {spec!r}")

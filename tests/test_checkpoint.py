@@ -1,3 +1,5 @@
+import re
+
 import numpy as np
 import pytest
 import torch
@@ -77,6 +79,51 @@ def test_bad_files_raise_value_error(trained, tmp_path):
     torch.save({"format": "p2a", "kind": "GeoGP", "version": 1, "state": {"config": {}}}, broken)
     with pytest.raises(ValueError, match="no valid GeoGP"):
         GeoGP.load(broken)
+
+
+@pytest.mark.parametrize("name, write, says", [
+    ("notes.txt", lambda f: f.write_text("x,y\n0.0,0.1\n"),
+     r"it is a text file, not a torch file \(it begins 'x,y'\)"),
+    ("empty.pt", lambda f: f.write_bytes(b""), "the file is empty"),
+    ("random.pt", lambda f: f.write_bytes(bytes(range(1, 200)) + b"\x00\xff"),
+     "it is not a torch file"),
+    ("array.npy", lambda f: np.save(f, np.zeros(3)), "it is a NumPy .npy file, not a torch file"),
+    ("tensor.pt", lambda f: torch.save(torch.zeros(3), f),
+     "it is a torch file of another kind, holding a Tensor"),
+    ("weights.pt", lambda f: torch.save({"weights": torch.zeros(3)}, f),
+     "it is a torch file of another kind, a dict with keys 'weights'"),
+    ("module.pt", lambda f: torch.save(torch.nn.Linear(2, 2), f),
+     "it is a torch file of another kind: it holds objects other than tensors"),
+])
+def test_a_file_that_is_not_a_checkpoint_is_named_and_said_what_it_is(tmp_path, name, write, says):
+    path = tmp_path / name
+    write(path)
+    with pytest.raises(ValueError) as err:
+        GeoGP.load(path)
+    msg = str(err.value)
+    assert msg.startswith(f"{path} is not a p2a checkpoint: "), msg
+    assert re.search(says, msg), msg
+    assert "Error" not in msg  # no raw exception type name
+
+
+def test_a_truncated_checkpoint_is_called_truncated(trained, tmp_path):
+    path = tmp_path / "cut.pt"
+    trained.save(path)
+    data = path.read_bytes()
+    for cut in (len(data) // 2, len(data) - 10):
+        path.write_bytes(data[:cut])
+        with pytest.raises(ValueError, match=re.escape(f"{path} is not a p2a checkpoint: it is a "
+                                                       "truncated or corrupt torch file")):
+            GeoGP.load(path)
+
+
+def test_a_zip_archive_is_not_a_torch_file(tmp_path):
+    import zipfile
+    path = tmp_path / "bundle.pt"
+    with zipfile.ZipFile(path, "w") as z:
+        z.writestr("readme.txt", "hello")
+    with pytest.raises(ValueError, match="it is a zip archive, not a torch file"):
+        SkillLibrary.load(path)
 
 
 def test_failed_save_keeps_the_old_file(trained, tmp_path, monkeypatch):

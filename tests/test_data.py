@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 import torch
@@ -20,9 +22,9 @@ from p2a.data import (
 EXPECTED_DEMOS = {"treble_clef", "alpha", "s", "spiral", "figure_eight", "heart"}
 
 
-def _wiggle(n=37, seed=0):
+def _wiggle(n=37, seed=0, dim=2):
     rng = np.random.default_rng(seed)
-    return np.cumsum(rng.normal(scale=0.003, size=(n, 2)), axis=0)
+    return np.cumsum(rng.normal(scale=0.003, size=(n, dim)), axis=0)
 
 
 # --------------------------------------------------------------------------- round trips
@@ -37,6 +39,60 @@ def test_round_trip_exact_with_times(tmp_path, suffix):
     assert back.dtype == np.float64 and back.shape == pos.shape
     np.testing.assert_array_equal(back, pos)
     np.testing.assert_allclose(t, 0.1 * np.arange(len(pos)))
+
+
+@pytest.mark.parametrize("suffix", [".csv", ".npy"])
+def test_round_trip_exact_in_3d(tmp_path, suffix):
+    pos = _wiggle(dim=3)
+    f = tmp_path / f"traj{suffix}"
+    save_trajectory(f, pos, dt=0.1)
+    back, t = load_trajectory(f, return_times=True)
+    assert back.dtype == np.float64 and back.shape == pos.shape == (37, 3)
+    np.testing.assert_array_equal(back, pos)
+    np.testing.assert_allclose(t, 0.1 * np.arange(len(pos)))
+    if suffix == ".csv":
+        assert f.read_text().splitlines()[0] == "t,x,y,z"
+    else:
+        assert np.load(f).shape == (37, 4)
+
+
+def test_four_column_csv_is_read_as_3d(tmp_path):
+    f = tmp_path / "reach.csv"
+    f.write_text("T, X, Y, Z\n0,0,0,0\n0.05,0.01,0.02,0.03\n\n0.1,0.02,0.04,0.06\n")
+    pos, t = load_trajectory(f, return_times=True)
+    np.testing.assert_array_equal(pos, [[0, 0, 0], [0.01, 0.02, 0.03], [0.02, 0.04, 0.06]])
+    np.testing.assert_array_equal(t, [0.0, 0.05, 0.1])
+    g = tmp_path / "xyz.csv"
+    g.write_text("x,y,z\n0,0,0\n1,2,3\n")
+    back, none = load_trajectory(g, return_times=True)
+    assert back.shape == (2, 3) and none is None
+
+
+@pytest.mark.parametrize("header", ["t,x,z", "t,x,y,w", "t,x,y,z,w", "t,y,x", "x", "t,x,y,"])
+def test_unknown_header_is_refused_naming_the_file(tmp_path, header):
+    f = tmp_path / "odd.csv"
+    n = len(header.split(","))
+    f.write_text(header + "\n" + ",".join(["0"] * n) + "\n" + ",".join(["1"] * n) + "\n")
+    with pytest.raises(ValueError, match=rf"^{re.escape(str(f))}: header must be 't,x,y' or "
+                                         rf"'t,x,y,z'.*got {re.escape(repr(header))}$"):
+        load_trajectory(f)
+
+
+@pytest.mark.parametrize(
+    "content, match",
+    [
+        ("t,x,y,z\n0,1,2,3\n0.05,1,2\n", "odd.csv:3: expected 4 values, got 3"),
+        ("t,x,y,z\n0,1,2,3\n0.05,1,2,oops\n", "odd.csv:3: not a number"),
+        ("t,x,y,z\n0,1,2,3\n0,1,2,4\n", "odd.csv: times must be strictly increasing"),
+        ("t,x,y,z\n0,1,2,3\n", "odd.csv has 1 samples, at least 2"),
+        ("x,y,z\n0,1,2\n1,2,inf\n", "odd.csv contains NaN or inf"),
+    ],
+)
+def test_bad_3d_files_name_the_file_and_the_problem(tmp_path, content, match):
+    f = tmp_path / "odd.csv"
+    f.write_text(content)
+    with pytest.raises(ValueError, match=re.escape(match)):
+        load_trajectory(f)
 
 
 def test_csv_header_and_decimals(tmp_path):
@@ -172,7 +228,7 @@ def test_demo_csvs_match_generator():
 @pytest.mark.parametrize(
     "points, match",
     [
-        (np.zeros((5, 3)), "shape"),
+        (np.zeros((5, 4)), "shape"),
         (np.zeros(5), "shape"),
         (np.zeros((1, 2)), "at least 2"),
         ([[0.0, 0.0], [np.nan, 1.0]], "NaN"),
@@ -185,6 +241,11 @@ def test_bad_points(points, match):
         resample(points, pen_speed=0.04)
     with pytest.raises(ValueError, match=match):
         save_trajectory("/tmp/never-written.csv", points)
+
+
+def test_resample_is_planar():
+    with pytest.raises(ValueError, match=r"shape \(T, 2\)"):
+        resample(np.zeros((5, 3)), pen_speed=0.04)
 
 
 @pytest.mark.parametrize(
@@ -251,14 +312,16 @@ def test_bad_files(tmp_path, name, content, match):
 
 
 def test_bad_npy_shapes(tmp_path):
-    for arr in (np.zeros((4, 4)), np.zeros(4), np.zeros((2, 2, 2))):
+    for arr in (np.zeros((4, 5)), np.zeros((4, 1)), np.zeros(4), np.zeros((2, 2, 2))):
         f = tmp_path / "a.npy"
         np.save(f, arr)
-        with pytest.raises(ValueError, match="shape"):
+        with pytest.raises(ValueError, match=r"a\.npy: array must have shape \(T, 2\) \[x, y\], "
+                                             r"\(T, 3\) \[t, x, y\] or \(T, 4\) \[t, x, y, z\]"):
             load_trajectory(f)
-    np.save(f, np.array([[0.0, 1.0, 2.0], [0.0, 1.0, 2.0]]))
-    with pytest.raises(ValueError, match="strictly increasing"):
-        load_trajectory(f)
+    for arr in ([[0.0, 1.0, 2.0], [0.0, 1.0, 2.0]], np.zeros((4, 4))):  # a t column, not increasing
+        np.save(f, np.array(arr))
+        with pytest.raises(ValueError, match="strictly increasing"):
+            load_trajectory(f)
 
 
 def test_missing_file(tmp_path):

@@ -10,6 +10,7 @@ defaults:
   - sim: panda
   - scenario: passive
   - goals_schema@goals   # typed goals: p2a.sim.outcome.Goals
+  - override hydra/help: takeover   # --help: the scenarios and the settings (conf/hydra/help)
   - _self_
 
 model:                       # GeoGP preset name or field dict (p2a.GeoGP.from_config)
@@ -39,3 +40,6 @@ hydra:
     subdir: ${hydra.job.num}
   job:
     chdir: false
+  job_logging:               # takeover.log in the run dir: scenario, phases, outcome, outputs;
+    root:                    # the console keeps its one outcome line (and outputs:)
+      handlers: [file]

@@ -13,11 +13,18 @@ sharded job, every job of each multirun. What is missing is named in ``summary.m
 and shards" section and ``jobs.json``, with the command that reruns only those shards; the
 app then fails (``require_complete=false``: it does not), after writing the merge of what
 is there.
+
+A takeover sweep (``python -m experiments.takeover -m scenario=passive,active ...``: a
+``metrics.json`` per job, no ``cases.csv``) is summarised into ``takeover.csv`` and
+``summary.md``: one row per job with its outcome, error, coverage, tracking, latency and
+skill, and the jobs that left no ``metrics.json`` named with the command that reruns them.
+Inputs with neither end the app with one ``error:`` line (exit status 2).
 """
 
 from __future__ import annotations
 
 import logging
+import sys
 from pathlib import Path
 
 import hydra
@@ -27,6 +34,10 @@ from omegaconf import DictConfig, OmegaConf
 
 log = logging.getLogger(__name__)
 
+#: the benchmark's title (conf/summarise.yaml); a takeover sweep is titled TAKEOVER_TITLE then
+BENCHMARK_TITLE = "LASA benchmark (cross-demo protocol)"
+TAKEOVER_TITLE = "Takeover sweep"
+
 
 def _rel(path) -> str:
     p = Path(path).resolve()
@@ -34,6 +45,15 @@ def _rel(path) -> str:
         return str(p.relative_to(Path.cwd().resolve()))
     except ValueError:
         return str(p)
+
+
+def _app_of(hydra_yaml: Path) -> str:
+    """The app a run's or multirun's Hydra config names (``hydra.job.name``), benchmark if none."""
+    try:
+        name = str(OmegaConf.load(hydra_yaml).hydra.job.name)
+    except Exception:  # noqa: BLE001 - not readable: the benchmark, as before
+        return "experiments.benchmark"
+    return f"experiments.{name}" if name in ("benchmark", "takeover") else "experiments.benchmark"
 
 
 def commands_used(inputs: list[Path]) -> list[str]:
@@ -49,7 +69,7 @@ def commands_used(inputs: list[Path]) -> list[str]:
             except Exception:  # noqa: BLE001 - a broken file just is not listed
                 continue
             sweeps.append(p.parent.resolve())
-            out.append("python -m experiments.benchmark -m " + " ".join(str(o) for o in ov))
+            out.append(f"python -m {_app_of(p)} -m " + " ".join(str(o) for o in ov))
     for root in inputs:
         for p in sorted(Path(root).rglob("overrides.yaml")):
             if any(s in p.resolve().parents for s in sweeps):
@@ -58,7 +78,8 @@ def commands_used(inputs: list[Path]) -> list[str]:
                 ov = OmegaConf.to_container(OmegaConf.load(p))
             except Exception:  # noqa: BLE001
                 continue
-            out.append("python -m experiments.benchmark " + " ".join(str(o) for o in ov))
+            out.append(f"python -m {_app_of(p.parent / 'hydra.yaml')} "
+                       + " ".join(str(o) for o in ov))
     return out
 
 
@@ -85,7 +106,16 @@ def run(inputs: list, out: Path, title: str = "LASA benchmark", snippet: bool = 
         raise FileNotFoundError(f"summarise inputs not found: {missing}")
     case_files = find_outputs(roots, "cases.csv")
     if not case_files:
-        raise FileNotFoundError(f"no cases.csv under {[str(r) for r in roots]}")
+        from p2a.bench.summary import is_takeover_metrics
+
+        takeovers = [p for p in find_outputs(roots, "metrics.json") if is_takeover_metrics(p)]
+        if takeovers:
+            return summarise_takeovers(roots, takeovers, out,
+                                       TAKEOVER_TITLE if title == BENCHMARK_TITLE else title,
+                                       snippet, require_complete)
+        raise FileNotFoundError(
+            f"nothing to summarise under {', '.join(str(r) for r in roots)}: no cases.csv "
+            "(an experiments.benchmark run) and no metrics.json of an experiments.takeover run")
     class_files = find_outputs(roots, "classification.csv")
     rows = merge_rows(case_files)
     class_rows = merge_rows(class_files)
@@ -110,18 +140,52 @@ def run(inputs: list, out: Path, title: str = "LASA benchmark", snippet: bool = 
                            + ",".join(_rel(r) for r in inputs) + "]", "```"])
         (out / "readme_snippet.md").write_text(
             f"## {title}\n\nMade with:\n\n{block}\n{text}")
-    if not status["complete"]:
-        what = [f"job {j['num']} of {j['sweep']} ({' '.join(j['overrides'])}): "
-                f"{j.get('state', j['status'])}" + (f" [SLURM {j['slurm_job']}]" if "slurm_job" in j else "")
-                for j in status["failed"] if not j["resolved"]]
-        what += [f"{g['method']}: shards {g['missing']} of {g['count']}"
-                 for g in status["groups"] if g["missing"]]
-        msg = ("the inputs are incomplete: " + "; ".join(what) + ". Rerun only those: "
-               + " && ".join(status["rerun"]) + f" (see {out / 'summary.md'})")
-        log.error(msg)
-        if require_complete:
-            raise IncompleteSweep(msg)
+    _incomplete(status, out, require_complete)
     return {"rows": len(rows), "files": [str(p) for p in case_files], "aggregate": agg,
+            "status": status}
+
+
+def _incomplete(status: dict, out: Path, require_complete: bool) -> None:
+    """Log (and with ``require_complete`` raise) what the inputs lack."""
+    if status["complete"]:
+        return
+    what = [f"job {j['num']} of {j['sweep']} ({' '.join(j['overrides'])}): "
+            f"{j.get('state', j['status'])}" + (f" [SLURM {j['slurm_job']}]" if "slurm_job" in j else "")
+            for j in status["failed"] if not j["resolved"]]
+    what += [f"{g['method']}: shards {g['missing']} of {g['count']}"
+             for g in status["groups"] if g["missing"]]
+    msg = ("the inputs are incomplete: " + "; ".join(what) + ". Rerun only those: "
+           + " && ".join(status["rerun"]) + f" (see {out / 'summary.md'})")
+    log.error(msg)
+    if require_complete:
+        raise IncompleteSweep(msg)
+
+
+def summarise_takeovers(roots: list[Path], files: list[Path], out: Path,
+                        title: str = TAKEOVER_TITLE, snippet: bool = True,
+                        require_complete: bool = False) -> dict:
+    """A takeover sweep's table: ``takeover.csv``, ``summary.md`` (with the jobs that left no
+    ``metrics.json``), ``jobs.json`` and, with ``snippet``, ``readme_snippet.md``."""
+    from p2a.bench.summary import takeover_markdown, takeover_rows, write_csv, write_json
+    from p2a.bench.sweeps import status_markdown, sweep_status
+
+    rows = takeover_rows(files)
+    out.mkdir(parents=True, exist_ok=True)
+    write_csv(out / "takeover.csv", rows)
+    status = sweep_status(roots, files, output="metrics.json", app="experiments.takeover")
+    table = takeover_markdown(rows, title)
+    head, _, rest = table.partition("\n")
+    section = status_markdown(status)
+    (out / "summary.md").write_text(f"{head}\n\n{section}{rest}" if section else table)
+    write_json(out / "jobs.json", status)
+    log.info("summarised %d takeover jobs; %s", len(rows), out / "summary.md")
+    if snippet:
+        block = "\n".join(["```bash", *commands_used(roots), "python -m experiments.summarise "
+                           "inputs=[" + ",".join(_rel(r) for r in roots) + "]", "```"])
+        (out / "readme_snippet.md").write_text(
+            f"## {title}\n\nMade with:\n\n{block}\n{rest}")
+    _incomplete(status, out, require_complete)
+    return {"rows": len(rows), "files": [str(p) for p in files], "takeover": rows,
             "status": status}
 
 
@@ -129,8 +193,12 @@ def run(inputs: list, out: Path, title: str = "LASA benchmark", snippet: bool = 
 def main(cfg: DictConfig) -> None:
     inputs = cfg.inputs if OmegaConf.is_list(cfg.inputs) else [cfg.inputs]
     inputs = [to_absolute_path(str(p)) for p in inputs]
-    run(inputs, Path(HydraConfig.get().runtime.output_dir), cfg.title, cfg.readme_snippet,
-        bool(cfg.get("require_complete", True)))
+    try:
+        run(inputs, Path(HydraConfig.get().runtime.output_dir), cfg.title, cfg.readme_snippet,
+            bool(cfg.get("require_complete", True)))
+    except FileNotFoundError as e:       # inputs missing, or nothing to summarise in them
+        print(f"error: {e}", file=sys.stderr)
+        sys.exit(2)
 
 
 if __name__ == "__main__":

@@ -10,13 +10,16 @@ status 2). Writes metrics.json (with ``outcome`` completed / held / aborted, ``r
 the goals missed), takeover.png (and takeover.gif with video=true) and the resolved config
 into the Hydra run directory; prints one line with the outcome. With learn=true a run the
 operator finished themselves adds their trace as a rendition of the skill and saves the model
-to learn_checkpoint (:mod:`p2a.sim.learn`); a run the robot completed adds nothing. Exit status 0 for completed
-or held, 1 for aborted.
+to learn_checkpoint (:mod:`p2a.sim.learn`); a run the robot completed adds nothing. Exit
+status 0 for completed or held, 1 for aborted. The run's log, takeover.log beside them,
+holds the resolved scenario, the phases (model fitted, takeover fired, prediction), the
+outcome line and where the outputs went; ``--help`` lists the scenarios and every setting.
 """
 
 from __future__ import annotations
 
 import json
+import logging
 import math
 import sys
 from pathlib import Path
@@ -28,6 +31,8 @@ from omegaconf import DictConfig, OmegaConf
 from p2a.sim.settings import store_schemas
 
 store_schemas()   # the typed schemas that conf/takeover.yaml and its groups list in their defaults
+
+log = logging.getLogger(__name__)   # Hydra's job logger: takeover.log in the run directory
 
 #: exit status per outcome
 EXIT = {"completed": 0, "held": 0, "aborted": 1}
@@ -91,8 +96,8 @@ def console_line(name: str, m: dict) -> str:
     if m.get("packets_rejected"):
         line += f" | rejected {m['packets_rejected']} bad packets"
     if m.get("skill"):
-        line += " | skill " + m["skill"] + " " + json.dumps(
-            {k: round(v, 3) for k, v in m["probabilities"].items()})
+        line += " | skill " + m["skill"] + ", probabilities_at_commit " + json.dumps(
+            {k: round(v, 3) for k, v in m["probabilities_at_commit"].items()})
     if m.get("learned_rendition"):
         line += f" | learned rendition {m['renditions']} of {m['learned_skill']}"
     elif "learn_reason" in m:
@@ -100,16 +105,58 @@ def console_line(name: str, m: dict) -> str:
     return line
 
 
+def _num(v, fmt="{:.2f}") -> str:
+    return "n/a" if v is None else fmt.format(v)
+
+
+def log_phases(m: dict) -> None:
+    """The run's phases, from its metrics, into the job log: the model, the takeover, the
+    prediction and what the arm did with it."""
+    if "model_fit_s" in m:
+        log.info("model ready: %s s (fitted, or loaded from scenario.checkpoint)",
+                 _num(m["model_fit_s"]))
+    if m["scenario"] == "active":
+        log.info("operator released at %s s (detected %s ms later) after %s prompt samples, "
+                 "%d keep-drawing request(s); library committed to %s at %s of the skill",
+                 _num(m.get("release_time_s")), _num(m.get("release_detection_ms"), "{:.0f}"),
+                 m.get("prompt_samples"), m.get("keep_drawing", 0), m.get("skill_at_commit"),
+                 _num(m.get("prompt_fraction_at_commit")))
+    elif "takeover_true" in m:
+        log.info("watchdog fired: takeover %s (link cut at %s s), %s ms after the cut",
+                 "true" if m["takeover_true"] else "false alarm", _num(m.get("cut_time_s"), "{:.3f}"),
+                 _num(m.get("watchdog_delay_ms"), "{:.0f}"))
+    if m.get("takeover_latency_ms") is not None:
+        log.info("takeover fired: first autonomous motion %s ms after it",
+                 _num(m["takeover_latency_ms"], "{:.0f}"))
+    if "prediction_samples" in m:
+        probs = {k: round(v, 3) for k, v in (m.get("probabilities_at_commit") or {}).items()}
+        skill = (f"skill {m['skill']}, probabilities_at_commit {json.dumps(probs)}; "
+                 if m.get("skill") else "")
+        log.info("prediction: %s%d samples (%s) in %s ms, planned in %s ms; alignment misfit %s, "
+                 "tube calibration %s; gate slowed %s and cut %s samples%s", skill,
+                 m["prediction_samples"], m.get("prediction_stop_reason"),
+                 _num(m.get("predict_ms"), "{:.1f}"), _num(m.get("plan_ms"), "{:.1f}"),
+                 _num(m.get("alignment_misfit"), "{:.4f}"), m.get("tube_calibration", "n/a"),
+                 m.get("gate_slowed", 0), m.get("gate_cut", 0),
+                 f" ({m['gate_reason']})" if m.get("gate_reason") else "")
+    else:
+        log.info("no prediction was sent to the arm")
+    log.info("executed %s samples, stop: %s; sim %s s in %s s wall", m.get("executed_samples", 0),
+             m.get("stop_reason"), _num(m.get("sim_time_s")), _num(m.get("wall_time_s")))
+
+
 def run(cfg: DictConfig, out: Path):
     """Check the settings, run the scenario, write its files into ``out``; returns the
     :class:`~p2a.sim.report.TakeoverResult`. Raises ``SettingError`` before any simulation."""
     s = _settings(cfg)      # before the simulator and the plots are imported: bad input fails fast
     from p2a.atomic import atomic_open
-    from p2a.sim.render import Video, board_png, spatial_png
     from p2a.sim.learn import learn_from_run
+    from p2a.sim.render import Video, board_png, spatial_png
     from p2a.sim.scenarios import run_active, run_passive, run_spatial
 
     app = s["app"]
+    log.info("scenario %s, resolved:\n%s", s["name"], OmegaConf.to_yaml(s["scenario"]).rstrip())
+    log.info("model: %s", s["model"])
     learn_path = _learn_path(app, out) if app["learn"] else None
     out.mkdir(parents=True, exist_ok=True)
     OmegaConf.save(cfg, out / "config.yaml", resolve=True)
@@ -127,6 +174,7 @@ def run(cfg: DictConfig, out: Path):
     if video is not None and video.frames:
         video.save(out / app["video_file"])
     result.metrics = metrics
+    log_phases(metrics)
     return result
 
 
@@ -138,11 +186,16 @@ def main(cfg: DictConfig) -> float | None:
     try:
         result = run(cfg, out)
     except SettingError as e:
+        log.error("error: %s", e)
         print(f"error: {e}", file=sys.stderr)
         sys.exit(2)
     m = result.metrics
-    print(console_line(m["scenario"], m))
+    line = console_line(m["scenario"], m)
+    print(line)
     print(f"outputs: {out}")
+    log.info("outcome: %s", line)
+    log.info("outputs: %s (%s)", out, ", ".join(sorted(p.name for p in out.iterdir()
+                                                     if p.is_file() and p.suffix != ".log")))
     if EXIT[m["outcome"]]:
         sys.exit(EXIT[m["outcome"]])
     return m.get("ink_error_mm", m.get("path_error_mm"))

@@ -589,3 +589,87 @@ def write_report(out_dir, rows: list[dict], class_rows: list[dict] | None = None
     if gallery and gallery.get("cases"):
         plot_gallery(gallery, out_dir / "gallery.png")
     return agg
+
+
+# ----------------------------------------------------------------------------- takeover sweeps
+
+#: the columns of a takeover sweep's table (one row per job's metrics.json)
+TAKEOVER_COLUMNS = ("job", "scenario", "outcome", "error_mm", "coverage", "tracking_rms_mm",
+                    "takeover_latency_ms", "skill", "probability_at_commit", "goals_missed",
+                    "reason", "folder")
+
+
+def is_takeover_metrics(path) -> bool:
+    """Whether ``path`` is the ``metrics.json`` of a takeover run (``experiments.takeover``)."""
+    try:
+        m = json.loads(Path(path).read_text())
+    except (OSError, ValueError):
+        return False
+    return isinstance(m, dict) and {"scenario", "outcome", "reason"} <= set(m)
+
+
+def _job_label(folder: Path) -> str:
+    """A job's overrides (``.hydra/overrides.yaml``), else its folder's name."""
+    try:
+        import yaml
+
+        ov = yaml.safe_load((folder / ".hydra" / "overrides.yaml").read_text())
+    except Exception:  # noqa: BLE001 - none or a broken one: the folder's name
+        ov = None
+    return " ".join(map(str, ov)) if isinstance(ov, list) and ov else folder.name
+
+
+def takeover_rows(paths: Iterable) -> list[dict]:
+    """One row per takeover ``metrics.json``: the job, its outcome and key measurements (the
+    ink's error and coverage on the board, the pen's path in the air for spatial), the skill
+    and the probability of the classification the arm acted on (active)."""
+    rows = []
+    for p in map(Path, paths):
+        m = json.loads(p.read_text())
+        spatial = "path_error_mm" in m and "ink_error_mm" not in m
+        skill = m.get("skill")
+        probs = m.get("probabilities_at_commit") or {}
+        rows.append(dict(
+            job=_job_label(p.parent), scenario=m["scenario"], outcome=m["outcome"],
+            error_mm=m.get("path_error_mm" if spatial else "ink_error_mm"),
+            coverage=m.get("path_coverage" if spatial else "ink_coverage"),
+            tracking_rms_mm=m.get("tracking_rms_mm"),
+            takeover_latency_ms=m.get("takeover_latency_ms"),
+            skill=skill or "", probability_at_commit=probs.get(skill) if skill else None,
+            goals_missed="; ".join(m.get("goals_missed") or []), reason=m["reason"],
+            folder=str(p.parent)))
+    return rows
+
+
+def takeover_markdown(rows: list[dict], title: str = "Takeover sweep") -> str:
+    """The takeover sweep's table (``error`` is the ink's on the board, the path's for
+    spatial), with the outcome counts.
+
+    >>> print(takeover_markdown([dict(job="scenario=active", scenario="active",
+    ...     outcome="completed", error_mm=0.51, coverage=1.0, tracking_rms_mm=0.22,
+    ...     takeover_latency_ms=8.0, skill="s", probability_at_commit=1.0, goals_missed="",
+    ...     reason="done")]).splitlines()[-1])
+    | scenario=active | active | completed | 0.51 | 1.00 | 0.22 | 8 | s (1.00) | – | done |
+    """
+    def f(v, fmt="{:.2f}"):
+        return "n/a" if v is None or (isinstance(v, float) and not math.isfinite(v)) else fmt.format(v)
+
+    counts = defaultdict(int)
+    for r in rows:
+        counts[r["outcome"]] += 1
+    lines = [f"# {title}", "",
+             f"{len(rows)} jobs: " + ", ".join(f"{n} {k}" for k, n in sorted(counts.items())) + ".",
+             "Error and coverage: the ink against the intended shape (spatial: the pen's path "
+             "against the intended path); latency: takeover to the first autonomous motion; "
+             "skill: the one the arm acted on, with its probability at the commit.", "",
+             "| job | scenario | outcome | error (mm) | coverage | tracking RMS (mm) | "
+             "latency (ms) | skill | goals missed | reason |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        skill = (f"{r['skill']} ({f(r['probability_at_commit'])})" if r["skill"] else "–")
+        lines.append(" | ".join([
+            f"| {r['job'] or '–'}", r["scenario"], r["outcome"], f(r["error_mm"]),
+            f(r["coverage"]), f(r["tracking_rms_mm"]), f(r["takeover_latency_ms"], "{:.0f}"),
+            skill, (r["goals_missed"] or "–").replace("|", "/"),
+            str(r["reason"]).replace("|", "/")]) + " |")
+    return "\n".join(lines) + "\n"

@@ -154,10 +154,11 @@ def _slurm(sweep: Path, num: int) -> dict:
     return info
 
 
-def sweep_jobs(roots) -> list[dict]:
+def sweep_jobs(roots, output: str = "cases.csv") -> list[dict]:
     """Every job of every multirun under ``roots``: ``{"sweep", "num", "overrides", "status"}``
-    with status ``done`` (its ``cases.csv`` is there), ``started`` (its folder is, with no
-    ``cases.csv``) or ``no output``; the failed ones with their SLURM details."""
+    with status ``done`` (its ``output`` file, ``cases.csv`` for the benchmark, is there),
+    ``started`` (its folder is, without it) or ``no output``; the failed ones with their
+    SLURM details."""
     sweeps = set()
     for root in map(Path, roots):
         if root.is_dir():
@@ -181,7 +182,7 @@ def sweep_jobs(roots) -> list[dict]:
                 dirs.setdefault(_key(o), []).append(job_dir)
         for num, job in enumerate(expected):
             found = dirs.get(_key(job), [])
-            done = [d for d in found if (d / "cases.csv").is_file()]
+            done = [d for d in found if (d / output).is_file()]
             entry = {"sweep": str(sweep), "num": num, "overrides": job, "launcher": launcher,
                      "status": "done" if done else "started" if found else "no output"}
             if done:
@@ -194,10 +195,13 @@ def sweep_jobs(roots) -> list[dict]:
     return jobs
 
 
-def sweep_status(roots, case_files) -> dict:
-    """Shard groups, jobs, and whether the merge is complete (see the module docstring)."""
+def sweep_status(roots, case_files, output: str = "cases.csv",
+                 app: str = "experiments.benchmark") -> dict:
+    """Shard groups, jobs, and whether the merge is complete (see the module docstring).
+    ``output``: the file a finished job leaves (``metrics.json`` for a takeover sweep);
+    ``app``: the module the rerun commands run."""
     groups = shard_groups(case_files)
-    jobs = sweep_jobs(roots)
+    jobs = sweep_jobs(roots, output)
     # done jobs by their overrides without the shard index -> the groups they belong to
     by_key: dict[tuple, list[dict]] = {}
     for g in groups:
@@ -216,7 +220,7 @@ def sweep_status(roots, case_files) -> dict:
             orphans.append(j)
     complete = all(not g["missing"] for g in groups) and all(j["resolved"] for j in failed)
     return {"complete": complete, "groups": groups, "jobs": jobs, "failed": failed,
-            "rerun": rerun_commands(groups, orphans)}
+            "rerun": rerun_commands(groups, orphans, app)}
 
 
 def rerun_commands(groups: list[dict], orphans: list[dict] = (),
@@ -260,7 +264,7 @@ def status_markdown(status: dict) -> str:
     lines.append("")
     if status["jobs"]:
         done = sum(j["status"] == "done" for j in status["jobs"])
-        lines.append(f"Jobs: {done} of {len(status['jobs'])} wrote their cases.")
+        lines.append(f"Jobs: {done} of {len(status['jobs'])} wrote their results.")
         lines.append("")
     if failed:
         lines += ["| sweep | job | overrides | SLURM job | state | last error | rerun since |",

@@ -47,7 +47,9 @@ class _LiveCommit:
     """Classifies the prompt as it grows (one call per prompt sample, from the skills' fewest
     usable samples on) and remembers since when the library has been committed to the skill
     it holds at the release, without a break: how much of the skill had been drawn then, and
-    with what probabilities (None: not committed at the release)."""
+    with which skill (None: not committed at the release). The probabilities reported are
+    those of the classification the arm acted on (``probabilities_at_commit``, set by the
+    takeover), not those of this first commit."""
 
     def __init__(self, lib, skill_samples: int):
         self.lib, self.skill_samples = lib, skill_samples
@@ -83,7 +85,7 @@ class _LiveCommit:
                         probabilities_at_commit=None)
         n, c = self.first
         return dict(out, prompt_fraction_at_commit=n / self.skill_samples, skill_at_commit=c.skill,
-                    probabilities_at_commit={k: float(v) for k, v in c.probabilities.items()})
+                    probabilities_at_commit=None)   # the takeover's, once the arm commits
 
 
 def run_active(scenario=None, sim=None, model=None, frame_hook=None,
@@ -190,7 +192,8 @@ def _run(setup, world, lib, metrics, wall0) -> TakeoverResult:
                    else f"ambiguous between skills {c.probabilities}")
             raise ValueError(f"not committed, keep drawing: {why}")
         info = dict(skill=c.skill, ambiguous=bool(c.ambiguous),
-                    probabilities={k_: float(v) for k_, v in c.probabilities.items()},
+                    # the probabilities of the classification the arm acts on
+                    probabilities_at_commit={k_: float(v) for k_, v in c.probabilities.items()},
                     scores={k_: float(v) for k_, v in c.scores.items()})
         skill = lib[c.skill]   # continued from the alignment the classification found
         return (skill.predict(p, max_steps, alignment=c.alignments[c.skill]), skill.demo,

@@ -56,7 +56,7 @@ def board_png(path, result, title: str | None = None) -> Path:
                  f"{f('ink_error_mm')} mm, coverage {f('ink_coverage')}, tracking "
                  f"{f('tracking_rms_mm')} mm RMS, takeover {f('takeover_latency_ms', '{:.0f}')} ms")
         if m.get("skill"):
-            probs = ", ".join(f"{k} {v:.2f}" for k, v in m["probabilities"].items())
+            probs = ", ".join(f"{k} {v:.2f}" for k, v in m["probabilities_at_commit"].items())
             title += f"\nskill: {m['skill']} ({probs})"
     ax.set_title(title, fontsize=9)
     ax.set_aspect("equal")

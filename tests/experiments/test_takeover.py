@@ -112,3 +112,39 @@ def test_learn_takes_nothing_from_a_run_the_robot_completed(tmp_path):
     assert m["learned_rendition"] is False and m["learn_checkpoint"] is None
     assert not (tmp_path / "learned.pt").exists()
     assert out.stdout.splitlines()[0].endswith(" | nothing learned: the robot drew part of it")
+
+
+def test_the_job_log_holds_the_scenario_the_phases_and_the_outcome(tmp_path):
+    out = _app(tmp_path, *SHORT)
+    assert out.returncode == 0, out.stderr[-2000:]
+    log = (tmp_path / "takeover.log").read_text()
+    outcome = out.stdout.splitlines()[0]
+    assert f"outcome: {outcome}" in log               # the console's line, word for word
+    assert "scenario passive, resolved:" in log and "cut_fraction: 0.35" in log
+    for phase in ("model ready:", "watchdog fired:", "takeover fired:", "prediction:",
+                  "executed ", f"outputs: {tmp_path}"):
+        assert phase in log, phase
+    assert len(out.stdout.splitlines()) == 2          # and the console keeps its two lines
+
+
+def test_console_and_metrics_report_the_one_probability_the_arm_acted_on(tmp_path):
+    out = _app(tmp_path, "scenario=active", "scenario.truncate=12")
+    assert out.returncode == 0, out.stderr[-2000:]
+    m = json.loads((tmp_path / "metrics.json").read_text())
+    assert "probabilities" not in m
+    shown = json.dumps({k: round(v, 3) for k, v in m["probabilities_at_commit"].items()})
+    assert f" | skill {m['skill']}, probabilities_at_commit {shown}" in out.stdout.splitlines()[0]
+    assert f"probabilities_at_commit {shown}" in (tmp_path / "takeover.log").read_text()
+
+
+def test_help_lists_the_scenarios_and_settings_not_the_models_it_refuses():
+    env = dict(os.environ, MPLBACKEND="Agg")
+    out = subprocess.run([sys.executable, "-m", "experiments.takeover", "--help"], cwd=ROOT,
+                         env=env, capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr[-2000:]
+    text = out.stdout
+    for name in ("passive", "active", "spatial"):
+        assert f"\n  {name} " in text, name
+    assert "cut_fraction:" in text and "ink_coverage:" in text and "learn_checkpoint:" in text
+    for refused in ("dmp", "cartesian_gp", "procrustes_replay", "_schema", "kernel:"):
+        assert refused not in text, refused

@@ -161,16 +161,17 @@ def test_corrupt_checkpoint_aborts_before_anything_moves(tmp_path):
 def test_short_active_takeover():
     r = run_active(dict(truncate=12, release_fraction=0.45))
     m = r.metrics
-    assert KEYS <= set(m) and {"skill", "probabilities"} <= set(m)
+    assert KEYS <= set(m) and {"skill", "probabilities_at_commit"} <= set(m)
     assert m["outcome"] == "held" and m["stop_reason"] == "truncated"
     assert m["skill"] == "s"
-    assert abs(sum(m["probabilities"].values()) - 1.0) < 1e-6
+    assert abs(sum(m["probabilities_at_commit"].values()) - 1.0) < 1e-6
     assert 0 <= m["release_detection_ms"] < 100
     assert m["ink_error_mm"] < 5.0 and m["tracking_rms_mm"] < 2.0
     # classified live while dragged: committed to s before the release and ever since
     assert m["committed_at_release"] and m["skill_at_commit"] == "s"
     assert 0 < m["prompt_fraction_at_commit"] < 0.45
-    assert m["probabilities_at_commit"]["s"] > 0.5
+    # one probability: that of the classification the arm acted on, the console's too
+    assert "probabilities" not in m and m["probabilities_at_commit"]["s"] > 0.5
 
 
 def test_release_before_a_skill_is_recognisable_holds():

@@ -84,9 +84,19 @@ def _job_ids(sweep: Path) -> dict[int, str]:
             if p.is_dir() and p.name.rsplit("_", 1)[1].isdigit()}
 
 
-def _states(ids) -> dict[str, str]:
-    out = _out(["sacct", "-n", "-P", "-X", "-j", ",".join(ids), "-o", "JobID,State"])
-    return dict(line.split("|", 1) for line in out.splitlines() if line)
+def _states(ids, timeout=60) -> dict[str, str]:
+    """Each job's final state in the accounting; slurmdbd records a job a moment after it
+    leaves the queue, so ask again until every job has one (or ``timeout`` s have passed)."""
+    ids = list(ids)
+    t0 = time.monotonic()
+    while True:
+        out = _out(["sacct", "-n", "-P", "-X", "-j", ",".join(ids), "-o", "JobID,State"])
+        states = dict(line.split("|", 1) for line in out.splitlines() if line)
+        settled = all(states.get(i, "PENDING").split()[0] not in ("PENDING", "RUNNING", "REQUEUED")
+                      for i in ids)
+        if settled or time.monotonic() - t0 > timeout:
+            return states
+        time.sleep(1)
 
 
 def _wait_idle(ids, timeout=120):
@@ -196,8 +206,10 @@ def test_failed_and_cancelled_jobs_are_named_and_only_they_rerun(local, tmp_path
     assert "benchmark.shard.index=1,2" in args and "hydra/launcher=slurm" in args
     rerun = tmp_path / "rerun"
     _app([*args[2:], f"hydra.sweep.dir={rerun}"])
-    _wait_idle(list(_job_ids(rerun).values()))
-    assert set(_states(_job_ids(rerun).values()).values()) == {"COMPLETED"}
+    rerun_ids = list(_job_ids(rerun).values())
+    assert len(rerun_ids) == 2, rerun_ids                # the two missing shards, nothing else
+    _wait_idle(rerun_ids)
+    assert set(_states(rerun_ids).values()) == {"COMPLETED"}, _states(rerun_ids)
     done = tmp_path / "done"
     _app(["experiments.summarise", f"inputs=[{sweep},{rerun}]", f"hydra.run.dir={done}"])
     status = json.loads((done / "jobs.json").read_text())

@@ -49,13 +49,22 @@ class BoardView:
         import matplotlib.pyplot as plt
 
         self.cfg = cfg
-        col = cfg.colours
         self.fig = fig if fig is not None else plt.figure(figsize=cfg.figsize)
         self.fig.clear()
         self.fig.set_facecolor("white")
         manager = getattr(self.fig.canvas, "manager", None)
         if manager is not None:   # a window's title, not "Figure 1"
             manager.set_window_title("p2a: draw, teach and complete skills")
+        ax = self._make_axes()
+        self._make_artists(ax)
+        self._fast, self._bg = False, None
+        self.fig.canvas.mpl_connect("draw_event", self._on_draw)
+        self._make_legend(ax)
+
+    def _make_axes(self):
+        """The board, the probability panel, the info box, the status line and the help text;
+        returns the board."""
+        cfg, col = self.cfg, self.cfg.colours
         half = cfg.board_size / 2
         ax = self.board = self.fig.add_axes([0.04, 0.09, 0.58, 0.86])
         ax.set_xlim(-half, half)
@@ -87,6 +96,11 @@ class BoardView:
             visible=False,
             zorder=10,
         )
+        return ax
+
+    def _make_artists(self, ax) -> None:
+        """The board's lines, band, markers and labels (empty until there is something)."""
+        col = self.cfg.colours
 
         def line(**kw):
             (ln,) = ax.plot([], [], **kw)
@@ -126,8 +140,9 @@ class BoardView:
             zorder=9,
         )
         self.dynamic = [self.pending, self.prompt, self.completion, self.band, self.stop, self.skill_label]
-        self._fast, self._bg = False, None
-        self.fig.canvas.mpl_connect("draw_event", self._on_draw)
+
+    def _make_legend(self, ax) -> None:
+        col = self.cfg.colours
         handles = [
             Line2D([], [], color=col["demo"], lw=2, label="demo"),
             Line2D([], [], color=col["prompt"], lw=2.4, label="prompt"),

@@ -169,7 +169,8 @@ def fit_calibrations(cfg: DictConfig, out: Path) -> list[str]:
         text = json.dumps(cal.to_dict(), indent=1)
         (out / f"few_shot_{k}.json").write_text(text)
         if cfg.write_bundled:
-            (Path(__file__).resolve().parents[1] / "p2a" / "_calibration" / f"few_shot_{k}.json").write_text(text)
+            bundled = Path(__file__).resolve().parents[1] / "p2a" / "_calibration"
+            (bundled / f"few_shot_{k}.json").write_text(text)
         written.append(cal.name)
         print(f"few_shot_{k}: coef {[round(float(c), 4) for c in cal.coef]}, {cal.info['cases']} cases")
     return written

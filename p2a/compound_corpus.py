@@ -112,7 +112,8 @@ def _chain(parts: list[np.ndarray], rng: np.random.Generator, gap: float = _GAP)
     for p in parts:
         p = p - p[0]
         dim = p.shape[1]
-        turn = rotation(rng.uniform(0, 2 * np.pi)) if dim == 2 else Rotation.random(random_state=rng).as_matrix()
+        turn = (rotation(rng.uniform(0, 2 * np.pi)) if dim == 2
+                else Rotation.random(random_state=rng).as_matrix())
         p = p @ turn.T
         if end is not None:
             p = p + end + gap * heading
@@ -140,8 +141,9 @@ def _ring(names: tuple[str, ...], n: int) -> Callable:
         pieces, centre = [], np.zeros(2)
         for k, name in enumerate(names):
             p = get_shape(name).points
-            p = (p - p[0]) @ rotation(2 * np.pi * k / len(names)).T
-            out = centre + 0.12 * np.array([np.cos(2 * np.pi * k / len(names)), np.sin(2 * np.pi * k / len(names))])
+            angle = 2 * np.pi * k / len(names)
+            p = (p - p[0]) @ rotation(angle).T
+            out = centre + 0.12 * np.array([np.cos(angle), np.sin(angle)])
             pieces += [np.linspace(centre, out, 30), out + p, np.linspace(out + p[-1], centre, 30)]
         return _posed(arc_length_resample(np.vstack(pieces), n), rng)
     return make
@@ -166,7 +168,8 @@ def _rosette(loops: int, n: int) -> Callable:
     def make(rng):
         t = np.linspace(0, np.pi, 4000)
         petal = np.c_[np.sin(2 * t) * np.cos(t), np.sin(2 * t) * np.sin(t)] * 0.06
-        parts = [petal @ rotation(2 * np.pi * k / loops + 0.3 * k).T * (1 + 0.15 * (k % 3)) for k in range(loops)]
+        parts = [petal @ rotation(2 * np.pi * k / loops + 0.3 * k).T * (1 + 0.15 * (k % 3))
+                 for k in range(loops)]
         tail = np.c_[np.linspace(0, 0.08, 300), 0.01 * np.sin(np.linspace(0, 6, 300))]
         return _posed(arc_length_resample(np.vstack(parts + [tail]), n), rng)
     return make

@@ -32,8 +32,15 @@ from p2a.features import FEATURE_KINDS, FeatureFrame, FeatureLayout, dataset
 from p2a.geometry import Similarity, arc_length, direction_features, make_alignment, start_frame
 from p2a.gp import GPModelSet, TrainSettings, parse_local_experts
 from p2a.prediction import Prediction
-from p2a.rollout import (EndTest, FeatureStep, PositionDecoder, ReplayGuard, approach_end, end_phase,
-                         position_variance)
+from p2a.rollout import (
+    EndTest,
+    FeatureStep,
+    PositionDecoder,
+    ReplayGuard,
+    approach_end,
+    end_phase,
+    position_variance,
+)
 from p2a.uncertainty import TubeInputs, load_calibration
 from p2a.validation import as_trajectory, positive, positive_int, require_moving
 

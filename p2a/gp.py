@@ -270,7 +270,6 @@ class CachedPredictor:
         expansion's cancellation near d = 0 is harmless to exp(−d²/2ℓ²); the Matérn kernels
         take √d², which it would spoil (see _sq_dist), so they keep the differences."""
         js = [g[1] for g in self.groups]
-        n = len(self.X)
         self._ls = self.lengthscale[js][:, None, :]                              # (G, 1, D)
         self._Linv = np.stack([self._triangular_inverse(L) for _, _, L, _ in self.groups])  # (G, N, N)
         self._alpha = [a for _, _, _, a in self.groups]

@@ -23,8 +23,8 @@ import numpy as np
 
 from p2a import checkpoint
 from p2a.config import plain
-from p2a.geometry import arc_length
 from p2a.geogp import GeoGP, config_from, config_of_state
+from p2a.geometry import arc_length
 from p2a.open_set import RenditionRule, load_open_set
 from p2a.prediction import Prediction
 from p2a.skill_index import SignatureIndex

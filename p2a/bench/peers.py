@@ -224,7 +224,8 @@ class ProMPPeer:
         positions = T.apply(mean).reshape(-1, d)
         std = np.sqrt(np.clip(var, 0.0, None)).reshape(-1, d)
         return Prediction(positions, std, reason, T, {
-            "method": "promp", "alignment": self.alignment.name, "renditions": len(self.renditions_), "phase_start": phi0,
+            "method": "promp", "alignment": self.alignment.name, "renditions": len(self.renditions_),
+            "phase_start": phi0,
             "phase_end": phi1, "matched_length": found.matched_length,
             "matched_start": found.matched_start, "residual": found.residual,
             "n_weights_per_dim": self.n_weights_per_dim})

@@ -189,7 +189,8 @@ class DrawingApp:
         if comp is not None:
             pred, cls = comp.prediction, comp.classification
             probs = sorted(cls.probabilities.items(), key=lambda kv: -kv[1])
-            head = "ambiguous" if getattr(cls, "ambiguous", False) else f"skill  {skill_text(comp.skill, self.renditions(comp.skill))}"
+            head = ("ambiguous" if getattr(cls, "ambiguous", False)
+                    else f"skill  {skill_text(comp.skill, self.renditions(comp.skill))}")
             lines.append(head)
             lines += [f"  p({n}) = {p:.2f}" for n, p in probs[:4]]
             lines.append(f"prompt {len(comp.prompt)} samples, +{len(pred.positions)} predicted")

@@ -9,8 +9,15 @@ from p2a import ProcrustesReplay
 from p2a.bench.cases import make_cases
 from p2a.bench.lasa import load_shape
 from p2a.bench.method import Method
-from p2a.bench.peers import (REPLAY_SETTINGS, MultiReferenceReplay, ProMPPeer, as_renditions,
-                             peer_rows, peer_table, single_shapes)
+from p2a.bench.peers import (
+    REPLAY_SETTINGS,
+    MultiReferenceReplay,
+    ProMPPeer,
+    as_renditions,
+    peer_rows,
+    peer_table,
+    single_shapes,
+)
 from p2a.geometry import Similarity
 from p2a.metrics import shape_error
 

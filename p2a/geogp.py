@@ -63,8 +63,8 @@ PRESETS: dict[str, dict] = {
         "standardise_targets": True,      # the GP sees increments scaled to unit variance
         # Procrustes with a tempo prior for time-sampled prompts (20 Hz streams): prefixes
         # within 1.5× of the prompt's samples, 0.3·log²(L/k) added to the misfit; one drawn
-        # up to 4× faster or slower must fit twice as well (README, "Prompts drawn at another
-        # pace"). A 32-point coarse pass, and in a library the 8 best skills refined.
+        # up to 4× faster or slower must fit twice as well (docs/results.md, "Prompts drawn at
+        # another pace"). A 32-point coarse pass, and in a library the 8 best skills refined.
         "alignment": {"name": "procrustes", "pace_range": 1.5, "pace_weight": 0.3,
                       "tempo_range": 4.0, "tempo_factor": 2.0, "coarse_points": 32,
                       "refine_top": 8},

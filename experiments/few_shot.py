@@ -87,7 +87,7 @@ def run(cfg: DictConfig, out: Path) -> list[dict]:
         w.writerows(rows)
     table = summary_table(rows, ks)
     if cfg.recognition:
-        table += recognition_table(cfg, node_of(cfg), shapes, ks)
+        table += recognition_table(cfg, methods["GeoGP"], shapes, ks)
     (out / "summary.json").write_text(json.dumps(table, indent=1))
     _plot(table, out / "few_shot.png")
     print("| method | K | cases | median | p90 | median ÷ K=1 | p90 ÷ K=1 | cover 50 / 80 / 95 % | "
@@ -100,10 +100,6 @@ def run(cfg: DictConfig, out: Path) -> list[dict]:
               f"{s.get('covered_0.95', float('nan')):.3f} | {s.get('width_ratio', float('nan')):.2f} | "
               f"{s['fit_s']:.3f} |")
     return table
-
-
-def node_of(cfg) -> dict:
-    return OmegaConf.to_container(cfg.model, resolve=True)
 
 
 def recognition_table(cfg, node: dict, shapes: list[str], ks) -> list[dict]:

@@ -39,19 +39,19 @@ from p2a._lazy import lazy_exports
 
 #: submodule -> the public names it defines
 _SUBMODULES = {
-    ".controller": ("ControlTerms", "TaskSpaceImpedance", "orientation_error"),
-    ".link": ("Channel", "Watchdog", "simulate_link"),
-    ".outcome": ("Goals",),
-    ".panda": ("PANDA_TORQUE_LIMITS", "Panda", "RobotModel"),
-    ".pybullet_adapter": ("PyBullet",),
-    ".reach": ("Reach", "check_path"),
-    ".reference": ("PathReference",),
-    ".scenarios": ("TakeoverResult", "run_active", "run_passive"),
-    ".settings": ("SettingError",),
-    ".teleop": ("HandDrag", "ReleaseDetector", "TeleOperator"),
-    ".whiteboard": ("Ink", "Whiteboard", "distance_to_polyline"),
-    ".world": ("World",),
-    ".world_config": ("WorldConfig",),
+    "p2a.sim.controller": ("ControlTerms", "TaskSpaceImpedance", "orientation_error"),
+    "p2a.sim.link": ("Channel", "Watchdog", "simulate_link"),
+    "p2a.sim.outcome": ("Goals",),
+    "p2a.sim.panda": ("PANDA_TORQUE_LIMITS", "Panda", "RobotModel"),
+    "p2a.sim.pybullet_adapter": ("PyBullet",),
+    "p2a.sim.reach": ("Reach", "check_path"),
+    "p2a.sim.reference": ("PathReference",),
+    "p2a.sim.scenarios": ("TakeoverResult", "run_active", "run_passive"),
+    "p2a.sim.settings": ("SettingError",),
+    "p2a.sim.teleop": ("HandDrag", "ReleaseDetector", "TeleOperator"),
+    "p2a.sim.whiteboard": ("Ink", "Whiteboard", "distance_to_polyline"),
+    "p2a.sim.world": ("World",),
+    "p2a.sim.world_config": ("WorldConfig",),
 }
 _EXPORTS = {name: module for module, names in _SUBMODULES.items() for name in names}
 
@@ -62,19 +62,19 @@ __all__ = ["PyBullet", "Panda", "RobotModel", "PANDA_TORQUE_LIMITS", "TaskSpaceI
            "TakeoverResult", "Goals", "SettingError", "Reach", "check_path"]
 
 if TYPE_CHECKING:
-    from .controller import ControlTerms, TaskSpaceImpedance, orientation_error
-    from .link import Channel, Watchdog, simulate_link
-    from .outcome import Goals
-    from .panda import PANDA_TORQUE_LIMITS, Panda, RobotModel
-    from .pybullet_adapter import PyBullet
-    from .reach import Reach, check_path
-    from .reference import PathReference
-    from .scenarios import TakeoverResult, run_active, run_passive
-    from .settings import SettingError
-    from .teleop import HandDrag, ReleaseDetector, TeleOperator
-    from .whiteboard import Ink, Whiteboard, distance_to_polyline
-    from .world import World
-    from .world_config import WorldConfig
+    from p2a.sim.controller import ControlTerms, TaskSpaceImpedance, orientation_error
+    from p2a.sim.link import Channel, Watchdog, simulate_link
+    from p2a.sim.outcome import Goals
+    from p2a.sim.panda import PANDA_TORQUE_LIMITS, Panda, RobotModel
+    from p2a.sim.pybullet_adapter import PyBullet
+    from p2a.sim.reach import Reach, check_path
+    from p2a.sim.reference import PathReference
+    from p2a.sim.scenarios import TakeoverResult, run_active, run_passive
+    from p2a.sim.settings import SettingError
+    from p2a.sim.teleop import HandDrag, ReleaseDetector, TeleOperator
+    from p2a.sim.whiteboard import Ink, Whiteboard, distance_to_polyline
+    from p2a.sim.world import World
+    from p2a.sim.world_config import WorldConfig
 
 
 __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -9,19 +9,11 @@ import time
 
 import numpy as np
 
-from .continuation import plan_takeover
-from .outcome import Stop, takeover_index
-from .report import (
-    TakeoverResult,
-    execute_plan,
-    finish,
-    gate_metrics,
-    prediction_metrics,
-    reflex_stop,
-    run_in_world,
-)
-from .setup import prepare
-from .teleop import HandDrag, ReleaseDetector
+from p2a.sim.continuation import plan_takeover
+from p2a.sim.outcome import Stop, takeover_index
+from p2a.sim.report import TakeoverResult, execute_plan, finish, gate_metrics, prediction_metrics, reflex_stop, run_in_world
+from p2a.sim.setup import prepare
+from p2a.sim.teleop import HandDrag, ReleaseDetector
 
 __all__ = ["run_active"]
 

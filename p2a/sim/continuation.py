@@ -10,9 +10,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .gate import Gate, GateDecision, retime, skill_size
-from .reach import Reach, check_path
-from .reference import PathReference
+from p2a.sim.gate import Gate, GateDecision, retime, skill_size
+from p2a.sim.reach import Reach, check_path
+from p2a.sim.reference import PathReference
 
 __all__ = ["Continuation", "plan_continuation", "Plan", "plan_takeover", "execute"]
 

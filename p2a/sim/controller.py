@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from .panda import PANDA_TORQUE_LIMITS, RobotModel
+from p2a.sim.panda import PANDA_TORQUE_LIMITS, RobotModel
 
 __all__ = ["TaskSpaceImpedance", "orientation_error", "ControlTerms", "GainMatrix", "Z_LAYOUT"]
 

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .pybullet_adapter import PyBullet
+from p2a.sim.pybullet_adapter import PyBullet
 
 __all__ = ["Panda", "RobotModel", "PANDA_TORQUE_LIMITS"]
 

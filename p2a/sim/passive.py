@@ -13,19 +13,11 @@ import time
 
 import numpy as np
 
-from .outcome import Stop
-from .reference import PathReference
-from .remote import Teleoperation, teleoperate
-from .report import (
-    TakeoverResult,
-    execute_plan,
-    finish,
-    gate_metrics,
-    prediction_metrics,
-    reflex_stop,
-    run_in_world,
-)
-from .setup import prepare
+from p2a.sim.outcome import Stop
+from p2a.sim.reference import PathReference
+from p2a.sim.remote import Teleoperation, teleoperate
+from p2a.sim.report import TakeoverResult, execute_plan, finish, gate_metrics, prediction_metrics, reflex_stop, run_in_world
+from p2a.sim.setup import prepare
 
 __all__ = ["run_passive"]
 

@@ -13,9 +13,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .continuation import plan_takeover
-from .link import Channel, Watchdog
-from .teleop import RemoteLink, TeleOperator
+from p2a.sim.continuation import plan_takeover
+from p2a.sim.link import Channel, Watchdog
+from p2a.sim.teleop import RemoteLink, TeleOperator
 
 __all__ = ["Teleoperation", "teleoperate"]
 

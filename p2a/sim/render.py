@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .world import INK_COLOURS
+from p2a.sim.world import INK_COLOURS
 
 __all__ = ["board_png", "Video"]
 

@@ -8,9 +8,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .continuation import execute
-from .outcome import Stop, ink_coverage, judge, takeover_index
-from .whiteboard import Ink, Whiteboard, distance_to_polyline
+from p2a.sim.continuation import execute
+from p2a.sim.outcome import Stop, ink_coverage, judge, takeover_index
+from p2a.sim.whiteboard import Ink, Whiteboard, distance_to_polyline
 
 __all__ = ["TakeoverResult", "finish", "reflex_stop", "reach_metrics", "gate_metrics",
            "prediction_metrics", "on_grid_ms", "base_metrics", "record_verdict", "execute_plan"]
@@ -130,7 +130,7 @@ def run_in_world(setup, metrics: dict, load, body, frame_hook, what: str) -> Tak
     ``ValueError`` ends the run ``aborted`` naming ``what`` could not be loaded; then
     ``body(setup, world, model, metrics, wall0)`` in a fresh world, closed afterwards; the
     result's ``extra["model"]`` is the model."""
-    from .world import World
+    from p2a.sim.world import World
 
     wall0 = time.perf_counter()
     try:

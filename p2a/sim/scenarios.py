@@ -14,12 +14,12 @@ return a :class:`TakeoverResult` whose ``metrics["outcome"]`` is ``completed``, 
 
 from __future__ import annotations
 
-from .active import run_active
-from .passive import run_passive
-from .report import TakeoverResult
-from .settings import ACTIVE, PASSIVE, SPATIAL
-from .setup import similarity
-from .spatial import run_spatial
+from p2a.sim.active import run_active
+from p2a.sim.passive import run_passive
+from p2a.sim.report import TakeoverResult
+from p2a.sim.settings import ACTIVE, PASSIVE, SPATIAL
+from p2a.sim.setup import similarity
+from p2a.sim.spatial import run_spatial
 
 __all__ = ["TakeoverResult", "run_passive", "run_active", "run_spatial", "similarity", "PASSIVE",
            "ACTIVE", "SPATIAL"]

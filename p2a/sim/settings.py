@@ -374,8 +374,8 @@ def store_schemas() -> None:
     composition; the ranges are checked by :func:`resolve_scenario` and :func:`check_sim`."""
     from hydra.core.config_store import ConfigStore
 
-    from .outcome import Goals
-    from .world_config import WorldConfig
+    from p2a.sim.outcome import Goals
+    from p2a.sim.world_config import WorldConfig
 
     store = ConfigStore.instance()
     for name, cls in SCENARIO_TYPES.items():

@@ -10,10 +10,10 @@ import numpy as np
 
 from p2a.geometry import Similarity
 
-from .outcome import Goals
-from .settings import SettingError, check_goals, check_sim, resolve, resolve_scenario
-from .whiteboard import Whiteboard
-from .world_config import WorldConfig
+from p2a.sim.outcome import Goals
+from p2a.sim.settings import SettingError, check_goals, check_sim, resolve, resolve_scenario
+from p2a.sim.whiteboard import Whiteboard
+from p2a.sim.world_config import WorldConfig
 
 __all__ = ["Setup", "prepare", "similarity"]
 

@@ -26,20 +26,12 @@ import time
 
 import numpy as np
 
-from .outcome import Stop, ink_coverage, takeover_index
-from .reference import PathReference
-from .remote import teleoperate
-from .report import (
-    TakeoverResult,
-    base_metrics,
-    execute_plan,
-    gate_metrics,
-    prediction_metrics,
-    record_verdict,
-    reflex_stop,
-)
-from .setup import prepare
-from .whiteboard import distance_to_polyline
+from p2a.sim.outcome import Stop, ink_coverage, takeover_index
+from p2a.sim.reference import PathReference
+from p2a.sim.remote import teleoperate
+from p2a.sim.report import TakeoverResult, base_metrics, execute_plan, gate_metrics, prediction_metrics, record_verdict, reflex_stop
+from p2a.sim.setup import prepare
+from p2a.sim.whiteboard import distance_to_polyline
 
 __all__ = ["run_spatial"]
 
@@ -73,7 +65,7 @@ def run_spatial(scenario=None, sim=None, model=None, frame_hook=None,
     """
     from p2a import GeoGP
 
-    from .world import World
+    from p2a.sim.world import World
 
     setup = prepare("spatial", scenario, sim, goals, model)
     sc = setup.scenario

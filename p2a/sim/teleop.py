@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .link import Channel, Packet, Watchdog
+from p2a.sim.link import Channel, Packet, Watchdog
 
 __all__ = ["Channel", "Packet", "Watchdog", "TeleOperator", "RemoteLink", "HandDrag",
            "ReleaseDetector"]

@@ -7,7 +7,7 @@ import time
 
 import numpy as np
 
-from .world import World, WorldConfig
+from p2a.sim.world import World, WorldConfig
 
 
 def _median_per_step(fn, steps: int, repeats: int) -> float:

@@ -7,7 +7,7 @@ import operator
 
 import numpy as np
 
-from .pybullet_adapter import PyBullet
+from p2a.sim.pybullet_adapter import PyBullet
 
 __all__ = ["Whiteboard", "Ink", "distance_to_polyline"]
 

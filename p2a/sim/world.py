@@ -7,12 +7,12 @@ import time
 
 import numpy as np
 
-from .controller import TaskSpaceImpedance
-from .panda import Panda
-from .pybullet_adapter import PyBullet
-from .reference import PathReference
-from .whiteboard import Ink, Whiteboard
-from .world_config import WorldConfig
+from p2a.sim.controller import TaskSpaceImpedance
+from p2a.sim.panda import Panda
+from p2a.sim.pybullet_adapter import PyBullet
+from p2a.sim.reference import PathReference
+from p2a.sim.whiteboard import Ink, Whiteboard
+from p2a.sim.world_config import WorldConfig
 
 __all__ = ["World", "WorldConfig", "INK_COLOURS"]
 

@@ -26,7 +26,7 @@ benchmark:
   max_targets: null     # target demos per (shape, reference); null = all
   max_cases: null       # evenly spaced subset of the generated cases; null = all
 
-data:                   # LASA preparation (p2a.bench.lasa.prepare)
+data:                   # LASA preparation (p2a.datasets.lasa.prepare)
   n_samples: 200        # resampled uniformly in time
   unit_scale: 0.004     # metres per LASA unit: the largest shape spans ~20 cm
   resample: time        # time | arclength

@@ -5,12 +5,12 @@ defaults:
   - _self_
 
 # Strokes are resampled by arc length (pen speed), so a prompt's sample count carries no tempo:
-# the GUI aligns without the default preset's tempo prior (p2a.geometry.ProcrustesAlignment).
+# the GUI aligns without the default preset's tempo prior (p2a.alignment.procrustes.ProcrustesAlignment).
 alignment: {name: procrustes, pace_range: null, pace_weight: 0.0}
 
 backend: null             # matplotlib backend: TkAgg, QtAgg, ...; null = matplotlib's choice
 session: null             # session file to load at start
-demos: []                 # bundled demos to teach at start (p2a.data.demo_names())
+demos: []                 # bundled demos to teach at start (p2a.datasets.demos.demo_names())
 overlays: []              # switched on at start: baseline, replay, alignment
 prompt:                   # a scripted prompt from a bundled demo (demo: null = none)
   demo: null

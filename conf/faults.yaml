@@ -12,7 +12,7 @@ model:                       # GeoGP preset name or field dict (p2a.GeoGP.from_c
   preset: default
   calibration: default_repeat   # the operator repeats the demonstrated skill: the tube
                                 # calibrated on repeats (experiments.calibrate), not strangers
-goals: {}                    # overrides of the takeover goals (p2a.sim.outcome.Goals)
+goals: {}                    # overrides of the takeover goals (p2a.sim.takeover.outcome.Goals)
 sim: {}                      # world overrides for every case
 seed: 0                      # channel and joint-noise seed of every case
 

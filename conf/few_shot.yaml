@@ -2,8 +2,8 @@
 model:
   _target_: p2a.GeoGP        # GeoGP(): the project's best settings
 peers:                       # compared on the same renditions and prompts (null: none)
-  MultiReferenceReplay: {_target_: p2a.bench.peers.MultiReferenceReplay}
-  ProMP: {_target_: p2a.bench.peers.ProMPPeer}
+  MultiReferenceReplay: {_target_: p2a.predictors.multi_reference_replay.MultiReferenceReplay}
+  ProMP: {_target_: p2a.predictors.promp.ProMPPeer}
 ks: [1, 2, 3, 5]             # renditions per skill: demos 0 .. K-1 of each single-shape LASA set
 half: test                   # dev | test | null (both); settings are chosen on dev
 fractions: [0.3, 0.5]        # prompt length, as a fraction of the prompt demo's arc length

@@ -11,7 +11,7 @@ classify: true              # also top-1 of a 26-skill library built with each m
 methods:                     # name -> GeoGP settings (p2a.GeoGP.from_config)
   prefix_only: {}                  # GeoGP(): prefixes only
   segments: {preset: segments}     # GeoGP("segments"): coarse to fine, the 2 best skills refined
-  # the same, with a start prior for ranking skills (p2a.geometry.ProcrustesAlignment start_factor)
+  # the same, with a start prior for ranking skills (p2a.alignment.procrustes.ProcrustesAlignment start_factor)
   segments_start_prior: {preset: segments, alignment: {name: procrustes, pace_range: 1.5, pace_weight: 3.0, segments: true, coarse_points: 16, start_stride: 8, refine_top: 2, start_factor: 2.0}}
   segments_exhaustive: {alignment: {name: procrustes, pace_range: 1.5, pace_weight: 3.0, segments: true}}
 hydra:

@@ -1,4 +1,4 @@
-# Open-set recognition (p2a.open_set): fit the rule on the LASA dev half, report the test half.
+# Open-set recognition (p2a.skills.open_set): fit the rule on the LASA dev half, report the test half.
 #   python -m experiments.open_set                       # fit + report, writes the run dir
 #   python -m experiments.open_set write_bundled=true    # also refresh p2a/_open_set/default.json
 # Per half, the single-shape sets alternate between "known" (their reference demo, demo 0, is

@@ -12,7 +12,7 @@ defaults:
   - _self_
 
 demo:
-  source: bundled       # bundled: p2a.data.load_demo(name) | lasa: p2a.bench.lasa shape
+  source: bundled       # bundled: p2a.datasets.demos.load_demo(name) | lasa: p2a.datasets.lasa shape
   name: alpha
   lasa_demo: 0          # which LASA demonstration, for source=lasa
 

@@ -5,11 +5,11 @@
 #   python -m experiments.takeover sim.gui=true         # watch it in the PyBullet window
 #   python -m experiments.takeover video=true           # also write takeover.gif
 #   python -m experiments.takeover learn=true scenario.cut_fraction=null   # learn from the operator
-# Every value is checked before anything is simulated (p2a.sim.settings).
+# Every value is checked before anything is simulated (p2a.sim.takeover.settings).
 defaults:
   - sim: panda
   - scenario: passive
-  - goals_schema@goals   # typed goals: p2a.sim.outcome.Goals
+  - goals_schema@goals   # typed goals: p2a.sim.takeover.outcome.Goals
   - override hydra/help: takeover   # --help: the scenarios and the settings (conf/hydra/help)
   - _self_
 

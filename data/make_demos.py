@@ -2,7 +2,7 @@
 
 Each demo is a parametric or spline curve, given a small smooth hand wobble, drawn with a pen
 speed that slows down in tight turns (about 2-6 cm/s) and resampled to dt = 0.05 s through
-``p2a.data.resample``. Coordinates are metres on a 20 cm board centred at the origin.
+``p2a.datasets.demos.resample``. Coordinates are metres on a 20 cm board centred at the origin.
 
     python data/make_demos.py            # writes data/demos/*.csv
     python data/make_demos.py --plot x.png   # also draws them
@@ -17,7 +17,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.ndimage import gaussian_filter1d
 
-from p2a.data import DEFAULT_DT, DEMO_DIR, resample, save_trajectory
+from p2a.datasets.demos import DEFAULT_DT, DEMO_DIR, resample, save_trajectory
 
 DENSE_STEP = 2e-4  # m, arc-length spacing of the dense curve
 V_MAX, V_MIN, V_TOP = 0.06, 0.02, 0.055  # m/s

@@ -40,8 +40,8 @@ def _limit_threads(n: int):
 
 def select_cases(cfg: DictConfig):
     """The shard's cases, after ``max_cases``."""
-    from p2a.bench import lasa
     from p2a.bench.cases import make_cases
+    from p2a.datasets import lasa
 
     b, d = cfg.benchmark, cfg.data
     shapes = lasa.shard(lasa.resolve_shapes(OmegaConf.to_object(b.shapes)

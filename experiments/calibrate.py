@@ -118,9 +118,9 @@ def figures(results: dict, out: Path) -> list[Path]:
 def repeats(cfg, half: str):
     """Repeat cases (:mod:`p2a.bench.repeats`) of one half: each LASA shape's reference demo
     and each corpus shape."""
-    from p2a.bench import lasa
     from p2a.bench.repeats import repeat_cases
-    from p2a.corpus import corpus
+    from p2a.datasets import lasa
+    from p2a.datasets.corpus import corpus
 
     node = cfg.repeats
     demos = [(f"lasa/{n}", lasa.load_shape(n)[0]) for n in lasa.split_halves()[half]]
@@ -133,7 +133,7 @@ def repeats(cfg, half: str):
 def shard_positions(cases, index: int, count: int) -> list[int]:
     """Positions in ``cases`` of one shard's cases: round robin over the sorted shape names,
     as the benchmark shards (a shape's cases stay in one shard, so it is fitted once there)."""
-    from p2a.bench import lasa
+    from p2a.datasets import lasa
 
     mine = set(lasa.shard(sorted({c.shape for c in cases}), int(index), int(count)))
     return [i for i, c in enumerate(cases) if c.shape in mine]
@@ -142,9 +142,9 @@ def shard_positions(cases, index: int, count: int) -> list[int]:
 def plan(cfg: DictConfig) -> list[dict]:
     """The calibrations ``cfg`` asks for, in order: each its name, :class:`Method`, the cases
     it is fitted on and measured on, and the ``info`` its calibration file records."""
-    from p2a.bench import lasa
     from p2a.bench.cases import make_cases
     from p2a.bench.method import Method
+    from p2a.datasets import lasa
 
     halves = lasa.split_halves()
     dev = make_cases(halves["dev"], fractions=list(cfg.calibrate.fractions),

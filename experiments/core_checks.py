@@ -18,7 +18,7 @@ import numpy as np
 from omegaconf import DictConfig
 
 from p2a import CartesianGP, GeoGP, Similarity
-from p2a.data import demo_names, load_demo
+from p2a.datasets.demos import demo_names, load_demo
 from p2a.metrics import shape_error
 
 TRANSFORMS = {"translation": Similarity(1.0, 0.0, np.array([0.15, -0.1])),

@@ -2,7 +2,7 @@
 
     python -m experiments.corpus_check                 # GeoGP() on both halves
     python -m experiments.corpus_check half=dev        # the half settings are chosen on
-    python -m experiments.corpus_check corpus=space    # the 3-D corpus (p2a.space_corpus)
+    python -m experiments.corpus_check corpus=space    # the 3-D corpus (p2a.datasets.space_corpus)
     python -m experiments.corpus_check rate=2          # prompts drawn twice as fast
     python -m experiments.corpus_check corpus=compound # words, sequences, 2 000-20 000 samples
 
@@ -25,9 +25,9 @@ def run(cfg: DictConfig, out: Path) -> dict:
     from hydra.utils import instantiate
 
     from p2a.bench.exact_prefix import exact_prefix_rows, summarise
-    from p2a.compound_corpus import COMPOUND_KINDS, compound_corpus
-    from p2a.corpus import KINDS, corpus
-    from p2a.space_corpus import SPACE_KINDS, space_corpus
+    from p2a.datasets.compound_corpus import COMPOUND_KINDS, compound_corpus
+    from p2a.datasets.corpus import KINDS, corpus
+    from p2a.datasets.space_corpus import SPACE_KINDS, space_corpus
 
     node = OmegaConf.to_container(cfg.model, resolve=True)
     corpora = {"planar": (corpus, KINDS), "space": (space_corpus, SPACE_KINDS),

@@ -25,8 +25,8 @@ def scripted_prompt(spec) -> np.ndarray | None:
     """A prompt from a bundled demo: its first ``fraction``, scaled, rotated and shifted."""
     if spec is None or spec.get("demo") is None:
         return None
-    from p2a.data import load_demo
-    from p2a.geometry import Similarity
+    from p2a.datasets.demos import load_demo
+    from p2a.geometry.similarity import Similarity
 
     demo = load_demo(spec.demo)
     k = max(2, int(round(float(spec.fraction) * len(demo))))
@@ -63,7 +63,7 @@ def laid_out(demos: list, board_size: float) -> list:
 
 def build(cfg: DictConfig, fig=None):
     """The :class:`~p2a.gui.DrawingApp` that ``cfg`` describes (without showing it)."""
-    from p2a.data import load_demo
+    from p2a.datasets.demos import load_demo
     from p2a.gui import DrawingApp
     from p2a.gui.config import model_fields
 

@@ -41,7 +41,7 @@ def corrupt_checkpoint(path: Path, scenario: dict, model) -> Path:
     """A GeoGP checkpoint of the case's skill, then cut to half its bytes: what a writer that
     crashed mid-write without the atomic rename would leave."""
     from p2a import GeoGP
-    from p2a.sim.setup import prepare
+    from p2a.sim.takeover.setup import prepare
 
     setup = prepare("passive", scenario, model=model)
     GeoGP.from_config(model).fit(setup.demos["demo"]).save(path)
@@ -83,8 +83,8 @@ def _honest(m: dict, goals) -> bool:
 
 def run_case(name: str, case: dict, cfg: dict, out: Path) -> dict:
     """One row of the matrix."""
-    from p2a.sim.outcome import Goals
-    from p2a.sim.scenarios import run_active, run_passive
+    from p2a.sim.scenarios.registry import run_active, run_passive
+    from p2a.sim.takeover.outcome import Goals
 
     kind, scenario, sim = _case_settings(name, case, cfg, out)
     runner = {"passive": run_passive, "active": run_active}[kind]
@@ -145,9 +145,9 @@ def matrix(cfg: dict, out: Path) -> list[dict]:
 
 def link_table(cfg: dict, out: Path) -> list[dict]:
     """False alarms of the passive link's watchdog without physics, ``runs`` seeds a level."""
-    from p2a.sim.link import simulate_link
-    from p2a.sim.setup import prepare
-    from p2a.sim.teleop import TeleOperator
+    from p2a.sim.network.link import simulate_link
+    from p2a.sim.network.teleop import TeleOperator
+    from p2a.sim.takeover.setup import prepare
 
     lk = cfg["link"]
     setup = prepare("passive")

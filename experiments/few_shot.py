@@ -29,7 +29,7 @@ from omegaconf import DictConfig, OmegaConf
 
 
 def _shapes(cfg) -> list[str]:
-    from p2a.bench import lasa
+    from p2a.datasets import lasa
 
     if cfg.half not in ("dev", "test", None):
         raise SystemExit(f"error: half must be dev, test or null, got {cfg.half!r}")
@@ -153,8 +153,8 @@ def fit_calibrations(cfg: DictConfig, out: Path) -> list[str]:
     """The few-shot tube calibrations, one per K ≥ 2 of ``ks``, fitted on the dev half."""
     from hydra.utils import instantiate
 
-    from p2a.bench import lasa
     from p2a.bench.few_shot import fit_few_shot_calibration
+    from p2a.datasets import lasa
 
     node = OmegaConf.to_container(cfg.model, resolve=True)
     dev = [n for n in lasa.split_halves()["dev"] if not n.startswith(lasa.MIXED_PREFIX)]

@@ -38,9 +38,9 @@ def summarise(rows: list[dict], starts) -> dict:
 @hydra.main(config_path="../conf", config_name="mid_skill", version_base=None)
 def main(cfg: DictConfig) -> None:
     from p2a import GeoGP, SkillLibrary
-    from p2a.bench import lasa
     from p2a.bench.cases import skill_library_demos
     from p2a.bench.mid_skill import mid_skill_rows
+    from p2a.datasets import lasa
 
     single = [n for n in lasa.shape_names() if not n.startswith(lasa.MIXED_PREFIX)]
     shapes = [n for n in lasa.split_halves()[cfg.half] if n in single]

@@ -26,7 +26,7 @@ from omegaconf import DictConfig, OmegaConf
 
 
 def _split(half: str) -> tuple[list[str], list[str]]:
-    from p2a.bench import lasa
+    from p2a.datasets import lasa
 
     names = [n for n in lasa.split_halves()[half] if not n.startswith(lasa.MIXED_PREFIX)]
     return names[0::2], names[1::2]
@@ -36,8 +36,8 @@ def half_rows(cfg: DictConfig, half: str, rule=None) -> list[dict]:
     """One row per prompt of the half: its shape, whether the shape is known, the fraction,
     the best score and matched fraction, and what the library (with ``rule``) decided."""
     from p2a import SkillLibrary
-    from p2a.bench import lasa
     from p2a.bench.cases import make_cases
+    from p2a.datasets import lasa
 
     known, absent = _split(half)
     lib = SkillLibrary(model=OmegaConf.to_container(cfg.model, resolve=True), open_set=rule)
@@ -61,8 +61,8 @@ def absent_scores(cfg: DictConfig, half: str) -> list[tuple[float, float]]:
     classified by a library of the half's *other* sets: each set absent in turn (leave one
     out), so the rule sees as many absent shapes as the half has."""
     from p2a import SkillLibrary
-    from p2a.bench import lasa
     from p2a.bench.cases import make_cases
+    from p2a.datasets import lasa
 
     known, absent = _split(half)
     names = known + absent
@@ -85,9 +85,9 @@ def calibration_of_probabilities(cfg: DictConfig) -> dict:
     """Per half: (top-skill probability, right?) of the benchmark's 30-skill library on every
     single-shape prompt of the half, and their expected calibration error."""
     from p2a import SkillLibrary
-    from p2a.bench import lasa
     from p2a.bench.cases import make_cases, skill_library_demos
     from p2a.bench.reliability import ece
+    from p2a.datasets import lasa
 
     lib = SkillLibrary(model=OmegaConf.to_container(cfg.model, resolve=True))
     for name, demo in skill_library_demos().items():
@@ -127,8 +127,8 @@ def summarise(rows: list[dict]) -> dict:
 def ceiling_rows(rows: list[dict], edges: list, share: float) -> dict:
     """Per fraction f ≥ 0.5: the share of known prompts at f that per-band thresholds chosen
     on these rows could commit correctly while at most ``share`` of the absent prompts at
-    f ≥ 0.5 commit (:func:`p2a.open_set.threshold_ceiling`)."""
-    from p2a.open_set import threshold_ceiling
+    f ≥ 0.5 commit (:func:`p2a.skills.open_set.threshold_ceiling`)."""
+    from p2a.skills.open_set import threshold_ceiling
 
     absent = [(r["score"], r["matched_fraction"]) for r in rows
               if not r["known"] and r["fraction"] >= 0.5]
@@ -143,7 +143,7 @@ def ceiling_rows(rows: list[dict], edges: list, share: float) -> dict:
 
 @hydra.main(config_path="../conf", config_name="open_set", version_base=None)
 def main(cfg: DictConfig) -> None:
-    from p2a.open_set import fit_open_set
+    from p2a.skills.open_set import fit_open_set
 
     out = Path(HydraConfig.get().runtime.output_dir)
     out.mkdir(parents=True, exist_ok=True)

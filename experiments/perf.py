@@ -11,7 +11,7 @@
     and drawing a circle;
 (e) memory per skill in a library (traced heap growth and the arrays a skill holds).
 (f) long demonstrations: fit + predict time, peak memory and exact-prefix accuracy against
-the demo's length, one exact GP vs local experts (:mod:`p2a.experts`), with a plot.
+the demo's length, one exact GP vs local experts (:mod:`p2a.gp.experts`), with a plot.
 (g) library size: classify + complete time, top-1 and adding a skill, for libraries of the 26
 single-shape LASA skills among distractor skills (:mod:`p2a.bench.distractors`), other
 people's half prompts, with a plot; and the rendition ceiling: the top-1 that the best of
@@ -37,8 +37,8 @@ import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
 from p2a import GeoGP, Similarity, SkillLibrary
-from p2a.data import demo_names, load_demo
-from p2a.geometry import arc_length_resample
+from p2a.datasets.demos import demo_names, load_demo
+from p2a.geometry.paths import arc_length_resample
 
 log = logging.getLogger(__name__)
 
@@ -170,7 +170,7 @@ def bench_latency(cfg, model_cfg, rng):
 
 
 def bench_fit(cfg, model_cfg, rng):
-    """The model's own fit (by default hyperparameters by MAP, p2a.gp.TrainSettings) and the
+    """The model's own fit (by default hyperparameters by MAP, p2a.gp.training.TrainSettings) and the
     same with the hyperparameters fixed at their start values."""
     rows = []
     for n in cfg.fit.lengths:
@@ -227,9 +227,9 @@ def bench_library(cfg, model_cfg, out_dir: Path) -> tuple[list[dict], dict | Non
     distractors; at each size, every prompt is classified and completed. Returns the rows
     and, with ``library.ceiling``, the rendition ceiling among all the distractors
     (:func:`p2a.bench.distractors.rendition_ceiling`; else None)."""
-    from p2a.bench import lasa
     from p2a.bench.cases import make_cases, skill_library_demos
     from p2a.bench.distractors import distractors, rendition_ceiling
+    from p2a.datasets import lasa
 
     c = cfg.library
     single = [n for n in lasa.shape_names() if not n.startswith(lasa.MIXED_PREFIX)]
@@ -275,7 +275,7 @@ def bench_few_shot(cfg, model_cfg, rng) -> dict:
     library of ``skills`` skills, each of whose renditions is its bundled demo placed anew
     (:func:`demo_of_length`); ``learn`` times for each round that adds one rendition to every
     skill; classify + complete at K = 1 and at K = ``renditions``."""
-    from p2a.bench import lasa
+    from p2a.datasets import lasa
 
     c = cfg.few_shot
     K, n = int(c.renditions), int(c.demo_length)
@@ -349,7 +349,7 @@ def _plot_library(rows, path, ceiling=None):
 
 def bench_controller(cfg):
     try:
-        from p2a.sim.timing import control_step_timings
+        from p2a.sim.physics.timing import control_step_timings
     except ImportError as exc:  # the simulator is an optional part of this benchmark
         return {"skipped": f"p2a.sim not available: {exc}"}
     return control_step_timings(steps=int(cfg.controller.steps),

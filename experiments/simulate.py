@@ -24,11 +24,11 @@ log = logging.getLogger(__name__)
 
 def load_demo(cfg: DictConfig):
     if cfg.demo.source == "bundled":
-        from p2a.data import load_demo as bundled
+        from p2a.datasets.demos import load_demo as bundled
 
         return bundled(cfg.demo.name)
     if cfg.demo.source == "lasa":
-        from p2a.bench.lasa import load_shape
+        from p2a.datasets.lasa import load_shape
 
         return load_shape(cfg.demo.name)[int(cfg.demo.lasa_demo)]
     raise ValueError(f"demo.source must be 'bundled' or 'lasa', got {cfg.demo.source!r}")

@@ -10,7 +10,7 @@ status 2). Writes metrics.json (with ``outcome`` completed / held / aborted, ``r
 the goals missed), takeover.png (and takeover.gif with video=true) and the resolved config
 into the Hydra run directory; prints one line with the outcome. With learn=true a run the
 operator finished themselves adds their trace as a rendition of the skill and saves the model
-to learn_checkpoint (:mod:`p2a.sim.learn`); a run the robot completed adds nothing. Exit
+to learn_checkpoint (:mod:`p2a.sim.takeover.learn`); a run the robot completed adds nothing. Exit
 status 0 for completed or held, 1 for aborted. The run's log, takeover.log beside them,
 holds the resolved scenario, the phases (model fitted, takeover fired, prediction), the
 outcome line and where the outputs went; ``--help`` lists the scenarios and every setting.
@@ -28,7 +28,7 @@ import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
-from p2a.sim.settings import store_schemas
+from p2a.sim.takeover.settings import store_schemas
 
 store_schemas()   # the typed schemas that conf/takeover.yaml and its groups list in their defaults
 
@@ -52,8 +52,8 @@ def _jsonable(v):
 
 def _settings(cfg: DictConfig) -> dict:
     """The app's settings as plain containers, every value checked (``SettingError``)."""
-    from p2a.sim.settings import boolean, check, number, text, vector
-    from p2a.sim.setup import prepare
+    from p2a.sim.takeover.settings import boolean, check, number, text, vector
+    from p2a.sim.takeover.setup import prepare
 
     c = OmegaConf.to_container(cfg, resolve=True)
     app = {k: v for k, v in c.items() if k not in ("scenario", "sim", "model", "goals")}
@@ -69,7 +69,7 @@ def _settings(cfg: DictConfig) -> dict:
 
 def _learn_path(app: dict, out: Path) -> Path:
     """Where a learned model goes: ``learn_checkpoint``, relative to the run directory."""
-    from p2a.sim.settings import SettingError
+    from p2a.sim.takeover.settings import SettingError
 
     path = out / app["learn_checkpoint"]
     if path.is_dir():
@@ -147,12 +147,12 @@ def log_phases(m: dict) -> None:
 
 def run(cfg: DictConfig, out: Path):
     """Check the settings, run the scenario, write its files into ``out``; returns the
-    :class:`~p2a.sim.report.TakeoverResult`. Raises ``SettingError`` before any simulation."""
+    :class:`~p2a.sim.takeover.report.TakeoverResult`. Raises ``SettingError`` before any simulation."""
     s = _settings(cfg)      # before the simulator and the plots are imported: bad input fails fast
     from p2a.atomic import atomic_open
-    from p2a.sim.learn import learn_from_run
-    from p2a.sim.render import Video, board_png, spatial_png
-    from p2a.sim.scenarios import run_active, run_passive, run_spatial
+    from p2a.sim.physics.render import Video, board_png, spatial_png
+    from p2a.sim.scenarios.registry import run_active, run_passive, run_spatial
+    from p2a.sim.takeover.learn import learn_from_run
 
     app = s["app"]
     log.info("scenario %s, resolved:\n%s", s["name"], OmegaConf.to_yaml(s["scenario"]).rstrip())
@@ -180,7 +180,7 @@ def run(cfg: DictConfig, out: Path):
 
 @hydra.main(config_path="../conf", config_name="takeover", version_base=None)
 def main(cfg: DictConfig) -> float | None:
-    from p2a.sim.settings import SettingError
+    from p2a.sim.takeover.settings import SettingError
 
     out = Path(HydraConfig.get().runtime.output_dir)
     try:

@@ -49,9 +49,9 @@ def main(cfg: DictConfig) -> None:
     from hydra.utils import instantiate
 
     from p2a import GeoGP, SkillLibrary
-    from p2a.bench import lasa
     from p2a.bench.cases import skill_library_demos
     from p2a.bench.tempo import tempo_rows
+    from p2a.datasets import lasa
 
     rates = [float(r) for r in cfg.rates]
     if cfg.half not in ("dev", "test"):

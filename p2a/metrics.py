@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from p2a.geometry import arc_length_resample, path_length
+from p2a.geometry.paths import arc_length_resample, path_length
 from p2a.validation import as_trajectory
 
 __all__ = ["path_error", "shape_error", "endpoint_error", "path_length"]

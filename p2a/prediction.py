@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from p2a.geometry import Similarity
+from p2a.geometry.similarity import Similarity
 from p2a.uncertainty import TubeCalibration, TubeInputs
 
 STOP_REASONS = ("converged", "max_steps")

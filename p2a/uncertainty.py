@@ -71,7 +71,7 @@ class TubeInputs:
               spread_abs: np.ndarray) -> TubeInputs:
         """From the prompt (k, d), the predicted positions (H, d), the alignment residual and
         the model's absolute predictive std per sample (H,) in prompt units."""
-        from p2a.geometry import arc_length, path_length
+        from p2a.geometry.paths import arc_length, path_length
 
         P = max(path_length(prompt), 1e-300)
         path = np.vstack([prompt[-1:], positions]) if len(positions) else prompt[-1:]

@@ -5,8 +5,8 @@ import pytest
 
 os.environ.setdefault("MPLBACKEND", "Agg")
 
-from p2a.data import load_demo  # noqa: E402
-from p2a.geometry import Similarity  # noqa: E402
+from p2a.datasets.demos import load_demo  # noqa: E402
+from p2a.geometry.similarity import Similarity  # noqa: E402
 
 
 @pytest.fixture(scope="session")

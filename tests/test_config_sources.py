@@ -11,11 +11,11 @@ from hydra.errors import ConfigCompositionException
 from omegaconf import OmegaConf
 
 from p2a import CartesianGP, GeoGP, ProcrustesReplay
-from p2a.bench.dmp import DMPPeer
-from p2a.geogp import PRESETS, config_from
-from p2a.sim.outcome import Goals
-from p2a.sim.settings import SCENARIO_TYPES, SCENARIOS, store_schemas
-from p2a.sim.world import WorldConfig
+from p2a.model.presets import PRESETS, config_from
+from p2a.predictors.dmp import DMPPeer
+from p2a.sim.physics.world import WorldConfig
+from p2a.sim.takeover.outcome import Goals
+from p2a.sim.takeover.settings import SCENARIO_TYPES, SCENARIOS, store_schemas
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
 

@@ -1,4 +1,4 @@
-# GeoGP with the project's best default (p2a.geogp.PRESETS["default"], chosen by the core on
+# GeoGP with the project's best default (p2a.model.presets.PRESETS["default"], chosen by the core on
 # the dev half). Choosing a kernel / alignment group overrides the preset's fields, e.g.
 #   python -m experiments.benchmark model=geogp alignment=paper kernel=rbf_trained
 # (null fields are dropped, so an unchosen group leaves the preset's value).

@@ -1,5 +1,5 @@
 # ProcrustesReplay over each rendition, replaying the one whose alignment scores lowest (the
-# replay peer's alignment settings, p2a.bench.peers.REPLAY_SETTINGS); with one demonstration
+# replay peer's alignment settings, p2a.predictors.base.REPLAY_SETTINGS); with one demonstration
 # it is procrustes_replay. See p2a/bench/peers.py.
 _target_: p2a.bench.method.Method
 _recursive_: false
@@ -7,4 +7,4 @@ name: multi_reference_replay
 label: MultiReferenceReplay
 horizon: model          # a replay ends where its rendition ends
 model:
-  _target_: p2a.bench.peers.MultiReferenceReplay
+  _target_: p2a.predictors.multi_reference_replay.MultiReferenceReplay

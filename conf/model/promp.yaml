@@ -7,7 +7,7 @@ name: promp
 label: ProMP
 horizon: model          # the conditioned mean runs to phase 1
 model:
-  _target_: p2a.bench.peers.ProMPPeer
+  _target_: p2a.predictors.promp.ProMPPeer
   n_weights_per_dim: 25
   prior_std: 0.05       # x rendition 0's extent: the isotropic weight prior
   obs_std: 0.005        # x rendition 0's extent: the prompt's conditioning noise

@@ -1,6 +1,6 @@
 # Active takeover (paper §IV-C): the operator drags the compliant arm along the start of a
 # skill and lets go; the skill is classified from the library and completed.
-# Defaults and allowed values: p2a.sim.settings.ActiveScenario (also the schema below); this
+# Defaults and allowed values: p2a.sim.takeover.settings.ActiveScenario (also the schema below); this
 # file mirrors the defaults (tests/test_config_sources.py); every value is checked at start.
 defaults:
   - active_schema
@@ -21,7 +21,7 @@ keep_drawing:                # released before the library committed: the arm sa
   extra_fraction: 0.1        # ... after regrab_delay s, for this much more of the skill
   regrab_delay: 0.5
 sample_dt: 0.05
-gate:                        # the tube gates the robot (p2a.sim.gate); skill size = demo bbox diagonal x found scale
+gate:                        # the tube gates the robot (p2a.sim.takeover.gate); skill size = demo bbox diagonal x found scale
   level: 0.95                # the calibrated tube used
   slow_fraction: 0.15        # slow down where its half-width exceeds this fraction of the skill's size ...
   max_fraction: 0.3          # ... down to min_speed at this fraction, and hold where it exceeds it

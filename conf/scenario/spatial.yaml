@@ -1,13 +1,13 @@
 # Spatial takeover (3-D): the arm is guided along a space curve above the board and learns it;
 # teleoperation of a moved / turned / tilted / scaled copy is lost part-way and GeoGP completes
-# it in 3-D; the pen's path in the air is recorded as a trace (p2a/sim/spatial.py).
-# Defaults and allowed values: p2a.sim.settings.SpatialScenario (also the schema below); this
+# it in 3-D; the pen's path in the air is recorded as a trace (p2a/sim/scenarios/spatial.py).
+# Defaults and allowed values: p2a.sim.takeover.settings.SpatialScenario (also the schema below); this
 # file mirrors the defaults (tests/test_config_sources.py); every value is checked at start.
 defaults:
   - spatial_schema
   - _self_
 name: spatial
-shape: viviani               # a space curve of p2a.space_corpus (kind space_curve)
+shape: viviani               # a space curve of p2a.datasets.space_corpus (kind space_curve)
 size: 0.12                   # m, longest side of its bounding box
 demo_at: [-0.12, 0.0, 0.1]   # board frame (u, v, h) of the demonstration's box centre
 intended:                    # the copy the operator draws: scaled, turned about the board normal,
@@ -19,7 +19,7 @@ operator: {gain: 10.0, feedback: 2.0, speed: 1.0}   # gamma, visual feedback (1/
 channel:                     # s, s, probability, seed, probability of a NaN payload
   {latency: 0.05, jitter: 0.01, loss: 0.05, seed: 0, corrupt: 0.0}
 cut_fraction: 0.4            # the link is cut after this fraction of the drawing time (null: never)
-watchdog:                    # p2a.sim.link.Watchdog, armed from the start
+watchdog:                    # p2a.sim.network.link.Watchdog, armed from the start
   timeout: 0.2
   connect_timeout: 1.0
   adaptive: true
@@ -29,7 +29,7 @@ watchdog:                    # p2a.sim.link.Watchdog, armed from the start
   min_packets: 3
 command_ttl: 0.1             # a received velocity command is used for at most this long (s)
 sample_dt: 0.05              # 20 Hz: commands, measured prompt and demonstration, prediction
-gate:                        # the tube gates the robot (p2a.sim.gate)
+gate:                        # the tube gates the robot (p2a.sim.takeover.gate)
   level: 0.95
   slow_fraction: 0.15
   max_fraction: 0.3

@@ -1,7 +1,7 @@
-# The simulated world (p2a.sim.world.WorldConfig). Gains measured on this Panda model
+# The simulated world (p2a.sim.physics.world.WorldConfig). Gains measured on this Panda model
 # (docs: DESIGN.md §4): rotational damping much above ~2 N·m·s/rad is unstable at 1 kHz.
 defaults:
-  - panda_schema   # the typed schema and every default: p2a.sim.world.WorldConfig
+  - panda_schema   # the typed schema and every default: p2a.sim.physics.world.WorldConfig
   - _self_
 gui: false              # true: open the PyBullet window and draw the ink live
 realtime: false         # with gui: sleep so that the simulation runs in real time
@@ -33,7 +33,7 @@ travel: {lift: 0.02, speed: 0.08}
 safety:                      # like libfranka's reflexes: sustained saturation stops the arm
   saturation_ms: 20.0        # torque saturated this long -> brake (gravity compensated) and abort
   stop_time: 0.05            # s, time constant of the joint-space braking
-reach:                       # checked before the arm draws a path (p2a.sim.reach)
+reach:                       # checked before the arm draws a path (p2a.sim.takeover.reach)
   tolerance: 0.001           # m, largest IK residual accepted
   joint_margin: 0.02         # rad kept from every joint limit
   spacing: 0.004             # m of path between points put through IK

@@ -1,12 +1,12 @@
 """Benchmark cases: the cross-demo protocol on LASA.
 
 Per shape, one demonstration is the *reference* (what the model is fitted on). Every other
-person's demonstration of the same shape (:func:`p2a.bench.lasa.same_motion`) becomes a
+person's demonstration of the same shape (:func:`p2a.datasets.lasa.same_motion`) becomes a
 *target*: it is moved by a random similarity ``p -> s R p + t`` with R a rotation by
 ``a ~ U[-pi, pi)`` (in 3-D, a Haar-uniform rotation of space), ``log s ~ U[log s_min,
 log s_max]`` (default 0.5-2) and ``t ~ U[-T, T]^d`` (default T = 0.2 m). With ``surface``
 every demonstration of a shape is first drawn onto one curved surface
-(:func:`p2a.bench.lasa.load_shape`): the 3-D benchmark. The target is cut at each prompt
+(:func:`p2a.datasets.lasa.load_shape`): the 3-D benchmark. The target is cut at each prompt
 fraction of its *arc length*: the prompt is the first samples up to that point (at least
 ``min_prompt`` of them), the truth is the rest.
 Each prompt is used clean and with jitter: i.i.d. Gaussian noise of ``std`` metres added to
@@ -31,8 +31,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from p2a.bench import lasa
-from p2a.geometry import Similarity
+from p2a.datasets import lasa
+from p2a.geometry.similarity import Similarity
 
 
 @dataclass(frozen=True)
@@ -127,7 +127,7 @@ def make_cases(shapes, fractions=(0.2, 0.3, 0.5), jitter=(0.0, 0.0005), seed: in
                rotate: bool = True, min_prompt: int = 12, n_samples: int = 200,
                unit_scale: float = 0.004, resample: str = "time",
                max_targets: int | None = None, surface: str | None = None) -> list[Case]:
-    """All cases for ``shapes`` (names; see :func:`p2a.bench.lasa.resolve_shapes`).
+    """All cases for ``shapes`` (names; see :func:`p2a.datasets.lasa.resolve_shapes`).
 
     ``max_targets`` keeps only the first that many target demos per (shape, reference),
     for quick runs. ``surface``: None (planar LASA), a surface name or ``"mixed"`` (3-D).

@@ -4,7 +4,7 @@ A large library is mostly skills a given prompt is not. These are LASA-sized (lo
 0.08–0.2 m) 200-sample strokes, resampled by arc length, of two families: random smooth
 splines through 4–8 random control points, and closed outlines (circles, ellipses,
 polygons with rounded corners) warped by a random radial profile and opened at a random
-point. They come from their own seeds — never the corpus's (:mod:`p2a.corpus`) — and no
+point. They come from their own seeds — never the corpus's (:mod:`p2a.datasets.corpus`) — and no
 setting is tuned on them.
 
 :func:`rendition_ceiling` measures how far any choice of a shape's demonstration could take a
@@ -22,7 +22,8 @@ import zlib
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from p2a.geometry import arc_length_resample, rotation
+from p2a.geometry.paths import arc_length_resample
+from p2a.geometry.similarity import rotation
 
 SEED_SALT = zlib.crc32(b"p2a distractors")
 
@@ -88,7 +89,7 @@ def rendition_ceiling(cases, rivals, alignment) -> dict:
     >>> rendition_ceiling(cases, [line], GeoGP().alignment)["ceiling"]
     1.0
     """
-    from p2a.bench import lasa
+    from p2a.datasets import lasa
 
     rivals = [np.asarray(r, float) for r in rivals]
     if not cases or not rivals:

@@ -1,6 +1,6 @@
 """The exact-prefix study: does a model give its own demonstration back from any moved start?
 
-For each shape of a corpus (:mod:`p2a.corpus`, or the 3-D :mod:`p2a.space_corpus`) the model
+For each shape of a corpus (:mod:`p2a.datasets.corpus`, or the 3-D :mod:`p2a.datasets.space_corpus`) the model
 is fitted on the shape; the prompt is its exact first 30 / 50 / 70 % (by arc length), moved by
 a random similarity (rotation — in 3-D a uniformly random one —, log-uniform scale 0.3–3,
 shift). Scored: the shape error of the continuation (÷ its path
@@ -9,7 +9,7 @@ length) and where the stop lands (distance from the true end ÷ the continuation
 Example::
 
     >>> from p2a import ProcrustesReplay
-    >>> from p2a.corpus import corpus
+    >>> from p2a.datasets.corpus import corpus
     >>> rows = exact_prefix_rows(ProcrustesReplay, corpus(kinds="short")[:1], fractions=[0.5])
     >>> rows[0]["shape_error"] < 1e-6
     True
@@ -23,7 +23,8 @@ import zlib
 import numpy as np
 
 from p2a.bench.cases import cut_index
-from p2a.geometry import Similarity, path_length
+from p2a.geometry.paths import path_length
+from p2a.geometry.similarity import Similarity
 from p2a.metrics import shape_error
 
 

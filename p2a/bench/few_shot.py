@@ -19,7 +19,7 @@ import time
 import numpy as np
 
 from p2a.bench.cases import make_cases
-from p2a.bench.lasa import load_shape
+from p2a.datasets.lasa import load_shape
 from p2a.metrics import shape_error
 from p2a.uncertainty import coverage, scores
 

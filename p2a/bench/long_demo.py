@@ -20,9 +20,10 @@ import tracemalloc
 
 import numpy as np
 
-from p2a.bench import lasa
 from p2a.bench.cases import cut_index
-from p2a.geometry import Similarity, arc_length_resample
+from p2a.datasets import lasa
+from p2a.geometry.paths import arc_length_resample
+from p2a.geometry.similarity import Similarity
 from p2a.metrics import shape_error
 
 

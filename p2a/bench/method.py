@@ -6,7 +6,7 @@ is ``None`` are dropped before building, so a config can leave a field "to the p
 
 Example::
 
-    >>> m = Method("dmp", {"_target_": "p2a.bench.dmp.DMPPeer"}, oracle_goal=True)
+    >>> m = Method("dmp", {"_target_": "p2a.predictors.dmp.DMPPeer"}, oracle_goal=True)
     >>> type(m.make()).__name__
     'DMPPeer'
 """

@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from p2a.bench.cases import make_cases, with_models
-from p2a.geometry import arc_length
+from p2a.geometry.paths import arc_length
 from p2a.metrics import shape_error
 
 

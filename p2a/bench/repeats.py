@@ -11,7 +11,7 @@ cut at each fraction of its arc length, and jittered by i.i.d. Gaussian noise of
 ``jitter_steps`` × its mean sample spacing. The truth is the warped continuation: what this
 repeat went on to draw.
 
-    >>> from p2a.corpus import corpus
+    >>> from p2a.datasets.corpus import corpus
     >>> cases = repeat_cases([(s.name, s.points) for s in corpus(kinds="short")[:1]], [0.5], [0.0])
     >>> c = cases[0]
     >>> bool(np.allclose(np.vstack([c.prompt, c.truth]), c.target))
@@ -25,7 +25,8 @@ import zlib
 import numpy as np
 
 from p2a.bench.cases import Case, cut_index
-from p2a.geometry import Similarity, arc_length, path_length
+from p2a.geometry.paths import arc_length, path_length
+from p2a.geometry.similarity import Similarity
 
 
 def _warp(points: np.ndarray, amplitude: float, rng: np.random.Generator) -> np.ndarray:

@@ -30,7 +30,7 @@ import numpy as np
 
 from p2a.bench.cases import Case, rotation_angle
 from p2a.bench.method import Method
-from p2a.geometry import Similarity
+from p2a.geometry.similarity import Similarity
 
 METRICS = ("E", "shape_error", "endpoint_error", "endpoint_rel", "time_s")
 
@@ -152,7 +152,7 @@ def run_completion(method: Method, cases: Iterable[Case], *, progress: bool = Tr
 
 def build_library(method: Method, demos: dict[str, np.ndarray]):
     """A :class:`p2a.SkillLibrary` holding one skill per entry of ``demos``."""
-    from p2a import SkillLibrary
+    from p2a.skills.library import SkillLibrary
 
     lib = SkillLibrary(model=method.library)
     for name, demo in demos.items():

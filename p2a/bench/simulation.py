@@ -20,7 +20,7 @@ import numpy as np
 from p2a.bench.cases import Case
 from p2a.bench.method import Method
 from p2a.bench.runner import predict_case, score
-from p2a.geometry import Similarity
+from p2a.geometry.similarity import Similarity
 
 
 @dataclass

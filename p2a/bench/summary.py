@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from p2a.bench.lasa import MIXED_PREFIX
+from p2a.datasets.lasa import MIXED_PREFIX
 
 #: Table order (methods not listed come after, alphabetically).
 METHOD_ORDER = ("geogp_paper", "geogp", "cartesian_gp", "procrustes_replay", "dmp")
@@ -542,7 +542,7 @@ def mixed_markdown(agg: dict) -> str:
     lines = ["## Mixed sets, reported apart", "",
              "LASA's `Multi_Models_1`–`4` each hold demonstrations of *different* shapes (2–3 "
              "people per motion), so a one-shot model of demo 0 is asked to continue other "
-             "motions too (targets are restricted to the same motion, `p2a.bench.lasa."
+             "motions too (targets are restricted to the same motion, `p2a.datasets.lasa."
              "same_motion`, but the label noise stays in classification). They are kept out of "
              "the tables and goals above. Median shape error by fraction:", "",
              "| method | half | " + " | ".join(f"f = {f:g}" for f in fr) + " | cases |",

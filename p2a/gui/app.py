@@ -51,7 +51,7 @@ class DrawingApp:
         fig: a matplotlib Figure to draw into (default: a new ``pyplot`` figure).
 
     Drawing a skill that is already trained and pressing ``t`` adds the drawing as another
-    rendition of it (:meth:`SkillLibrary.learn <p2a.skills.SkillLibrary.learn>`); ``T`` makes it
+    rendition of it (:meth:`SkillLibrary.learn <p2a.skills.library.SkillLibrary.learn>`); ``T`` makes it
     the skill's only rendition. Only strokes drawn with the left mouse are learned, never a
     completion the model predicted.
 
@@ -91,7 +91,7 @@ class DrawingApp:
 
     # ------------------------------------------------------------------ setup
     def _new_library(self):
-        from p2a import SkillLibrary
+        from p2a.skills.library import SkillLibrary
 
         return SkillLibrary(model=self.cfg.model)
 

@@ -79,7 +79,8 @@ class Completer:
             del self._cache[key]
 
     def _fitted(self, kind: str, name: str, demo: np.ndarray):
-        from p2a import CartesianGP, ProcrustesReplay
+        from p2a.predictors.cartesian_gp import CartesianGP
+        from p2a.predictors.replay import ProcrustesReplay
 
         key = (name, kind)
         stamp = hash(np.asarray(demo).tobytes())

@@ -38,10 +38,10 @@ def model_fields(node) -> dict | None:
     inner = node.get("model")
     if isinstance(inner, dict):  # a conf/model group entry wrapping the model
         target = inner.get("_target_", "p2a.GeoGP")
-        if target not in ("p2a.GeoGP", "p2a.geogp.GeoGP"):
+        if target not in ("p2a.GeoGP", "p2a.model.geogp.GeoGP"):
             raise ValueError(f"the drawing GUI needs a GeoGP model config, got {target}")
         node = inner
-    elif node.get("_target_") not in (None, "p2a.GeoGP", "p2a.geogp.GeoGP"):
+    elif node.get("_target_") not in (None, "p2a.GeoGP", "p2a.model.geogp.GeoGP"):
         raise ValueError(f"the drawing GUI needs a GeoGP model config, got {node['_target_']}")
     return {k: v for k, v in node.items() if not str(k).startswith("_") and v is not None}
 

@@ -48,7 +48,7 @@ def library_payload(library) -> dict:
 
 def library_from_payload(payload: dict):
     """Rebuild a SkillLibrary from :func:`library_payload`'s dict (``ValueError`` if invalid)."""
-    from p2a import SkillLibrary
+    from p2a.skills.library import SkillLibrary
 
     return SkillLibrary.from_state(payload)
 

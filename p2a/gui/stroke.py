@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from p2a.data import resample
+from p2a.datasets.demos import resample
 
 
 class Stroke:

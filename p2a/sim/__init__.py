@@ -1,23 +1,23 @@
 """Simulated Franka Panda drawing on a whiteboard, and the takeover scenarios.
 
-Layout (only :mod:`p2a.sim.pybullet_adapter` imports pybullet):
+Layout (only :mod:`p2a.sim.physics.pybullet_adapter` imports pybullet):
 
 * :class:`PyBullet` — the adapter that owns every physics call.
 * :class:`Panda` — the robot with its pen; :class:`RobotModel` one state + model snapshot.
 * :class:`TaskSpaceImpedance` — the paper's controller (torch float64).
 * :class:`Whiteboard`, :class:`Ink` — the task: board frame, workspace, ink.
 * :class:`PathReference` — smooth desired paths through 20 Hz knots.
-* :mod:`p2a.sim.link` — :class:`Channel`, :class:`Watchdog` (armed from the start, adaptive,
+* :mod:`p2a.sim.network.link` — :class:`Channel`, :class:`Watchdog` (armed from the start, adaptive,
   recoverable) and :func:`simulate_link` (the link without physics);
-  :mod:`p2a.sim.teleop` — :class:`TeleOperator`, :class:`HandDrag`, :class:`ReleaseDetector`;
-  :mod:`p2a.sim.remote` — the teleoperated part of the passive and spatial takeovers.
+  :mod:`p2a.sim.network.teleop` — :class:`TeleOperator`, :class:`HandDrag`, :class:`ReleaseDetector`;
+  :mod:`p2a.sim.network.remote` — the teleoperated part of the passive and spatial takeovers.
 * :class:`World` — all of it stepped at 1 kHz, with the torque-saturation reflex.
-* :mod:`p2a.sim.reach` — :func:`check_path`: board, IK residuals and joint limits before
-  motion; :mod:`p2a.sim.gate` — the prediction's calibrated tube slows and stops the arm;
-  :mod:`p2a.sim.continuation` — the autonomous path after a takeover.
-* :mod:`p2a.sim.settings` / :mod:`p2a.sim.setup` — every scenario setting, checked first;
-  :mod:`p2a.sim.outcome` — goals, ink coverage, the verdict completed / held / aborted.
-* :mod:`p2a.sim.scenarios` — ``run_passive``, ``run_active``; :mod:`p2a.sim.render` — board
+* :mod:`p2a.sim.takeover.reach` — :func:`check_path`: board, IK residuals and joint limits before
+  motion; :mod:`p2a.sim.takeover.gate` — the prediction's calibrated tube slows and stops the arm;
+  :mod:`p2a.sim.takeover.continuation` — the autonomous path after a takeover.
+* :mod:`p2a.sim.takeover.settings` / :mod:`p2a.sim.takeover.setup` — every scenario setting, checked first;
+  :mod:`p2a.sim.takeover.outcome` — goals, ink coverage, the verdict completed / held / aborted.
+* :mod:`p2a.sim.scenarios.registry` — ``run_passive``, ``run_active``; :mod:`p2a.sim.physics.render` — board
   PNG and GIF.
 
 Example:
@@ -27,7 +27,7 @@ Example:
     ...     bool(w.board.touching(w.robot.pen_pose()[0]))
     True
 
-The names below are imported on first use (PEP 562): ``p2a.sim.settings`` and the
+The names below are imported on first use (PEP 562): ``p2a.sim.takeover.settings`` and the
 apps' setting checks do not load torch.
 """
 
@@ -39,19 +39,19 @@ from p2a._lazy import lazy_exports
 
 #: submodule -> the public names it defines
 _SUBMODULES = {
-    "p2a.sim.controller": ("ControlTerms", "TaskSpaceImpedance", "orientation_error"),
-    "p2a.sim.link": ("Channel", "Watchdog", "simulate_link"),
-    "p2a.sim.outcome": ("Goals",),
-    "p2a.sim.panda": ("PANDA_TORQUE_LIMITS", "Panda", "RobotModel"),
-    "p2a.sim.pybullet_adapter": ("PyBullet",),
-    "p2a.sim.reach": ("Reach", "check_path"),
-    "p2a.sim.reference": ("PathReference",),
-    "p2a.sim.scenarios": ("TakeoverResult", "run_active", "run_passive"),
-    "p2a.sim.settings": ("SettingError",),
-    "p2a.sim.teleop": ("HandDrag", "ReleaseDetector", "TeleOperator"),
-    "p2a.sim.whiteboard": ("Ink", "Whiteboard", "distance_to_polyline"),
-    "p2a.sim.world": ("World",),
-    "p2a.sim.world_config": ("WorldConfig",),
+    "p2a.sim.physics.controller": ("ControlTerms", "TaskSpaceImpedance", "orientation_error"),
+    "p2a.sim.network.link": ("Channel", "Watchdog", "simulate_link"),
+    "p2a.sim.takeover.outcome": ("Goals",),
+    "p2a.sim.physics.panda": ("PANDA_TORQUE_LIMITS", "Panda", "RobotModel"),
+    "p2a.sim.physics.pybullet_adapter": ("PyBullet",),
+    "p2a.sim.takeover.reach": ("Reach", "check_path"),
+    "p2a.sim.physics.reference": ("PathReference",),
+    "p2a.sim.scenarios.registry": ("TakeoverResult", "run_active", "run_passive"),
+    "p2a.sim.takeover.settings": ("SettingError",),
+    "p2a.sim.network.teleop": ("HandDrag", "ReleaseDetector", "TeleOperator"),
+    "p2a.sim.physics.whiteboard": ("Ink", "Whiteboard", "distance_to_polyline"),
+    "p2a.sim.physics.world": ("World",),
+    "p2a.sim.physics.world_config": ("WorldConfig",),
 }
 _EXPORTS = {name: module for module, names in _SUBMODULES.items() for name in names}
 
@@ -62,19 +62,19 @@ __all__ = ["PyBullet", "Panda", "RobotModel", "PANDA_TORQUE_LIMITS", "TaskSpaceI
            "TakeoverResult", "Goals", "SettingError", "Reach", "check_path"]
 
 if TYPE_CHECKING:
-    from p2a.sim.controller import ControlTerms, TaskSpaceImpedance, orientation_error
-    from p2a.sim.link import Channel, Watchdog, simulate_link
-    from p2a.sim.outcome import Goals
-    from p2a.sim.panda import PANDA_TORQUE_LIMITS, Panda, RobotModel
-    from p2a.sim.pybullet_adapter import PyBullet
-    from p2a.sim.reach import Reach, check_path
-    from p2a.sim.reference import PathReference
-    from p2a.sim.scenarios import TakeoverResult, run_active, run_passive
-    from p2a.sim.settings import SettingError
-    from p2a.sim.teleop import HandDrag, ReleaseDetector, TeleOperator
-    from p2a.sim.whiteboard import Ink, Whiteboard, distance_to_polyline
-    from p2a.sim.world import World
-    from p2a.sim.world_config import WorldConfig
+    from p2a.sim.network.link import Channel, Watchdog, simulate_link
+    from p2a.sim.network.teleop import HandDrag, ReleaseDetector, TeleOperator
+    from p2a.sim.physics.controller import ControlTerms, TaskSpaceImpedance, orientation_error
+    from p2a.sim.physics.panda import PANDA_TORQUE_LIMITS, Panda, RobotModel
+    from p2a.sim.physics.pybullet_adapter import PyBullet
+    from p2a.sim.physics.reference import PathReference
+    from p2a.sim.physics.whiteboard import Ink, Whiteboard, distance_to_polyline
+    from p2a.sim.physics.world import World
+    from p2a.sim.physics.world_config import WorldConfig
+    from p2a.sim.scenarios.registry import TakeoverResult, run_active, run_passive
+    from p2a.sim.takeover.outcome import Goals
+    from p2a.sim.takeover.reach import Reach, check_path
+    from p2a.sim.takeover.settings import SettingError
 
 
 __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
 
-from p2a.bench import lasa
 from p2a.bench.cases import cut_index, make_cases, skill_library_demos
+from p2a.datasets import lasa
 
 
 def test_cases_are_moved_cut_copies_of_other_demos():

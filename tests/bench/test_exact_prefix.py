@@ -8,7 +8,7 @@ bounds leave room for 1 in 20 misses.
 
 from p2a import GeoGP, ProcrustesReplay
 from p2a.bench.exact_prefix import exact_prefix_rows, summarise
-from p2a.corpus import corpus
+from p2a.datasets.corpus import corpus
 
 
 def test_geogp_default_is_exact_on_the_corpus():

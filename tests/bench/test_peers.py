@@ -7,19 +7,14 @@ from scipy.spatial.transform import Rotation
 
 from p2a import ProcrustesReplay
 from p2a.bench.cases import make_cases
-from p2a.bench.lasa import load_shape
 from p2a.bench.method import Method
-from p2a.bench.peers import (
-    REPLAY_SETTINGS,
-    MultiReferenceReplay,
-    ProMPPeer,
-    as_renditions,
-    peer_rows,
-    peer_table,
-    single_shapes,
-)
-from p2a.geometry import Similarity
+from p2a.bench.peers import peer_rows, peer_table, single_shapes
+from p2a.datasets.lasa import load_shape
+from p2a.geometry.similarity import Similarity
 from p2a.metrics import shape_error
+from p2a.predictors.base import REPLAY_SETTINGS, as_renditions
+from p2a.predictors.multi_reference_replay import MultiReferenceReplay
+from p2a.predictors.promp import ProMPPeer
 
 CONF = Path(__file__).resolve().parents[2] / "conf" / "model"
 

@@ -1,7 +1,7 @@
 import numpy as np
 
 from p2a.bench.repeats import repeat_cases
-from p2a.geometry import path_length
+from p2a.geometry.paths import path_length
 
 
 def test_repeat_cases_are_moved_jittered_prefixes_of_the_demo_itself():

@@ -14,7 +14,7 @@ def test_method_builds_fresh_models_and_drops_none_fields():
     assert m.model == {"_target_": "p2a.GeoGP", "preset": "default"}
     a, b = m.make(), m.make()
     assert a is not b and a.alignment.name == "procrustes"
-    dmp = Method("dmp", {"_target_": "p2a.bench.dmp.DMPPeer"}, label="DMP", oracle_goal=True)
+    dmp = Method("dmp", {"_target_": "p2a.predictors.dmp.DMPPeer"}, label="DMP", oracle_goal=True)
     assert dmp.display == "DMP (oracle goal)"
     with pytest.raises(ValueError, match="_target_"):
         Method("x", {"window": 3})
@@ -39,7 +39,7 @@ def test_run_completion_rows_and_errors_are_recorded():
         assert r["error"] == "" and r["steps"] > 0
         assert math.isfinite(r["shape_error"]) and r["shape_error"] >= 0
         assert r["E"] >= 0 and r["time_s"] > 0
-    dmp_without_oracle = Method("dmp", {"_target_": "p2a.bench.dmp.DMPPeer"})
+    dmp_without_oracle = Method("dmp", {"_target_": "p2a.predictors.dmp.DMPPeer"})
     rows, _ = run_completion(dmp_without_oracle, cases[:2], progress=False)
     assert all("goal" in r["error"] and math.isnan(r["shape_error"]) for r in rows)
 
@@ -48,7 +48,7 @@ def test_csv_round_trip_merge_and_markdown(tmp_path):
     cases = make_cases(["Angle", "Line"], fractions=[0.3, 0.5], jitter=[0.0], max_targets=2)
     a, _ = run_completion(Method("procrustes_replay", {"_target_": "p2a.ProcrustesReplay"}),
                           cases, progress=False)
-    b, _ = run_completion(Method("dmp", {"_target_": "p2a.bench.dmp.DMPPeer"},
+    b, _ = run_completion(Method("dmp", {"_target_": "p2a.predictors.dmp.DMPPeer"},
                                  oracle_goal=True, label="DMP"), cases, progress=False)
     write_csv(tmp_path / "a.csv", a)
     write_csv(tmp_path / "b.csv", b)

@@ -92,7 +92,7 @@ def test_shards_split_the_shape_selection():
         cases, shapes = select_cases(cfg)
         assert {c.shape for c in cases} == set(shapes)
         seen += shapes
-    from p2a.bench.lasa import split_halves
+    from p2a.datasets.lasa import split_halves
 
     assert sorted(seen) == split_halves()["dev"]
     cfg = _cfg(["benchmark.shapes=[Angle]", "benchmark.max_cases=5"])

@@ -22,7 +22,7 @@ def _app(*args, cwd=ROOT):
 def test_few_shot_app_reports_every_method_and_k(tmp_path):
     from p2a import ProcrustesReplay
     from p2a.bench.cases import make_cases
-    from p2a.bench.lasa import load_shape
+    from p2a.datasets.lasa import load_shape
     from p2a.metrics import shape_error
 
     out = tmp_path / "fs"
@@ -45,7 +45,7 @@ def test_few_shot_app_reports_every_method_and_k(tmp_path):
     # the replay peer with one rendition is ProcrustesReplay on the same cases
     mine = [r for r in rows if r["method"] == "MultiReferenceReplay" and r["k"] == "1"]
     cases = {c.case_id: c for c in make_cases(["Angle"], [0.3, 0.5], [0.0005])}
-    from p2a.bench.peers import REPLAY_SETTINGS
+    from p2a.predictors.base import REPLAY_SETTINGS
 
     replay = ProcrustesReplay(**REPLAY_SETTINGS).fit(load_shape("Angle")[0])
     for r in mine:

@@ -39,7 +39,7 @@ def test_perf_small_run_writes_json(tmp_path):
     # drawing moves the joints: M and J are evaluated more often than while holding
     assert d["drawing_model_evaluations_per_step"] > d["model_evaluations_per_step"]
     # the world's default: M and J evaluated one step in model_every while the arm holds still
-    from p2a.sim.world_config import WorldConfig
+    from p2a.sim.physics.world_config import WorldConfig
     every = WorldConfig().robot["model_every"]
     assert every > 1 and abs(d["model_evaluations_per_step"] - 1 / every) < 0.01
     exact, local = res["long"]

@@ -65,9 +65,9 @@ def test_corpus_check_completes_every_exact_prefix(tmp_path, monkeypatch):
     """The prompt is an exact prefix of the very demonstration the skill was fitted on, so
     every case must come back within 2 % shape error: one shape of each kind but the long
     one, at f = 0.5, is eight cases and eight within 2 %."""
-    import p2a.corpus
+    import p2a.datasets.corpus
 
-    full = p2a.corpus.corpus
+    full = p2a.datasets.corpus.corpus
 
     def one_of_each_kind(**kw):
         first = {}
@@ -75,7 +75,7 @@ def test_corpus_check_completes_every_exact_prefix(tmp_path, monkeypatch):
             first.setdefault(s.kind, s)
         return [s for k, s in first.items() if k != "long"]
 
-    monkeypatch.setattr(p2a.corpus, "corpus", one_of_each_kind)
+    monkeypatch.setattr(p2a.datasets.corpus, "corpus", one_of_each_kind)
     out = tmp_path / "corpus"
     _main("corpus_check", monkeypatch, out, "half=dev", "fractions=[0.5]")
     summary = json.loads((out / "summary.json").read_text())
@@ -89,7 +89,8 @@ def test_open_set_main_on_a_cut_down_split(tmp_path, monkeypatch):
     4 × 6 prompts at one fraction; and the ceiling, the best rule of the same form chosen on
     the half itself, is never below the fitted rule on a half where that rule lets no more
     absent prompts commit than the ceiling allows."""
-    from p2a.bench import cases, lasa
+    from p2a.bench import cases
+    from p2a.datasets import lasa
 
     eight = ["Angle", "BendedLine", "CShape", "GShape", "JShape", "Leaf_1", "Sine", "Worm"]
     halves = lasa.split_halves(eight)

@@ -11,8 +11,8 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 from matplotlib.backend_bases import KeyEvent, MouseEvent  # noqa: E402
 
-from p2a.data import load_demo  # noqa: E402
-from p2a.geometry import Similarity  # noqa: E402
+from p2a.datasets.demos import load_demo  # noqa: E402
+from p2a.geometry.similarity import Similarity  # noqa: E402
 
 LEFT, RIGHT = 1, 3
 

@@ -271,7 +271,7 @@ def test_ambiguous_is_shown(make_app, alpha, moved):
 
 
 def test_relative_speed_samples_a_small_prompt_like_its_demo(make_app, alpha):
-    from p2a.geometry import Similarity
+    from p2a.geometry.similarity import Similarity
 
     small = Similarity(0.7, -0.4, np.array([0.01, 0.0]))
     app, drv = make_app(relative_speed=True)
@@ -388,7 +388,7 @@ def test_bundled_demos_are_laid_out_side_by_side():
 
     sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
     from experiments.draw import laid_out
-    from p2a.data import load_demo
+    from p2a.datasets.demos import load_demo
 
     names = ["alpha", "s", "heart", "spiral", "treble_clef"]
     placed = laid_out([load_demo(n) for n in names], 0.2)

@@ -40,8 +40,8 @@ SCRIPT = textwrap.dedent(
     import matplotlib.image as mpimg
     import numpy as np
     from matplotlib.backend_bases import KeyEvent, MouseEvent
-    from p2a.data import load_demo
-    from p2a.geometry import Similarity
+    from p2a.datasets.demos import load_demo
+    from p2a.geometry.similarity import Similarity
     from p2a.gui import DrawingApp
 
     app = DrawingApp({"session": sys.argv[3], "export": sys.argv[2] + ".export.png"})

@@ -1,6 +1,6 @@
 import pytest
 
-from p2a.sim.world import World, WorldConfig
+from p2a.sim.physics.world import World, WorldConfig
 
 
 @pytest.fixture

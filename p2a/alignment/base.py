@@ -1,0 +1,90 @@
+"""The alignment protocol: :class:`AlignmentStrategy`, what it finds (:class:`Alignment`), and the registry configs name strategies by.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from p2a.geometry.similarity import Similarity
+
+
+@dataclass
+class Alignment:
+    """What an alignment strategy found.
+
+    ``transform`` maps the demonstration's frame onto the prompt's; ``residual`` is a
+    scale-free misfit (0 for an exact moved prefix); the prompt corresponds to the
+    ``matched_length`` demo samples from ``matched_start`` (0: a prefix) up to
+    :attr:`matched_end`; ``score`` is what a skill library ranks skills by (lower is better:
+    the residual plus any prior the strategy adds; the residual if it adds none); ``info``
+    holds strategy details for plots.
+    """
+
+    transform: Similarity
+    residual: float  # mean distance of corresponding points / the prompt's path length
+    matched_length: int
+    info: dict = field(default_factory=dict)
+    matched_start: int = 0
+    score: float | None = None
+
+    def __post_init__(self):
+        self.score = float(self.residual if self.score is None else self.score)
+
+    @property
+    def matched_end(self) -> int:
+        """Index after the last matched demo sample: where the continuation starts."""
+        return self.matched_start + self.matched_length
+class AlignmentStrategy:
+    """The alignment protocol: a strategy has a ``name`` and maps a demonstration and a
+    prompt to an :class:`Alignment`; a new strategy is one subclass with :meth:`align`
+    (and, to batch a library's classification, :meth:`align_many`), registered with
+    :func:`register_alignment` so configs can name it.
+
+    >>> from p2a.geometry import Similarity, path_length
+    >>> class Identity(AlignmentStrategy):
+    ...     name = "identity"
+    ...     def align(self, demo, prompt):
+    ...         n = min(len(demo), len(prompt))
+    ...         misfit = np.linalg.norm(demo[:n] - prompt[:n], axis=1).mean() / path_length(prompt)
+    ...         return Alignment(Similarity.identity(demo.shape[1]), float(misfit), n)
+    >>> register_alignment(Identity)
+    >>> make_alignment("identity").align_many([np.eye(2)], np.eye(2))[0].score
+    0.0
+    """
+
+    name = "abstract"
+
+    def align(self, demo: np.ndarray, prompt: np.ndarray) -> Alignment:
+        raise NotImplementedError
+
+    def align_many(self, demos: list[np.ndarray], prompt: np.ndarray) -> list[Alignment]:
+        """``prompt`` aligned with each of ``demos`` (one by one unless overridden)."""
+        return [self.align(d, prompt) for d in demos]
+ALIGNMENTS: dict[str, type[AlignmentStrategy]] = {}
+def register_alignment(cls: type[AlignmentStrategy]) -> None:
+    """Make ``cls`` buildable by its ``name`` in :func:`make_alignment` (and in configs)."""
+    if not (isinstance(cls, type) and issubclass(cls, AlignmentStrategy)):
+        raise ValueError(f"an alignment must subclass AlignmentStrategy, got {cls!r}")
+    ALIGNMENTS[cls.name] = cls
+def make_alignment(spec) -> AlignmentStrategy:
+    """Build an alignment strategy from a registered name (``"paper"``, ``"procrustes"``, …),
+    ``{"name": ..., **params}``, or pass an :class:`AlignmentStrategy` through."""
+    if isinstance(spec, AlignmentStrategy):
+        return spec
+    if isinstance(spec, str):
+        spec = {"name": spec}
+    if not isinstance(spec, dict) or "name" not in spec:
+        raise ValueError(f"alignment must be a registered name ({sorted(ALIGNMENTS)}) or a dict "
+                         f"with 'name', got {spec!r}")
+    params = {k: v for k, v in spec.items() if k != "name"}
+    if spec["name"] not in ALIGNMENTS:
+        raise ValueError(f"unknown alignment {spec['name']!r}; known: {sorted(ALIGNMENTS)}")
+    try:
+        return ALIGNMENTS[spec["name"]](**params)
+    except TypeError as exc:
+        raise ValueError(f"bad parameters for alignment {spec['name']!r}: {exc}") from None
+
+
+__all__ = ['Alignment', 'AlignmentStrategy', 'register_alignment', 'make_alignment']

@@ -1,0 +1,395 @@
+"""GeoGP: geometry-invariant one-shot GP prediction (the paper's §III, DESIGN.md §2).
+
+The same code serves planar (T, 2) and spatial (T, 3) skills. fit: the demonstration's
+direction features about its first sample (directions in its start frame — in the plane,
+angles from its start heading —, radii over its largest radius; :mod:`p2a.model.features`) ->
+sliding windows -> 1 + d GPs on the per-step feature increments. predict: an alignment
+strategy finds the similarity T mapping the demo frame onto the prompt; the prompt, mapped
+back by T⁻¹, is encoded in the demo's feature frame; the GPs roll the features forward
+(windows slide over predicted features once the prompt is used up; :mod:`p2a.model.rollout`); each
+predicted feature is decoded exactly (p = p0 + F r̄ u, F the start frame, u the unit
+direction; in the plane u = [cos θ̄, sin θ̄]) and mapped by T into the prompt's frame. Because
+every quantity the rollout sees is invariant, predict(s·R·prompt + t) = s·R·predict(prompt) + t
+for any rotation R of the plane or of space.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict
+
+import numpy as np
+
+# imported with the module, not at the first noisy prompt: the first import takes ~0.5 s,
+# which a takeover would otherwise pay in its latency
+from p2a import checkpoint
+from p2a.alignment.base import make_alignment
+from p2a.config import plain
+from p2a.geometry.paths import direction_features, start_frame
+from p2a.geometry.similarity import Similarity
+from p2a.gp.model_set import GPModelSet
+from p2a.model.features import FeatureFrame, FeatureLayout, dataset
+from p2a.model.presets import config_from, config_of_state
+from p2a.model.rollout import (
+    EndTest,
+    FeatureStep,
+    PositionDecoder,
+    ReplayGuard,
+    denoise,
+    end_phase,
+    land,
+    position_variance,
+    resample_like,
+    retime,
+)
+from p2a.prediction import Prediction
+from p2a.uncertainty import TubeInputs, load_calibration
+from p2a.validation import as_trajectory, positive_int, require_moving
+
+
+class GeoGP:
+    """Geometry-invariant one-shot GP skill model.
+
+    >>> from p2a.datasets.demos import load_demo
+    >>> from p2a.geometry import Similarity
+    >>> demo = load_demo("alpha")                       # (T, 2) metres at 20 Hz
+    >>> model = GeoGP(alignment="procrustes").fit(demo)
+    >>> moved = Similarity(1.5, 0.7, [0.3, -0.1]).apply(demo[:len(demo) // 2])
+    >>> pred = model.predict(moved)                     # the rest, in the prompt's frame
+    >>> pred.positions.shape[1], pred.std.shape[1], pred.stop_reason in ("converged", "max_steps")
+    (2, 3, True)
+    """
+
+    def __init__(self, config=None, **fields_):
+        self.config = config_from(config, **fields_)
+        c = self.config
+        spec = plain(c.alignment)
+        spec = {"name": spec} if isinstance(spec, str) else spec
+        if isinstance(spec, dict) and spec.get("name") == "paper":
+            spec = {"heading_samples": c.heading_samples, **spec}  # the model's heading count
+        self.alignment = make_alignment(spec)
+        self.calibration = load_calibration(plain(c.calibration))
+        self.demo: np.ndarray | None = None
+        self.others: list[GeoGP] = []     # one-rendition models of renditions 2..K (few-shot)
+
+    @classmethod
+    def from_config(cls, cfg=None, **overrides) -> GeoGP:
+        """Build from a Hydra / OmegaConf node, a dict of fields, or a preset name."""
+        return cls(config_from(cfg, **overrides))
+
+    # ------------------------------------------------------------------ fit
+    @property
+    def min_demo(self) -> int:
+        return self.config.window + 5
+
+    @property
+    def min_prompt(self) -> int:
+        return max(self.config.min_prompt or self.config.window, self.config.heading_samples + 1, 3)
+
+    def fit(self, demo, *, _gp_state=None, _other_states=None) -> GeoGP:
+        """Learn from one demonstration ``demo`` (T, d), d = 2 or 3, or from a list of K
+        renditions of one skill (each (T_k, d), any lengths, placements, scales and
+        rotations, all of one d): rendition 1 is fitted as a single demonstration is, and each
+        further one gets a one-rendition model of its own (:attr:`others`; :meth:`predict`
+        combines them, :mod:`p2a.model.renditions`). Returns ``self``; on bad input raises
+        ``ValueError`` (naming the rendition) and leaves the model as it was."""
+        renditions = split_renditions(demo)
+        if len(renditions) > 1:
+            from p2a.model.renditions import check_renditions
+
+            checked = check_renditions(renditions, self.min_demo)
+            states = _other_states or [None] * (len(checked) - 1)
+            others = [GeoGP(self.config)._fit_one(r, s) for r, s in zip(checked[1:], states)]
+            self._fit_one(checked[0], _gp_state)
+            self.others = others
+            return self
+        self._fit_one(renditions[0], _gp_state)
+        self.others = []
+        return self
+
+    def _fit_one(self, demo, _gp_state=None) -> GeoGP:
+        c = self.config
+        demo = as_trajectory(demo, "demonstration", min_len=1)
+        if len(demo) < self.min_demo:
+            raise ValueError(f"demonstration too short: {len(demo)} samples, window={c.window} "
+                             f"needs at least {self.min_demo}")
+        require_moving(demo, "demonstration")
+        axes = start_frame(demo, c.heading_samples)
+        r, _ = direction_features(demo, demo[0], axes)
+        frame = FeatureFrame(demo[0].copy(), axes, float(r.max()))
+        xi = frame.encode(demo)
+        X, Y = dataset(xi, c.window, c.features)
+        gp = GPModelSet(c.kernel, c.lengthscale, c.outputscale, c.noise, c.train,
+                        c.standardise_targets, c.ard, c.local_experts).fit(X, Y, raw_state=_gp_state)
+        layout = FeatureLayout(demo.shape[1], c.features)
+        self.end_phase = end_phase(demo, c.stop_tolerance * frame.r_max, c.stop_phase,
+                                   c.stop_past_visits)
+        self.demo, self.frame, self.gp, self.layout = demo, frame, gp, layout
+        return self
+
+    @property
+    def dim(self) -> int:
+        """The dimension d of the demonstration (2 or 3); prompts must have the same."""
+        self._require_fit()
+        return self.demo.shape[1]
+
+    @property
+    def fitted(self) -> bool:
+        return self.demo is not None
+
+    def _require_fit(self):
+        if not self.fitted:
+            raise ValueError("GeoGP is not fitted: call fit(demo) first")
+
+    # ------------------------------------------------------------------ predict
+    def check_prompt(self, prompt) -> np.ndarray:
+        """Validate a prompt (k, d) — d the demonstration's — and return it as float64."""
+        prompt = as_trajectory(prompt, "prompt", min_len=1, dim=self.dim if self.fitted else None)
+        if len(prompt) < self.min_prompt:
+            raise ValueError(f"prompt too short: {len(prompt)} samples, window={self.config.window}"
+                             f" needs at least {self.min_prompt}")
+        require_moving(prompt, "prompt")
+        return prompt
+
+    def align(self, prompt):
+        """The alignment strategy's result for ``prompt`` (validated)."""
+        self._require_fit()
+        return self.alignment.align(self.demo, self.check_prompt(prompt))
+
+    def learn(self, demo) -> GeoGP:
+        """Add one rendition ``demo`` (T, d) of the skill, keeping the fitted ones; returns
+        ``self``. ``ValueError`` naming the rendition (and the model as it was) on bad input.
+
+        >>> from p2a.datasets.demos import load_demo
+        >>> model = GeoGP().fit(load_demo("s")).learn(1.2 * load_demo("s")[::2])
+        >>> len(model.renditions)
+        2
+        """
+        from p2a.model.renditions import check_renditions
+
+        self._require_fit()
+        checked = check_renditions(self.renditions + [demo], self.min_demo)
+        self.others = self.others + [GeoGP(self.config).fit(checked[-1])]   # a new list: copies keep theirs
+        return self
+
+    @property
+    def renditions(self) -> list[np.ndarray]:
+        """The demonstrations the skill was learned from (K ≥ 1), rendition 1 first."""
+        self._require_fit()
+        return [self.demo] + [m.demo for m in self.others]
+
+    def predict(self, prompt, max_steps: int | None = None, stop: bool = True, *,
+                alignment=None) -> Prediction:
+        """The rest of the skill from ``prompt`` (k, d), in the prompt's frame; with several
+        renditions, every rendition's continuation weighed by how well it explains the prompt
+        (:func:`p2a.model.renditions.combine`). See :meth:`predict_one` for the rollout."""
+        if self.others:
+            from p2a.model.renditions import combine, rendition_calibration
+
+            self._require_fit()
+            prompt = self.check_prompt(prompt)
+            preds = [m.predict_one(prompt, max_steps, stop) for m in [self] + self.others]
+            spec = self.config.renditions
+            return combine(preds, prompt, spec["temperature"],
+                           rendition_calibration(spec["calibration"], len(preds)))
+        return self.predict_one(prompt, max_steps, stop, alignment=alignment)
+
+    def predict_one(self, prompt, max_steps: int | None = None, stop: bool = True, *,
+                    alignment=None) -> Prediction:
+        """Predict the rest of the skill from ``prompt`` (k, d), in the prompt's frame.
+
+        Rolls out until the stopping rule fires (``stop=True``): E_σ ≥ √3 σn and E_d ≤ δ_d,
+        where E_σ is the norm of the 1 + d predictive std (latent + noise, in the GP's units),
+        E_d the distance to the demo's final point mapped into the prompt frame and
+        δ_d = stop_tolerance × (scale × the demo's largest radius). Because the predictive
+        std never falls below σn, the σ-test is a floor; E_d decides. The end test is armed
+        only once the path (prompt or prediction) has been more than 2 δ_d from the end
+        point, so closed shapes that start at their end are not stopped at once. With
+        ``stop_at_closest`` the rollout goes on inside the δ_d ball while it still gets closer
+        to the end point and stops at the closest approach (the paper stops on entering it);
+        with ``land_on_end`` a converged prediction then ends on the end point itself, by a
+        straight approach at the last steps' spacing (its samples carry the last sample's
+        std), so it is not up to δ_d short.
+        ``max_steps`` caps the number of predicted samples; without it the rollout is
+        guarded at max_steps_factor × demo length (demo-pace steps).
+        With ``retime`` a prompt drawn faster or slower than the demo (k prompt samples
+        matched to L demo samples) is resampled to L samples at the demo prefix's arc-length
+        fractions before the rollout, so the GP's windows see the demo's pace, and the
+        prediction is resampled back to the prompt's pace (k/L samples per demo sample).
+        ``alignment`` reuses an :class:`~p2a.alignment.base.Alignment` already found for this
+        prompt (as :meth:`SkillLibrary.complete` does after classifying).
+        With ``denoise`` a prompt whose sample noise (beyond the matched demo prefix's own
+        roughness, :func:`prompt_noise`) exceeds a fraction of its step is smoothed
+        (Savitzky–Golay) before the rollout; exact and clean prompts are used as they are.
+        """
+        self._require_fit()
+        c = self.config
+        prompt = self.check_prompt(prompt)
+        guard = int(np.ceil(c.max_steps_factor * len(self.demo)))  # in demo-pace steps
+        if max_steps is not None:
+            max_steps = positive_int(max_steps, "max_steps")
+        # Work relative to the prompt's first sample: a far-off prompt then loses no digits
+        # to its offset, which a long rollout would amplify (equivariance to 1e-6).
+        origin = prompt[0].copy()
+        shift = Similarity.shift(origin)
+        rel = prompt - origin
+        found, T_rel, local, retimed = self._in_demo_frame(rel, shift, alignment)
+        rate = len(prompt) / found.matched_length if retimed else 1.0
+        steps = guard if max_steps is None else int(np.ceil(max_steps / rate))
+        hist = self.frame.encode(local)
+        positions, stds, pos_var, reason = self._rollout(
+            hist, T_rel, steps, stop, guarded=max_steps is None,
+            phase=found.matched_start + found.matched_length - c.window)
+        positions, stds, pos_var, reason = self._at_prompt_pace(
+            (positions, stds, pos_var), reason, rel[-1], rate if retimed else None,
+            guard if max_steps is None else max_steps, max_steps is not None,
+            T_rel.apply(self.demo[-1]))
+        T = shift.compose(T_rel)
+        delta_d, delta_sigma = self._thresholds(T)
+        info = dict(found.info)
+        info.update(residual=found.residual, score=found.score, matched_length=found.matched_length,
+                    matched_start=found.matched_start, pace=rate,
+                    delta_d=delta_d, delta_sigma=delta_sigma, calibration=self.calibration.name)
+        inputs = TubeInputs.build(rel, positions, found.residual, np.sqrt(np.cumsum(pos_var)))
+        return Prediction(positions + origin, stds, reason, T, info, inputs, self.calibration)
+
+    def _in_demo_frame(self, rel: np.ndarray, shift: Similarity, alignment):
+        """The prompt (relative to its first sample, ``shift`` undoing that) aligned with the
+        demo (or by the ``alignment`` given), mapped into the demo's frame, denoised and —
+        with ``retime`` — resampled like the matched demo segment. Returns the alignment,
+        the demo → relative-prompt similarity, the local prompt and whether it was retimed."""
+        c = self.config
+        if alignment is None:
+            found = self.alignment.align(self.demo, rel)
+            T_rel = found.transform
+        else:
+            found = alignment
+            T_rel = shift.inverse().compose(found.transform)
+        local = T_rel.inverse().apply(rel)
+        L, a0 = found.matched_length, found.matched_start
+        local, _ = denoise(local, self.demo[a0:a0 + max(L, 3)], c.denoise)
+        retimed = c.retime and L >= self.min_prompt
+        if retimed:  # also when k == L: the windows are sensitive to the sampling phase
+            local = resample_like(local, self.demo[a0:a0 + L])
+        return found, T_rel, local, retimed
+
+    def _at_prompt_pace(self, rollout, reason: str, last, rate, cap: int, capped: bool, end):
+        """The rollout's (positions, stds, pos_var) resampled back to the prompt's pace (``rate``
+        k/L; None: not retimed), cut to the caller's ``cap`` when ``capped``, and — converged,
+        with ``land_on_end`` — finished on the ``end`` point within ``cap`` samples."""
+        positions, stds, pos_var = rollout
+        if rate is not None:
+            positions, stds, pos_var = retime(last, positions, stds, pos_var, rate)
+        if capped and len(positions) > cap:  # retiming overshot the cap
+            positions, stds, pos_var = positions[:cap], stds[:cap], pos_var[:cap]
+            reason = "max_steps"
+        if self.config.land_on_end and reason == "converged" and len(positions):
+            positions, stds, pos_var = land(last, positions, stds, pos_var, end,
+                                             cap - len(positions))
+        return positions, stds, pos_var, reason
+
+    def _thresholds(self, T) -> tuple[float, float]:
+        """δ_d (prompt units) and δ_σ = √3 σn (the GP's units) for the similarity ``T``."""
+        return (self.config.stop_tolerance * T.scale * self.frame.r_max,
+                float(np.sqrt(3 * self.gp.noise_variance.mean())))
+
+    def _rollout(self, hist: np.ndarray, T, max_steps: int, stop: bool, guarded: bool = False,
+                 phase: int | None = None):
+        """Roll the features forward from ``hist`` (k, 1 + d): each step (FeatureStep) is
+        decoded (PositionDecoder) for the stopping rule (EndTest); the variances of all the
+        steps' inputs are computed at once afterwards (position_variance). ``phase``: the
+        training window the alignment matched the prompt's end to (local experts start there)."""
+        c, w, gp, layout = self.config, self.config.window, self.gp, self.layout
+        decoder = PositionDecoder(self.frame, T)
+        end = T.apply(self.demo[-1])
+        delta_d, delta_sigma = self._thresholds(T)
+        prompt_pts = decoder.many(hist)
+        end_test = EndTest(
+            delta_d, delta_sigma, armed=bool(np.any(np.linalg.norm(prompt_pts - end, axis=1) > 2 * delta_d)),
+            phase_at=self.end_phase,
+            window=w, at_closest=c.stop_at_closest, enabled=stop,
+            recover=c.stop_recover if guarded and stop else None)
+        zeta = np.empty((len(hist) + max_steps, layout.n_zeta))
+        zeta[:len(hist)] = layout.zeta(hist)
+        n = len(hist)
+        out = np.empty((max_steps, layout.dim))
+        xi = np.empty((max_steps, layout.n_xi))
+        stepper = gp.predictor.stepper(phase)
+        guard = None if c.extrapolation_guard is None else ReplayGuard(
+            self.frame, self.demo, w, **c.extrapolation_guard)
+        step = FeatureStep(stepper, layout, gp.y_scale, gp.y_mean, c.renormalise, guard)
+        prev = hist[-1].copy()
+        reason, h = "max_steps", 0
+        inputs = np.empty((max_steps, layout.inputs(w)))
+        while h < max_steps:
+            inputs[h] = zeta[n - w:n].ravel()
+            nxt, nearest = step(inputs[h], prev)
+            layout.zeta_one(nxt, prev, zeta[n])
+            n, prev = n + 1, nxt
+            xi[h] = nxt
+            out[h] = p = decoder.one(nxt)
+            h += 1
+            # E_σ = ‖σ_latent² + σn²‖ ≥ ‖σn‖ = δ_σ for every sample (the latent variance is
+            # ≥ 0), so the σ part of the rule never binds (δ_σ is passed as E_σ, its lower
+            # bound, so no rounding can make it bind) and the variances can wait.
+            verdict = end_test.step(math.dist(p, end), delta_sigma, nearest)
+            if verdict != EndTest.GO:
+                if verdict == EndTest.STOP_BEFORE:
+                    h -= 1
+                reason = "converged"
+                break
+        if reason == "max_steps" and end_test.recovered is not None:
+            h, reason = end_test.recovered + 1, "converged"
+        if h:
+            stds = np.sqrt(stepper.variance(inputs[:h])) * gp.y_scale
+        else:
+            stds = np.empty((0, layout.n_xi))
+        pos_var = position_variance(stds, xi[:h, 0], decoder.scale)
+        return out[:h].copy(), stds, pos_var, reason
+
+    # ------------------------------------------------------------------ checkpoints
+    def state(self) -> dict:
+        """Checkpoint payload (plain containers and tensors only)."""
+        self._require_fit()
+        state = {"config": checkpoint.plain_config(asdict(self.config)),
+                 "demo": checkpoint.to_tensor(self.demo),
+                 "gp": self.gp.raw_state()}
+        if self.others:   # a checkpoint of one rendition has no such key (and older ones neither)
+            state["renditions"] = [{"demo": checkpoint.to_tensor(m.demo), "gp": m.gp.raw_state()}
+                                   for m in self.others]
+        return state
+
+    @classmethod
+    def from_state(cls, state: dict) -> GeoGP:
+        try:
+            model = cls(config_of_state(state["config"]))
+            others = list(state.get("renditions", []))
+            demos = [checkpoint.to_numpy(state["demo"])] + [checkpoint.to_numpy(o["demo"]) for o in others]
+            return model.fit(demos if others else demos[0], _gp_state=dict(state["gp"]),
+                             _other_states=[dict(o["gp"]) for o in others] or None)
+        except (KeyError, TypeError, AttributeError) as exc:
+            raise ValueError(f"checkpoint holds no valid GeoGP state: {exc!r}") from None
+
+    def save(self, path) -> None:
+        """Write one versioned checkpoint file atomically (temp file + rename)."""
+        checkpoint.save(path, "GeoGP", self.state())
+
+    @classmethod
+    def load(cls, path) -> GeoGP:
+        """Load a checkpoint written by :meth:`save` (``torch.load(weights_only=True)``)."""
+        return cls.from_state(checkpoint.load(path, "GeoGP"))
+
+    def __repr__(self):
+        state = f"fitted on {len(self.demo)} samples" if self.fitted else "not fitted"
+        if self.fitted and self.others:
+            state = f"fitted on {len(self.others) + 1} renditions"
+        return f"GeoGP({state}, alignment={self.alignment.name!r}, window={self.config.window})"
+def split_renditions(demo) -> list:
+    """``demo`` as a list of renditions: a list or tuple of (T, d) arrays stays a list, one
+    array (or nested list of points) becomes a list of one; ``ValueError`` for an empty list."""
+    if isinstance(demo, (list, tuple)) and len(demo) and all(np.ndim(r) == 2 or hasattr(r, "detach")
+                                                              and r.dim() == 2 for r in demo):
+        return list(demo)
+    if isinstance(demo, (list, tuple)) and not len(demo):
+        raise ValueError("no demonstration: the list of renditions is empty")
+    return [demo]

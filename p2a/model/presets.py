@@ -1,0 +1,241 @@
+"""GeoGP's settings: the preset table, :class:`GeoGPConfig` and its parsing.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import asdict, dataclass, field, fields
+from typing import Any
+
+# imported with the module, not at the first noisy prompt: the first import takes ~0.5 s,
+# which a takeover would otherwise pay in its latency
+from p2a.config import plain
+from p2a.gp.experts import parse_local_experts
+from p2a.gp.training import TrainSettings
+from p2a.model.features import FEATURE_KINDS
+from p2a.validation import positive, positive_int
+
+#: The one preset table: every GeoGP setting of each named preset. ``default`` is the
+#: project's best settings (what ``GeoGP()`` builds; chosen on the development halves of the
+#: LASA benchmark and of the shape corpus, see docs/benchmark.md); ``paper`` is the paper's
+#: §IV-A exactly, for reproduction. :class:`GeoGPConfig`'s field defaults are read from the
+#: ``default`` row, so no default is written twice.
+PRESETS: dict[str, dict] = {
+    "default": {
+        "window": 10,
+        "features": "xi",                 # "xi" (3w inputs) | "xi+dxi" (6w inputs)
+        "kernel": "rbf",                  # name, {"name": ...} or a {"_target_": ...} node
+        "ard": False,                     # one lengthscale per output (True: per input dim)
+        "lengthscale": 1.0,               # the start value when train has no prior
+        "outputscale": 1.0,
+        "noise": 0.01,                    # σn², the start value when trained
+        # hyperparameters from the demo: MAP under a lengthscale prior (p2a.gp.training.TrainSettings)
+        "train": True,
+        "standardise_targets": True,      # the GP sees increments scaled to unit variance
+        # Procrustes with a tempo prior for time-sampled prompts (20 Hz streams): prefixes
+        # within 1.5× of the prompt's samples, 0.3·log²(L/k) added to the misfit; one drawn
+        # up to 4× faster or slower must fit twice as well (docs/results.md, "Prompts drawn at
+        # another pace"). A 32-point coarse pass, and in a library the 8 best skills refined.
+        "alignment": {"name": "procrustes", "pace_range": 1.5, "pace_weight": 0.3,
+                      "tempo_range": 4.0, "tempo_factor": 2.0, "coarse_points": 32,
+                      "refine_top": 8},
+        "heading_samples": 3,             # samples in the start-heading chord
+        "renormalise": True,              # put predicted (cos, sin) back on the unit circle
+        "retime": True,                   # roll out at the demo's pace, return at the prompt's
+        "stop_tolerance": 0.05,           # δ_d as a fraction of the demo's largest radius
+        "stop_at_closest": True,          # inside δ_d, stop at the closest approach to the end
+        "land_on_end": True,              # then finish straight to the end point (rollout.approach_end)
+        # a rollout that ran to the max_steps guard after passing within this × δ_d of the end
+        # point (armed, in phase) is cut back to that closest approach (0 or None: never)
+        "stop_recover": 2.0,
+        "stop_phase": 0.9,                # arm the end test once the rollout's nearest demo
+                                          # window is this far through the demo (None: never)
+        "stop_past_visits": True,         # and past the demo's own last earlier pass by its
+                                          # end point (p2a.model.rollout.end_phase)
+        "max_steps_factor": 1.5,          # max_steps guard = factor × demo length
+        # where the GP's doubt (latent / prior variance) passes track_below, the rollout's
+        # phase runs on by itself; above ignore_below the step blends into the demo's own,
+        # all of it at full_at (p2a.model.rollout.ReplayGuard; None / False: the GP's step always)
+        "extrapolation_guard": {"ignore_below": 0.002, "track_below": 0.02, "full_at": 0.03},
+        "min_prompt": None,               # fewest prompt samples accepted (None: window)
+        "calibration": "default",         # tube calibration (p2a.uncertainty): name or dict
+        # smooth a prompt whose sample noise exceeds threshold × its step (None: never)
+        "denoise": {"threshold": 0.1, "window": 9, "order": 3},
+        # above this many training windows, local exact GPs along the demo (p2a.gp.experts), each
+        # shorter than the gap between a repeated letter's two passes in a long word
+        "local_experts": {"above": 1500, "size": 100, "overlap": 25},
+        # several renditions: their continuations weighed by a softmax over their alignment
+        # scores at this temperature; their tube calibrated on few-shot cases (p2a.model.renditions)
+        "renditions": {"temperature": 0.01, "calibration": "few_shot"},
+    },
+}
+PRESETS["paper"] = {
+    **PRESETS["default"],
+    "ard": True, "train": False, "standardise_targets": False, "alignment": "paper",
+    "renormalise": False, "retime": False, "stop_at_closest": False, "land_on_end": False,
+    "stop_recover": None, "stop_phase": None, "stop_past_visits": False, "extrapolation_guard": None,
+    "calibration": "paper", "denoise": None, "local_experts": None,
+}
+# The default with segment alignment, for prompts that may start part-way through a skill:
+# the prompt is matched to any demo segment and the rollout continues from its end. Coarse to
+# fine — a 16-point pass over every 8th start, the 2 best skills refined — so a 30-skill
+# classify + complete took 22 ms (experiments.perf (b), an earlier run; 45–49 ms in a slow
+# phase of the machine, against 18–30 ms for the default). Not the default: on the LASA dev
+# half it classifies prefix prompts worse (top-1 0.63 against 0.76 at f = 0.5 with the old
+# tempo prior: other skills' segments fit too) and continues them a little worse (0.051
+# against 0.046).
+# Its tempo prior is the default's range of 1.5, without the wider tempo range and ten times
+# as heavy: with start and length both free, the segment of a length near the prompt's (in
+# samples) is the likelier match. On the dev half's 35 % prompts from 10 / 25 / 40 % that
+# took the median shape error from 0.070 / 0.090 / 0.139 to 0.062 / 0.073 / 0.117 (weight
+# 0.3 → 3; 1 and 10 did less in the exhaustive search), start-0 prompts unchanged (0.051).
+# So a segment prompt must be drawn at about the demo's pace (within 1.5×).
+PRESETS["segments"] = {
+    **PRESETS["default"],
+    "alignment": {"name": "procrustes", "segments": True, "pace_range": 1.5, "pace_weight": 3.0,
+                  "coarse_points": 16, "start_stride": 8, "refine_top": 2},
+}
+_D = PRESETS["default"]
+def _default(name):
+    value = _D[name]
+    if isinstance(value, (dict, list)):
+        return field(default_factory=lambda: copy.deepcopy(value))
+    return field(default=value)
+@dataclass
+class GeoGPConfig:
+    """Every GeoGP setting; the defaults are :data:`PRESETS` ``["default"]`` (commented
+    there). ``GeoGPConfig(**PRESETS["paper"])`` is the paper's §IV-A: w = 10, ξ features
+    (3w inputs), ARD RBF with ℓ = 1, σf² = 1, σn² = 0.01 fixed, heading + checkpoint
+    alignment, stop on entering δ_d."""
+
+    window: int = _default("window")
+    features: str = _default("features")
+    kernel: Any = _default("kernel")
+    ard: bool = _default("ard")
+    lengthscale: float = _default("lengthscale")
+    outputscale: float = _default("outputscale")
+    noise: float = _default("noise")
+    train: Any = _default("train")
+    standardise_targets: bool = _default("standardise_targets")
+    alignment: Any = _default("alignment")
+    heading_samples: int = _default("heading_samples")
+    renormalise: bool = _default("renormalise")
+    retime: bool = _default("retime")
+    stop_tolerance: float = _default("stop_tolerance")
+    stop_at_closest: bool = _default("stop_at_closest")
+    land_on_end: bool = _default("land_on_end")
+    stop_recover: float | None = _default("stop_recover")
+    stop_phase: float | None = _default("stop_phase")
+    stop_past_visits: bool = _default("stop_past_visits")
+    max_steps_factor: float = _default("max_steps_factor")
+    extrapolation_guard: Any = _default("extrapolation_guard")
+    min_prompt: int | None = _default("min_prompt")
+    calibration: Any = _default("calibration")
+    denoise: Any = _default("denoise")
+    local_experts: Any = _default("local_experts")
+    renditions: Any = _default("renditions")
+
+    def __post_init__(self):
+        self.window = positive_int(self.window, "window")
+        if self.features not in FEATURE_KINDS:
+            raise ValueError(f"features must be one of {FEATURE_KINDS}, got {self.features!r}")
+        self.lengthscale = positive(self.lengthscale, "lengthscale")
+        self.outputscale = positive(self.outputscale, "outputscale")
+        self.noise = positive(self.noise, "noise")
+        TrainSettings.parse(self.train)
+        parse_local_experts(self.local_experts)
+        self.heading_samples = positive_int(self.heading_samples, "heading_samples")
+        self.stop_tolerance = positive(self.stop_tolerance, "stop_tolerance")
+        if self.stop_phase is not None and not 0.0 <= float(self.stop_phase) <= 1.0:
+            raise ValueError(f"stop_phase must be in [0, 1] or None, got {self.stop_phase!r}")
+        self.max_steps_factor = positive(self.max_steps_factor, "max_steps_factor")
+        if self.stop_recover is not None and not (
+                isinstance(self.stop_recover, (int, float)) and not isinstance(self.stop_recover, bool)
+                and (self.stop_recover == 0 or 1.0 <= self.stop_recover < math.inf)):
+            raise ValueError("stop_recover must be a factor >= 1, or 0 / None (never), "
+                             f"got {self.stop_recover!r}")
+        if self.min_prompt is not None:
+            self.min_prompt = positive_int(self.min_prompt, "min_prompt", minimum=2)
+        self.extrapolation_guard = _guard_settings(self.extrapolation_guard)
+        self.renditions = _rendition_settings(self.renditions)
+def _guard_settings(spec) -> dict | None:
+    """``extrapolation_guard``: None or False (off; a keyword None means "not set", so
+    ``GeoGP(extrapolation_guard=False)`` turns it off), or ``{"ignore_below", "track_below",
+    "full_at"}``, doubt fractions in (0, 1] with ignore_below < full_at (``ValueError``
+    otherwise)."""
+    spec = plain(spec)
+    if spec is None or spec is False:
+        return None
+    keys = ("ignore_below", "track_below", "full_at")
+    if not isinstance(spec, dict) or set(spec) != set(keys):
+        raise ValueError("extrapolation_guard must be None, False or {ignore_below, "
+                         f"track_below, full_at}}, got {spec!r}")
+    out = {}
+    for key in keys:
+        value = positive(spec[key], f"extrapolation_guard.{key}")
+        if value > 1:
+            raise ValueError(f"extrapolation_guard.{key} is a fraction of the prior variance, "
+                             f"must be <= 1, got {value!r}")
+        out[key] = float(value)
+    if out["ignore_below"] >= out["full_at"]:
+        raise ValueError("extrapolation_guard.ignore_below must be below full_at, got "
+                         f"{out['ignore_below']!r} >= {out['full_at']!r}")
+    return out
+def _rendition_settings(spec) -> dict:
+    """``renditions``: ``{"temperature": τ > 0, "calibration": a tube calibration (name or
+    dict, p2a.uncertainty)}`` (``ValueError`` otherwise)."""
+    spec = plain(spec)
+    if not isinstance(spec, dict) or set(spec) != {"temperature", "calibration"}:
+        raise ValueError(f"renditions must be {{temperature, calibration}}, got {spec!r}")
+    from p2a.model.renditions import rendition_calibration
+
+    rendition_calibration(spec["calibration"], 2**31)   # a bad name fails here, not at a prediction
+    return {"temperature": positive(spec["temperature"], "renditions.temperature"),
+            "calibration": spec["calibration"]}
+_HYDRA_KEYS = ("_target_", "_recursive_", "_convert_", "_partial_")
+def config_from(spec=None, **overrides) -> GeoGPConfig:
+    """A :class:`GeoGPConfig` from a preset name, a dict / OmegaConf node, or keywords.
+
+    A dict may name a ``preset`` to start from; Hydra's ``_target_``-style keys are ignored,
+    ``None`` values mean "not set", and an entry of the ``conf/model`` group (which wraps the
+    model as ``{name, label, ..., model: {_target_: p2a.GeoGP, ...}}``) gives its ``model``.
+
+    >>> config_from("paper").window, config_from(window=5).window
+    (10, 5)
+    """
+    spec = plain(spec)
+    if isinstance(spec, GeoGPConfig):  # complete already: its None values are settings
+        return GeoGPConfig(**{**copy.deepcopy(asdict(spec)), **plain(overrides)})
+    if spec is None:
+        spec = {}
+    if isinstance(spec, str):
+        spec = {"preset": spec}
+    if not isinstance(spec, dict):
+        raise ValueError(f"GeoGP config must be a preset name or a mapping, got {type(spec).__name__}")
+    if isinstance(spec.get("model"), dict):  # a conf/model group entry
+        spec = spec["model"]
+    spec = {k: v for k, v in {**spec, **plain(overrides)}.items()
+            if k not in _HYDRA_KEYS and v is not None}
+    preset = spec.pop("preset", None)
+    if preset is not None:
+        if preset not in PRESETS:
+            raise ValueError(f"unknown GeoGP preset {preset!r}; known: {sorted(PRESETS)}")
+        spec = {**PRESETS[preset], **spec}
+    known = {f.name for f in fields(GeoGPConfig)}
+    unknown = sorted(set(spec) - known)
+    if unknown:
+        raise ValueError(f"unknown GeoGP settings {unknown}; known: {sorted(known)}")
+    return GeoGPConfig(**spec)
+def config_of_state(stored: dict) -> GeoGPConfig:
+    """The :class:`GeoGPConfig` a checkpoint stored, every field as it was saved — a None
+    stays None (:func:`config_from` reads None as "not set" and would put the default
+    back, so a ``paper`` skill would come back with the default's stopping rules). Fields
+    that a checkpoint from an older version lacks take today's defaults."""
+    if not isinstance(stored, dict):
+        raise ValueError(f"checkpoint config must be a mapping, got {type(stored).__name__}")
+    known = {f.name for f in fields(GeoGPConfig)}
+    unknown = sorted(set(stored) - known)
+    if unknown:
+        raise ValueError(f"checkpoint config holds unknown GeoGP settings {unknown}")
+    return GeoGPConfig(**copy.deepcopy(dict(stored)))

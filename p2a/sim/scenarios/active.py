@@ -1,0 +1,216 @@
+"""Active takeover (paper §IV-C): the operator drags the compliant arm along the start of a
+skill and lets go; the release is detected from the estimated external force, the skill
+classified from a library, the continuation checked against the board and the arm, and the
+arm completes what it can."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from p2a.sim.network.teleop import HandDrag, ReleaseDetector
+from p2a.sim.takeover.continuation import plan_takeover
+from p2a.sim.takeover.outcome import Stop, takeover_index
+from p2a.sim.takeover.report import (
+    TakeoverResult,
+    execute_plan,
+    finish,
+    gate_metrics,
+    prediction_metrics,
+    reflex_stop,
+    run_in_world,
+)
+from p2a.sim.takeover.setup import prepare
+
+__all__ = ["run_active"]
+
+
+def _library(setup):
+    from p2a.skills.library import SkillLibrary
+
+    sc = setup.scenario
+    t = time.perf_counter()
+    if sc["checkpoint"]:
+        lib = SkillLibrary.load(sc["checkpoint"])
+        if sc["skill"] not in lib:
+            raise ValueError(f"checkpoint {sc['checkpoint']} has no skill {sc['skill']!r} "
+                             f"(it holds {', '.join(lib.names)})")
+    else:
+        lib = SkillLibrary(model=setup.model)
+        for name, d in setup.demos.items():
+            lib.add(name, d)
+    return lib, time.perf_counter() - t
+
+
+class _LiveCommit:
+    """Classifies the prompt as it grows (one call per prompt sample, from the skills' fewest
+    usable samples on) and remembers since when the library has been committed to the skill
+    it holds at the release, without a break: how much of the skill had been drawn then, and
+    with which skill (None: not committed at the release). The probabilities reported are
+    those of the classification the arm acted on (``probabilities_at_commit``, set by the
+    takeover), not those of this first commit."""
+
+    def __init__(self, lib, skill_samples: int):
+        self.lib, self.skill_samples = lib, skill_samples
+        self.need = max(lib[n].min_prompt for n in lib.names)
+        self.first = None
+        self.at_release = None
+        self.samples = 0                # prompt samples the last classification saw
+
+    def update(self, prompt: list) -> None:
+        if len(prompt) < self.need:
+            return
+        try:
+            c = self.lib.classify(np.array(prompt))
+        except ValueError:              # a prompt that has not moved yet
+            return
+        self.at_release, self.samples = c, len(prompt)
+        if not c.committed or (self.first is not None and self.first[1].skill != c.skill):
+            self.first = None
+        if c.committed and self.first is None:
+            self.first = (len(prompt), c)
+
+    def classification_of(self, prompt: np.ndarray):
+        """The library's classification of ``prompt``: the last live one when it saw exactly
+        these samples (the takeover need not classify again), else a fresh one."""
+        if self.at_release is not None and self.samples == len(prompt):
+            return self.at_release
+        return self.lib.classify(prompt)
+
+    def metrics(self) -> dict:
+        out = {"committed_at_release": bool(self.at_release and self.at_release.committed)}
+        if self.first is None:
+            return dict(out, prompt_fraction_at_commit=None, skill_at_commit=None,
+                        probabilities_at_commit=None)
+        n, c = self.first
+        return dict(out, prompt_fraction_at_commit=n / self.skill_samples, skill_at_commit=c.skill,
+                    probabilities_at_commit=None)   # the takeover's, once the arm commits
+
+
+def run_active(scenario=None, sim=None, model=None, frame_hook=None,
+               goals=None) -> TakeoverResult:
+    """Drag and release → classify the skill → complete it. See the module docstring.
+
+    Args:
+        scenario: overrides of :data:`p2a.sim.takeover.settings.ACTIVE`.
+        sim, model, frame_hook, goals: as for :func:`~p2a.sim.scenarios.passive.run_passive`.
+    """
+    setup = prepare("active", scenario, sim, goals, model)
+    return run_in_world(setup, dict(scenario="active", skill_true=setup.skill), _library, _run,
+                        frame_hook, "skills")
+
+
+def _drag(world, sc: dict, hand: HandDrag, release_time: float, prompt: list,
+          live: _LiveCommit) -> ReleaseDetector:
+    """The hand drags the compliant arm until it lets go (or ``release_timeout`` after
+    ``release_time``); the measured pen samples while it holds are appended to ``prompt``."""
+    det = ReleaseDetector(dt=world.dt, **sc["release"])
+    world.set_compliant(True)
+    t_start = world.t
+    tick = max(int(round(sc["sample_dt"] / world.dt)), 1)
+    axes = world.board.R[:, :2]
+    k = 0
+    while world.t < release_time + sc["release_timeout"] and not world.stopped:
+        t = world.t
+        pen = world.pen_board()
+        m = world.last_model
+        v_uv = (axes.T @ (m.J[:3] @ m.dq)) if m is not None else np.zeros(2)
+        f = hand.force(t - t_start, pen[:2], v_uv)
+        if k % tick == 0 and det.held and world.board.touching(world.robot.pen_pose()[0]):
+            prompt.append(world.measured_uv())
+            live.update(prompt)
+        p_d = np.array([pen[0], pen[1], 0.0])   # no stiffness in u, v: p_d follows the pen
+        m = world.step(p_d, phase="prompt", push_uv=f)
+        k += 1
+        if det.update(world.t, m.M, m.J, m.h, m.dq, world.last_tau, axes):
+            break
+    world.set_compliant(False)
+    return det
+
+
+def _hand(sc: dict, path: np.ndarray, fraction_of: int, fraction: float) -> tuple[HandDrag, float]:
+    """A hand dragging along ``path`` that lets go after ``fraction`` of a skill of
+    ``fraction_of`` samples; returns it and its release delay (s)."""
+    cfg = dict(sc["hand"])
+    speed = cfg.pop("speed", 1.0)
+    delay = fraction * (fraction_of - 1) * sc["sample_dt"] / speed
+    return HandDrag(path, dt=sc["sample_dt"], release_time=delay, speed=speed, **cfg), delay
+
+
+def _drag_until_released(setup, world, lib, metrics):
+    """The operator drags the pen along the skill and lets go; released before the library
+    committed, the arm says "keep drawing", stays compliant, and the operator takes the pen
+    again (at most ``keep_drawing.retries`` times). Returns the release detector, the prompt
+    samples, the live commit tracker, the last planned release time and where the hand got
+    to on the intended path."""
+    sc, intended = setup.scenario, setup.intended
+    world.place(intended[0])
+    hand, delay = _hand(sc, intended, len(intended), sc["release_fraction"])
+    release_time = world.t + delay
+    prompt: list = []
+    live = _LiveCommit(lib, len(intended))
+    det = _drag(world, sc, hand, release_time, prompt, live)
+    progress = int(round(sc["release_fraction"] * (len(intended) - 1)))   # where the hand got to
+    metrics["keep_drawing"] = 0
+    kd = sc["keep_drawing"]
+    while (det.released_at is not None and not world.stopped and metrics["keep_drawing"] < kd["retries"]
+           and not (live.at_release is not None and live.at_release.committed)):
+        metrics["keep_drawing"] += 1
+        world.set_compliant(True)
+        world.hold(kd["regrab_delay"], "prompt")
+        world.set_compliant(False)
+        j = takeover_index(intended, world.pen_board()[:2], progress)
+        hand, delay = _hand(sc, intended[j:], len(intended), kd["extra_fraction"])
+        release_time = world.t + delay
+        det = _drag(world, sc, hand, release_time, prompt, live)
+        progress = min(j + int(round(kd["extra_fraction"] * (len(intended) - 1))), len(intended) - 1)
+    return det, prompt, live, release_time, progress
+
+
+def _run(setup, world, lib, metrics, wall0) -> TakeoverResult:
+    sc = setup.scenario
+    det, prompt, live, release_time, progress = _drag_until_released(setup, world, lib, metrics)
+    prompt_arr = np.array(prompt) if prompt else np.zeros((0, 2))
+    metrics.update(prompt_samples=len(prompt_arr), release_time_s=release_time, **live.metrics())
+    here = world.pen_board()[:2]
+    if world.stopped:
+        return finish(setup, world, metrics, reflex_stop(world), "reflex", wall0, prompt_arr,
+                      takeover_at=here, progress=progress)
+    if det.released_at is None:
+        world.hold(sc["hold_time"], "auto")
+        return finish(setup, world, metrics, Stop("held", "release not detected; holding"),
+                      "hold: release not detected", wall0, prompt_arr, takeover_at=here,
+                      progress=progress)
+    metrics["release_detection_ms"] = (det.released_at - release_time) * 1e3
+    world.desired = world.pen_board() * [1, 1, 0]      # hold where the operator left it
+
+    def predict(p, max_steps=None):
+        c = live.classification_of(p)
+        if not c.committed:   # wait for more prompt: the arm holds and says why
+            why = (f"no skill fits (best {c.best})" if c.unknown
+                   else f"ambiguous between skills {c.probabilities}")
+            raise ValueError(f"not committed, keep drawing: {why}")
+        info = dict(skill=c.skill, ambiguous=bool(c.ambiguous),
+                    # the probabilities of the classification the arm acts on
+                    probabilities_at_commit={k_: float(v) for k_, v in c.probabilities.items()},
+                    scores={k_: float(v) for k_, v in c.scores.items()})
+        skill = lib[c.skill]   # continued from the alignment the classification found
+        return (skill.predict(p, max_steps, alignment=c.alignments[c.skill]), skill.demo,
+                info)
+
+    plan = plan_takeover(world, predict, prompt_arr, sc)
+    world.hold(plan.commit_at - world.t, "auto")       # the arm holds while the computer thinks
+    if plan.prediction is not None:
+        metrics.update(plan.extra, **prediction_metrics(plan), **gate_metrics(plan.continuation))
+    if not plan.executable:
+        world.hold(sc["hold_time"], "auto")
+        reason = f"released: {plan.reason}"
+        stop_reason = (plan.continuation.stop if plan.continuation is not None
+                       else "hold: no skill recognisable")
+        return finish(setup, world, metrics, Stop("held", reason), stop_reason, wall0,
+                      prompt_arr, takeover_at=world.desired[:2], progress=progress)
+    cont = plan.continuation
+    stop, stop_reason = execute_plan(world, plan, sc, metrics)
+    return finish(setup, world, metrics, stop, stop_reason, wall0, prompt_arr, cont.knots[:, :2],
+                  cont.knots[0, :2], progress)

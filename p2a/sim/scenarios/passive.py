@@ -1,0 +1,168 @@
+"""Passive takeover (paper §IV-B): teleoperation is lost, GeoGP completes the skill.
+
+An operator streams velocities over a lossy, delayed channel that may be cut; a watchdog,
+armed from the start, notices the silence; GeoGP predicts the rest from the measured pen
+path; the continuation is checked against the board and the arm; the arm executes what it
+can. If packets come back before the arm has started, control returns to the operator and the
+firing is logged as a false alarm.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from p2a.sim.network.remote import Teleoperation, teleoperate
+from p2a.sim.physics.reference import PathReference
+from p2a.sim.takeover.outcome import Stop
+from p2a.sim.takeover.report import (
+    TakeoverResult,
+    execute_plan,
+    finish,
+    gate_metrics,
+    prediction_metrics,
+    reflex_stop,
+    run_in_world,
+)
+from p2a.sim.takeover.setup import prepare
+
+__all__ = ["run_passive"]
+
+
+def _model(setup):
+    from p2a.model.geogp import GeoGP
+
+    sc = setup.scenario
+    t = time.perf_counter()
+    if sc["checkpoint"]:
+        gp = GeoGP.load(sc["checkpoint"])
+    else:
+        gp = GeoGP.from_config("default" if setup.model is None else setup.model)
+        gp.fit(setup.demos["demo"])
+    return gp, time.perf_counter() - t
+
+
+def run_passive(scenario=None, sim=None, model=None, frame_hook=None,
+                goals=None) -> TakeoverResult:
+    """Teleoperation lost → GeoGP completes the skill. See the module docstring.
+
+    Args:
+        scenario: overrides of :data:`p2a.sim.takeover.settings.PASSIVE` (dict / OmegaConf).
+        sim: overrides of :class:`~p2a.sim.physics.world.WorldConfig`.
+        model: GeoGP preset name or field dict (default: the project default, "default").
+        frame_hook: called with the world after every step (video capture).
+        goals: overrides of :class:`~p2a.sim.takeover.outcome.Goals`.
+
+    Every setting is checked first (:class:`~p2a.sim.takeover.settings.SettingError`).
+
+    Example:
+        >>> r = run_passive({"demo": "s", "draw_demo": False, "truncate": 5})  # doctest: +SKIP
+        >>> r.metrics["outcome"], r.metrics["stop_reason"]                      # doctest: +SKIP
+        ('held', 'truncated')
+    """
+    setup = prepare("passive", scenario, sim, goals, model)
+    return run_in_world(setup, dict(scenario="passive", demo=setup.scenario["demo"]), _model,
+                        _run, frame_hook, "skill")
+
+
+def _draw_demo(world, demo, sc) -> None:
+    world.place(demo[0])
+    knots = np.column_stack([demo, np.zeros(len(demo))])
+    world.follow(PathReference(knots, dt=sc["sample_dt"], ramp=sc["ramp"], t0=world.t), "demo")
+
+
+def _run(setup, world, gp, metrics, wall0) -> TakeoverResult:
+    sc, intended = setup.scenario, setup.intended
+    if sc["draw_demo"]:
+        _draw_demo(world, setup.demos["demo"], sc)
+        if not world.stopped:
+            world.travel(intended[0])
+    else:
+        world.place(intended[0])
+    if world.stopped:
+        return finish(setup, world, metrics, reflex_stop(world), "reflex", wall0)
+    tele = _teleoperate(setup, world, gp)
+    metrics.update(_link_metrics(tele))
+    return _conclude(setup, world, tele, metrics, wall0)
+
+
+def _teleoperate(setup, world, gp) -> Teleoperation:
+    def predict(p, max_steps=None):
+        pred = gp.predict(p, max_steps)
+        return pred, gp.demo, dict(scale=float(pred.transform.scale),
+                                   angle_deg=float(np.degrees(pred.transform.angle)))
+
+    sc = setup.scenario
+    return teleoperate(world, sc, setup.intended, predict, sample=_sample_on_board,
+                       move=_move_on_board, done_time=sc["done_time"])
+
+
+def _sample_on_board(world, link, k, t, tick):
+    """The measured pen (u, v) at the sample ticks of a live link, while it touches the board."""
+    if (link.live(t) and (k - link.first_step) % tick == 0
+            and world.board.touching(world.robot.pen_pose()[0])):
+        return world.measured_uv()
+    return None
+
+
+def _move_on_board(world, p_d, nu):
+    """The pen on the board moved by the command ``nu`` (2,); a virtual wall at the drawable
+    edge holds it back."""
+    nxt = p_d[:2] + nu * world.dt
+    held = not world.board.in_workspace(nxt)[0]
+    if held:
+        nxt, nu = p_d[:2], np.zeros(2)
+    return np.array([nxt[0], nxt[1], 0.0]), np.array([nu[0], nu[1], 0.0]), held
+
+
+def _link_metrics(tele: Teleoperation) -> dict:
+    ch, dog, cut = tele.channel, tele.watchdog, tele.cut
+    fires = [e["t"] for e in dog.events]
+    return dict(
+        cut_time_s=cut, prompt_samples=len(tele.prompt), packets_sent=ch.sent,
+        packets_dropped=ch.dropped, packets_rejected=tele.link.rejected,
+        operator_blocked_ms=tele.blocked,
+        false_alarms=sum(cut is None or f < cut for f in fires),
+        watchdog_recoveries=dog.false_alarms, takeover_true=None,
+        watchdog_events=[{k_: (None if v is None else round(v, 4)) for k_, v in e.items()}
+                         for e in dog.events],
+        watchdog_timeout_ms=(dog.timeout_at_fire or dog.timeout) * 1e3)
+
+
+def _conclude(setup, world, tele: Teleoperation, metrics, wall0) -> TakeoverResult:
+    """Judge the teleoperated part; execute the continuation if the arm committed to it."""
+    sc, plan, prompt_arr, cut = setup.scenario, tele.plan, tele.prompt, tele.cut
+    progress, cmd = tele.link.progress, tele.link.cmd
+    here = world.desired[:2].copy()
+    if world.stopped:
+        return finish(setup, world, metrics, reflex_stop(world), "reflex", wall0, prompt_arr,
+                      takeover_at=here, progress=progress)
+    if tele.link.finished:
+        return finish(setup, world, metrics, Stop("done", "the operator finished the skill; no "
+                                                  "takeover needed"), "operator finished",
+                      wall0, prompt_arr)
+    if plan is None:
+        return finish(setup, world, metrics, Stop("held", "run ended without a decision"),
+                      "hold: undecided", wall0, prompt_arr, takeover_at=here, progress=progress)
+    if cut is not None and plan.t_fire >= cut:
+        metrics["watchdog_delay_ms"] = (plan.t_fire - cut) * 1e3
+    if plan.prediction is not None:
+        metrics.update(**prediction_metrics(plan), **gate_metrics(plan.continuation), **plan.extra)
+    if not tele.committed:
+        if cmd is None:
+            reason = (f"link dead from the start: no packet in {tele.watchdog.connect_timeout:g} s; "
+                      "holding at the start")
+        else:
+            reason = f"link lost: {plan.reason}"
+        stop_reason = ("hold: link dead" if cmd is None else plan.continuation.stop
+                       if plan.continuation else "hold: no skill recognisable")
+        return finish(setup, world, metrics, Stop("held", reason), stop_reason, wall0,
+                      prompt_arr, takeover_at=here, progress=progress)
+
+    cont = plan.continuation
+    metrics["takeover_true"] = cut is not None and plan.t_fire >= cut
+    stop, stop_reason = execute_plan(world, plan, sc, metrics)
+    metrics["packets_after_takeover"] = sum(p.valid for p in tele.channel.receive(world.t))
+    return finish(setup, world, metrics, stop, stop_reason, wall0, prompt_arr, cont.knots[:, :2],
+                  cont.knots[0, :2], progress)

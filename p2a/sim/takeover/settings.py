@@ -1,0 +1,463 @@
+"""Every setting of the takeover scenarios: its default and what values it may take.
+
+:func:`resolve` merges overrides into the defaults and checks every value before anything is
+simulated; a bad one raises :class:`SettingError` (a ``ValueError``) naming the key and the
+value, e.g. ``scenario.channel.loss=-0.1 must be in [0, 1)``.
+
+Example:
+    >>> resolve_scenario("passive", {"channel": {"loss": 0.1}})["channel"]["loss"]
+    0.1
+    >>> resolve_scenario("passive", {"channel": {"loss": -0.1}})
+    Traceback (most recent call last):
+    ...
+    p2a.sim.takeover.settings.SettingError: scenario.channel.loss=-0.1 must be in [0, 1)
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from collections.abc import Callable
+from dataclasses import MISSING, asdict, dataclass, field, fields, is_dataclass
+
+__all__ = ["SettingError", "PASSIVE", "ACTIVE", "SPATIAL", "SCENARIOS", "SCENARIO_TYPES", "PassiveScenario",
+           "ActiveScenario", "SpatialScenario", "store_schemas", "resolve", "resolve_scenario",
+           "check_sim", "check_goals", "check", "number", "integer", "boolean", "choice",
+           "vector", "optional", "text"]
+
+
+class SettingError(ValueError):
+    """A setting that is not allowed: ``key``, ``value`` and the rule it breaks."""
+
+    def __init__(self, key: str, value, rule: str) -> None:
+        self.key, self.value, self.rule = key, value, rule
+        super().__init__(f"{key}={_show(value)} {rule}")
+
+
+def _show(v) -> str:
+    if isinstance(v, bool) or v is None:
+        return {True: "true", False: "false", None: "null"}[v]
+    if isinstance(v, (list, tuple)):
+        return "[" + ",".join(_show(x) for x in v) + "]"
+    if isinstance(v, str):
+        return v
+    return repr(v)
+
+
+# ---------------------------------------------------------------------------- rules
+# A rule takes a value and returns None (fine) or the phrase that completes "key=value ...".
+Rule = Callable[[object], "str | None"]
+
+
+def _fmt(x) -> str:
+    return f"{x:g}" if isinstance(x, float) else str(x)
+
+
+def number(lo=None, hi=None, lo_open: bool = False, hi_open: bool = False) -> Rule:
+    """A finite real number in the interval given (bounds None: unbounded)."""
+    if lo is not None and hi is not None:
+        want = f"must be in {'(' if lo_open else '['}{_fmt(lo)}, {_fmt(hi)}{')' if hi_open else ']'}"
+    elif lo is not None:
+        want = f"must be {'>' if lo_open else '>='} {_fmt(lo)}"
+    elif hi is not None:
+        want = f"must be {'<' if hi_open else '<='} {_fmt(hi)}"
+    else:
+        want = "must be a finite number"
+
+    def rule(v):
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            return "must be a finite number" if lo is None and hi is None else want
+        if lo is not None and (v < lo or (lo_open and v == lo)):
+            return want
+        if hi is not None and (v > hi or (hi_open and v == hi)):
+            return want
+        return None
+    return rule
+
+
+def integer(lo: int | None = None) -> Rule:
+    want = "must be an integer" + ("" if lo is None else f" >= {lo}")
+
+    def rule(v):
+        if isinstance(v, bool) or not isinstance(v, int) or (lo is not None and v < lo):
+            return want
+        return None
+    return rule
+
+
+def boolean(v):
+    return None if isinstance(v, bool) else "must be true or false"
+
+
+def text(v):
+    return None if isinstance(v, str) and v.strip() else "must be a non-empty string"
+
+
+def choice(*options) -> Rule:
+    def rule(v):
+        return None if v in options else f"must be one of {', '.join(map(str, options))}"
+    return rule
+
+
+def vector(n: int, element: Rule | None = None) -> Rule:
+    element = element or number()
+
+    def rule(v):
+        if not isinstance(v, (list, tuple)) or len(v) != n:
+            return f"must be a list of {n} numbers"
+        bad = [element(x) for x in v]
+        bad = next((b for b in bad if b), None)
+        return None if bad is None else f"must be a list of {n} numbers, each of which {bad}"
+    return rule
+
+
+def optional(rule: Rule) -> Rule:
+    def opt(v):
+        return None if v is None else rule(v)
+    return opt
+
+
+def _demo_name(v):
+    from p2a.datasets.demos import demo_names
+
+    names = demo_names()
+    return None if v in names else f"is not a bundled demo (choose from {', '.join(names)})"
+
+
+POSITIVE, NONNEG, FINITE = number(0, lo_open=True), number(0), number()
+FRACTION = number(0, 1)
+VEC2 = vector(2)
+
+
+def _space_shape(v):
+    from p2a.datasets.space_corpus import space_corpus_names
+
+    names = space_corpus_names(kinds="space_curve")
+    return None if v in names else f"is not a space curve of p2a.datasets.space_corpus ({', '.join(names)})"
+
+# ---------------------------------------------------------------------------- defaults
+# Each setting is one dataclass field holding its default and its rule, so a default lives
+# in exactly one place: these classes are also the Hydra schemas of the apps' YAML files
+# (:func:`store_schemas`), and SCENARIOS / _RULES below are derived from them.
+def setting(default, rule: Rule | dict | None = None):
+    """A dataclass field: ``default`` and the ``rule`` a value must keep (None: unchecked)."""
+    if isinstance(default, (list, dict)):
+        return field(default_factory=lambda: copy.deepcopy(default), metadata={"rule": rule})
+    return field(default=default, metadata={"rule": rule})
+
+
+def nested(cls, **defaults):
+    """A dataclass field holding a ``cls`` built with ``defaults`` (its fields carry the rules)."""
+    return field(default_factory=lambda: cls(**copy.deepcopy(defaults)))
+
+
+def rules_of(cls) -> dict:
+    """The nested dict of rules of a settings dataclass (what :func:`check` takes)."""
+    out = {}
+    for f in fields(cls):
+        default = f.default_factory() if f.default_factory is not MISSING else f.default
+        out[f.name] = rules_of(type(default)) if is_dataclass(default) else f.metadata.get("rule")
+    return out
+
+
+@dataclass
+class Gate:
+    """The tube gates the robot (:mod:`p2a.sim.takeover.gate`): slow down where the tube's half-width
+    exceeds ``slow_fraction`` of the skill's size, hold where it exceeds ``max_fraction``."""
+
+    level: float = setting(0.95, number(0, 1, lo_open=True, hi_open=True))
+    slow_fraction: float = setting(0.15, POSITIVE)
+    max_fraction: float = setting(0.3, POSITIVE)
+    min_speed: float = setting(0.3, number(0, 1, lo_open=True))
+
+
+@dataclass
+class Intended:
+    """The moved / rotated / scaled copy the operator means to draw (centroid to ``at``)."""
+
+    scale: float = setting(0.8, POSITIVE)
+    angle_deg: float = setting(25.0, FINITE)
+    at: list[float] = setting([0.13, 0.0], VEC2)
+
+
+@dataclass
+class SpatialIntended:
+    """The spatial copy: also tilted by ``tilt_deg`` about the board's u axis."""
+
+    scale: float = setting(0.8, POSITIVE)
+    angle_deg: float = setting(30.0, FINITE)
+    tilt_deg: float = setting(20.0, FINITE)
+    at: list[float] = setting([0.12, 0.0, 0.1], vector(3))
+
+
+@dataclass
+class Operator:
+    """The teleoperator: gain γ, visual feedback (1/s), pace."""
+
+    gain: float = setting(10.0, POSITIVE)
+    feedback: float = setting(2.0, NONNEG)
+    speed: float = setting(1.0, POSITIVE)
+
+
+@dataclass
+class Channel:
+    """The lossy link: latency and jitter (s), loss and NaN-payload probabilities, seed."""
+
+    latency: float = setting(0.05, NONNEG)
+    jitter: float = setting(0.01, NONNEG)
+    loss: float = setting(0.05, number(0, 1, hi_open=True))
+    seed: int = setting(0, integer(0))
+    corrupt: float = setting(0.0, FRACTION)
+
+
+@dataclass
+class WatchdogSettings:
+    """:class:`p2a.sim.network.link.Watchdog`, armed from the start."""
+
+    timeout: float = setting(0.2, POSITIVE)
+    connect_timeout: float = setting(1.0, POSITIVE)
+    adaptive: bool = setting(True, boolean)
+    false_alarm: float = setting(1e-5, number(0, 1, lo_open=True, hi_open=True))
+    max_timeout: float = setting(1.0, POSITIVE)
+    window: int = setting(200, integer(2))
+    min_packets: int = setting(3, integer(2))
+
+
+@dataclass
+class Hand:
+    """The operator's hand dragging the arm (active scenario)."""
+
+    stiffness: float = setting(400.0, NONNEG)
+    damping: float = setting(20.0, NONNEG)
+    max_force: float = setting(20.0, POSITIVE)
+    speed: float = setting(1.0, POSITIVE)
+
+
+@dataclass
+class Release:
+    """When the hand counts as let go: grip force thresholds (N) and dwell (s)."""
+
+    hold_force: float = setting(1.0, POSITIVE)
+    release_force: float = setting(0.3, NONNEG)
+    dwell: float = setting(0.03, POSITIVE)
+
+
+@dataclass
+class KeepDrawing:
+    """Told "keep drawing" (released before the library committed), the operator takes the
+    pen again after ``regrab_delay`` s and draws on for ``extra_fraction`` of the skill, at
+    most ``retries`` times; the arm stays compliant meanwhile."""
+
+    retries: int = setting(0, integer(0))
+    extra_fraction: float = setting(0.1, number(0, 1, lo_open=True))
+    regrab_delay: float = setting(0.5, NONNEG)
+
+
+@dataclass
+class _Takeover:
+    sample_dt: float = setting(0.05, POSITIVE)    # 20 Hz: commands, measured prompt, prediction
+    gate: Gate = nested(Gate)
+    blend_samples: int = setting(10, integer(1))  # the held pose blends into the prediction
+    # the arm starts once this many predicted samples are planned and checked; the rest is
+    # planned while it draws them (0: wait for the whole plan; p2a.sim.takeover.continuation)
+    head_samples: int = setting(16, integer(0))
+    hold_time: float = setting(1.0, NONNEG)       # s to hold when there is nothing to execute
+    ramp: float = setting(0.3, NONNEG)            # s to start from / come to rest
+    truncate: int | None = setting(None, optional(integer(1)))  # execute at most this many (tests)
+    # a path the arm cannot execute: "prefix" (then hold) or "refuse"
+    infeasible: str = setting("prefix", choice("prefix", "refuse"))
+
+
+@dataclass
+class _OnBoard(_Takeover):
+    draw_demo: bool = setting(True, boolean)
+    intended: Intended = nested(Intended)
+    # load the skill(s) from this checkpoint instead of fitting
+    checkpoint: str | None = setting(None, optional(text))
+
+
+@dataclass
+class _Linked(_Takeover):
+    operator: Operator = nested(Operator)
+    channel: Channel = nested(Channel)
+    cut_fraction: float | None = setting(0.4, optional(FRACTION))
+    watchdog: WatchdogSettings = nested(WatchdogSettings)
+    command_ttl: float = setting(0.1, POSITIVE)   # a received command is used this long (s)
+
+
+_NAMES = choice("passive", "active", "spatial")
+
+
+@dataclass
+class PassiveScenario(_OnBoard, _Linked):
+    """Passive takeover defaults (the ``scenario`` config group overrides any of them).
+
+    >>> PassiveScenario().channel.loss, PASSIVE["channel"]["loss"]
+    (0.05, 0.05)
+    """
+
+    name: str = setting("passive", _NAMES)
+    demo: str = setting("treble_clef", _demo_name)
+    demo_at: list[float] = setting([-0.13, 0.0], VEC2)
+    done_time: float = setting(0.25, POSITIVE)
+
+
+@dataclass
+class ActiveScenario(_OnBoard):
+    """Active takeover defaults: drag, release, classify, complete.
+
+    >>> ActiveScenario().library["s"], rules_of(ActiveScenario)["library"] is None
+    ([-0.06, 0.0], True)
+    """
+
+    name: str = setting("active", _NAMES)
+    # skill name -> where its demonstration's centroid sits (u, v); checked in resolve_scenario
+    library: dict[str, list[float]] = setting({"alpha": [-0.2, 0.02], "s": [-0.06, 0.0]})
+    skill: str = setting("s", text)
+    draw_demo: bool = setting(False, boolean)
+    intended: Intended = nested(Intended, scale=1.2, angle_deg=-15.0, at=[0.15, 0.0])
+    release_fraction: float = setting(0.45, number(0, 1, lo_open=True))
+    hand: Hand = nested(Hand)
+    release: Release = nested(Release)
+    release_timeout: float = setting(1.0, POSITIVE)
+    keep_drawing: KeepDrawing = nested(KeepDrawing)
+
+
+@dataclass
+class SpatialScenario(_Linked):
+    """Spatial takeover defaults: a 3-D skill (a space curve of p2a.datasets.space_corpus) in the free
+    space above the board, learned from the arm guided along it; teleoperation of a moved,
+    turned, tilted and scaled copy is lost and GeoGP completes it in 3-D.
+
+    >>> SpatialScenario().intended.at, "checkpoint" in SPATIAL
+    ([0.12, 0.0, 0.1], False)
+    """
+
+    name: str = setting("spatial", _NAMES)
+    shape: str = setting("viviani", _space_shape)
+    size: float = setting(0.12, POSITIVE)
+    demo_at: list[float] = setting([-0.12, 0.0, 0.1], vector(3))
+    intended: SpatialIntended = nested(SpatialIntended)
+
+
+#: scenario name -> its settings dataclass
+SCENARIO_TYPES = {"passive": PassiveScenario, "active": ActiveScenario, "spatial": SpatialScenario}
+#: scenario name -> its default settings as a nested dict
+SCENARIOS = {name: asdict(cls()) for name, cls in SCENARIO_TYPES.items()}
+PASSIVE, ACTIVE, SPATIAL = SCENARIOS["passive"], SCENARIOS["active"], SCENARIOS["spatial"]
+_RULES = {name: rules_of(cls) for name, cls in SCENARIO_TYPES.items()}
+
+_SIM_RULES = dict(
+    gui=boolean, realtime=boolean, dt=number(0, 0.01, lo_open=True), threads=optional(integer(1)),
+    board=dict(centre=vector(3), size=vector(2, POSITIVE), margin=NONNEG, touch_tolerance=POSITIVE),
+    robot=dict(pen_offset=POSITIVE, joint_noise=NONNEG, seed=integer(0), model_every=integer(1),
+               model_tolerance=NONNEG),
+    controller=dict(K=vector(6, NONNEG), D=vector(6, NONNEG), K_null=NONNEG, D_null=NONNEG,
+                    backend=choice("torch", "numpy")),
+    compliant=dict(K=vector(6, NONNEG), D=vector(6, NONNEG)),
+    ink_spacing=POSITIVE, settle=NONNEG, travel=dict(lift=POSITIVE, speed=POSITIVE),
+    safety=dict(saturation_ms=POSITIVE, stop_time=number(0.002, lo_open=False)),
+    reach=dict(tolerance=POSITIVE, joint_margin=NONNEG, spacing=POSITIVE, min_singular=NONNEG),
+)
+_GOAL_RULES = dict(ink_error_mm=optional(POSITIVE), path_error_mm=optional(POSITIVE),
+                   tracking_rms_mm=optional(POSITIVE),
+                   takeover_latency_ms=optional(POSITIVE), ink_coverage=optional(number(0, 1)),
+                   coverage_tolerance_mm=POSITIVE)
+
+
+
+def store_schemas() -> None:
+    """Register the settings dataclasses as Hydra structured-config schemas, so that the apps'
+    YAML files are typed by them: ``conf/scenario/<name>.yaml`` lists ``<name>_schema`` first
+    in its defaults, ``conf/sim/panda.yaml`` ``panda_schema`` and ``conf/takeover.yaml``
+    ``goals_schema@goals``. A key a schema lacks, or a value of the wrong type, then fails at
+    composition; the ranges are checked by :func:`resolve_scenario` and :func:`check_sim`."""
+    from hydra.core.config_store import ConfigStore
+
+    from p2a.sim.physics.world_config import WorldConfig
+    from p2a.sim.takeover.outcome import Goals
+
+    store = ConfigStore.instance()
+    for name, cls in SCENARIO_TYPES.items():
+        store.store(group="scenario", name=f"{name}_schema", node=cls)
+    store.store(group="sim", name="panda_schema", node=WorldConfig)
+    store.store(name="goals_schema", node=Goals)
+
+# ---------------------------------------------------------------------------- checking
+def check(values: dict, rules: dict, prefix: str) -> None:
+    """Check a nested dict of values against a nested dict of rules (None: not checked)."""
+    for key, v in values.items():
+        name = f"{prefix}.{key}" if prefix else key
+        if key not in rules:
+            raise SettingError(name, v, f"is not a setting (known: {', '.join(sorted(rules))})")
+        rule = rules[key]
+        if isinstance(rule, dict):
+            if not isinstance(v, dict):
+                raise SettingError(name, v, f"must be a mapping of {', '.join(sorted(rule))}")
+            check(v, rule, name)
+        elif rule is not None:
+            problem = rule(v)
+            if problem:
+                raise SettingError(name, v, problem)
+
+
+def resolve(defaults: dict, overrides, prefix: str) -> dict:
+    """The defaults with ``overrides`` merged in (nested dicts merged key by key); unknown
+    keys raise :class:`SettingError`. Values are not checked here (see :func:`check`)."""
+    overrides = dict(overrides or {})
+    out = {}
+    for key, v in overrides.items():
+        if key not in defaults:
+            raise SettingError(f"{prefix}.{key}", v,
+                               f"is not a setting (known: {', '.join(sorted(defaults))})")
+    for key, d in defaults.items():
+        v = overrides.get(key, d)
+        if isinstance(d, dict) and isinstance(v, dict) and key != "library":
+            unknown = sorted(set(v) - set(d))
+            if unknown:
+                raise SettingError(f"{prefix}.{key}.{unknown[0]}", v[unknown[0]],
+                                   f"is not a setting (known: {', '.join(sorted(d))})")
+            v = {**d, **v}
+        out[key] = v
+    return out
+
+
+def resolve_scenario(name: str, overrides=None, prefix: str = "scenario") -> dict:
+    """The full settings of scenario ``name`` with ``overrides``, every value checked."""
+    if name not in SCENARIOS:
+        raise SettingError(f"{prefix}.name", name, f"must be one of {', '.join(SCENARIOS)}")
+    sc = resolve(SCENARIOS[name], overrides, prefix)
+    check(sc, _RULES[name], prefix)
+    g = sc["gate"]
+    if g["slow_fraction"] > g["max_fraction"]:
+        raise SettingError(f"{prefix}.gate.slow_fraction", g["slow_fraction"],
+                           f"must not exceed gate.max_fraction={g['max_fraction']:g}")
+    if name == "active":
+        lib = sc["library"]
+        if not isinstance(lib, dict) or not lib:
+            raise SettingError(f"{prefix}.library", lib, "must map skill names to positions (u, v)")
+        for skill, at in lib.items():
+            if _demo_name(skill):
+                raise SettingError(f"{prefix}.library", skill, _demo_name(skill))
+            if VEC2(at):
+                raise SettingError(f"{prefix}.library.{skill}", at, VEC2(at))
+        if sc["skill"] not in lib:
+            raise SettingError(f"{prefix}.skill", sc["skill"],
+                               f"is not in the library ({', '.join(lib)})")
+        if sc["release"]["release_force"] >= sc["release"]["hold_force"]:
+            raise SettingError(f"{prefix}.release.release_force", sc["release"]["release_force"],
+                               f"must be below release.hold_force={sc['release']['hold_force']:g}")
+    return sc
+
+
+def check_sim(values: dict, prefix: str = "sim") -> None:
+    """Check world settings (a :class:`~p2a.sim.physics.world.WorldConfig` as a dict)."""
+    check(values, _SIM_RULES, prefix)
+    b = values.get("board", {})
+    if min(b["size"]) / 2 - b["margin"] <= 0:
+        raise SettingError(f"{prefix}.board.margin", b["margin"],
+                           f"leaves no drawable area on a board of size {_show(b['size'])}")
+
+
+def check_goals(values: dict, prefix: str = "goals") -> None:
+    check(values, _GOAL_RULES, prefix)

@@ -1,0 +1,319 @@
+"""SkillLibrary: many one-shot skills, classification of a prompt, completion.
+
+Each skill is a :class:`~p2a.model.geogp.GeoGP` fitted on one demonstration. The paper's score
+e_i = Σ_j ‖p(t_j) − p_i(t_j)‖ compares the prompt with skill i's demonstration mapped onto it
+by the alignment found; here it is made scale-free — the mean distance of corresponding points
+divided by the prompt's path length — so a prompt drawn twice as large scores the same.
+``probabilities`` are a softmax over −e_i/τ; ``ambiguous`` is set when the best two scores
+are closer than ``ambiguity_margin`` (a short, still featureless prompt fits many skills).
+
+A library of more than ``index["above"]`` skills first asks its signature index
+(:class:`p2a.skills.index.SignatureIndex`) for the ``index["candidates"]`` skills whose
+prefixes fit the prompt best, and aligns only those; ``scores`` and ``probabilities`` then
+hold those candidates. The index signs planar curves; a library of 3-D skills (all skills of
+a library share one dimension) aligns every skill.
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from p2a import checkpoint
+from p2a.config import plain
+from p2a.geometry.paths import arc_length
+from p2a.model.geogp import GeoGP
+from p2a.model.presets import config_from, config_of_state
+from p2a.prediction import Prediction
+from p2a.skills.index import SignatureIndex
+from p2a.skills.open_set import RenditionRule, load_open_set
+from p2a.validation import positive, positive_int
+
+
+@dataclass
+class Classification:
+    """Which skill a prompt is: ``skill`` (the best-fitting name; None when ``unknown``),
+    ``scores`` {name: e_i} (lower is better), ``probabilities`` {name: p}, ``ambiguous``
+    (the best two are too close to tell apart), ``unknown`` (with an open-set rule: not even
+    the best fits well enough, :mod:`p2a.skills.open_set`), ``best`` (the best-fitting name, known
+    or not) and :attr:`committed`."""
+
+    skill: str | None
+    scores: dict[str, float]
+    probabilities: dict[str, float]
+    ambiguous: bool
+    alignments: dict = field(default_factory=dict, compare=False, repr=False)
+    unknown: bool = False
+    best: str | None = None
+
+    @property
+    def committed(self) -> bool:
+        """A skill was chosen, and the prompt is neither ambiguous nor unknown."""
+        return self.skill is not None and not self.ambiguous and not self.unknown
+
+
+class SkillLibrary:
+    """A named set of one-shot GeoGP skills.
+
+    >>> from p2a.datasets.demos import load_demo
+    >>> lib = SkillLibrary()
+    >>> lib.add("alpha", load_demo("alpha")); lib.add("s", load_demo("s"))
+    >>> c = lib.classify(2.0 * load_demo("s")[:90] + 0.1)
+    >>> c.skill, c.ambiguous
+    ('s', False)
+    >>> skill, pred = lib.complete(2.0 * load_demo("s")[:90] + 0.1)
+    >>> skill, pred.positions.shape[1]
+    ('s', 2)
+    """
+
+    def __init__(self, model=None, temperature: float = 0.005, ambiguity_margin: float = 0.003,
+                 index=None, open_set=None, rendition_margin: float = 2.0):
+        model = plain(model)
+        self.open_set = load_open_set(plain(open_set))   # None: every prompt is some skill
+        # with an open-set rule, a skill of several renditions also has its own
+        # (p2a.skills.open_set.RenditionRule); both must accept
+        self.rendition_margin = positive(rendition_margin, "rendition_margin")
+        self._rules: dict[str, RenditionRule] = {}
+        self.model_config = config_from("default" if model is None else model)
+        self.temperature = positive(temperature, "temperature")
+        self.ambiguity_margin = positive(ambiguity_margin, "ambiguity_margin")
+        self.index_settings = _index_settings(index)
+        self._skills: dict[str, GeoGP] = {}
+        self._index = SignatureIndex(self.index_settings["points"], self.index_settings["prefixes"])
+
+    @classmethod
+    def from_config(cls, cfg) -> SkillLibrary:
+        """From a dict / OmegaConf node with keys ``model``, ``temperature``, ``ambiguity_margin``."""
+        cfg = plain(cfg) or {}
+        if not isinstance(cfg, dict):
+            raise ValueError(f"SkillLibrary config must be a mapping, got {type(cfg).__name__}")
+        unknown = sorted(set(cfg) - {"model", "temperature", "ambiguity_margin", "index", "open_set",
+                                     "rendition_margin", "_target_"})
+        if unknown:
+            raise ValueError(f"unknown SkillLibrary settings {unknown}")
+        return cls(**{k: v for k, v in cfg.items() if k != "_target_"})
+
+    # ------------------------------------------------------------------ contents
+    @property
+    def names(self) -> list[str]:
+        return list(self._skills)
+
+    def __len__(self):
+        return len(self._skills)
+
+    def __contains__(self, name):
+        return name in self._skills
+
+    def __getitem__(self, name) -> GeoGP:
+        self._check_known(name)
+        return self._skills[name]
+
+    def _check_known(self, name):
+        if name not in self._skills:
+            raise ValueError(f"unknown skill {name!r}; known: {self.names}")
+
+    @property
+    def dim(self) -> int | None:
+        """The dimension (2 or 3) of the library's skills; None while it is empty."""
+        return next(iter(self._skills.values())).dim if self._skills else None
+
+    def add(self, name: str, demo, replace: bool = False) -> None:
+        """Fit a skill ``name`` on ``demo`` (T, d), or on a list of renditions of it (each
+        (T_k, d)); every skill of a library has the same d. Nothing changes if that fails."""
+        if not isinstance(name, str) or not name.strip():
+            raise ValueError(f"skill name must be a non-empty string, got {name!r}")
+        if name in self._skills and not replace:
+            raise ValueError(f"skill {name!r} already exists (pass replace=True to refit it)")
+        self._put(name, GeoGP(self.model_config).fit(demo))
+
+    def learn(self, name: str, demo) -> int:
+        """Add one more rendition ``demo`` (T, d) to skill ``name`` and refit that skill only
+        (the renditions it had keep their fitted GPs); returns its number of renditions.
+        Learn only from what a person drew: the robot's own completion would teach the skill
+        its own prediction. Nothing changes if that fails.
+
+        >>> from p2a.datasets.demos import load_demo
+        >>> lib = SkillLibrary(); lib.add("s", load_demo("s"))
+        >>> lib.learn("s", 1.1 * load_demo("s")[::2])
+        2
+        """
+        self._check_known(name)
+        model = copy.copy(self._skills[name]).learn(demo)   # the skill's fitted renditions kept
+        self._put(name, model)
+        return len(model.renditions)
+
+    #: prefix fractions of each rendition scored against the others (RenditionRule)
+    RULE_FRACTIONS = (0.2, 0.3, 0.5, 0.7, 0.9)
+
+    def _rule(self, name: str) -> RenditionRule | None:
+        """Skill ``name``'s own acceptance rule (None for a skill of one rendition), computed
+        from its renditions when first needed."""
+        model = self._skills[name]
+        if not model.others:
+            return None
+        if name not in self._rules:
+            demos = model.renditions
+            scores = []
+            for j, d in enumerate(demos):
+                others = demos[:j] + demos[j + 1:]
+                row = []
+                for f in self.RULE_FRACTIONS:
+                    s = arc_length(d)
+                    prompt = d[:max(int(np.searchsorted(s, f * s[-1])) + 1, model.min_prompt)]
+                    row.append(min(a.score for a in model.alignment.align_many(others, prompt)))
+                scores.append(row)
+            self._rules[name] = RenditionRule(list(self.RULE_FRACTIONS), scores, self.rendition_margin)
+        return self._rules[name]
+
+    def renditions(self, name: str) -> int:
+        """How many renditions skill ``name`` was learned from."""
+        self._check_known(name)
+        return len(self._skills[name].renditions)
+
+    def _put(self, name: str, model: GeoGP) -> None:
+        self._rules.pop(name, None)
+        held = next((m.dim for n, m in self._skills.items() if n != name), model.dim)
+        if held != model.dim:
+            raise ValueError(f"the library holds {held}-D skills; cannot add a "
+                             f"{model.dim}-D demonstration")
+        # the index signs planar curves only: a 3-D library aligns every skill
+        signatures = self._index.signatures_of(model.demo) if model.dim == 2 else None
+        self._skills[name] = model                           # both built before anything changes
+        if signatures is not None:
+            self._index.add(name, model.demo, signatures)
+
+    def remove(self, name: str) -> None:
+        self._check_known(name)
+        del self._skills[name]
+        self._rules.pop(name, None)
+        if name in self._index.names:
+            self._index.remove(name)
+
+    def rename(self, old: str, new: str) -> None:
+        self._check_known(old)
+        if not isinstance(new, str) or not new.strip():
+            raise ValueError(f"skill name must be a non-empty string, got {new!r}")
+        if new in self._skills and new != old:
+            raise ValueError(f"skill {new!r} already exists")
+        self._skills = {(new if k == old else k): v for k, v in self._skills.items()}
+        self._rules.pop(old, None)
+        if old in self._index.names:
+            self._index.rename(old, new)
+
+    # ------------------------------------------------------------------ use
+    def classify(self, prompt) -> Classification:
+        """Score ``prompt`` (k, d) against every skill."""
+        if not self._skills:
+            raise ValueError("the skill library is empty: add a skill first")
+        prompt = next(iter(self._skills.values())).check_prompt(prompt)
+        names = list(self._skills)
+        if len(names) > self.index_settings["above"] and self.dim == 2:
+            names = self._index.query(prompt, self.index_settings["candidates"])
+        models = [self._skills[n] for n in names]  # all built from one config: one alignment
+        demos = [r for m in models for r in m.renditions]   # a skill scores by its best rendition
+        owner = [i for i, m in enumerate(models) for _ in m.renditions]
+        found = models[0].alignment.align_many(demos, prompt)
+        alignments, lengths = {}, {}
+        for i, a, d in zip(owner, found, demos):
+            if names[i] not in alignments or a.score < alignments[names[i]].score:
+                alignments[names[i]], lengths[names[i]] = a, len(d)
+        scores = {name: a.score for name, a in alignments.items()}
+        names = list(scores)
+        e = np.array([scores[n] for n in names])
+        z = np.exp(-(e - e.min()) / self.temperature)
+        p = z / z.sum()
+        order = np.argsort(e)
+        ambiguous = len(e) > 1 and bool(e[order[1]] - e[order[0]] < self.ambiguity_margin)
+        best = names[order[0]]
+        fraction = alignments[best].matched_end / lengths[best]
+        unknown = self.open_set is not None and (
+            self.open_set.unknown(float(e[order[0]]), fraction)
+            or self._rule(best) is not None and self._rule(best).unknown(float(e[order[0]]), fraction))
+        return Classification(None if unknown else best, scores,
+                              {n: float(v) for n, v in zip(names, p)}, ambiguous, alignments,
+                              unknown, best)
+
+    def complete(self, prompt, max_steps: int | None = None,
+                 stop: bool = True) -> tuple[str, Prediction]:
+        """Classify ``prompt`` and predict its rest with the chosen skill; ``ValueError``
+        when an open-set rule finds that no skill fits (``classify`` says which fits best)."""
+        c = self.classify(prompt)
+        if c.unknown:
+            raise ValueError(f"no skill of the library fits the prompt (best: {c.best!r}, score "
+                             f"{c.scores[c.best]:.4f} above the open-set threshold)")
+        pred = self._skills[c.skill].predict(prompt, max_steps=max_steps, stop=stop,
+                                             alignment=c.alignments[c.skill])
+        pred.info["classification"] = c
+        return c.skill, pred
+
+    # ------------------------------------------------------------------ checkpoints
+    def state(self) -> dict:
+        return {"config": {"model": checkpoint.plain_config(asdict(self.model_config)),
+                           "temperature": self.temperature,
+                           "ambiguity_margin": self.ambiguity_margin,
+                           "index": dict(self.index_settings),
+                           "open_set": None if self.open_set is None else self.open_set.to_dict(),
+                           "rendition_margin": self.rendition_margin},
+                "names": self.names,
+                "skills": [m.state() for m in self._skills.values()],
+                "index": _index_state(self._index)}
+
+    @classmethod
+    def from_state(cls, state: dict) -> SkillLibrary:
+        try:
+            stored = dict(state["config"])
+            stored["model"] = config_of_state(stored["model"])   # a None stays None
+            lib = cls(**stored)
+            names, skills = state["names"], state["skills"]
+            if len(names) != len(skills):
+                raise ValueError("names and skills differ in length")
+            lib._skills = {n: GeoGP.from_state(s) for n, s in zip(names, skills)}
+            if len({m.dim for m in lib._skills.values()}) > 1:
+                raise ValueError("the skills differ in dimension")
+            if "index" in state:
+                index = state["index"]
+                lib._index = SignatureIndex.from_state(
+                    {**index, "signatures": checkpoint.to_numpy(index["signatures"])})
+                if lib._index.names != [n for n in names if lib._skills[n].dim == 2]:
+                    raise ValueError("the index names other skills than the library")
+            else:  # a checkpoint from before the index: sign the demos now
+                for n, m in lib._skills.items():
+                    if m.dim == 2:
+                        lib._index.add(n, m.demo)
+        except (KeyError, TypeError) as exc:
+            raise ValueError(f"checkpoint holds no valid SkillLibrary state: {exc!r}") from None
+        return lib
+
+    def save(self, path) -> None:
+        """Write the whole library (configs, demos, hyperparameters) to one file, atomically."""
+        checkpoint.save(path, "SkillLibrary", self.state())
+
+    @classmethod
+    def load(cls, path) -> SkillLibrary:
+        return cls.from_state(checkpoint.load(path, "SkillLibrary"))
+
+    def __repr__(self):
+        return f"SkillLibrary({self.names})"
+
+
+def _index_settings(spec) -> dict:
+    """``index``: ``{above, candidates, points, prefixes}`` (any subset; see the module)."""
+    spec = plain(spec) or {}
+    if not isinstance(spec, dict):
+        raise ValueError(f"SkillLibrary index must be a mapping, got {spec!r}")
+    unknown = sorted(set(spec) - {"above", "candidates", "points", "prefixes"})
+    if unknown:
+        raise ValueError(f"unknown SkillLibrary index settings {unknown}; known: above, "
+                         "candidates, points, prefixes")
+    d = {"above": 64, "candidates": 32, "points": 16, "prefixes": 20, **spec}
+    return {"above": positive_int(d["above"], "index.above"),
+            "candidates": positive_int(d["candidates"], "index.candidates"),
+            "points": positive_int(d["points"], "index.points", minimum=3),
+            "prefixes": positive_int(d["prefixes"], "index.prefixes")}
+
+
+def _index_state(index: SignatureIndex) -> dict:
+    st = index.state()
+    return {**st, "signatures": checkpoint.to_tensor(st["signatures"])}

@@ -1,0 +1,112 @@
+"""Few-shot skills: several renditions per skill, combined predictions, learning from use."""
+
+import numpy as np
+import pytest
+
+from p2a import GeoGP, SkillLibrary
+from p2a.datasets.demos import load_demo
+from p2a.geometry.similarity import Similarity
+from p2a.model.renditions import rendition_weights
+
+
+@pytest.fixture(scope="module")
+def s_renditions():
+    s = load_demo("s")
+    warped = s + 0.004 * np.sin(np.linspace(0, 3 * np.pi, len(s)))[:, None]
+    return [s, Similarity(0.7, 0.4, [0.2, -0.1]).apply(warped[::2]), 1.3 * s[3:]]
+
+
+def test_one_rendition_in_a_list_is_the_single_demo_model_bit_for_bit():
+    s = load_demo("s")
+    prompt = Similarity(1.4, -0.6, [0.3, 0.1]).apply(s[:80])
+    a, b = GeoGP().fit([s]).predict(prompt), GeoGP().fit(s).predict(prompt)
+    assert np.array_equal(a.positions, b.positions) and np.array_equal(a.tube(0.95), b.tube(0.95))
+    assert a.info["score"] == b.info["score"] and not GeoGP().fit([s]).others
+
+
+def test_bad_renditions_are_named_and_leave_the_model_as_it_was(s_renditions):
+    model = GeoGP().fit(s_renditions)
+    before = model.predict(s_renditions[0][:80]).positions
+    nan = s_renditions[1].copy()
+    nan[4, 1] = np.nan
+    for bad, match in (([s_renditions[0], np.c_[s_renditions[0], s_renditions[0][:, :1]]],
+                        "rendition 2 of 2 is 3-D, rendition 1 is 2-D"),
+                       ([s_renditions[0], nan, s_renditions[2]], "rendition 2 of 3 contains NaN"),
+                       ([s_renditions[0], s_renditions[1][:1]], "rendition 2 of 2 is too short"),
+                       ([], "the list of renditions is empty")):
+        with pytest.raises(ValueError, match=match):
+            model.fit(bad)
+    assert len(model.renditions) == 3
+    assert np.array_equal(model.predict(s_renditions[0][:80]).positions, before)
+
+
+def test_renditions_weigh_by_fit_and_stay_equivariant(s_renditions):
+    model = GeoGP().fit(s_renditions)
+    prompt = s_renditions[0][:90]
+    pred = model.predict(prompt)
+    w = pred.info["rendition_weights"]
+    assert len(w) == 3 and abs(sum(w) - 1) < 1e-12
+    assert np.argmax(w) in (0, 2)             # the prompt is rendition 1's own prefix (and 3's shape)
+    T = Similarity(2.1, 1.1, [0.5, -0.3])
+    moved = model.predict(T.apply(prompt))
+    size = np.ptp(moved.positions, axis=0).max()
+    assert np.abs(moved.positions - T.apply(pred.positions)).max() < 1e-6 * size
+    assert np.allclose(moved.tube(0.95), T.scale * pred.tube(0.95), rtol=1e-6)
+    assert pred.info["calibration"] == "few_shot_3"      # fitted on skills of 3 renditions
+    assert rendition_weights([0.0, 0.05], 0.01)[0] > 0.99
+
+
+def test_checkpoints_carry_the_renditions(tmp_path, s_renditions):
+    model = GeoGP().fit(s_renditions)
+    model.save(tmp_path / "m.pt")
+    back = GeoGP.load(tmp_path / "m.pt")
+    assert len(back.renditions) == 3
+    assert all(np.array_equal(a, b) for a, b in zip(back.renditions, model.renditions))
+    prompt = s_renditions[0][:70]
+    assert np.array_equal(back.predict(prompt).positions, model.predict(prompt).positions)
+    single = GeoGP().fit(s_renditions[0]).state()
+    assert "renditions" not in single                # a one-rendition checkpoint is as before
+    assert len(GeoGP.from_state(single).renditions) == 1
+
+
+def test_library_learns_a_rendition_and_scores_by_the_best_one(tmp_path):
+    s, alpha = load_demo("s"), load_demo("alpha")
+    lib = SkillLibrary()
+    lib.add("alpha", alpha)
+    lib.add("s", [s])
+    other = Similarity(0.9, 0.8, [0.1, 0.1]).apply(np.vstack([s[:60], s[60:][::-1][1:]]))  # another stroke
+    assert lib.learn("s", other) == 2 and lib.renditions("s") == 2
+    c = lib.classify(Similarity(1.5, -0.3, [0.0, 0.2]).apply(other[:100]))
+    assert c.skill == "s" and c.scores["s"] < 1e-6      # the second rendition explains it exactly
+    with pytest.raises(ValueError, match="rendition 3 of 3"):
+        lib.learn("s", np.zeros((3, 2)))
+    with pytest.raises(ValueError, match="unknown skill 'heart'"):
+        lib.learn("heart", s)
+    assert lib.renditions("s") == 2
+    lib.save(tmp_path / "lib.pt")
+    assert SkillLibrary.load(tmp_path / "lib.pt").renditions("s") == 2
+
+
+def test_a_skill_of_several_renditions_accepts_by_its_own_spread():
+    from p2a.datasets.lasa import load_shape
+    from p2a.skills.open_set import RenditionRule
+
+    g = load_shape("GShape")
+    prompt = Similarity(1.2, 0.5, [0.1, 0.0]).apply(g[4][:120])      # another demo of the shape
+    tight = SkillLibrary(open_set="default", rendition_margin=1e-6)
+    loose = SkillLibrary(open_set="default", rendition_margin=1e6)
+    off = SkillLibrary(rendition_margin=1e-6)             # no open-set rule: no own rule either
+    for lib in (tight, loose, off):
+        lib.add("G", g[:3])
+        lib.add("S", load_shape("Sshape")[0])
+    rule = tight._rule("G")
+    assert isinstance(rule, RenditionRule) and rule.scores.shape == (3, len(SkillLibrary.RULE_FRACTIONS))
+    assert tight._rule("S") is None                      # one rendition: the bundled rule alone
+    assert off.classify(prompt).committed and off.classify(prompt).skill == "G"
+    assert loose.classify(prompt).committed               # within the bundled rule and its own
+    c = tight.classify(prompt)
+    assert c.unknown and c.skill is None and c.best == "G"   # beyond its own renditions' spread
+    with pytest.raises(ValueError, match="no skill of the library fits"):
+        tight.complete(prompt)
+    tight.learn("G", g[3])                                  # a new rendition: the rule is redone
+    assert tight._rule("G").scores.shape[0] == 4

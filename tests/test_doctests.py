@@ -19,7 +19,8 @@ WITHOUT_EXAMPLES = {
     "p2a._calibration", "p2a._open_set", "p2a.bench", "p2a.bench.runner", "p2a.bench.simulation",
     "p2a.bench.sweeps",
     "p2a.checkpoint", "p2a.gui", "p2a.gui.completer", "p2a.gui.view", "p2a.sim.scenarios.active",
-    "p2a.sim.scenarios.passive", "p2a.sim.takeover.report", "p2a.sim.scenarios.registry", "p2a.sim.scenarios.spatial",
+    "p2a.sim.scenarios.passive", "p2a.sim.takeover.report", "p2a.sim.scenarios.registry",
+    "p2a.sim.scenarios.spatial",
 }
 
 
@@ -52,7 +53,8 @@ def test_modules_listed_without_examples_have_none():
 
 def test_the_walk_reaches_every_subpackage():
     run = set(MODULES) - WITHOUT_EXAMPLES
-    assert {"p2a.model.geogp", "p2a.uncertainty", "p2a.gp.experts", "p2a.skills.index", "p2a.sim.physics.world",
+    assert {"p2a.model.geogp", "p2a.uncertainty", "p2a.gp.experts", "p2a.skills.index",
+            "p2a.sim.physics.world",
             "p2a.gui.app", "p2a.gui.config", "p2a.gui.session", "p2a.gui.stroke",
             "p2a.bench.cases", "p2a.bench.distractors", "p2a.predictors.dmp", "p2a.datasets.lasa",
             "p2a.bench.long_demo", "p2a.bench.method", "p2a.bench.mid_skill",

@@ -17,4 +17,5 @@ from p2a.alignment.base import Alignment, AlignmentStrategy, make_alignment, reg
 from p2a.alignment.paper import PaperAlignment
 from p2a.alignment.procrustes import ProcrustesAlignment
 
-__all__ = ['Alignment', 'AlignmentStrategy', 'PaperAlignment', 'ProcrustesAlignment', 'make_alignment', 'register_alignment']
+__all__ = ["Alignment", "AlignmentStrategy", "PaperAlignment", "ProcrustesAlignment", "make_alignment",
+           "register_alignment"]

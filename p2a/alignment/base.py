@@ -1,4 +1,5 @@
-"""The alignment protocol: :class:`AlignmentStrategy`, what it finds (:class:`Alignment`), and the registry configs name strategies by.
+"""The alignment protocol: :class:`AlignmentStrategy`, what it finds (:class:`Alignment`), and
+the registry that configs name strategies by.
 """
 
 from __future__ import annotations

@@ -119,4 +119,5 @@ def wrap_angle(a):
     return np.angle(np.exp(1j * np.asarray(a)))
 
 
-__all__ = ['path_length', 'arc_length', 'arc_length_resample', 'start_heading', 'start_frame', 'polar_features', 'direction_features', 'wrap_angle']
+__all__ = ["path_length", "arc_length", "arc_length_resample", "start_heading", "start_frame",
+           "polar_features", "direction_features", "wrap_angle"]

@@ -88,4 +88,4 @@ def make_alignment(spec) -> AlignmentStrategy:
         raise ValueError(f"bad parameters for alignment {spec['name']!r}: {exc}") from None
 
 
-__all__ = ['Alignment', 'AlignmentStrategy', 'register_alignment', 'make_alignment']
+__all__ = ["Alignment", "AlignmentStrategy", "register_alignment", "make_alignment"]

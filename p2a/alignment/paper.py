@@ -81,4 +81,4 @@ class PaperAlignment(AlignmentStrategy):
 register_alignment(PaperAlignment)
 
 
-__all__ = ['PaperAlignment']
+__all__ = ["PaperAlignment"]

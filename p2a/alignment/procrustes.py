@@ -428,4 +428,4 @@ class ProcrustesAlignment(AlignmentStrategy):
 register_alignment(ProcrustesAlignment)
 
 
-__all__ = ['ProcrustesAlignment']
+__all__ = ["ProcrustesAlignment"]

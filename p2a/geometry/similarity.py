@@ -140,4 +140,4 @@ def _as_rotation(spec) -> tuple[np.ndarray, float | None]:
     return R.copy(), None
 
 
-__all__ = ['Similarity', 'rotation']
+__all__ = ["Similarity", "rotation"]

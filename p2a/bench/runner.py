@@ -2,19 +2,19 @@
 
 Completion rows (:func:`run_completion`) hold the case description (:meth:`Case.meta`) and
 
-=================  ==========================================================================
-``E``              the paper's error: sum of ``||p - p_hat||`` over the common length (m)
-``n_common``       how many samples that sum covers (``min(len(truth), len(prediction))``)
-``shape_error``    mean distance between the arc-length-resampled true and predicted
-                   continuations, over the true continuation's path length (scale-free)
-``endpoint_error`` distance between the true and predicted end points (m)
-``endpoint_rel``   ``endpoint_error`` over the true continuation's path length
-``steps``          predicted samples (0: the model says the motion is complete; it is then
-                   scored as staying at the prompt's last sample); ``stop_reason``
-``time_s``         wall time of one ``predict`` call; ``fit_s`` of the reference's ``fit``
-``found_*``        the alignment found vs the case's similarity (:func:`alignment_columns`)
-``error``          empty, or the exception that case raised (its metrics are then NaN)
-=================  ==========================================================================
+==================  ==========================================================================
+``E``               the paper's error: sum of ``||p - p_hat||`` over the common length (m)
+``n_common``        how many samples that sum covers (``min(len(truth), len(prediction))``)
+``shape_error``     mean distance between the arc-length-resampled true and predicted
+                    continuations, over the true continuation's path length (scale-free)
+``endpoint_error``  distance between the true and predicted end points (m)
+``endpoint_rel``    ``endpoint_error`` over the true continuation's path length
+``steps``           predicted samples (0: the model says the motion is complete; it is then
+                    scored as staying at the prompt's last sample); ``stop_reason``
+``time_s``          wall time of one ``predict`` call; ``fit_s`` of the reference's ``fit``
+``found_*``         the alignment found vs the case's similarity (:func:`alignment_columns`)
+``error``           empty, or the exception that case raised (its metrics are then NaN)
+==================  ==========================================================================
 
 Classification rows (:func:`run_classification`) hold the case description and the
 library's top-1 skill, whether it is right, the true skill's rank and probability, and the

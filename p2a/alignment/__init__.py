@@ -1,7 +1,8 @@
 """Alignment strategies: the similarity mapping a demonstration's frame onto a prompt's.
 
-A new strategy is one subclass of :class:`AlignmentStrategy`, registered by name with
-:func:`register_alignment` (docs/extending.md).
+A new strategy is one subclass of :class:`AlignmentStrategy` with a ``name``: defining the
+class registers it, so configs can name it (docs/extending.md). :func:`register_alignment`
+still registers a class under another name.
 
 >>> import numpy as np
 >>> from p2a.alignment import make_alignment
@@ -12,7 +13,7 @@ A new strategy is one subclass of :class:`AlignmentStrategy`, registered by name
 """
 from __future__ import annotations
 
-# the built-in strategies register themselves by name on import
+# the built-in strategies register themselves by name when their modules are imported
 from p2a.alignment.base import Alignment, AlignmentStrategy, make_alignment, register_alignment
 from p2a.alignment.paper import PaperAlignment
 from p2a.alignment.procrustes import ProcrustesAlignment

@@ -4,6 +4,7 @@ the registry that configs name strategies by.
 
 from __future__ import annotations
 
+import importlib
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -37,11 +38,17 @@ class Alignment:
     def matched_end(self) -> int:
         """Index after the last matched demo sample: where the continuation starts."""
         return self.matched_start + self.matched_length
+#: registered name -> strategy class (every subclass of AlignmentStrategy that names itself)
+ALIGNMENTS: dict[str, type[AlignmentStrategy]] = {}
+
+
 class AlignmentStrategy:
-    """The alignment protocol: a strategy has a ``name`` and maps a demonstration and a
-    prompt to an :class:`Alignment`; a new strategy is one subclass with :meth:`align`
-    (and, to batch a library's classification, :meth:`align_many`), registered with
-    :func:`register_alignment` so configs can name it.
+    """The alignment protocol: a strategy has a ``name`` and maps a demonstration (T, d) and a
+    prompt (k, d) to an :class:`Alignment`. A new strategy is one subclass with :meth:`align`
+    (and, to batch a library's classification, :meth:`align_many`): a subclass that sets
+    ``name`` in its own body is registered under it when the class is defined, so configs can
+    name it (``alignment: {name: identity, ...}``; the other keys are its constructor's
+    keywords). A later class of the same name replaces the earlier one.
 
     >>> from p2a.geometry import Similarity, path_length
     >>> class Identity(AlignmentStrategy):
@@ -50,12 +57,20 @@ class AlignmentStrategy:
     ...         n = min(len(demo), len(prompt))
     ...         misfit = np.linalg.norm(demo[:n] - prompt[:n], axis=1).mean() / path_length(prompt)
     ...         return Alignment(Similarity.identity(demo.shape[1]), float(misfit), n)
-    >>> register_alignment(Identity)
     >>> make_alignment("identity").align_many([np.eye(2)], np.eye(2))[0].score
     0.0
     """
 
     name = "abstract"
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        name = cls.__dict__.get("name")      # its own name, not one inherited
+        if name is not None:
+            if not isinstance(name, str) or not name.strip():
+                raise ValueError(f"alignment {cls.__qualname__}: name must be a non-empty "
+                                 f"string, got {name!r}")
+            ALIGNMENTS[name] = cls
 
     def align(self, demo: np.ndarray, prompt: np.ndarray) -> Alignment:
         raise NotImplementedError
@@ -63,12 +78,28 @@ class AlignmentStrategy:
     def align_many(self, demos: list[np.ndarray], prompt: np.ndarray) -> list[Alignment]:
         """``prompt`` aligned with each of ``demos`` (one by one unless overridden)."""
         return [self.align(d, prompt) for d in demos]
-ALIGNMENTS: dict[str, type[AlignmentStrategy]] = {}
-def register_alignment(cls: type[AlignmentStrategy]) -> None:
-    """Make ``cls`` buildable by its ``name`` in :func:`make_alignment` (and in configs)."""
+def register_alignment(cls: type[AlignmentStrategy], name: str | None = None) -> None:
+    """Make ``cls`` buildable by ``name`` (default: its ``name``) in :func:`make_alignment`.
+    Subclasses that set ``name`` are registered already; this is for another name, or for
+    callers written before that."""
     if not (isinstance(cls, type) and issubclass(cls, AlignmentStrategy)):
         raise ValueError(f"an alignment must subclass AlignmentStrategy, got {cls!r}")
-    ALIGNMENTS[cls.name] = cls
+    ALIGNMENTS[cls.name if name is None else name] = cls
+def _strategy_class(name) -> type[AlignmentStrategy]:
+    """The class registered as ``name``; a dotted ``"package.module.Class"`` not registered yet
+    is imported first (how a config names a strategy from a module nothing else imports)."""
+    if isinstance(name, str) and name not in ALIGNMENTS and "." in name:
+        module, _, attr = name.rpartition(".")
+        try:
+            cls = getattr(importlib.import_module(module), attr)
+        except (ImportError, AttributeError) as exc:
+            raise ValueError(f"unknown alignment {name!r}: cannot import it ({exc})") from None
+        if not (isinstance(cls, type) and issubclass(cls, AlignmentStrategy)):
+            raise ValueError(f"alignment {name!r} is not an AlignmentStrategy subclass")
+        return cls
+    if not isinstance(name, str) or name not in ALIGNMENTS:
+        raise ValueError(f"unknown alignment {name!r}; known: {sorted(ALIGNMENTS)}")
+    return ALIGNMENTS[name]
 def make_alignment(spec) -> AlignmentStrategy:
     """Build an alignment strategy from a registered name (``"paper"``, ``"procrustes"``, …),
     ``{"name": ..., **params}``, or pass an :class:`AlignmentStrategy` through."""
@@ -80,10 +111,8 @@ def make_alignment(spec) -> AlignmentStrategy:
         raise ValueError(f"alignment must be a registered name ({sorted(ALIGNMENTS)}) or a dict "
                          f"with 'name', got {spec!r}")
     params = {k: v for k, v in spec.items() if k != "name"}
-    if spec["name"] not in ALIGNMENTS:
-        raise ValueError(f"unknown alignment {spec['name']!r}; known: {sorted(ALIGNMENTS)}")
     try:
-        return ALIGNMENTS[spec["name"]](**params)
+        return _strategy_class(spec["name"])(**params)
     except TypeError as exc:
         raise ValueError(f"bad parameters for alignment {spec['name']!r}: {exc}") from None
 

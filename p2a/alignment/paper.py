@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from p2a.alignment.base import Alignment, AlignmentStrategy, register_alignment
+from p2a.alignment.base import Alignment, AlignmentStrategy
 from p2a.geometry.paths import path_length, polar_features, start_heading, wrap_angle
 from p2a.geometry.similarity import Similarity, rotation
 from p2a.validation import positive, positive_int
@@ -78,7 +78,6 @@ class PaperAlignment(AlignmentStrategy):
         return Alignment(T, residual, n, {
             "alignment": self.name, "checkpoints": used, "fallback": fallback,
             "heading_demo": hd, "heading_prompt": hp, "scale": lam})
-register_alignment(PaperAlignment)
 
 
 __all__ = ["PaperAlignment"]

@@ -7,7 +7,7 @@ import functools
 
 import numpy as np
 
-from p2a.alignment.base import Alignment, AlignmentStrategy, register_alignment
+from p2a.alignment.base import Alignment, AlignmentStrategy
 from p2a.geometry.paths import arc_length, arc_length_resample, path_length
 from p2a.geometry.similarity import Similarity
 from p2a.validation import positive, positive_int
@@ -425,7 +425,6 @@ class ProcrustesAlignment(AlignmentStrategy):
             near = [self._around(int(b0), int(b1), n, lengths) for b0, b1 in best]
             refined.append(np.unique(np.concatenate(near), axis=0))
         return refined
-register_alignment(ProcrustesAlignment)
 
 
 __all__ = ["ProcrustesAlignment"]

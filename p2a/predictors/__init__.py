@@ -1,4 +1,6 @@
-"""The peers GeoGP is compared with: replay, Cartesian GP, DMP, ProMP and multi-reference replay.
+"""The peers GeoGP is compared with: replay, Cartesian GP, DMP, ProMP and multi-reference replay,
+and the :class:`~p2a.predictors.base.Predictor` protocol they and GeoGP satisfy (a new
+predictor is one class with ``fit`` and ``predict``, docs/extending.md).
 
 >>> from p2a.datasets.demos import load_demo
 >>> from p2a.predictors import ProcrustesReplay
@@ -12,6 +14,8 @@ from p2a._lazy import lazy_exports
 
 #: public name -> the module that defines it (imported on first use)
 _EXPORTS = {
+    'Predictor': 'p2a.predictors.base',
+    'check_predictor': 'p2a.predictors.base',
     'as_renditions': 'p2a.predictors.base',
     'with_info': 'p2a.predictors.base',
     'CartesianGP': 'p2a.predictors.cartesian_gp',

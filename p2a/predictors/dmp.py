@@ -37,12 +37,20 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from p2a.geometry.paths import arc_length
+from p2a.geometry.similarity import Similarity
+from p2a.prediction import Prediction
 from p2a.validation import as_trajectory
 
 
 @dataclass
 class PeerPrediction:
-    """The fields of :class:`p2a.Prediction` the benchmark reads."""
+    """The fields of :class:`p2a.Prediction` the benchmark reads. :meth:`DMPPeer.predict`
+    returns a full :class:`~p2a.prediction.Prediction` now; this stays for one release for
+    code that built these itself.
+
+    >>> PeerPrediction(np.zeros((2, 2)), np.zeros((2, 2))).position_std
+    array([0., 0.])
+    """
 
     positions: np.ndarray
     std: np.ndarray
@@ -56,7 +64,14 @@ class PeerPrediction:
 
 
 class DMPPeer:
-    """DMP completion with the oracle goal. ``fit(demo)``, then ``predict(prompt, goal=...)``."""
+    """DMP completion with the oracle goal. ``fit(demo)``, then ``predict(prompt, goal=...)``.
+
+    A :class:`~p2a.predictors.base.Predictor` whose ``predict`` also takes the keyword
+    ``goal=`` (d,), the target's true end point, and raises ``ValueError`` without it
+    (``uses_oracle_goal``: the benchmark passes it for methods with ``oracle_goal: true``). Its
+    prediction has an identity transform, zero ``std`` and no tube. See the module for an
+    example.
+    """
 
     uses_oracle_goal = True
 
@@ -100,7 +115,7 @@ class DMPPeer:
         return int(min(np.searchsorted(s_demo, s_prompt), len(demo) - 2))
 
     def predict(self, prompt, max_steps: int | None = None, stop: bool = True,
-                goal=None) -> PeerPrediction:
+                goal=None) -> Prediction:
         """Continue ``prompt`` (k, d) towards ``goal`` (d,). ``stop`` is accepted and ignored."""
         if self._dmp is None:
             raise ValueError("DMPPeer is not fitted; call fit(demo) first")
@@ -129,6 +144,6 @@ class DMPPeer:
         for h in range(steps):
             y, yd = dmp.step(y, yd)
             out[h] = y
-        return PeerPrediction(positions=out, std=np.zeros((steps, d)), stop_reason="max_steps",
-                              info={"method": "dmp", "oracle_goal": True, "start_index": i0,
-                                    "phase": self.phase})
+        return Prediction(out, np.zeros((steps, d)), "max_steps", Similarity.identity(d),
+                          {"method": "dmp", "oracle_goal": True, "start_index": i0,
+                           "phase": self.phase})

@@ -1,8 +1,10 @@
 """A benchmark *method*: a model recipe plus how the benchmark should call it.
 
-The model recipe is a Hydra ``_target_`` node (or a plain dict with one); :meth:`Method.make`
-builds a fresh, unfitted model from it for every reference demonstration. Fields whose value
-is ``None`` are dropped before building, so a config can leave a field "to the preset".
+The model recipe is a Hydra ``_target_`` node (or a plain dict with one) naming any
+:class:`~p2a.predictors.base.Predictor` — GeoGP, a peer, or a class of your own (one module
+plus one ``conf/model`` YAML, docs/extending.md); :meth:`Method.make` builds a fresh, unfitted
+model from it for every reference demonstration. Fields whose value is ``None`` are dropped
+before building, so a config can leave a field "to the preset".
 
 Example::
 
@@ -17,6 +19,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from p2a.config import plain
+from p2a.predictors.base import GEOGP_TARGETS, check_predictor
 
 HORIZONS = ("model", "demo")
 
@@ -38,8 +41,8 @@ class Method:
     ``len(reference) - len(prompt)`` steps, for models with no stopping rule (the Cartesian GP).
     ``oracle_goal``: the model's ``predict`` receives ``goal=`` the true end point.
     ``classify``: also run the skill-classification study with this model's settings
-    (``library`` is then the GeoGP field dict / preset handed to ``SkillLibrary``; by default
-    the model node's own fields).
+    (``library`` is then the ``model`` handed to ``SkillLibrary``: by default the model node's
+    own fields for GeoGP, the whole ``_target_`` node for any other predictor).
     """
 
     name: str
@@ -64,8 +67,11 @@ class Method:
         if self.label is None:
             self.label = self.name
         if self.classify and self.library is None:
-            # SkillLibrary reads GeoGP fields from the same node (it ignores ``_target_``)
-            self.library = {k: v for k, v in self.model.items() if k != "_target_"}
+            if self.model["_target_"] in GEOGP_TARGETS:
+                # SkillLibrary reads GeoGP fields from the same node (it ignores ``_target_``)
+                self.library = {k: v for k, v in self.model.items() if k != "_target_"}
+            else:   # SkillLibrary builds any other predictor from its node
+                self.library = dict(self.model)
 
     @property
     def display(self) -> str:
@@ -73,10 +79,11 @@ class Method:
         return f"{self.label} (oracle goal)" if self.oracle_goal else self.label
 
     def make(self):
-        """A fresh, unfitted model."""
+        """A fresh, unfitted model (``ValueError`` unless it is a Predictor)."""
         from hydra.utils import instantiate
 
-        return instantiate(self.model, _recursive_=False, _convert_="all")
+        model = instantiate(self.model, _recursive_=False, _convert_="all")
+        return check_predictor(model, f"method {self.name!r}: {self.model['_target_']}")
 
     def describe(self) -> dict:
         return {"name": self.name, "label": self.label, "display": self.display,

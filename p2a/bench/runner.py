@@ -16,6 +16,9 @@ Completion rows (:func:`run_completion`) hold the case description (:meth:`Case.
 ``error``           empty, or the exception that case raised (its metrics are then NaN)
 ==================  ==========================================================================
 
+Any :class:`~p2a.predictors.base.Predictor` can be a method's model. :func:`tube_records`
+collects what its tube calibration is fitted on.
+
 Classification rows (:func:`run_classification`) hold the case description and the
 library's top-1 skill, whether it is right, the true skill's rank and probability, and the
 ``ambiguous`` flag.
@@ -148,6 +151,27 @@ def run_completion(method: Method, cases: Iterable[Case], *, progress: bool = Tr
             row["error"] = f"{type(exc).__name__}: {exc}"
         rows.append(row)
     return rows, kept
+
+
+def tube_records(method: Method, cases: Iterable[Case]) -> list[dict]:
+    """What a tube calibration is fitted on (:func:`p2a.uncertainty.fit_calibration`): one
+    record per case, its prediction's ``inputs`` (:class:`~p2a.uncertainty.TubeInputs`),
+    ``positions`` (H, d), the ``truth`` (n, d), ``shape`` and ``fraction``. One model is fitted
+    per (shape, reference). ``ValueError`` if ``method``'s predictions carry no
+    ``tube_inputs`` (a predictor is calibratable when its predictions do)."""
+    fitted, records = {}, []
+    for case in cases:
+        key = (case.shape, case.reference)
+        if key not in fitted:
+            fitted[key] = method.make().fit(case.reference_demo)
+        pred = predict_case(method, fitted[key], case)
+        inputs = getattr(pred, "tube_inputs", None)
+        if inputs is None:
+            raise ValueError(f"method {method.name!r}: its predictions carry no tube_inputs, so "
+                             "its tube cannot be calibrated")
+        records.append({"inputs": inputs, "positions": pred.positions,
+                        "truth": case.truth, "shape": case.shape, "fraction": case.fraction})
+    return records
 
 
 def build_library(method: Method, demos: dict[str, np.ndarray]):

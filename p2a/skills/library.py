@@ -1,6 +1,8 @@
 """SkillLibrary: many one-shot skills, classification of a prompt, completion.
 
-Each skill is a :class:`~p2a.model.geogp.GeoGP` fitted on one demonstration. The paper's score
+Each skill is a :class:`~p2a.model.geogp.GeoGP` fitted on one demonstration — or any
+:class:`~p2a.predictors.base.Predictor` the library is told to build (``model=``: a
+``_target_`` node, a class or factory, or an unfitted instance to copy). The paper's score
 e_i = Σ_j ‖p(t_j) − p_i(t_j)‖ compares the prompt with skill i's demonstration mapped onto it
 by the alignment found; here it is made scale-free — the mean distance of corresponding points
 divided by the prompt's path length — so a prompt drawn twice as large scores the same.
@@ -12,24 +14,34 @@ A library of more than ``index["above"]`` skills first asks its signature index
 prefixes fit the prompt best, and aligns only those; ``scores`` and ``probabilities`` then
 hold those candidates. The index signs planar curves; a library of 3-D skills (all skills of
 a library share one dimension) aligns every skill.
+
+A skill is aligned with the prompt on the demonstrations the library handed it (or its
+``renditions``, where it has them) by an alignment strategy: the library's ``alignment``
+if one is given, else the predictor's own ``alignment`` attribute (GeoGP's, the replay's),
+else Procrustes alignment with its defaults. So any predictor can be classified; one that
+aligns with its own strategy and whose ``predict`` takes ``alignment=`` (GeoGP) is handed
+the alignment found, so a completion does not align twice.
 """
 
 from __future__ import annotations
 
 import copy
+import inspect
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
 from p2a import checkpoint
+from p2a.alignment.base import AlignmentStrategy, make_alignment
 from p2a.config import plain
 from p2a.geometry.paths import arc_length
 from p2a.model.geogp import GeoGP
-from p2a.model.presets import config_from, config_of_state
+from p2a.model.presets import GeoGPConfig, config_from, config_of_state
 from p2a.prediction import Prediction
+from p2a.predictors.base import GEOGP_TARGETS, Predictor, as_renditions, check_predictor
 from p2a.skills.index import SignatureIndex
 from p2a.skills.open_set import RenditionRule, load_open_set
-from p2a.validation import positive, positive_int
+from p2a.validation import as_trajectory, positive, positive_int, require_moving
 
 
 @dataclass
@@ -55,7 +67,12 @@ class Classification:
 
 
 class SkillLibrary:
-    """A named set of one-shot GeoGP skills.
+    """A named set of one-shot skills: GeoGP models (``model``: a preset name or GeoGP fields,
+    default ``"default"``) or any other :class:`~p2a.predictors.base.Predictor` (``model``: a
+    ``{"_target_": "pkg.Class", **kwargs}`` node, a class or zero-argument factory, or an
+    unfitted instance, copied for each skill). ``alignment`` (a name or ``{name, ...}``)
+    classifies the skills of a predictor that has no ``alignment`` of its own (default:
+    ``"procrustes"``); GeoGP skills take theirs from the model config.
 
     >>> from p2a.datasets.demos import load_demo
     >>> lib = SkillLibrary()
@@ -66,21 +83,33 @@ class SkillLibrary:
     >>> skill, pred = lib.complete(2.0 * load_demo("s")[:90] + 0.1)
     >>> skill, pred.positions.shape[1]
     ('s', 2)
+    >>> from p2a.predictors import ProcrustesReplay
+    >>> peers = SkillLibrary(model=ProcrustesReplay)
+    >>> peers.add("alpha", load_demo("alpha")); peers.add("s", load_demo("s"))
+    >>> skill, pred = peers.complete(2.0 * load_demo("s")[:90] + 0.1)
+    >>> skill, type(peers["s"]).__name__
+    ('s', 'ProcrustesReplay')
     """
 
     def __init__(self, model=None, temperature: float = 0.005, ambiguity_margin: float = 0.003,
-                 index=None, open_set=None, rendition_margin: float = 2.0):
+                 index=None, open_set=None, rendition_margin: float = 2.0, alignment=None):
         model = plain(model)
         self.open_set = load_open_set(plain(open_set))   # None: every prompt is some skill
         # with an open-set rule, a skill of several renditions also has its own
         # (p2a.skills.open_set.RenditionRule); both must accept
         self.rendition_margin = positive(rendition_margin, "rendition_margin")
         self._rules: dict[str, RenditionRule] = {}
-        self.model_config = config_from("default" if model is None else model)
+        # a GeoGP library keeps its config (checkpoints need it); any other has None
+        self.model_config, self._make = _skill_factory(model)
+        if alignment is not None and self.model_config is not None:
+            raise ValueError("SkillLibrary alignment= is for predictors other than GeoGP; a GeoGP "
+                             "library aligns with its model's (model={'alignment': ...})")
+        self.alignment = None if alignment is None else make_alignment(plain(alignment))
         self.temperature = positive(temperature, "temperature")
         self.ambiguity_margin = positive(ambiguity_margin, "ambiguity_margin")
         self.index_settings = _index_settings(index)
-        self._skills: dict[str, GeoGP] = {}
+        self._skills: dict[str, Predictor] = {}
+        self._demos: dict[str, list[np.ndarray]] = {}   # each skill's renditions, first first
         self._index = SignatureIndex(self.index_settings["points"], self.index_settings["prefixes"])
 
     @classmethod
@@ -90,7 +119,7 @@ class SkillLibrary:
         if not isinstance(cfg, dict):
             raise ValueError(f"SkillLibrary config must be a mapping, got {type(cfg).__name__}")
         unknown = sorted(set(cfg) - {"model", "temperature", "ambiguity_margin", "index", "open_set",
-                                     "rendition_margin", "_target_"})
+                                     "rendition_margin", "alignment", "_target_"})
         if unknown:
             raise ValueError(f"unknown SkillLibrary settings {unknown}")
         return cls(**{k: v for k, v in cfg.items() if k != "_target_"})
@@ -106,7 +135,7 @@ class SkillLibrary:
     def __contains__(self, name):
         return name in self._skills
 
-    def __getitem__(self, name) -> GeoGP:
+    def __getitem__(self, name) -> Predictor:
         self._check_known(name)
         return self._skills[name]
 
@@ -117,7 +146,7 @@ class SkillLibrary:
     @property
     def dim(self) -> int | None:
         """The dimension (2 or 3) of the library's skills; None while it is empty."""
-        return next(iter(self._skills.values())).dim if self._skills else None
+        return next(iter(self._demos.values()))[0].shape[1] if self._skills else None
 
     def add(self, name: str, demo, replace: bool = False) -> None:
         """Fit a skill ``name`` on ``demo`` (T, d), or on a list of renditions of it (each
@@ -126,7 +155,16 @@ class SkillLibrary:
             raise ValueError(f"skill name must be a non-empty string, got {name!r}")
         if name in self._skills and not replace:
             raise ValueError(f"skill {name!r} already exists (pass replace=True to refit it)")
-        self._put(name, GeoGP(self.model_config).fit(demo))
+        self._put(name, *self._fitted(name, demo))
+
+    def _fitted(self, name: str, demo) -> tuple[Predictor, list[np.ndarray]]:
+        """A new skill model fitted on ``demo``, and the renditions it was fitted on."""
+        model = self._make().fit(demo)
+        if model is None:
+            raise ValueError(f"skill {name!r}: fit(demo) returned None; a Predictor's fit "
+                             "returns the fitted predictor (self)")
+        held = getattr(model, "renditions", None)
+        return model, list(held) if isinstance(held, list) else as_renditions(demo)
 
     def learn(self, name: str, demo) -> int:
         """Add one more rendition ``demo`` (T, d) to skill ``name`` and refit that skill only
@@ -140,9 +178,15 @@ class SkillLibrary:
         2
         """
         self._check_known(name)
-        model = copy.copy(self._skills[name]).learn(demo)   # the skill's fitted renditions kept
-        self._put(name, model)
-        return len(model.renditions)
+        model = self._skills[name]
+        if hasattr(model, "learn"):
+            model = copy.copy(model).learn(demo)   # the skill's fitted renditions kept
+            held = getattr(model, "renditions", None)
+            demos = list(held) if isinstance(held, list) else self._demos[name] + as_renditions(demo)
+        else:   # refit on every rendition (a predictor of one demonstration refuses a list)
+            model, demos = self._fitted(name, self._demos[name] + as_renditions(demo))
+        self._put(name, model, demos)
+        return len(demos)
 
     #: prefix fractions of each rendition scored against the others (RenditionRule)
     RULE_FRACTIONS = (0.2, 0.3, 0.5, 0.7, 0.9)
@@ -150,19 +194,19 @@ class SkillLibrary:
     def _rule(self, name: str) -> RenditionRule | None:
         """Skill ``name``'s own acceptance rule (None for a skill of one rendition), computed
         from its renditions when first needed."""
-        model = self._skills[name]
-        if not model.others:
+        model, demos = self._skills[name], self._demos[name]
+        if len(demos) < 2:
             return None
         if name not in self._rules:
-            demos = model.renditions
+            strategy, min_prompt = self._strategy(model), _min_prompt(model)
             scores = []
             for j, d in enumerate(demos):
                 others = demos[:j] + demos[j + 1:]
                 row = []
                 for f in self.RULE_FRACTIONS:
                     s = arc_length(d)
-                    prompt = d[:max(int(np.searchsorted(s, f * s[-1])) + 1, model.min_prompt)]
-                    row.append(min(a.score for a in model.alignment.align_many(others, prompt)))
+                    prompt = d[:max(int(np.searchsorted(s, f * s[-1])) + 1, min_prompt)]
+                    row.append(min(a.score for a in strategy.align_many(others, prompt)))
                 scores.append(row)
             self._rules[name] = RenditionRule(list(self.RULE_FRACTIONS), scores, self.rendition_margin)
         return self._rules[name]
@@ -170,23 +214,42 @@ class SkillLibrary:
     def renditions(self, name: str) -> int:
         """How many renditions skill ``name`` was learned from."""
         self._check_known(name)
-        return len(self._skills[name].renditions)
+        return len(self._demos[name])
 
-    def _put(self, name: str, model: GeoGP) -> None:
+    def _put(self, name: str, model: Predictor, demos: list[np.ndarray]) -> None:
         self._rules.pop(name, None)
-        held = next((m.dim for n, m in self._skills.items() if n != name), model.dim)
-        if held != model.dim:
+        dim = demos[0].shape[1]
+        held = next((d[0].shape[1] for n, d in self._demos.items() if n != name), dim)
+        if held != dim:
             raise ValueError(f"the library holds {held}-D skills; cannot add a "
-                             f"{model.dim}-D demonstration")
+                             f"{dim}-D demonstration")
         # the index signs planar curves only: a 3-D library aligns every skill
-        signatures = self._index.signatures_of(model.demo) if model.dim == 2 else None
-        self._skills[name] = model                           # both built before anything changes
+        signatures = self._index.signatures_of(demos[0]) if dim == 2 else None
+        self._skills[name], self._demos[name] = model, demos   # all built before anything changes
         if signatures is not None:
-            self._index.add(name, model.demo, signatures)
+            self._index.add(name, demos[0], signatures)
+
+    def _strategy(self, model) -> AlignmentStrategy:
+        """What skills of ``model``'s kind are aligned with (see the module docstring)."""
+        if self.alignment is not None:
+            return self.alignment
+        own = getattr(model, "alignment", None)
+        if isinstance(own, AlignmentStrategy):
+            return own
+        self.alignment = make_alignment("procrustes")   # the default, built when first needed
+        return self.alignment
+
+    def _check_prompt(self, prompt) -> np.ndarray:
+        model = next(iter(self._skills.values()))
+        if hasattr(model, "check_prompt"):
+            return model.check_prompt(prompt)
+        prompt = as_trajectory(prompt, "prompt", min_len=_min_prompt(model), dim=self.dim)
+        require_moving(prompt, "prompt")
+        return prompt
 
     def remove(self, name: str) -> None:
         self._check_known(name)
-        del self._skills[name]
+        del self._skills[name], self._demos[name]
         self._rules.pop(name, None)
         if name in self._index.names:
             self._index.remove(name)
@@ -198,6 +261,7 @@ class SkillLibrary:
         if new in self._skills and new != old:
             raise ValueError(f"skill {new!r} already exists")
         self._skills = {(new if k == old else k): v for k, v in self._skills.items()}
+        self._demos = {(new if k == old else k): v for k, v in self._demos.items()}
         self._rules.pop(old, None)
         if old in self._index.names:
             self._index.rename(old, new)
@@ -207,14 +271,14 @@ class SkillLibrary:
         """Score ``prompt`` (k, d) against every skill."""
         if not self._skills:
             raise ValueError("the skill library is empty: add a skill first")
-        prompt = next(iter(self._skills.values())).check_prompt(prompt)
+        prompt = self._check_prompt(prompt)
         names = list(self._skills)
         if len(names) > self.index_settings["above"] and self.dim == 2:
             names = self._index.query(prompt, self.index_settings["candidates"])
-        models = [self._skills[n] for n in names]  # all built from one config: one alignment
-        demos = [r for m in models for r in m.renditions]   # a skill scores by its best rendition
-        owner = [i for i, m in enumerate(models) for _ in m.renditions]
-        found = models[0].alignment.align_many(demos, prompt)
+        # all built by one factory: one alignment; a skill scores by its best rendition
+        demos = [r for n in names for r in self._demos[n]]
+        owner = [i for i, n in enumerate(names) for _ in self._demos[n]]
+        found = self._strategy(self._skills[names[0]]).align_many(demos, prompt)
         alignments, lengths = {}, {}
         for i, a, d in zip(owner, found, demos):
             if names[i] not in alignments or a.score < alignments[names[i]].score:
@@ -243,13 +307,23 @@ class SkillLibrary:
         if c.unknown:
             raise ValueError(f"no skill of the library fits the prompt (best: {c.best!r}, score "
                              f"{c.scores[c.best]:.4f} above the open-set threshold)")
-        pred = self._skills[c.skill].predict(prompt, max_steps=max_steps, stop=stop,
-                                             alignment=c.alignments[c.skill])
+        model = self._skills[c.skill]
+        found = {}
+        if self._strategy(model) is getattr(model, "alignment", None) and _takes(model.predict,
+                                                                                 "alignment"):
+            found["alignment"] = c.alignments[c.skill]   # aligned already: GeoGP reuses it
+        pred = model.predict(prompt, max_steps=max_steps, stop=stop, **found)
         pred.info["classification"] = c
         return c.skill, pred
 
     # ------------------------------------------------------------------ checkpoints
     def state(self) -> dict:
+        """Checkpoint payload of a library of GeoGP skills (``ValueError`` for other predictors:
+        they have no checkpoint format)."""
+        if self.model_config is None:
+            kind = type(next(iter(self._skills.values()))).__name__ if self._skills else "non-GeoGP"
+            raise ValueError(f"only a library of GeoGP skills can be saved; this one holds "
+                             f"{kind} skills")
         return {"config": {"model": checkpoint.plain_config(asdict(self.model_config)),
                            "temperature": self.temperature,
                            "ambiguity_margin": self.ambiguity_margin,
@@ -270,6 +344,7 @@ class SkillLibrary:
             if len(names) != len(skills):
                 raise ValueError("names and skills differ in length")
             lib._skills = {n: GeoGP.from_state(s) for n, s in zip(names, skills)}
+            lib._demos = {n: m.renditions for n, m in lib._skills.items()}
             if len({m.dim for m in lib._skills.values()}) > 1:
                 raise ValueError("the skills differ in dimension")
             if "index" in state:
@@ -296,6 +371,52 @@ class SkillLibrary:
 
     def __repr__(self):
         return f"SkillLibrary({self.names})"
+
+
+def _skill_factory(model):
+    """``(GeoGP config or None, a zero-argument function building one unfitted skill model)``
+    from ``SkillLibrary``'s ``model`` (see the class)."""
+    if isinstance(model, GeoGP) or model is GeoGP:
+        model = model.config if isinstance(model, GeoGP) else None
+    if isinstance(model, dict) and isinstance(model.get("model"), dict):
+        model = model["model"]   # a conf/model group entry
+    if isinstance(model, dict) and model.get("_target_", GEOGP_TARGETS[0]) not in GEOGP_TARGETS:
+        node = dict(model)
+
+        def make():
+            from hydra.utils import instantiate
+
+            return instantiate(node, _recursive_=False, _convert_="all")
+    elif callable(model) and not isinstance(model, (str, dict, GeoGPConfig)):
+        make = model
+    elif model is not None and not isinstance(model, (str, dict, GeoGPConfig)):
+        check_predictor(model, "SkillLibrary model")
+        prototype = copy.deepcopy(model)
+
+        def make():
+            return copy.deepcopy(prototype)
+    else:
+        config = config_from("default" if model is None else model)
+        return config, lambda: GeoGP(config)
+    try:
+        check_predictor(make(), "SkillLibrary model")
+    except TypeError as exc:
+        raise ValueError(f"SkillLibrary model: cannot build one from {model!r}: {exc}") from None
+    return None, make
+
+
+def _min_prompt(model) -> int:
+    """The shortest prompt ``model`` completes (its ``min_prompt``; at least 3)."""
+    return max(int(getattr(model, "min_prompt", 3)), 3)
+
+
+def _takes(fn, keyword: str) -> bool:
+    """Whether ``fn`` accepts the keyword argument ``keyword``."""
+    try:
+        params = inspect.signature(fn).parameters
+    except (TypeError, ValueError):
+        return False
+    return keyword in params or any(p.kind is p.VAR_KEYWORD for p in params.values())
 
 
 def _index_settings(spec) -> dict:

@@ -40,11 +40,10 @@ def _merge(a: dict, b: dict) -> dict:
 def corrupt_checkpoint(path: Path, scenario: dict, model) -> Path:
     """A GeoGP checkpoint of the case's skill, then cut to half its bytes: what a writer that
     crashed mid-write without the atomic rename would leave."""
-    from p2a import GeoGP
-    from p2a.sim.takeover.setup import prepare
+    from p2a.sim.scenarios.registry import get
 
-    setup = prepare("passive", scenario, model=model)
-    GeoGP.from_config(model).fit(setup.demos["demo"]).save(path)
+    setup = get("passive").prepare(scenario, model=model)
+    setup.model.fit(setup.demos["demo"]).save(path)
     data = path.read_bytes()
     with open(path, "wb") as fh:
         fh.write(data[: len(data) // 2])
@@ -52,13 +51,15 @@ def corrupt_checkpoint(path: Path, scenario: dict, model) -> Path:
 
 
 def _case_settings(name: str, case: dict, cfg: dict, out: Path) -> tuple[str, dict, dict]:
+    from p2a.sim.scenarios.registry import get
+
     kind = case.get("scenario", "passive")
     quick = cfg["quick"]
     scenario = _merge(cfg["quick_set"].get(kind, {}) if quick else {},
                       case.get("quick", case.get("set")) if quick else case.get("set"))
     sim = _merge(_merge(cfg["sim"], cfg["quick_sim"] if quick else {}), case.get("sim"))
     seed = int(cfg["seed"])
-    if kind == "passive":
+    if "channel" in get(kind).settings():        # a teleoperated scenario: seed its channel
         scenario = _merge({"channel": {"seed": seed}}, scenario)
     sim = _merge({"robot": {"seed": seed}}, sim)
     if case.get("fault") == "corrupt_checkpoint":
@@ -83,12 +84,11 @@ def _honest(m: dict, goals) -> bool:
 
 def run_case(name: str, case: dict, cfg: dict, out: Path) -> dict:
     """One row of the matrix."""
-    from p2a.sim.scenarios.registry import run_active, run_passive
+    from p2a.sim.scenarios.registry import get
     from p2a.sim.takeover.outcome import Goals
 
     kind, scenario, sim = _case_settings(name, case, cfg, out)
-    runner = {"passive": run_passive, "active": run_active}[kind]
-    m = runner(scenario, sim=sim, model=cfg["model"], goals=cfg["goals"]).metrics
+    m = get(kind)(scenario, sim=sim, model=cfg["model"], goals=cfg["goals"]).metrics
     goals = Goals.from_config(m["goals"])
     expected = list(case.get("expect", []))
     stops = case.get("stop")
@@ -147,10 +147,10 @@ def link_table(cfg: dict, out: Path) -> list[dict]:
     """False alarms of the passive link's watchdog without physics, ``runs`` seeds a level."""
     from p2a.sim.network.link import simulate_link
     from p2a.sim.network.teleop import TeleOperator
-    from p2a.sim.takeover.setup import prepare
+    from p2a.sim.scenarios.registry import get
 
     lk = cfg["link"]
-    setup = prepare("passive")
+    setup = get("passive").prepare()
     sc = setup.scenario
     duration = TeleOperator(setup.intended, dt=sc["sample_dt"], **sc["operator"]).duration
     cut = lk["cut_fraction"] * duration

@@ -22,15 +22,49 @@ import json
 import logging
 import math
 import sys
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import hydra
+from hydra.core.config_store import ConfigStore
 from hydra.core.hydra_config import HydraConfig
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import MISSING, DictConfig, OmegaConf
 
-from p2a.sim.takeover.settings import store_schemas
+from p2a.sim.scenarios.registry import get, help_text, store_schemas
+from p2a.sim.takeover.settings import boolean, number, rules_of, setting, text, vector
+
+
+@dataclass
+class TakeoverApp:
+    """The app's own settings and their defaults (the scenario, world, goals and model are
+    their own groups): a GIF of the arm (``video``, a frame every ``video_every`` s at
+    ``video_size`` pixels, into ``video_file``), the board's ``picture``, and ``learn``: a
+    run the operator finished themselves adds their trace as a rendition of the skill, saved
+    to ``learn_checkpoint`` (relative to the run directory).
+
+    >>> TakeoverApp().picture, rules_of(TakeoverApp)["video_every"](0)
+    ('takeover.png', 'must be > 0')
+    """
+
+    video: bool = setting(False, boolean)
+    video_every: float = setting(0.1, number(0, lo_open=True))
+    video_size: list[int] = setting([320, 240], vector(2, number(16)))
+    video_file: str = setting("takeover.gif", text)
+    picture: str = setting("takeover.png", text)
+    learn: bool = setting(False, boolean)
+    learn_checkpoint: str = setting("learned.pt", text)
+    # the groups, typed by their own schemas (conf/takeover.yaml's defaults list)
+    sim: Any = MISSING
+    scenario: Any = MISSING
+    goals: Any = MISSING
+    model: Any = MISSING
+
 
 store_schemas()   # the typed schemas that conf/takeover.yaml and its groups list in their defaults
+ConfigStore.instance().store(name="takeover_schema", node=TakeoverApp)
+# --help lists the registered scenarios (conf/hydra/help/takeover.yaml: ${takeover_scenarios:})
+OmegaConf.register_new_resolver("takeover_scenarios", help_text, replace=True)
 
 log = logging.getLogger(__name__)   # Hydra's job logger: takeover.log in the run directory
 
@@ -51,20 +85,18 @@ def _jsonable(v):
 
 
 def _settings(cfg: DictConfig) -> dict:
-    """The app's settings as plain containers, every value checked (``SettingError``)."""
-    from p2a.sim.takeover.settings import boolean, check, number, text, vector
-    from p2a.sim.takeover.setup import prepare
+    """The app's settings, every value checked once and the model built once
+    (:meth:`~p2a.sim.scenarios.base.Scenario.prepare`; ``SettingError``): the app's own
+    (plain), the scenario, and its prepared :class:`~p2a.sim.takeover.setup.Setup`."""
+    from p2a.sim.takeover.settings import check
 
     c = OmegaConf.to_container(cfg, resolve=True)
     app = {k: v for k, v in c.items() if k not in ("scenario", "sim", "model", "goals")}
-    check(app, dict(video=boolean, video_every=number(0, lo_open=True),
-                    video_size=vector(2, number(16)), video_file=text, picture=text,
-                    learn=boolean, learn_checkpoint=text, hydra=None), "")
-    scenario = dict(c["scenario"])
-    name = scenario.get("name", "passive")
-    setup = prepare(name, scenario, c["sim"], c.get("goals"), c.get("model"))
-    return dict(app=app, name=name, scenario=scenario, sim=c["sim"], model=c.get("model"),
-                goals=c.get("goals"), setup=setup)
+    check(app, {**rules_of(TakeoverApp), "hydra": None}, "")
+    scenario = get(c["scenario"].get("name", "passive"))
+    world = OmegaConf.to_object(cfg.sim) if OmegaConf.is_config(cfg.sim) else c["sim"]
+    setup = scenario.prepare(c["scenario"], world, c.get("goals"), c.get("model"))
+    return dict(app=app, scenario=scenario, setup=setup, model=c.get("model"))
 
 
 def _learn_path(app: dict, out: Path) -> Path:
@@ -115,7 +147,7 @@ def log_phases(m: dict) -> None:
     if "model_fit_s" in m:
         log.info("model ready: %s s (fitted, or loaded from scenario.checkpoint)",
                  _num(m["model_fit_s"]))
-    if m["scenario"] == "active":
+    if "release_time_s" in m:       # a drag and release (the active scenario)
         log.info("operator released at %s s (detected %s ms later) after %s prompt samples, "
                  "%d keep-drawing request(s); library committed to %s at %s of the skill",
                  _num(m.get("release_time_s")), _num(m.get("release_detection_ms"), "{:.0f}"),
@@ -150,27 +182,25 @@ def run(cfg: DictConfig, out: Path):
     :class:`~p2a.sim.takeover.report.TakeoverResult`. Raises ``SettingError`` before any simulation."""
     s = _settings(cfg)      # before the simulator and the plots are imported: bad input fails fast
     from p2a.atomic import atomic_open
-    from p2a.sim.physics.render import Video, board_png, spatial_png
-    from p2a.sim.scenarios.registry import run_active, run_passive, run_spatial
+    from p2a.sim.physics.render import Video
     from p2a.sim.takeover.learn import learn_from_run
 
-    app = s["app"]
-    log.info("scenario %s, resolved:\n%s", s["name"], OmegaConf.to_yaml(s["scenario"]).rstrip())
+    app, scenario, setup = s["app"], s["scenario"], s["setup"]
+    log.info("scenario %s, resolved:\n%s", scenario.name,
+             OmegaConf.to_yaml(setup.scenario).rstrip())
     log.info("model: %s", s["model"])
     learn_path = _learn_path(app, out) if app["learn"] else None
     out.mkdir(parents=True, exist_ok=True)
     OmegaConf.save(cfg, out / "config.yaml", resolve=True)
     video = Video(app["video_every"], app["video_size"]) if app["video"] else None
-    runner = {"passive": run_passive, "active": run_active, "spatial": run_spatial}[s["name"]]
-    result = runner(s["scenario"], sim=s["sim"], model=s["model"], frame_hook=video,
-                    goals=s["goals"])
+    result = scenario.run(setup, frame_hook=video)
     result.metrics["learned_rendition"] = False
     if learn_path is not None:
         result.metrics.update(learn_from_run(result, learn_path))
     metrics = _jsonable(result.metrics)
     with atomic_open(out / "metrics.json") as fh:
         fh.write(json.dumps(metrics, indent=2).encode())
-    (spatial_png if s["name"] == "spatial" else board_png)(out / app["picture"], result)
+    scenario.picture(out / app["picture"], result)
     if video is not None and video.frames:
         video.save(out / app["video_file"])
     result.metrics = metrics

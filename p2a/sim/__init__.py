@@ -15,10 +15,13 @@ Layout (only :mod:`p2a.sim.physics.pybullet_adapter` imports pybullet):
 * :mod:`p2a.sim.takeover.reach` — :func:`check_path`: board, IK residuals and joint limits before
   motion; :mod:`p2a.sim.takeover.gate` — the prediction's calibrated tube slows and stops the arm;
   :mod:`p2a.sim.takeover.continuation` — the autonomous path after a takeover.
-* :mod:`p2a.sim.takeover.settings` / :mod:`p2a.sim.takeover.setup` — every scenario setting, checked first;
+* :mod:`p2a.sim.takeover.settings` / :mod:`p2a.sim.takeover.setup` — how a setting is written
+  and checked, the blocks every scenario shares, the world, goals and model checked once;
   :mod:`p2a.sim.takeover.outcome` — goals, ink coverage, the verdict completed / held / aborted.
-* :mod:`p2a.sim.scenarios.registry` — ``run_passive``, ``run_active``; :mod:`p2a.sim.physics.render` — board
-  PNG and GIF.
+* :class:`Scenario` (:mod:`p2a.sim.scenarios.base`) — a takeover scenario: schema, place, run,
+  picture; :mod:`p2a.sim.scenarios.registry` — the registered ones by name (``passive``,
+  ``active``, ``spatial``, and any module added to :mod:`p2a.sim.scenarios`);
+  :mod:`p2a.sim.physics.render` — board PNG and GIF.
 
 Example:
     >>> from p2a.sim import World
@@ -46,7 +49,8 @@ _SUBMODULES = {
     "p2a.sim.physics.pybullet_adapter": ("PyBullet",),
     "p2a.sim.takeover.reach": ("Reach", "check_path"),
     "p2a.sim.physics.reference": ("PathReference",),
-    "p2a.sim.scenarios.registry": ("TakeoverResult", "run_active", "run_passive"),
+    "p2a.sim.scenarios.base": ("Scenario", "register"),
+    "p2a.sim.scenarios.registry": ("TakeoverResult", "run_active", "run_passive", "run_spatial"),
     "p2a.sim.takeover.settings": ("SettingError",),
     "p2a.sim.network.teleop": ("HandDrag", "ReleaseDetector", "TeleOperator"),
     "p2a.sim.physics.whiteboard": ("Ink", "Whiteboard", "distance_to_polyline"),
@@ -59,7 +63,8 @@ __all__ = ["PyBullet", "Panda", "RobotModel", "PANDA_TORQUE_LIMITS", "TaskSpaceI
            "orientation_error", "ControlTerms", "Whiteboard", "Ink", "distance_to_polyline",
            "PathReference", "Channel", "Watchdog", "simulate_link", "TeleOperator", "HandDrag",
            "ReleaseDetector", "World", "WorldConfig", "run_passive", "run_active",
-           "TakeoverResult", "Goals", "SettingError", "Reach", "check_path"]
+           "run_spatial", "Scenario", "register", "TakeoverResult", "Goals", "SettingError",
+           "Reach", "check_path"]
 
 if TYPE_CHECKING:
     from p2a.sim.network.link import Channel, Watchdog, simulate_link
@@ -71,7 +76,8 @@ if TYPE_CHECKING:
     from p2a.sim.physics.whiteboard import Ink, Whiteboard, distance_to_polyline
     from p2a.sim.physics.world import World
     from p2a.sim.physics.world_config import WorldConfig
-    from p2a.sim.scenarios.registry import TakeoverResult, run_active, run_passive
+    from p2a.sim.scenarios.base import Scenario, register
+    from p2a.sim.scenarios.registry import TakeoverResult, run_active, run_passive, run_spatial
     from p2a.sim.takeover.outcome import Goals
     from p2a.sim.takeover.reach import Reach, check_path
     from p2a.sim.takeover.settings import SettingError

@@ -14,12 +14,9 @@ footer: |
 template: |
   ${hydra.help.header}
   == Scenarios ==
-  Choose one with scenario=<name>:
+  Choose one with scenario=<name> (the registered ones, p2a.sim.scenarios):
 
-    passive   teleoperation is lost mid-skill; the watchdog fires and the arm completes it
-    active    the operator drags the compliant arm and lets go; the skill is classified
-              from the library and completed
-    spatial   a 3-D skill drawn in the air above the board
+  ${takeover_scenarios:}
 
   == Examples ==
     python -m experiments.takeover                        # passive, the treble clef

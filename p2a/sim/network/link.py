@@ -10,6 +10,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from p2a.sim.takeover.settings import WatchdogSettings as _DOG
+
 __all__ = ["Packet", "Channel", "Watchdog", "LinkRun", "simulate_link"]
 
 
@@ -118,9 +120,11 @@ class Watchdog:
         (False, True, 1)
     """
 
-    def __init__(self, timeout: float = 0.2, connect_timeout: float | None = 1.0,
-                 adaptive: bool = True, false_alarm: float = 1e-5, max_timeout: float = 1.0,
-                 window: int = 200, min_packets: int = 3) -> None:
+    # the defaults are the scenario setting's (p2a.sim.takeover.settings.WatchdogSettings)
+    def __init__(self, timeout: float = _DOG.timeout, connect_timeout: float | None = _DOG.connect_timeout,
+                 adaptive: bool = _DOG.adaptive, false_alarm: float = _DOG.false_alarm,
+                 max_timeout: float = _DOG.max_timeout, window: int = _DOG.window,
+                 min_packets: int = _DOG.min_packets) -> None:
         if not timeout > 0:
             raise ValueError("watchdog timeout must be positive")
         if not 0.0 < false_alarm < 1.0:

@@ -24,6 +24,7 @@ import numpy as np
 import torch
 
 from p2a.sim.physics.panda import PANDA_TORQUE_LIMITS, RobotModel
+from p2a.sim.physics.world_config import GAINS
 
 __all__ = ["TaskSpaceImpedance", "orientation_error", "ControlTerms", "GainMatrix", "Z_LAYOUT"]
 
@@ -88,9 +89,8 @@ class TaskSpaceImpedance:
         >>> sim.close()
     """
 
-    def __init__(self, K=(1500.0, 1500.0, 1500.0, 40.0, 40.0, 40.0),
-                 D=(80.0, 80.0, 80.0, 2.0, 2.0, 2.0), K_null=10.0, D_null=1.0, q0=None,
-                 torque_limits=PANDA_TORQUE_LIMITS, backend: str = "torch") -> None:
+    def __init__(self, K=GAINS["K"], D=GAINS["D"], K_null=GAINS["K_null"], D_null=GAINS["D_null"],
+                 q0=None, torque_limits=PANDA_TORQUE_LIMITS, backend: str = GAINS["backend"]) -> None:
         if backend not in ("torch", "numpy"):
             raise ValueError(f"controller backend must be 'torch' or 'numpy', got {backend!r}")
         self.backend = backend

@@ -5,7 +5,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-__all__ = ["WorldConfig"]
+__all__ = ["WorldConfig", "GAINS"]
+
+#: The task-space impedance gains, written once: :class:`WorldConfig`'s ``controller`` default
+#: and :class:`~p2a.sim.physics.controller.TaskSpaceImpedance`'s defaults are both these.
+#: K: N/m x3, N·m/rad x3; D: N·s/m x3, N·m·s/rad x3 (rotational damping much above ~2
+#: N·m·s/rad is unstable at 1 kHz); backend: torch (the law as specified) | numpy (the same
+#: law, for speed comparison).
+GAINS = dict(K=(1500.0, 1500.0, 1500.0, 40.0, 40.0, 40.0), D=(80.0, 80.0, 80.0, 2.0, 2.0, 2.0),
+             K_null=10.0, D_null=1.0, backend="torch")
 
 
 @dataclass
@@ -28,9 +36,8 @@ class WorldConfig:
     # once a joint has moved this far (rad) (p2a.sim.physics.panda.Panda)
     robot: dict = field(default_factory=lambda: dict(pen_offset=0.16, joint_noise=1e-4, seed=0,
                                                      model_every=50, model_tolerance=0.002))
-    controller: dict = field(default_factory=lambda: dict(
-        K=[1500.0, 1500.0, 1500.0, 40.0, 40.0, 40.0], D=[80.0, 80.0, 80.0, 2.0, 2.0, 2.0],
-        K_null=10.0, D_null=1.0, backend="torch"))
+    controller: dict = field(default_factory=lambda: {k: list(v) if isinstance(v, tuple) else v
+                                                      for k, v in GAINS.items()})
     compliant: dict = field(default_factory=lambda: dict(
         K=[0.0, 0.0, 1500.0, 40.0, 40.0, 40.0], D=[25.0, 25.0, 80.0, 2.0, 2.0, 2.0]))
     ink_spacing: float = 2e-4

@@ -1,8 +1,9 @@
-"""The takeover scenarios (passive, active, spatial) and the registry that runs them by name.
+"""The takeover scenarios (passive, active, spatial), the :class:`Scenario` type a new one is
+made of, and the registry that runs them by name.
 
->>> from p2a.sim.scenarios import run_passive, run_active, run_spatial
->>> run_passive.__name__, run_active.__name__, run_spatial.__name__
-('run_passive', 'run_active', 'run_spatial')
+>>> from p2a.sim.scenarios import get, run_passive
+>>> get("passive").name, run_passive.__name__
+('passive', 'run_passive')
 """
 from __future__ import annotations
 
@@ -10,14 +11,16 @@ from p2a._lazy import lazy_exports
 
 #: public name -> the module that defines it (imported on first use)
 _EXPORTS = {
-    'run_active': 'p2a.sim.scenarios.active',
-    'run_passive': 'p2a.sim.scenarios.passive',
-    'TakeoverResult': 'p2a.sim.scenarios.registry',
+    'Scenario': 'p2a.sim.scenarios.base',
+    'register': 'p2a.sim.scenarios.base',
+    'get': 'p2a.sim.scenarios.registry',
+    'scenarios': 'p2a.sim.scenarios.registry',
+    'store_schemas': 'p2a.sim.scenarios.registry',
+    'run_active': 'p2a.sim.scenarios.registry',
+    'run_passive': 'p2a.sim.scenarios.registry',
     'run_spatial': 'p2a.sim.scenarios.registry',
+    'TakeoverResult': 'p2a.sim.scenarios.registry',
     'similarity': 'p2a.sim.scenarios.registry',
-    'PASSIVE': 'p2a.sim.scenarios.registry',
-    'ACTIVE': 'p2a.sim.scenarios.registry',
-    'SPATIAL': 'p2a.sim.scenarios.registry',
 }
 __all__ = sorted(_EXPORTS)
 

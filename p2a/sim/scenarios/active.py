@@ -6,10 +6,12 @@ arm completes what it can."""
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 
 import numpy as np
 
 from p2a.sim.network.teleop import HandDrag, ReleaseDetector
+from p2a.sim.scenarios.base import Scenario, register
 from p2a.sim.takeover.continuation import plan_takeover
 from p2a.sim.takeover.outcome import Stop, takeover_index
 from p2a.sim.takeover.report import (
@@ -21,12 +23,96 @@ from p2a.sim.takeover.report import (
     reflex_stop,
     run_in_world,
 )
-from p2a.sim.takeover.setup import prepare
+from p2a.sim.takeover.settings import (
+    POSITIVE,
+    VEC2,
+    Hand,
+    Intended,
+    KeepDrawing,
+    OnBoardSettings,
+    Release,
+    SettingError,
+    boolean,
+    demo_name,
+    nested,
+    number,
+    setting,
+    text,
+)
+from p2a.sim.takeover.setup import on_board, similarity
 
-__all__ = ["run_active"]
+__all__ = ["ActiveSettings", "Active", "ACTIVE", "run_active"]
+
+
+@dataclass
+class ActiveSettings(OnBoardSettings):
+    """The active takeover's settings and their defaults (``scenario=active``): the
+    ``library`` (skill name → where its demonstration's centroid sits, (u, v)), the ``skill``
+    the operator starts, drawn as ``intended``; the hand lets go after ``release_fraction``
+    of the drawing time, and the run holds if no release is detected ``release_timeout`` s
+    after it; ``release``: grip force thresholds (N) and dwell (s) of the estimated external
+    force; ``keep_drawing``: released before the library committed, the arm says "keep
+    drawing" and the operator takes the pen again.
+
+    >>> ActiveSettings().library["s"], ActiveSettings().intended.scale
+    ([-0.06, 0.0], 1.2)
+    """
+
+    name: str = setting("active", text)
+    # skill name -> where its demonstration's centroid sits (u, v); checked in cross_check
+    library: dict[str, list[float]] = setting({"alpha": [-0.2, 0.02], "s": [-0.06, 0.0]})
+    skill: str = setting("s", text)
+    draw_demo: bool = setting(False, boolean)
+    intended: Intended = nested(Intended, scale=1.2, angle_deg=-15.0, at=[0.15, 0.0])
+    release_fraction: float = setting(0.45, number(0, 1, lo_open=True))
+    hand: Hand = nested(Hand)
+    release: Release = nested(Release)
+    release_timeout: float = setting(1.0, POSITIVE)
+    keep_drawing: KeepDrawing = nested(KeepDrawing)
+
+    @classmethod
+    def cross_check(cls, sc: dict, prefix: str) -> None:
+        super().cross_check(sc, prefix)
+        lib = sc["library"]
+        if not isinstance(lib, dict) or not lib:
+            raise SettingError(f"{prefix}.library", lib, "must map skill names to positions (u, v)")
+        for skill, at in lib.items():
+            if demo_name(skill):
+                raise SettingError(f"{prefix}.library", skill, demo_name(skill))
+            if VEC2(at):
+                raise SettingError(f"{prefix}.library.{skill}", at, VEC2(at))
+        if sc["skill"] not in lib:
+            raise SettingError(f"{prefix}.skill", sc["skill"],
+                               f"is not in the library ({', '.join(lib)})")
+        if sc["release"]["release_force"] >= sc["release"]["hold_force"]:
+            raise SettingError(f"{prefix}.release.release_force", sc["release"]["release_force"],
+                               f"must be below release.hold_force={sc['release']['hold_force']:g}")
+
+
+class Active(Scenario):
+    """Drag and release → classify the skill → complete it (the module docstring)."""
+
+    name, schema = "active", ActiveSettings
+    summary = ("the operator drags the compliant arm and lets go; the skill is classified "
+               "from the library and completed")
+
+    def place(self, sc, board):
+        from p2a.datasets.demos import load_demo
+
+        demos = {k: similarity(load_demo(k), at=at) for k, at in sc["library"].items()}
+        intended = similarity(demos[sc["skill"]], **sc["intended"])
+        on_board(board, intended[:1], "scenario.intended.at", sc["intended"]["at"],
+                 "the intended shape's start")
+        return demos, intended, sc["skill"]
+
+    def run(self, setup, frame_hook=None) -> TakeoverResult:
+        return run_in_world(setup, dict(scenario="active", skill_true=setup.skill), _library,
+                            _run, frame_hook, "skills")
 
 
 def _library(setup):
+    """The library: loaded from the checkpoint, or one skill per demonstration, each a model
+    of the prepared model's config."""
     from p2a.skills.library import SkillLibrary
 
     sc = setup.scenario
@@ -37,7 +123,7 @@ def _library(setup):
             raise ValueError(f"checkpoint {sc['checkpoint']} has no skill {sc['skill']!r} "
                              f"(it holds {', '.join(lib.names)})")
     else:
-        lib = SkillLibrary(model=setup.model)
+        lib = SkillLibrary(model=setup.model.config)
         for name, d in setup.demos.items():
             lib.add(name, d)
     return lib, time.perf_counter() - t
@@ -88,17 +174,18 @@ class _LiveCommit:
                     probabilities_at_commit=None)   # the takeover's, once the arm commits
 
 
+ACTIVE = register(Active())
+
+
 def run_active(scenario=None, sim=None, model=None, frame_hook=None,
                goals=None) -> TakeoverResult:
     """Drag and release → classify the skill → complete it. See the module docstring.
 
     Args:
-        scenario: overrides of :data:`p2a.sim.takeover.settings.ACTIVE`.
+        scenario: overrides of :class:`ActiveSettings`.
         sim, model, frame_hook, goals: as for :func:`~p2a.sim.scenarios.passive.run_passive`.
     """
-    setup = prepare("active", scenario, sim, goals, model)
-    return run_in_world(setup, dict(scenario="active", skill_true=setup.skill), _library, _run,
-                        frame_hook, "skills")
+    return ACTIVE(scenario, sim, model, frame_hook, goals)
 
 
 def _drag(world, sc: dict, hand: HandDrag, release_time: float, prompt: list,

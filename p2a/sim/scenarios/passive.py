@@ -10,11 +10,13 @@ firing is logged as a false alarm.
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 
 import numpy as np
 
 from p2a.sim.network.remote import Teleoperation, teleoperate
 from p2a.sim.physics.reference import PathReference
+from p2a.sim.scenarios.base import Scenario, register
 from p2a.sim.takeover.outcome import Stop
 from p2a.sim.takeover.report import (
     TakeoverResult,
@@ -25,12 +27,67 @@ from p2a.sim.takeover.report import (
     reflex_stop,
     run_in_world,
 )
-from p2a.sim.takeover.setup import prepare
+from p2a.sim.takeover.settings import (
+    POSITIVE,
+    VEC2,
+    LinkedSettings,
+    OnBoardSettings,
+    demo_name,
+    setting,
+    text,
+)
+from p2a.sim.takeover.setup import on_board, similarity
 
-__all__ = ["run_passive"]
+__all__ = ["PassiveSettings", "Passive", "PASSIVE", "run_passive"]
+
+
+@dataclass
+class PassiveSettings(OnBoardSettings, LinkedSettings):
+    """The passive takeover's settings and their defaults (``scenario=passive``; any can be
+    overridden, ``scenario.channel.loss=0.1``): the bundled ``demo`` placed with its centroid
+    at ``demo_at`` (u, v), drawn first when ``draw_demo``; the operator draws ``intended``, a
+    moved / rotated / scaled copy, over the lossy channel, which is cut after ``cut_fraction``
+    of the drawing time; ``done_time``: s the operator sends "finished" messages after the
+    last command.
+
+    >>> PassiveSettings().channel.loss, PassiveSettings().watchdog.timeout
+    (0.05, 0.2)
+    """
+
+    name: str = setting("passive", text)
+    demo: str = setting("treble_clef", demo_name)
+    demo_at: list[float] = setting([-0.13, 0.0], VEC2)
+    done_time: float = setting(0.25, POSITIVE)
+
+
+class Passive(Scenario):
+    """Teleoperation lost → GeoGP completes the skill (the module docstring)."""
+
+    name, schema = "passive", PassiveSettings
+    summary = "teleoperation is lost mid-skill; the watchdog fires and the arm completes it"
+
+    def place(self, sc, board):
+        demo = similarity(load_demo(sc["demo"]), at=sc["demo_at"])
+        if sc["draw_demo"]:
+            on_board(board, demo, "scenario.demo_at", sc["demo_at"], "the demonstration")
+        intended = similarity(demo, **sc["intended"])
+        on_board(board, intended[:1], "scenario.intended.at", sc["intended"]["at"],
+                 "the intended shape's start")
+        return {"demo": demo}, intended, "demo"
+
+    def run(self, setup, frame_hook=None) -> TakeoverResult:
+        return run_in_world(setup, dict(scenario="passive", demo=setup.scenario["demo"]), _model,
+                            _run, frame_hook, "skill")
+
+
+def load_demo(name: str):
+    from p2a.datasets.demos import load_demo as bundled
+
+    return bundled(name)
 
 
 def _model(setup):
+    """The skill: loaded from the checkpoint, or the prepared model fitted on the demo."""
     from p2a.model.geogp import GeoGP
 
     sc = setup.scenario
@@ -38,9 +95,11 @@ def _model(setup):
     if sc["checkpoint"]:
         gp = GeoGP.load(sc["checkpoint"])
     else:
-        gp = GeoGP.from_config("default" if setup.model is None else setup.model)
-        gp.fit(setup.demos["demo"])
+        gp = setup.model.fit(setup.demos["demo"])
     return gp, time.perf_counter() - t
+
+
+PASSIVE = register(Passive())
 
 
 def run_passive(scenario=None, sim=None, model=None, frame_hook=None,
@@ -48,7 +107,7 @@ def run_passive(scenario=None, sim=None, model=None, frame_hook=None,
     """Teleoperation lost → GeoGP completes the skill. See the module docstring.
 
     Args:
-        scenario: overrides of :data:`p2a.sim.takeover.settings.PASSIVE` (dict / OmegaConf).
+        scenario: overrides of :class:`PassiveSettings` (dict / OmegaConf).
         sim: overrides of :class:`~p2a.sim.physics.world.WorldConfig`.
         model: GeoGP preset name or field dict (default: the project default, "default").
         frame_hook: called with the world after every step (video capture).
@@ -61,9 +120,7 @@ def run_passive(scenario=None, sim=None, model=None, frame_hook=None,
         >>> r.metrics["outcome"], r.metrics["stop_reason"]                      # doctest: +SKIP
         ('held', 'truncated')
     """
-    setup = prepare("passive", scenario, sim, goals, model)
-    return run_in_world(setup, dict(scenario="passive", demo=setup.scenario["demo"]), _model,
-                        _run, frame_hook, "skill")
+    return PASSIVE(scenario, sim, model, frame_hook, goals)
 
 
 def _draw_demo(world, demo, sc) -> None:

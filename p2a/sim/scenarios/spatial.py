@@ -23,12 +23,15 @@ goal was missed (:func:`~p2a.sim.takeover.outcome.judge`).
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 
 import numpy as np
 
+from p2a.geometry.similarity import Similarity
 from p2a.sim.network.remote import teleoperate
 from p2a.sim.physics.reference import PathReference
 from p2a.sim.physics.whiteboard import distance_to_polyline
+from p2a.sim.scenarios.base import Scenario, register
 from p2a.sim.takeover.outcome import Stop, ink_coverage, takeover_index
 from p2a.sim.takeover.report import (
     TakeoverResult,
@@ -39,9 +42,84 @@ from p2a.sim.takeover.report import (
     record_verdict,
     reflex_stop,
 )
-from p2a.sim.takeover.setup import prepare
+from p2a.sim.takeover.settings import (
+    POSITIVE,
+    LinkedSettings,
+    SettingError,
+    SpatialIntended,
+    nested,
+    setting,
+    space_shape,
+    text,
+    vector,
+)
+from p2a.sim.takeover.setup import AIR_CLEARANCE, on_board
 
-__all__ = ["run_spatial"]
+__all__ = ["SpatialSettings", "Spatial", "SPATIAL", "run_spatial"]
+
+
+@dataclass
+class SpatialSettings(LinkedSettings):
+    """The spatial takeover's settings and their defaults (``scenario=spatial``): the space
+    curve ``shape`` scaled so that its bounding box's longest side is ``size`` (m), its box
+    centre at ``demo_at`` (board frame u, v, h); the operator's copy ``intended`` is scaled,
+    turned by ``angle_deg`` about the board normal and tilted by ``tilt_deg`` about the
+    board's u axis, its centre moved to ``intended.at``.
+
+    >>> SpatialSettings().intended.at, hasattr(SpatialSettings(), "checkpoint")
+    ([0.12, 0.0, 0.1], False)
+    """
+
+    name: str = setting("spatial", text)
+    shape: str = setting("viviani", space_shape)
+    size: float = setting(0.12, POSITIVE)
+    demo_at: list[float] = setting([-0.12, 0.0, 0.1], vector(3))
+    intended: SpatialIntended = nested(SpatialIntended)
+
+
+class Spatial(Scenario):
+    """A 3-D skill learned by guiding the arm, completed in the air (the module docstring)."""
+
+    name, schema = "spatial", SpatialSettings
+    summary = "a 3-D skill drawn in the air above the board"
+
+    def place(self, sc, board):
+        return _spatial_shapes(sc, board)
+
+    def run(self, setup, frame_hook=None) -> TakeoverResult:
+        return _run_spatial(setup, frame_hook)
+
+    def picture(self, path, result):
+        """Draw ``result`` in 3-D to ``path`` (PNG)."""
+        from p2a.sim.physics.render import spatial_png
+
+        return spatial_png(path, result)
+
+
+def _spatial_shapes(sc: dict, board) -> tuple[dict, np.ndarray, str]:
+    """The spatial skill (T, 3) in the board frame (u, v, h) — the space curve scaled so its
+    bounding box's longest side is ``size`` and its box centre put at ``demo_at`` — and the
+    operator's copy, scaled, turned by ``angle_deg`` about the board normal and tilted by
+    ``tilt_deg`` about the board's u axis about its centre, which goes to ``intended.at``."""
+    from scipy.spatial.transform import Rotation
+
+    from p2a.datasets.space_corpus import get_space_shape
+
+    pts = get_space_shape(sc["shape"]).points
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    demo = Similarity.about((lo + hi) / 2, sc["size"] / float((hi - lo).max()), np.eye(3),
+                            sc["demo_at"]).apply(pts)
+    it = sc["intended"]
+    turn = Rotation.from_euler("zx", [it["angle_deg"], it["tilt_deg"]], degrees=True).as_matrix()
+    intended = Similarity.about(np.asarray(sc["demo_at"], float), it["scale"], turn,
+                                it["at"]).apply(demo)
+    for key, value, what, path in (("scenario.demo_at", sc["demo_at"], "the demonstration", demo),
+                                   ("scenario.intended", it, "the intended copy", intended)):
+        if path[:, 2].min() < AIR_CLEARANCE:
+            raise SettingError(key, value, f"brings {what} within {AIR_CLEARANCE * 100:g} cm of "
+                               f"the board (lowest h = {path[:, 2].min():.3f} m)")
+        on_board(board, path[:, :2], key, value, what)
+    return {"demo": demo}, intended, "demo"
 
 
 class _Trace:
@@ -61,20 +139,27 @@ class _Trace:
         return np.array(self.points) if self.points else np.zeros((0, 3))
 
 
+SPATIAL = register(Spatial())
+
+
 def run_spatial(scenario=None, sim=None, model=None, frame_hook=None,
                 goals=None) -> TakeoverResult:
     """Learn a 3-D skill by guiding the arm, lose the teleoperation of a moved copy, complete it
-    in 3-D. See the module docstring; settings :data:`p2a.sim.takeover.settings.SPATIAL`.
+    in 3-D. See the module docstring; settings :class:`SpatialSettings`.
 
     Example:
         >>> r = run_spatial({"truncate": 5})                                   # doctest: +SKIP
         >>> r.metrics["outcome"], r.metrics["stop_reason"]                      # doctest: +SKIP
         ('held', 'truncated')
     """
-    from p2a.model.geogp import GeoGP
+    return SPATIAL(scenario, sim, model, frame_hook, goals)
+
+
+def _run_spatial(setup, frame_hook) -> TakeoverResult:
+    """Guide the arm along the demonstration, fit the prepared model on what it measured,
+    teleoperate the copy, take over."""
     from p2a.sim.physics.world import World
 
-    setup = prepare("spatial", scenario, sim, goals, model)
     sc = setup.scenario
     wall0 = time.perf_counter()
     trace = _Trace(frame_hook)
@@ -86,7 +171,7 @@ def run_spatial(scenario=None, sim=None, model=None, frame_hook=None,
         if world.stopped:
             return _finish(setup, world, metrics, reflex_stop(world), "reflex", wall0, trace)
         t = time.perf_counter()
-        gp = GeoGP.from_config("default" if setup.model is None else setup.model).fit(learned)
+        gp = setup.model.fit(learned)
         metrics["model_fit_s"] = time.perf_counter() - t
         setup.demos["learned"] = learned
         result = _teleoperate_and_take_over(setup, world, gp, metrics, wall0, trace)

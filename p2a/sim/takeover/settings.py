@@ -1,13 +1,18 @@
-"""Every setting of the takeover scenarios: its default and what values it may take.
+"""The settings of the takeover: how a default and its rule are written, the blocks every
+scenario shares, and the one check that a scenario's settings go through.
 
-:func:`resolve` merges overrides into the defaults and checks every value before anything is
-simulated; a bad one raises :class:`SettingError` (a ``ValueError``) naming the key and the
+A setting is one dataclass field (:func:`setting`): its default and the rule its value must
+keep; the dataclass is also the Hydra schema (types checked at composition). A scenario's
+schema (:mod:`p2a.sim.scenarios`) derives from :class:`TakeoverSettings` (or
+:class:`OnBoardSettings`, :class:`LinkedSettings`); :func:`resolve_settings` merges overrides
+into its defaults and checks every value, then the schema's own :meth:`~TakeoverSettings.
+cross_check`; a bad one raises :class:`SettingError` (a ``ValueError``) naming the key and the
 value, e.g. ``scenario.channel.loss=-0.1 must be in [0, 1)``.
 
 Example:
-    >>> resolve_scenario("passive", {"channel": {"loss": 0.1}})["channel"]["loss"]
+    >>> resolve_settings(LinkedSettings, {"channel": {"loss": 0.1}})["channel"]["loss"]
     0.1
-    >>> resolve_scenario("passive", {"channel": {"loss": -0.1}})
+    >>> resolve_settings(LinkedSettings, {"channel": {"loss": -0.1}})
     Traceback (most recent call last):
     ...
     p2a.sim.takeover.settings.SettingError: scenario.channel.loss=-0.1 must be in [0, 1)
@@ -20,10 +25,12 @@ import math
 from collections.abc import Callable
 from dataclasses import MISSING, asdict, dataclass, field, fields, is_dataclass
 
-__all__ = ["SettingError", "PASSIVE", "ACTIVE", "SPATIAL", "SCENARIOS", "SCENARIO_TYPES", "PassiveScenario",
-           "ActiveScenario", "SpatialScenario", "store_schemas", "resolve", "resolve_scenario",
-           "check_sim", "check_goals", "check", "number", "integer", "boolean", "choice",
-           "vector", "optional", "text"]
+__all__ = ["SettingError", "TakeoverSettings", "OnBoardSettings", "LinkedSettings", "Gate",
+           "Intended", "SpatialIntended", "Operator", "Channel", "WatchdogSettings", "Hand",
+           "Release", "KeepDrawing", "setting", "nested", "rules_of", "resolve",
+           "resolve_settings", "check_sim", "check_goals", "check", "number", "integer",
+           "boolean", "choice", "vector", "optional", "text", "demo_name", "space_shape", "POSITIVE",
+           "NONNEG", "FINITE", "FRACTION", "VEC2"]
 
 
 class SettingError(ValueError):
@@ -117,7 +124,8 @@ def optional(rule: Rule) -> Rule:
     return opt
 
 
-def _demo_name(v):
+def demo_name(v):
+    """A rule: ``v`` names a bundled demo (:func:`p2a.datasets.demos.demo_names`)."""
     from p2a.datasets.demos import demo_names
 
     names = demo_names()
@@ -129,7 +137,8 @@ FRACTION = number(0, 1)
 VEC2 = vector(2)
 
 
-def _space_shape(v):
+def space_shape(v):
+    """A rule: ``v`` names a space curve of :mod:`p2a.datasets.space_corpus`."""
     from p2a.datasets.space_corpus import space_corpus_names
 
     names = space_corpus_names(kinds="space_curve")
@@ -138,7 +147,7 @@ def _space_shape(v):
 # ---------------------------------------------------------------------------- defaults
 # Each setting is one dataclass field holding its default and its rule, so a default lives
 # in exactly one place: these classes are also the Hydra schemas of the apps' YAML files
-# (:func:`store_schemas`), and SCENARIOS / _RULES below are derived from them.
+# (p2a.sim.scenarios.registry.store_schemas), and their rules are read from them (rules_of).
 def setting(default, rule: Rule | dict | None = None):
     """A dataclass field: ``default`` and the ``rule`` a value must keep (None: unchecked)."""
     if isinstance(default, (list, dict)):
@@ -254,7 +263,15 @@ class KeepDrawing:
 
 
 @dataclass
-class _Takeover:
+class TakeoverSettings:
+    """What every takeover scenario takes: sampling, the tube gate, the blend into the
+    prediction, the start of the arm on the plan's head, holding and ramps, truncation and
+    what to do with a path the arm cannot execute. A scenario's schema derives from it.
+
+    >>> TakeoverSettings().gate.level, rules_of(TakeoverSettings)["truncate"](0)
+    (0.95, 'must be an integer >= 1')
+    """
+
     sample_dt: float = setting(0.05, POSITIVE)    # 20 Hz: commands, measured prompt, prediction
     gate: Gate = nested(Gate)
     blend_samples: int = setting(10, integer(1))  # the held pose blends into the prediction
@@ -267,9 +284,21 @@ class _Takeover:
     # a path the arm cannot execute: "prefix" (then hold) or "refuse"
     infeasible: str = setting("prefix", choice("prefix", "refuse"))
 
+    @classmethod
+    def cross_check(cls, sc: dict, prefix: str) -> None:
+        """The rules between settings (each value has passed its own rule already); a
+        schema that adds some overrides this and calls ``super().cross_check`` first."""
+        g = sc["gate"]
+        if g["slow_fraction"] > g["max_fraction"]:
+            raise SettingError(f"{prefix}.gate.slow_fraction", g["slow_fraction"],
+                               f"must not exceed gate.max_fraction={g['max_fraction']:g}")
+
 
 @dataclass
-class _OnBoard(_Takeover):
+class OnBoardSettings(TakeoverSettings):
+    """A takeover drawn on the board: the demonstration drawn first or not, the operator's
+    moved copy, and a checkpoint to load the skill(s) from instead of fitting."""
+
     draw_demo: bool = setting(True, boolean)
     intended: Intended = nested(Intended)
     # load the skill(s) from this checkpoint instead of fitting
@@ -277,75 +306,17 @@ class _OnBoard(_Takeover):
 
 
 @dataclass
-class _Linked(_Takeover):
+class LinkedSettings(TakeoverSettings):
+    """A teleoperated takeover: the operator, the lossy channel, when it is cut, the watchdog
+    and how long a received command is used."""
+
     operator: Operator = nested(Operator)
     channel: Channel = nested(Channel)
+    # the link is cut after this fraction of the drawing time (null: never)
     cut_fraction: float | None = setting(0.4, optional(FRACTION))
     watchdog: WatchdogSettings = nested(WatchdogSettings)
     command_ttl: float = setting(0.1, POSITIVE)   # a received command is used this long (s)
 
-
-_NAMES = choice("passive", "active", "spatial")
-
-
-@dataclass
-class PassiveScenario(_OnBoard, _Linked):
-    """Passive takeover defaults (the ``scenario`` config group overrides any of them).
-
-    >>> PassiveScenario().channel.loss, PASSIVE["channel"]["loss"]
-    (0.05, 0.05)
-    """
-
-    name: str = setting("passive", _NAMES)
-    demo: str = setting("treble_clef", _demo_name)
-    demo_at: list[float] = setting([-0.13, 0.0], VEC2)
-    done_time: float = setting(0.25, POSITIVE)
-
-
-@dataclass
-class ActiveScenario(_OnBoard):
-    """Active takeover defaults: drag, release, classify, complete.
-
-    >>> ActiveScenario().library["s"], rules_of(ActiveScenario)["library"] is None
-    ([-0.06, 0.0], True)
-    """
-
-    name: str = setting("active", _NAMES)
-    # skill name -> where its demonstration's centroid sits (u, v); checked in resolve_scenario
-    library: dict[str, list[float]] = setting({"alpha": [-0.2, 0.02], "s": [-0.06, 0.0]})
-    skill: str = setting("s", text)
-    draw_demo: bool = setting(False, boolean)
-    intended: Intended = nested(Intended, scale=1.2, angle_deg=-15.0, at=[0.15, 0.0])
-    release_fraction: float = setting(0.45, number(0, 1, lo_open=True))
-    hand: Hand = nested(Hand)
-    release: Release = nested(Release)
-    release_timeout: float = setting(1.0, POSITIVE)
-    keep_drawing: KeepDrawing = nested(KeepDrawing)
-
-
-@dataclass
-class SpatialScenario(_Linked):
-    """Spatial takeover defaults: a 3-D skill (a space curve of p2a.datasets.space_corpus) in the free
-    space above the board, learned from the arm guided along it; teleoperation of a moved,
-    turned, tilted and scaled copy is lost and GeoGP completes it in 3-D.
-
-    >>> SpatialScenario().intended.at, "checkpoint" in SPATIAL
-    ([0.12, 0.0, 0.1], False)
-    """
-
-    name: str = setting("spatial", _NAMES)
-    shape: str = setting("viviani", _space_shape)
-    size: float = setting(0.12, POSITIVE)
-    demo_at: list[float] = setting([-0.12, 0.0, 0.1], vector(3))
-    intended: SpatialIntended = nested(SpatialIntended)
-
-
-#: scenario name -> its settings dataclass
-SCENARIO_TYPES = {"passive": PassiveScenario, "active": ActiveScenario, "spatial": SpatialScenario}
-#: scenario name -> its default settings as a nested dict
-SCENARIOS = {name: asdict(cls()) for name, cls in SCENARIO_TYPES.items()}
-PASSIVE, ACTIVE, SPATIAL = SCENARIOS["passive"], SCENARIOS["active"], SCENARIOS["spatial"]
-_RULES = {name: rules_of(cls) for name, cls in SCENARIO_TYPES.items()}
 
 _SIM_RULES = dict(
     gui=boolean, realtime=boolean, dt=number(0, 0.01, lo_open=True), threads=optional(integer(1)),
@@ -366,23 +337,6 @@ _GOAL_RULES = dict(ink_error_mm=optional(POSITIVE), path_error_mm=optional(POSIT
 
 
 
-def store_schemas() -> None:
-    """Register the settings dataclasses as Hydra structured-config schemas, so that the apps'
-    YAML files are typed by them: ``conf/scenario/<name>.yaml`` lists ``<name>_schema`` first
-    in its defaults, ``conf/sim/panda.yaml`` ``panda_schema`` and ``conf/takeover.yaml``
-    ``goals_schema@goals``. A key a schema lacks, or a value of the wrong type, then fails at
-    composition; the ranges are checked by :func:`resolve_scenario` and :func:`check_sim`."""
-    from hydra.core.config_store import ConfigStore
-
-    from p2a.sim.physics.world_config import WorldConfig
-    from p2a.sim.takeover.outcome import Goals
-
-    store = ConfigStore.instance()
-    for name, cls in SCENARIO_TYPES.items():
-        store.store(group="scenario", name=f"{name}_schema", node=cls)
-    store.store(group="sim", name="panda_schema", node=WorldConfig)
-    store.store(name="goals_schema", node=Goals)
-
 # ---------------------------------------------------------------------------- checking
 def check(values: dict, rules: dict, prefix: str) -> None:
     """Check a nested dict of values against a nested dict of rules (None: not checked)."""
@@ -401,9 +355,11 @@ def check(values: dict, rules: dict, prefix: str) -> None:
                 raise SettingError(name, v, problem)
 
 
-def resolve(defaults: dict, overrides, prefix: str) -> dict:
-    """The defaults with ``overrides`` merged in (nested dicts merged key by key); unknown
-    keys raise :class:`SettingError`. Values are not checked here (see :func:`check`)."""
+def resolve(defaults: dict, overrides, prefix: str, rules: dict | None = None) -> dict:
+    """The defaults with ``overrides`` merged in (nested dicts merged key by key, or only the
+    blocks that ``rules`` has nested rules for: a free mapping such as a library is replaced
+    whole); unknown keys raise :class:`SettingError`. Values are not checked here (see
+    :func:`check`)."""
     overrides = dict(overrides or {})
     out = {}
     for key, v in overrides.items():
@@ -412,7 +368,8 @@ def resolve(defaults: dict, overrides, prefix: str) -> dict:
                                f"is not a setting (known: {', '.join(sorted(defaults))})")
     for key, d in defaults.items():
         v = overrides.get(key, d)
-        if isinstance(d, dict) and isinstance(v, dict) and key != "library":
+        block = rules is None or isinstance(rules.get(key), dict)
+        if isinstance(d, dict) and isinstance(v, dict) and block:
             unknown = sorted(set(v) - set(d))
             if unknown:
                 raise SettingError(f"{prefix}.{key}.{unknown[0]}", v[unknown[0]],
@@ -421,32 +378,21 @@ def resolve(defaults: dict, overrides, prefix: str) -> dict:
         out[key] = v
     return out
 
+def resolve_settings(schema, overrides=None, prefix: str = "scenario") -> dict:
+    """The settings of ``schema`` (a settings dataclass) with ``overrides`` merged in, every
+    value checked against its field's rule and then by ``schema.cross_check``: the one check
+    of a scenario's settings.
 
-def resolve_scenario(name: str, overrides=None, prefix: str = "scenario") -> dict:
-    """The full settings of scenario ``name`` with ``overrides``, every value checked."""
-    if name not in SCENARIOS:
-        raise SettingError(f"{prefix}.name", name, f"must be one of {', '.join(SCENARIOS)}")
-    sc = resolve(SCENARIOS[name], overrides, prefix)
-    check(sc, _RULES[name], prefix)
-    g = sc["gate"]
-    if g["slow_fraction"] > g["max_fraction"]:
-        raise SettingError(f"{prefix}.gate.slow_fraction", g["slow_fraction"],
-                           f"must not exceed gate.max_fraction={g['max_fraction']:g}")
-    if name == "active":
-        lib = sc["library"]
-        if not isinstance(lib, dict) or not lib:
-            raise SettingError(f"{prefix}.library", lib, "must map skill names to positions (u, v)")
-        for skill, at in lib.items():
-            if _demo_name(skill):
-                raise SettingError(f"{prefix}.library", skill, _demo_name(skill))
-            if VEC2(at):
-                raise SettingError(f"{prefix}.library.{skill}", at, VEC2(at))
-        if sc["skill"] not in lib:
-            raise SettingError(f"{prefix}.skill", sc["skill"],
-                               f"is not in the library ({', '.join(lib)})")
-        if sc["release"]["release_force"] >= sc["release"]["hold_force"]:
-            raise SettingError(f"{prefix}.release.release_force", sc["release"]["release_force"],
-                               f"must be below release.hold_force={sc['release']['hold_force']:g}")
+    >>> try:
+    ...     resolve_settings(TakeoverSettings, {"gate": {"slow_fraction": 0.5}})
+    ... except SettingError as e:
+    ...     print(e)
+    scenario.gate.slow_fraction=0.5 must not exceed gate.max_fraction=0.3
+    """
+    rules = rules_of(schema)
+    sc = resolve(asdict(schema()), overrides, prefix, rules)
+    check(sc, rules, prefix)
+    schema.cross_check(sc, prefix)
     return sc
 
 

@@ -1,5 +1,9 @@
-"""Everything a takeover scenario needs, checked before anything is simulated: its settings,
-the world's, the goals, the model, and where the shapes lie on the board."""
+"""What every takeover scenario is checked and built from, once, before anything is simulated:
+the world's settings, the goals, the model, and where the shapes lie on the board.
+
+:meth:`p2a.sim.scenarios.base.Scenario.prepare` puts these together into a :class:`Setup`;
+the scenario's run takes it as it is (nothing is checked or built twice).
+"""
 
 from __future__ import annotations
 
@@ -9,12 +13,12 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from p2a.geometry.similarity import Similarity
-from p2a.sim.physics.whiteboard import Whiteboard
 from p2a.sim.physics.world_config import WorldConfig
 from p2a.sim.takeover.outcome import Goals
-from p2a.sim.takeover.settings import SettingError, check_goals, check_sim, resolve, resolve_scenario
+from p2a.sim.takeover.settings import SettingError, check_goals, check_sim, resolve
 
-__all__ = ["Setup", "prepare", "similarity"]
+__all__ = ["Setup", "similarity", "world_settings", "goal_settings", "build_model", "on_board",
+           "AIR_CLEARANCE"]
 
 
 def similarity(points, scale=1.0, angle_deg=0.0, at=(0.0, 0.0)) -> np.ndarray:
@@ -30,9 +34,10 @@ def similarity(points, scale=1.0, angle_deg=0.0, at=(0.0, 0.0)) -> np.ndarray:
 
 @dataclass
 class Setup:
-    """A checked scenario: settings, world config, goals, model config, shapes on the board.
+    """A checked scenario: its settings, the world config, the goals, the model (built once,
+    not fitted), the shapes on the board.
 
-    ``demos``: name → (T, 2) demonstration as placed on the board; ``intended``: (K, 2) the
+    ``demos``: name → (T, d) demonstration as placed on the board; ``intended``: (K, d) the
     shape the operator means to draw; ``skill``: the name in ``demos`` it is a copy of.
     """
 
@@ -46,33 +51,54 @@ class Setup:
     skill: str
 
 
-def _goals(goals) -> Goals:
+def goal_settings(goals) -> Goals:
+    """The goals (a :class:`Goals`, or overrides of its defaults), checked.
+
+    >>> goal_settings({"ink_coverage": 0.9}).ink_coverage
+    0.9
+    """
+    if isinstance(goals, Goals):
+        goals = goals.as_dict()
     values = resolve(Goals().as_dict(), goals, "goals")
     check_goals(values)
     return Goals(**values)
 
 
-def _world(sim) -> WorldConfig:
-    try:
-        cfg = WorldConfig.from_config(sim)
-    except ValueError as e:
-        key = str(e).split("[")[-1].strip("]'\" ")
-        raise SettingError(f"sim.{key}", (sim or {}).get(key), "is not a setting") from None
+def world_settings(sim) -> WorldConfig:
+    """The world's settings (a :class:`WorldConfig`, or overrides of its defaults), checked.
+
+    >>> world_settings({"dt": 0.002}).dt
+    0.002
+    """
+    if isinstance(sim, WorldConfig):
+        cfg = sim
+    else:
+        try:
+            cfg = WorldConfig.from_config(sim)
+        except ValueError as e:
+            key = str(e).split("[")[-1].strip("]'\" ")
+            raise SettingError(f"sim.{key}", (sim or {}).get(key), "is not a setting") from None
     check_sim(asdict(cfg))
     return cfg
 
 
-def _model(model):
+def build_model(model):
+    """The takeover's model, built once from its config (a GeoGP preset name or field dict;
+    None: the project default), not fitted; a config it cannot build from is a
+    :class:`SettingError` on ``model``."""
     from p2a.model.geogp import GeoGP
 
+    if isinstance(model, GeoGP):
+        return model
     try:
-        GeoGP.from_config("default" if model is None else model)
+        return GeoGP.from_config("default" if model is None else model)
     except (ValueError, TypeError, KeyError) as e:
         raise SettingError("model", model, f"is not a usable model ({e})") from None
-    return model
 
 
-def _on_board(board: Whiteboard, points, key: str, value, what: str) -> None:
+def on_board(board, points, key: str, value, what: str) -> None:
+    """Refuse (``SettingError`` on ``key``) ``points`` (N, 2) that leave the board's drawable
+    area."""
     inside = board.in_workspace(points)
     if not np.all(inside):
         u, v = np.asarray(points)[int(np.argmin(inside))]
@@ -83,60 +109,3 @@ def _on_board(board: Whiteboard, points, key: str, value, what: str) -> None:
 
 #: the pen must stay this far above the board in the air (m): no ink, no contact
 AIR_CLEARANCE = 0.02
-
-
-def _spatial_shapes(sc: dict, board: Whiteboard) -> tuple[dict, np.ndarray]:
-    """The spatial skill (T, 3) in the board frame (u, v, h) — the space curve scaled so its
-    bounding box's longest side is ``size`` and its box centre put at ``demo_at`` — and the
-    operator's copy, scaled, turned by ``angle_deg`` about the board normal and tilted by
-    ``tilt_deg`` about the board's u axis about its centre, which goes to ``intended.at``."""
-    from scipy.spatial.transform import Rotation
-
-    from p2a.datasets.space_corpus import get_space_shape
-
-    pts = get_space_shape(sc["shape"]).points
-    lo, hi = pts.min(axis=0), pts.max(axis=0)
-    demo = Similarity.about((lo + hi) / 2, sc["size"] / float((hi - lo).max()), np.eye(3),
-                            sc["demo_at"]).apply(pts)
-    it = sc["intended"]
-    turn = Rotation.from_euler("zx", [it["angle_deg"], it["tilt_deg"]], degrees=True).as_matrix()
-    intended = Similarity.about(np.asarray(sc["demo_at"], float), it["scale"], turn,
-                                it["at"]).apply(demo)
-    for key, value, what, path in (("scenario.demo_at", sc["demo_at"], "the demonstration", demo),
-                                   ("scenario.intended", it, "the intended copy", intended)):
-        if path[:, 2].min() < AIR_CLEARANCE:
-            raise SettingError(key, value, f"brings {what} within {AIR_CLEARANCE * 100:g} cm of "
-                               f"the board (lowest h = {path[:, 2].min():.3f} m)")
-        _on_board(board, path[:, :2], key, value, what)
-    return {"demo": demo}, intended
-
-
-def prepare(name: str, scenario=None, sim=None, goals=None, model=None) -> Setup:
-    """Check every setting of scenario ``name`` (``"passive"`` or ``"active"``) and place its
-    shapes; raises :class:`~p2a.sim.takeover.settings.SettingError` naming the first bad key.
-
-    Example:
-        >>> s = prepare("passive")
-        >>> s.intended.shape[1], s.goals.ink_error_mm
-        (2, 5.0)
-    """
-    from p2a.datasets.demos import load_demo
-
-    sc = resolve_scenario(name, {k: v for k, v in dict(scenario or {}).items() if k != "name"})
-    world = _world(sim)
-    board = Whiteboard(None, **world.board)
-    if name == "spatial":
-        demos, intended = _spatial_shapes(sc, board)
-        return Setup(name, sc, world, _goals(goals), _model(model), demos, intended, "demo")
-    if name == "passive":
-        demos = {"demo": similarity(load_demo(sc["demo"]), at=sc["demo_at"])}
-        skill = "demo"
-        if sc["draw_demo"]:
-            _on_board(board, demos["demo"], "scenario.demo_at", sc["demo_at"], "the demonstration")
-    else:
-        demos = {k: similarity(load_demo(k), at=at) for k, at in sc["library"].items()}
-        skill = sc["skill"]
-    intended = similarity(demos[skill], **sc["intended"])
-    _on_board(board, intended[:1], "scenario.intended.at", sc["intended"]["at"],
-              "the intended shape's start")
-    return Setup(name, sc, world, _goals(goals), _model(model), demos, intended, skill)

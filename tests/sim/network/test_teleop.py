@@ -154,3 +154,14 @@ def test_release_is_detected_in_simulation(world):
     assert 0.0 <= delay < 0.1
     assert world.pen_board()[0] > 0.01          # the hand really moved the compliant arm
     assert abs(world.pen_board()[2]) < 1e-3     # while the pen stayed on the board
+
+
+def test_the_watchdog_defaults_are_the_scenario_settings():
+    """The watchdog's defaults are written once: the scenarios' WatchdogSettings."""
+    import inspect
+    from dataclasses import asdict
+
+    from p2a.sim.takeover.settings import WatchdogSettings
+
+    sig = inspect.signature(Watchdog.__init__).parameters
+    assert {k: sig[k].default for k in asdict(WatchdogSettings())} == asdict(WatchdogSettings())

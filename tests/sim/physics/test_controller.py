@@ -134,8 +134,9 @@ def test_torque_limits_are_respected_and_reported(world):
 
 
 def test_the_controller_defaults_are_the_worlds():
-    """One set of gains: TaskSpaceImpedance's defaults, WorldConfig's and conf/sim/panda.yaml's
-    agree (they had drifted to 1.0 vs 2.0 N·m·s/rad of rotational damping)."""
+    """One set of gains, written once (GAINS): TaskSpaceImpedance's defaults and
+    WorldConfig's are it (they had drifted to 1.0 vs 2.0 N·m·s/rad of rotational damping),
+    and conf/sim/panda.yaml restates none of them."""
     import inspect
     from pathlib import Path
 
@@ -143,15 +144,17 @@ def test_the_controller_defaults_are_the_worlds():
 
     from p2a.sim.physics.controller import TaskSpaceImpedance
     from p2a.sim.physics.world import WorldConfig
+    from p2a.sim.physics.world_config import GAINS
 
     sig = inspect.signature(TaskSpaceImpedance.__init__).parameters
     world = WorldConfig().controller
     yaml = OmegaConf.load(Path(__file__).resolve().parents[3] / "conf" / "sim" / "panda.yaml")
+    assert "controller" not in yaml
     for key in ("K", "D", "K_null", "D_null", "backend"):
         default = sig[key].default
         default = list(default) if isinstance(default, tuple) else default
         assert world[key] == default, key
-        assert OmegaConf.to_container(yaml.controller)[key] == default, key
+        assert sig[key].default is GAINS[key], key
 
 
 def test_mass_matrix_and_jacobian_evaluated_every_k_steps(world):

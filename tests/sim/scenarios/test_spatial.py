@@ -3,9 +3,8 @@
 import numpy as np
 import pytest
 
-from p2a.sim.scenarios.registry import run_spatial
+from p2a.sim.scenarios.registry import get, run_spatial
 from p2a.sim.takeover.settings import SettingError
-from p2a.sim.takeover.setup import prepare
 
 MODEL = {"preset": "default", "calibration": "default_repeat"}   # as conf/takeover.yaml
 # The latency goal is wall time (the machine's): the app and the perf benchmark judge it.
@@ -38,7 +37,7 @@ def test_a_truncated_spatial_takeover_is_held_not_completed():
 
 
 def test_the_copy_is_moved_turned_tilted_and_scaled():
-    s = prepare("spatial")
+    s = get("spatial").prepare()
     demo, copy = s.demos["demo"], s.intended
     assert demo.shape == copy.shape and demo.shape[1] == 3
     ratio = np.linalg.norm(np.diff(copy, axis=0), axis=1) / np.linalg.norm(np.diff(demo, axis=0), axis=1)
@@ -55,4 +54,4 @@ def test_the_copy_is_moved_turned_tilted_and_scaled():
 ])
 def test_bad_spatial_settings_are_refused_before_simulating(override, key):
     with pytest.raises(SettingError, match=key.replace(".", r"\.")):
-        prepare("spatial", override)
+        get("spatial").prepare(override)

@@ -2,9 +2,17 @@
 
 import pytest
 
+from p2a.sim.scenarios.registry import get
 from p2a.sim.takeover.outcome import Goals, Stop, ink_coverage, judge
-from p2a.sim.takeover.settings import SettingError, resolve_scenario
-from p2a.sim.takeover.setup import prepare
+from p2a.sim.takeover.settings import SettingError
+
+
+def resolve_scenario(name, overrides=None):
+    return get(name).settings(overrides)
+
+
+def prepare(name, scenario=None, sim=None, goals=None, model=None):
+    return get(name).prepare(scenario, sim, goals, model)
 
 
 def test_defaults_pass_and_overrides_merge():
@@ -90,12 +98,12 @@ def test_checking_settings_loads_neither_torch_nor_matplotlib():
     import sys
 
     code = ("import sys\n"
-            "from p2a.sim.takeover.settings import SettingError, store_schemas\n"
-            "from p2a.sim.takeover.setup import _goals, _world\n"
-            "from p2a.sim.takeover.settings import resolve_scenario\n"
-            "store_schemas(); resolve_scenario('passive'); _world({}); _goals(None)\n"
+            "from p2a.sim.scenarios.registry import get, store_schemas\n"
+            "from p2a.sim.takeover.settings import SettingError\n"
+            "from p2a.sim.takeover.setup import goal_settings, world_settings\n"
+            "store_schemas(); get('passive').settings(); world_settings({}); goal_settings(None)\n"
             "try:\n"
-            "    resolve_scenario('passive', {'channel': {'loss': 2.0}})\n"
+            "    get('passive').settings({'channel': {'loss': 2.0}})\n"
             "except SettingError as e:\n"
             "    print(e)\n"
             "print(sorted(m for m in ('torch', 'gpytorch', 'matplotlib') "

@@ -4,8 +4,15 @@ Each is run end to end through the skill library, the benchmark library and the 
 
 from __future__ import annotations
 
+import contextlib
+import io
+import re
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
+import yaml
 
 from p2a.alignment.base import ALIGNMENTS, Alignment, AlignmentStrategy, make_alignment, register_alignment
 from p2a.alignment.procrustes import ProcrustesAlignment
@@ -217,3 +224,39 @@ def test_a_skill_library_classifies_with_a_toy_alignment():
     peers.add("alpha", alpha)
     peers.add("s", s)
     assert peers.classify(alpha[:50] - shift).skill == "alpha"
+
+
+# ------------------------------------------------------------------ docs/extending.md runs as written
+DOC = Path(__file__).resolve().parents[1] / "docs" / "extending.md"
+PRINT = re.compile(r"^print\(.*\)\s+#\s*(.+)$")
+
+
+def _section(title: str) -> str:
+    return DOC.read_text().split(f"## {title}\n", 1)[1].split("\n## ", 1)[0]
+
+
+@pytest.mark.parametrize("title, module", [("A new predictor", "shift_replay"),
+                                           ("A new alignment", "centroid")])
+def test_the_page_examples_run_and_print_what_they_say(title, module, tmp_path, monkeypatch):
+    text = _section(title)
+    first, *uses = re.findall(r"```python\n(.*?)```", text, flags=re.S)
+    assert f"`mypkg/{module}.py`" in text
+    (tmp_path / "mypkg").mkdir()
+    (tmp_path / "mypkg" / "__init__.py").write_text("")
+    (tmp_path / "mypkg" / f"{module}.py").write_text(first)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    for name in [m for m in sys.modules if m == "mypkg" or m.startswith("mypkg.")]:
+        monkeypatch.delitem(sys.modules, name)
+    namespace: dict = {}
+    for block in uses:
+        out = io.StringIO()
+        with contextlib.redirect_stdout(out):
+            exec(compile(block, str(DOC), "exec"), namespace)
+        said = [m.group(1).strip() for m in map(PRINT.match, block.splitlines()) if m]
+        assert out.getvalue().splitlines() == said
+    (node,) = [yaml.safe_load(y) for y in re.findall(r"```yaml\n(.*?)```", text, flags=re.S)]
+    if module == "centroid":        # conf/alignment/centroid.yaml
+        assert type(make_alignment(node)).__name__ == "CentroidAlignment"
+    else:                           # conf/model/shift_replay.yaml
+        method = Method(**{k: v for k, v in node.items() if not k.startswith("_")})
+        assert type(method.make()).__name__ == "ShiftReplay" and method.library == node["model"]

@@ -1,4 +1,4 @@
-"""The README's quickstart runs as written and prints what its comments say."""
+"""The README's quickstart and checkpoint examples run as written and print what their\ncomments say."""
 
 import contextlib
 import io
@@ -11,17 +11,18 @@ README = Path(__file__).resolve().parents[1] / "README.md"
 PRINTED = re.compile(r"^(print\(pred\.steps.*\))\s+#\s*(.+)$")
 
 
-def _quickstart_blocks() -> list[str]:
+def _blocks(heading: str) -> list[str]:
     text = README.read_text()
-    section = text.split("## Quickstart", 1)[1].split("\n## ", 1)[0]
+    section = text.split(f"## {heading}", 1)[1].split("\n## ", 1)[0]
     return re.findall(r"```python\n(.*?)```", section, flags=re.S)
 
 
 def test_quickstart_runs_and_prints_what_it_says(tmp_path, monkeypatch):
     matplotlib.use("Agg")
-    monkeypatch.chdir(tmp_path)                 # the library block writes skills.pt
-    blocks = _quickstart_blocks()
+    monkeypatch.chdir(tmp_path)                 # the checkpoint block writes two files
+    blocks = _blocks("Quickstart")
     assert len(blocks) >= 3
+    blocks += _blocks("Checkpoints")
     namespace: dict = {}
     for block in blocks:
         said = [m.group(2) for m in map(PRINTED.match, block.splitlines()) if m]
@@ -32,4 +33,5 @@ def test_quickstart_runs_and_prints_what_it_says(tmp_path, monkeypatch):
         for expected in said:   # "218 converged 1.5", "130 converged (129 remain)"
             words = expected.split(" (")[0].split()
             assert any(line.split()[:len(words)] == words for line in printed), (expected, printed)
-    assert (tmp_path / "skills.pt").exists()
+    assert (tmp_path / "skills.pt").exists() and (tmp_path / "treble_clef.pt").exists()
+    assert sorted(namespace["lib"].names) == ["alpha", "s", "treble_clef"]

@@ -15,15 +15,92 @@ from __future__ import annotations
 
 import json
 import logging
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import hydra
 import numpy as np
+from hydra.core.config_store import ConfigStore
 from hydra.core.hydra_config import HydraConfig
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
 log = logging.getLogger(__name__)
+
+
+@dataclass
+class Shard:
+    """Round robin over the selected shapes (sorted): this job takes shard ``index`` of ``count``."""
+
+    index: int = 0
+    count: int = 1
+
+
+@dataclass
+class Cases:
+    """Which cases the benchmark makes (p2a.bench.cases.make_cases)."""
+
+    shapes: Any = "all"              # all | dev | test | a shape name | a list of names / halves
+    shard: Shard = field(default_factory=Shard)
+    references: list[int] = field(default_factory=lambda: [0])   # demo fitted on, per shape
+    fractions: list[float] = field(default_factory=lambda: [0.2, 0.3, 0.5])  # of arc length
+    jitter: list[float] = field(default_factory=lambda: [0.0, 0.0005])  # prompt noise std (m)
+    seed: int = 0
+    scale_range: list[float] = field(default_factory=lambda: [0.5, 2.0])
+    translation_range: float = 0.2   # metres, each axis
+    rotate: bool = True
+    min_prompt: int = 12             # fewest prompt samples (models need at least their window)
+    max_targets: int | None = None   # target demos per (shape, reference); None = all
+    max_cases: int | None = None     # evenly spaced subset of the generated cases; None = all
+
+
+@dataclass
+class Data:
+    """LASA preparation (p2a.datasets.lasa.prepare)."""
+
+    n_samples: int = 200             # resampled uniformly in time
+    unit_scale: float = 0.004        # metres per LASA unit: the largest shape spans ~20 cm
+    resample: str = "time"           # time | arclength
+    # None: planar LASA; 3-D: every person's demo of a shape drawn onto one surface —
+    # cylinder | sphere | saddle | bent_board | mixed (in turn)
+    surface: str | None = None
+
+
+@dataclass
+class Classify:
+    """The skill-library study, for methods with ``classify: true`` (the GeoGP rows)."""
+
+    enabled: bool = True
+    fractions: list[float] = field(default_factory=lambda: [0.2, 0.3, 0.5])
+    jitter: list[float] = field(default_factory=lambda: [0.0, 0.0005])
+
+
+@dataclass
+class Gallery:
+    """Example completions kept for the gallery figure."""
+
+    cases: int = 8
+    fraction: float = 0.3
+    jitter: float = 0.0
+
+
+@dataclass
+class BenchmarkApp:
+    """experiments.benchmark's settings (conf/benchmark.yaml selects the groups)."""
+
+    model: Any = None                # conf/model/*
+    kernel: Any = None               # conf/kernel/*: overrides GeoGP's GP settings when chosen
+    alignment: Any = None            # conf/alignment/*: overrides GeoGP's alignment when chosen
+    benchmark: Cases = field(default_factory=Cases)
+    data: Data = field(default_factory=Data)
+    classify: Classify = field(default_factory=Classify)
+    gallery: Gallery = field(default_factory=Gallery)
+    progress: bool = True            # tqdm bar over cases
+    threads: int = 1                 # torch / BLAS threads per job (jobs run side by side)
+
+
+ConfigStore.instance().store(name="benchmark_schema", node=BenchmarkApp)
 
 
 def _limit_threads(n: int):

@@ -24,13 +24,88 @@ and the reliability / sharpness figures into the run dir.
 from __future__ import annotations
 
 import json
+from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
+from typing import Any
 
 import hydra
 import numpy as np
+from hydra.core.config_store import ConfigStore
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
+
+from p2a.predictors.base import REPLAY_SETTINGS
+
+FRACTIONS = [0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.6]
+
+
+def _methods() -> dict:
+    """Calibration name -> how the benchmark builds and calls the model (``default`` also
+    gives ``default_repeat``)."""
+    return {"default": {"model": {"_target_": "p2a.GeoGP"}, "horizon": "model", "repeat": True},
+            "paper": {"model": {"_target_": "p2a.GeoGP", "preset": "paper"}, "horizon": "model"},
+            "cartesian_gp": {"model": {"_target_": "p2a.CartesianGP"}, "horizon": "demo"},
+            "procrustes_replay": {"model": {"_target_": "p2a.ProcrustesReplay",
+                                            **REPLAY_SETTINGS}, "horizon": "model"}}
+
+
+@dataclass
+class Prompts:
+    """Prompt lengths (fractions of arc length) and jitter std (m) of a half's cases."""
+
+    fractions: list[float] = field(default_factory=lambda: list(FRACTIONS))
+    jitter: list[float] = field(default_factory=lambda: [0.0, 0.0005])
+
+
+@dataclass
+class Repeats:
+    """``<name>_repeat``: each demo moved as its own prompt (p2a.bench.repeats).
+    ``jitter_steps``: i.i.d. noise, × the demo's mean sample spacing; ``warps``: smooth
+    displacement along the curve, largest offset × bbox diagonal; ``skip_kinds``: the corpus's
+    1000-sample demos are slow, and no different here."""
+
+    fractions: list[float] = field(default_factory=lambda: list(FRACTIONS))
+    jitter_steps: list[float] = field(default_factory=lambda: [0.0, 0.1, 0.25])
+    warps: list[float] = field(default_factory=lambda: [0.0, 0.005, 0.01, 0.02])
+    skip_kinds: list[str] = field(default_factory=lambda: ["long"])
+
+
+@dataclass
+class Evaluate:
+    """The test half, the issue's protocol: prompts and the tube levels reported."""
+
+    fractions: list[float] = field(default_factory=lambda: [0.3, 0.5])
+    jitter: list[float] = field(default_factory=lambda: [0.0005])
+    levels: list[float] = field(default_factory=lambda: [0.5, 0.8, 0.95])
+
+
+@dataclass
+class Shard:
+    """``count`` > 1: complete one shard's cases (round robin over the sorted shapes) and save
+    them as records.npz + shard.json; no fit."""
+
+    index: int = 0
+    count: int = 1
+
+
+@dataclass
+class CalibrateApp:
+    """experiments.calibrate's settings."""
+
+    methods: dict[str, Any] = field(default_factory=_methods)
+    only: list[str] | None = None    # method names to run (None: all)
+    calibrate: Prompts = field(default_factory=Prompts)   # the dev half, fitted on
+    repeats: Repeats = field(default_factory=Repeats)
+    evaluate: Evaluate = field(default_factory=Evaluate)
+    seed: int = 0
+    shard: Shard = field(default_factory=Shard)
+    merge: Any = None                # folders holding shards (searched recursively): fit from them
+    write_bundled: bool = False      # also write p2a/_calibration/<name>.json (the shipped ones)
+    docs: bool = False               # also write docs/uncertainty_*.png
+
+
+ConfigStore.instance().store(name="calibrate_schema", node=CalibrateApp)
 
 NEUTRAL = {"name": "uncalibrated", "coef": [0.0] * 4, "levels": [0.5], "quantiles": [1.0]}
 

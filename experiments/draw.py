@@ -12,13 +12,66 @@ Keys: see docs/gui.md or press h in the window.
 from __future__ import annotations
 
 import logging
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import hydra
 import numpy as np
+from hydra.core.config_store import ConfigStore
 from omegaconf import DictConfig, OmegaConf
 
+from p2a.gui.config import GuiConfig
+
 log = logging.getLogger(__name__)
+
+OVERLAYS = ("baseline", "replay", "alignment")
+
+
+@dataclass
+class ScriptedPrompt:
+    """A scripted prompt from a bundled demo (``demo: None``: none): its first ``fraction`` of
+    samples, scaled, rotated and shifted (m)."""
+
+    demo: str | None = None
+    fraction: float = 0.4
+    scale: float = 0.8
+    angle_deg: float = 30.0
+    shift: list[float] = field(default_factory=lambda: [0.01, -0.01])
+
+
+def _gui_alignment() -> dict:
+    # strokes are resampled by arc length (pen speed), so a prompt's sample count carries no
+    # tempo: the GUI aligns without the default preset's tempo prior
+    return {"name": "procrustes", "pace_range": None, "pace_weight": 0.0}
+
+
+@dataclass
+class DrawApp:
+    """experiments.draw's settings. ``model``: a conf/model GeoGP entry; ``alignment``: the
+    skills' alignment (p2a.alignment.procrustes.ProcrustesAlignment); ``backend``: matplotlib's
+    (TkAgg, QtAgg, ...; None: its choice); ``session``: file loaded at start; ``demos``: bundled
+    demos taught at start; ``overlays``: switched on at start (baseline, replay, alignment);
+    ``screenshot``: PNG saved after start-up (headless: then exit); ``gui``: the window's."""
+
+    model: Any = None
+    alignment: Any = field(default_factory=_gui_alignment)
+    backend: str | None = None
+    session: str | None = None
+    demos: list[str] = field(default_factory=list)
+    overlays: list[str] = field(default_factory=list)
+    prompt: ScriptedPrompt = field(default_factory=ScriptedPrompt)
+    screenshot: str | None = None
+    dpi: int = 80
+    gui: GuiConfig = field(default_factory=GuiConfig)
+
+    def __post_init__(self):
+        for overlay in self.overlays:
+            if overlay not in OVERLAYS:
+                raise ValueError(f"unknown overlay {overlay!r}; use baseline, replay, alignment")
+
+
+ConfigStore.instance().store(name="draw_schema", node=DrawApp)
 
 
 def scripted_prompt(spec) -> np.ndarray | None:
@@ -67,17 +120,16 @@ def build(cfg: DictConfig, fig=None):
     from p2a.gui import DrawingApp
     from p2a.gui.config import model_fields
 
+    settings = OmegaConf.to_object(cfg)  # the schema's checks (DrawApp, GuiConfig)
     gui = OmegaConf.to_container(cfg.gui, resolve=True)
-    gui["model"] = model_fields(cfg.get("model"))
+    gui["model"] = model_fields(settings.model)
     app = DrawingApp(gui, fig=fig)
     names = list(cfg.get("demos") or [])
     for name, demo in zip(names, laid_out([load_demo(n) for n in names], app.cfg.board_size)):
         app.teach(name, demo)
     if cfg.get("session"):
         app.attempt(app.load, cfg.session)  # a bad file ends up in the status line
-    for overlay in cfg.get("overlays") or []:
-        if overlay not in ("baseline", "replay", "alignment"):
-            raise ValueError(f"unknown overlay {overlay!r}; use baseline, replay, alignment")
+    for overlay in settings.overlays:
         setattr(app, f"show_{overlay}", True)
     prompt = scripted_prompt(cfg.get("prompt"))
     if prompt is not None:

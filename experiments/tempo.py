@@ -13,12 +13,55 @@ skips it). Writes ``tempo.json`` into the run dir and prints markdown tables.
 from __future__ import annotations
 
 import json
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import hydra
 import numpy as np
+from hydra.core.config_store import ConfigStore
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
+
+from p2a.model.presets import PRESETS
+from p2a.predictors.base import REPLAY_SETTINGS
+
+
+def _methods() -> dict:
+    """Name -> GeoGP settings (p2a.GeoGP.from_config), or a ``_target_`` node: GeoGP(); the
+    default's tempo prior before it admitted other paces; the replay with the same alignment."""
+    prior = PRESETS["default"]["alignment"]
+    return {"default": {},
+            "tempo_1.5": {"alignment": {k: prior[k] for k in ("name", "pace_range",
+                                                                "pace_weight")}},
+            "replay": {"_target_": "p2a.ProcrustesReplay", **REPLAY_SETTINGS}}
+
+
+@dataclass
+class TempoApp:
+    """experiments.tempo's settings. ``rates``: prompts redrawn this many times as fast;
+    ``max_targets``: other people's demos per shape (None: all); ``classify``: also top-1 of a
+    26-skill library built with each GeoGP method; ``failed_above``: a prompt whose shape
+    error exceeds this counts as failed."""
+
+    half: str = "test"
+    rates: list[float] = field(default_factory=lambda: [0.33, 0.5, 0.67, 1.0, 1.5, 2.0, 3.0])
+    fraction: float = 0.5
+    jitter: float = 0.0005
+    seed: int = 0
+    max_targets: int | None = None
+    classify: bool = True
+    failed_above: float = 0.3
+    methods: dict[str, Any] = field(default_factory=_methods)
+
+    def __post_init__(self):
+        if self.half not in ("dev", "test"):
+            raise ValueError(f"half must be 'dev' or 'test', got {self.half!r}")
+        if not self.rates or not all(np.isfinite(r) and r > 0 for r in self.rates):
+            raise ValueError(f"rates must be paces > 0, got {list(self.rates)!r}")
+
+
+ConfigStore.instance().store(name="tempo_schema", node=TempoApp)
 
 
 def summarise(rows: list[dict], rates, failed_above: float) -> dict:
@@ -53,11 +96,11 @@ def main(cfg: DictConfig) -> None:
     from p2a.bench.tempo import tempo_rows
     from p2a.datasets import lasa
 
+    try:
+        OmegaConf.to_object(cfg)  # the value checks (TempoApp)
+    except ValueError as e:
+        raise SystemExit(f"error: {e}") from None
     rates = [float(r) for r in cfg.rates]
-    if cfg.half not in ("dev", "test"):
-        raise SystemExit(f"error: half must be 'dev' or 'test', got {cfg.half!r}")
-    if not rates or not all(np.isfinite(r) and r > 0 for r in rates):
-        raise SystemExit(f"error: rates must be paces > 0, got {list(cfg.rates)!r}")
     single = [n for n in lasa.shape_names() if not n.startswith(lasa.MIXED_PREFIX)]
     shapes = [n for n in lasa.split_halves()[cfg.half] if n in single]
     demos = skill_library_demos() if cfg.classify else {}

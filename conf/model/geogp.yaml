@@ -6,7 +6,6 @@ _target_: p2a.bench.method.Method
 _recursive_: false
 name: geogp
 label: GeoGP (default)
-horizon: model
 classify: true
 model:
   _target_: p2a.GeoGP

@@ -1,8 +1,12 @@
-"""Settings of the drawing GUI (a plain dataclass; Hydra/OmegaConf nodes and dicts convert)."""
+"""Settings of the drawing GUI: a dataclass, also the structured-config schema of the draw
+app's ``gui`` node (Hydra/OmegaConf nodes and dicts convert)."""
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import asdict, dataclass, field
+
+from omegaconf import OmegaConf
+from omegaconf.errors import OmegaConfBaseException
 
 from p2a.config import plain
 
@@ -100,17 +104,18 @@ class GuiConfig:
 
     @classmethod
     def from_any(cls, cfg=None) -> GuiConfig:
-        """Build from ``None``, a dict, an OmegaConf node or a ``GuiConfig``; unknown keys fail."""
+        """Build from ``None``, a dict, an OmegaConf node or a ``GuiConfig``. The schema's
+        checks: a key it lacks or a value of the wrong type raises ``ValueError``, as do the
+        ranges of :meth:`__post_init__`."""
         if cfg is None:
             return cls()
         if isinstance(cfg, cls):
             return cfg
-        cfg = dict(plain(cfg))
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(cfg) - known)
-        if unknown:
-            raise ValueError(f"gui config: unknown keys {unknown}; known: {sorted(known)}")
-        return cls(**cfg)
+        try:
+            node = OmegaConf.merge(OmegaConf.structured(cls), plain(cfg))
+        except OmegaConfBaseException as e:
+            raise ValueError(f"gui config: {e}".splitlines()[0]) from None
+        return cls(**OmegaConf.to_container(node))
 
     def as_dict(self) -> dict:
         return asdict(self)

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from hydra import compose, initialize_config_dir
 
+import experiments.draw  # noqa: F401  (registers the draw app's schema)
 from p2a.gui.config import GuiConfig, model_fields
 
 CONF = str(Path(__file__).resolve().parents[2] / "conf")
@@ -66,7 +67,7 @@ def test_scripted_start_up(tmp_path):
         ({"pen_speed": 0}, "pen_speed"),
         ({"board_size": -1}, "board_size"),
         ({"min_prompt": 0}, "min_prompt"),
-        ({"nonsense": 1}, "unknown keys"),
+        ({"nonsense": 1}, "Key .nonsense. not in .GuiConfig."),
     ],
 )
 def test_bad_gui_config(bad, match):

@@ -83,7 +83,11 @@ class Method:
         from hydra.utils import instantiate
 
         model = instantiate(self.model, _recursive_=False, _convert_="all")
-        return check_predictor(model, f"method {self.name!r}: {self.model['_target_']}")
+        check_predictor(model, f"method {self.name!r}: {self.model['_target_']}")
+        if getattr(model, "uses_oracle_goal", False) and not self.oracle_goal:
+            raise ValueError(f"method {self.name!r}: {type(model).__name__} predicts only with the "
+                             "oracle goal; set oracle_goal: true")
+        return model
 
     def describe(self) -> dict:
         return {"name": self.name, "label": self.label, "display": self.display,

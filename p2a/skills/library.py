@@ -399,9 +399,10 @@ def _skill_factory(model):
         config = config_from("default" if model is None else model)
         return config, lambda: GeoGP(config)
     try:
-        check_predictor(make(), "SkillLibrary model")
-    except TypeError as exc:
+        built = make()
+    except Exception as exc:  # noqa: BLE001 - hydra wraps a bad node in its own exception
         raise ValueError(f"SkillLibrary model: cannot build one from {model!r}: {exc}") from None
+    check_predictor(built, "SkillLibrary model")
     return None, make
 
 

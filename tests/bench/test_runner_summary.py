@@ -110,3 +110,16 @@ def test_paired_comparison_counts_prompts_where_geogp_is_lower_and_tests_the_sig
     assert paired([r for r in rows if r["method"] == "geogp"]) == {}
     text = markdown({**aggregate([]), "paired": paired(rows)})
     assert "| test | 0.3 | 4 | 50 % | 1 |" in text
+
+
+def test_a_method_builds_only_predictors_and_an_oracle_one_only_with_the_oracle():
+    with pytest.raises(ValueError, match="not a Predictor"):
+        Method("bad", {"_target_": "p2a.geometry.similarity.Similarity"}).make()
+    with pytest.raises(ValueError, match="oracle_goal: true"):
+        Method("dmp", {"_target_": "p2a.predictors.dmp.DMPPeer"}).make()
+    assert Method("dmp", {"_target_": "p2a.predictors.dmp.DMPPeer"}, oracle_goal=True).make()
+    # a non-GeoGP method's skill-library study builds its predictor from the whole node
+    replay = Method("r", {"_target_": "p2a.ProcrustesReplay", "points": 32}, classify=True)
+    assert replay.library == {"_target_": "p2a.ProcrustesReplay", "points": 32}
+    geogp = Method("g", {"_target_": "p2a.GeoGP", "preset": "paper"}, classify=True)
+    assert geogp.library == {"preset": "paper"}

@@ -88,3 +88,40 @@ def test_add_remove_rename_and_errors(demos):
     with pytest.raises(ValueError, match="unknown SkillLibrary"):
         SkillLibrary.from_config({"tau": 1})
     assert SkillLibrary.from_config({"model": {"preset": "paper"}}).model_config.alignment == "paper"
+
+
+# ------------------------------------------------------------------ skills of other predictors
+def test_a_library_of_multi_reference_replays_learns_renames_and_removes(demos):
+    from p2a.predictors import MultiReferenceReplay
+
+    lib = SkillLibrary(model={"_target_": "p2a.predictors.multi_reference_replay.MultiReferenceReplay"})
+    lib.add("s", demos["s"])
+    lib.add("alpha", demos["alpha"])
+    assert isinstance(lib["s"], MultiReferenceReplay) and lib.renditions("s") == 1
+    # no learn(): the library refits the predictor on every rendition it holds
+    assert lib.learn("s", 1.3 * demos["s"][::2]) == 2 and len(lib["s"].replays) == 2
+    prompt = Similarity(2.0, 0.4, np.array([0.1, 0.2])).apply(1.3 * demos["s"][::2][:50])
+    c = lib.classify(prompt)
+    # its own alignment (the replays' Procrustes) scores it by its best rendition: the second
+    assert c.skill == "s" and c.scores["s"] == pytest.approx(0.0, abs=1e-9)
+    lib.rename("s", "ess")
+    assert lib.classify(prompt).skill == "ess" and lib.renditions("ess") == 2
+    lib.remove("ess")
+    assert lib.names == ["alpha"] and lib.classify(demos["alpha"][:40]).skill == "alpha"
+
+
+def test_a_library_refuses_what_is_no_predictor(demos):
+    for bad in (42, {"_target_": "p2a.geometry.similarity.Similarity"}):
+        with pytest.raises(ValueError, match="not a Predictor"):
+            SkillLibrary(model=bad)
+    with pytest.raises(ValueError, match="cannot build"):
+        SkillLibrary(model={"_target_": "p2a.ProcrustesReplay", "no_such_setting": 1})
+    with pytest.raises(ValueError, match="unknown GeoGP settings"):
+        SkillLibrary(model={"_target_": "p2a.GeoGP", "no_such_setting": 1})
+
+
+def test_a_geogp_instance_or_class_gives_a_geogp_library(demos):
+    from p2a import GeoGP
+
+    assert SkillLibrary(model=GeoGP(window=5)).model_config.window == 5
+    assert SkillLibrary(model=GeoGP).model_config == SkillLibrary().model_config

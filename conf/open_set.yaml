@@ -4,14 +4,11 @@
 # Per half, the single-shape sets alternate between "known" (their reference demo, demo 0, is
 # a skill of the library) and "absent"; the prompts are every other person's demo of every
 # set of the half, moved by a random similarity and cut at each fraction of its arc length.
-fractions: [0.2, 0.3, 0.5, 0.7, 0.9]
-jitter: [0.0005]
-edges: [0.0, 0.25, 0.4, 0.55, 0.7, 0.85, 1.0]   # bands of the best skill's matched fraction
-quantile: 0.02               # share of the dev half's absent prompts let through per band
-model: {preset: default}     # the skills' GeoGP settings
-seed: 0
-write_bundled: false
-docs: false                  # also write docs/classification_reliability.png (a checkout only)
+# Every setting and its default: experiments.open_set.OpenSetApp (the schema below).
+defaults:
+  - open_set_schema
+  - _self_
+
 hydra:
   run:
     dir: outputs/open_set/${now:%Y-%m-%d_%H-%M-%S}

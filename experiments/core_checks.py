@@ -11,15 +11,32 @@
 from __future__ import annotations
 
 import json
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import hydra
 import numpy as np
+from hydra.core.config_store import ConfigStore
 from omegaconf import DictConfig
 
 from p2a import CartesianGP, GeoGP, Similarity
 from p2a.datasets.demos import demo_names, load_demo
 from p2a.metrics import shape_error
+
+
+@dataclass
+class CoreChecksApp:
+    """experiments.core_checks's settings: the self-consistency prefixes, the similarity the
+    prompts are moved by, the output file."""
+
+    fractions: list[float] = field(default_factory=lambda: [0.3, 0.4, 0.5, 0.6])
+    similarity: dict[str, Any] = field(
+        default_factory=lambda: {"scale": 1.7, "angle": 0.9, "shift": [0.3, -0.2]})
+    output: str = "core_checks.json"
+
+
+ConfigStore.instance().store(name="core_checks_schema", node=CoreChecksApp)
 
 TRANSFORMS = {"translation": Similarity(1.0, 0.0, np.array([0.15, -0.1])),
               "rotation": Similarity(1.0, np.pi / 3, np.zeros(2)),

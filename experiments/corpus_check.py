@@ -14,11 +14,42 @@ from __future__ import annotations
 
 import csv
 import json
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import hydra
+from hydra.core.config_store import ConfigStore
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
+
+from p2a.config import checked
+
+CORPORA = ("compound", "planar", "space")
+
+
+@dataclass
+class CorpusCheckApp:
+    """experiments.corpus_check's settings. ``model``: GeoGP() (the project's best settings);
+    ``corpus``: planar (p2a.datasets.corpus) | space (p2a.datasets.space_corpus, 3-D) |
+    compound (p2a.datasets.compound_corpus); ``half``: dev | test | None (both); ``rate``:
+    prompt and truth redrawn this many times as fast (p2a.bench.tempo)."""
+
+    model: Any = field(default_factory=lambda: {"_target_": "p2a.GeoGP"})
+    corpus: str = "planar"
+    half: str | None = None
+    fractions: list[float] = field(default_factory=lambda: [0.3, 0.5, 0.7])
+    rate: float = 1.0
+    seed: int = 0
+
+    def __post_init__(self):
+        if self.corpus not in CORPORA:
+            raise ValueError(f"corpus must be one of {sorted(CORPORA)}, got {self.corpus!r}")
+        if self.half not in (None, "dev", "test"):
+            raise ValueError(f"half must be dev, test or null, got {self.half!r}")
+
+
+ConfigStore.instance().store(name="corpus_check_schema", node=CorpusCheckApp)
 
 
 def run(cfg: DictConfig, out: Path) -> dict:
@@ -32,10 +63,6 @@ def run(cfg: DictConfig, out: Path) -> dict:
     node = OmegaConf.to_container(cfg.model, resolve=True)
     corpora = {"planar": (corpus, KINDS), "space": (space_corpus, SPACE_KINDS),
                "compound": (lambda seed, half: compound_corpus(half=half), COMPOUND_KINDS)}
-    if cfg.corpus not in corpora:
-        raise SystemExit(f"corpus must be one of {sorted(corpora)}, got {cfg.corpus!r}")
-    if cfg.half not in (None, "dev", "test"):
-        raise SystemExit(f"half must be dev, test or null, got {cfg.half!r}")
     build, kinds = corpora[cfg.corpus]
     shapes = build(seed=int(cfg.seed), half=cfg.half)
     rows = exact_prefix_rows(lambda: instantiate(node, _convert_="all"), shapes,
@@ -75,6 +102,7 @@ def run(cfg: DictConfig, out: Path) -> dict:
 
 @hydra.main(config_path="../conf", config_name="corpus_check", version_base=None)
 def main(cfg: DictConfig) -> None:
+    checked(cfg)
     out = Path(HydraConfig.get().runtime.output_dir)
     run(cfg, out)
     print(f"outputs: {out}")

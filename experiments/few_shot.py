@@ -21,18 +21,63 @@ from __future__ import annotations
 
 import csv
 import json
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import hydra
+from hydra.core.config_store import ConfigStore
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
+
+from p2a.config import checked
+
+
+def _peers() -> dict:
+    return {"MultiReferenceReplay": {
+                "_target_": "p2a.predictors.multi_reference_replay.MultiReferenceReplay"},
+            "ProMP": {"_target_": "p2a.predictors.promp.ProMPPeer"}}
+
+
+@dataclass
+class FewShotApp:
+    """experiments.few_shot's settings. ``model``: GeoGP() (the project's best settings);
+    ``peers``: compared on the same renditions and prompts (None: none); ``ks``: renditions
+    per skill, demos 0 .. K-1 of each single-shape LASA set; ``half``: dev | test | None
+    (both), settings are chosen on dev; ``fractions``: prompt length, as a fraction of the
+    prompt demo's arc length; ``jitter``: std (m) of noise added to the prompt samples;
+    ``recognition``: also open-set recognition per K (the bundled rule and each skill's own);
+    ``max_shapes`` / ``max_prompts``: the first that many shapes of the half, cases per
+    (shape, K) (quick runs); ``fit_calibration``: fit the tube calibrations of K >= 2 on the
+    dev half instead, ``write_bundled``: also into p2a/_calibration (a checkout only)."""
+
+    model: Any = field(default_factory=lambda: {"_target_": "p2a.GeoGP"})
+    peers: dict[str, Any] | None = field(default_factory=_peers)
+    ks: list[int] = field(default_factory=lambda: [1, 2, 3, 5])
+    half: str | None = "test"
+    fractions: list[float] = field(default_factory=lambda: [0.3, 0.5])
+    jitter: list[float] = field(default_factory=lambda: [0.0005])
+    seed: int = 0
+    recognition: bool = True
+    recognition_fractions: list[float] = field(default_factory=lambda: [0.3, 0.5, 0.7, 0.9])
+    max_shapes: int | None = None
+    max_prompts: int | None = None
+    fit_calibration: bool = False
+    write_bundled: bool = False
+
+    def __post_init__(self):
+        if self.half not in ("dev", "test", None):
+            raise ValueError(f"half must be dev, test or null, got {self.half!r}")
+        if not self.ks or min(self.ks) < 1:
+            raise ValueError(f"ks must be positive rendition counts, got {list(self.ks)}")
+
+
+ConfigStore.instance().store(name="few_shot_schema", node=FewShotApp)
 
 
 def _shapes(cfg) -> list[str]:
     from p2a.datasets import lasa
 
-    if cfg.half not in ("dev", "test", None):
-        raise SystemExit(f"error: half must be dev, test or null, got {cfg.half!r}")
     halves = lasa.split_halves()
     names = halves["dev"] + halves["test"] if cfg.half is None else halves[cfg.half]
     names = [n for n in names if not n.startswith(lasa.MIXED_PREFIX)]
@@ -68,8 +113,6 @@ def run(cfg: DictConfig, out: Path) -> list[dict]:
     from p2a.bench.few_shot import few_shot_rows
 
     ks = [int(k) for k in cfg.ks]
-    if not ks or min(ks) < 1:
-        raise SystemExit(f"error: ks must be positive rendition counts, got {list(cfg.ks)}")
     if 1 not in ks:
         ks = [1] + ks
     methods = {"GeoGP": OmegaConf.to_container(cfg.model, resolve=True)}
@@ -174,6 +217,7 @@ def fit_calibrations(cfg: DictConfig, out: Path) -> list[str]:
 
 @hydra.main(config_path="../conf", config_name="few_shot", version_base=None)
 def main(cfg: DictConfig) -> None:
+    checked(cfg)
     out = Path(HydraConfig.get().runtime.output_dir)
     if cfg.fit_calibration:
         fit_calibrations(cfg, out)

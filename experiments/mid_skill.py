@@ -13,12 +13,50 @@ prints markdown tables.
 from __future__ import annotations
 
 import json
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import hydra
 import numpy as np
+from hydra.core.config_store import ConfigStore
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
+
+from p2a.model.presets import PRESETS
+
+
+def _methods() -> dict:
+    """Name -> GeoGP settings (p2a.GeoGP.from_config): GeoGP() (prefixes only); GeoGP("segments")
+    (coarse to fine, the 2 best skills refined); the same with a start prior for ranking skills
+    (ProcrustesAlignment's start_factor); the exhaustive segment search."""
+    segments = PRESETS["segments"]["alignment"]
+    exhaustive = {k: segments[k] for k in ("name", "pace_range", "pace_weight", "segments")}
+    return {"prefix_only": {},
+            "segments": {"preset": "segments"},
+            "segments_start_prior": {"preset": "segments", "alignment": {
+                "name": "procrustes", **{k: segments[k] for k in (
+                    "pace_range", "pace_weight", "segments", "coarse_points", "start_stride",
+                    "refine_top")}, "start_factor": 2.0}},
+            "segments_exhaustive": {"alignment": exhaustive}}
+
+
+@dataclass
+class MidSkillApp:
+    """experiments.mid_skill's settings. ``starts``: where the prompts start (fractions of the
+    skill); ``length``: their length; ``max_targets``: other people's demos per shape (None:
+    all); ``classify``: also top-1 of a 26-skill library built with each method's settings."""
+
+    half: str = "test"
+    starts: list[float] = field(default_factory=lambda: [0.0, 0.1, 0.25, 0.4])
+    length: float = 0.35
+    seed: int = 0
+    max_targets: int | None = None
+    classify: bool = True
+    methods: dict[str, Any] = field(default_factory=_methods)
+
+
+ConfigStore.instance().store(name="mid_skill_schema", node=MidSkillApp)
 
 
 def summarise(rows: list[dict], starts) -> dict:

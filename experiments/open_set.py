@@ -17,12 +17,35 @@ from __future__ import annotations
 
 import csv
 import json
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import hydra
 import numpy as np
+from hydra.core.config_store import ConfigStore
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
+
+
+@dataclass
+class OpenSetApp:
+    """experiments.open_set's settings. ``edges``: bands of the best skill's matched fraction;
+    ``quantile``: share of the dev half's absent prompts let through per band; ``model``: the
+    skills' GeoGP settings; ``docs``: also write docs/classification_reliability.png (a
+    checkout only)."""
+
+    fractions: list[float] = field(default_factory=lambda: [0.2, 0.3, 0.5, 0.7, 0.9])
+    jitter: list[float] = field(default_factory=lambda: [0.0005])
+    edges: list[float] = field(default_factory=lambda: [0.0, 0.25, 0.4, 0.55, 0.7, 0.85, 1.0])
+    quantile: float = 0.02
+    model: Any = field(default_factory=lambda: {"preset": "default"})
+    seed: int = 0
+    write_bundled: bool = False
+    docs: bool = False
+
+
+ConfigStore.instance().store(name="open_set_schema", node=OpenSetApp)
 
 
 def _split(half: str) -> tuple[list[str], list[str]]:

@@ -30,15 +30,116 @@ import logging
 import os
 import platform
 import time
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import hydra
 import numpy as np
+from hydra.core.config_store import ConfigStore
 from omegaconf import DictConfig, OmegaConf
 
 from p2a import GeoGP, Similarity, SkillLibrary
+from p2a.config import checked
 from p2a.datasets.demos import demo_names, load_demo
 from p2a.geometry.paths import arc_length_resample
+
+
+@dataclass
+class Step:
+    """(a) one rollout step, naive GPyTorch call vs the fast path."""
+
+    demo_length: int = 200
+    calls: int = 200
+
+
+@dataclass
+class Latency:
+    """(b) classify + complete on a library."""
+
+    skills: int = 30
+    demo_length: int = 200
+    prompt_length: int = 100
+
+
+@dataclass
+class Fit:
+    """(c) fit time."""
+
+    lengths: list[int] = field(default_factory=lambda: [200, 1000])
+
+
+@dataclass
+class Controller:
+    """(d) one 1 kHz control step vs a bare physics step: ``steps`` per block, control and
+    bare physics blocks alternating, ``blocks`` of each (medians over them)."""
+
+    enabled: bool = True
+    steps: int = 500
+    blocks: int = 15
+
+
+@dataclass
+class Long:
+    """(f) long demos: one exact GP up to ``exact_up_to``, local experts for all; ``experts``:
+    {size, overlap}, None: what GeoGP() uses above 1500 training windows."""
+
+    enabled: bool = True
+    lengths: list[int] = field(default_factory=lambda: [1000, 2000, 5000, 10000, 20000])
+    exact_up_to: int = 4000
+    experts: Any = None
+
+
+@dataclass
+class Library:
+    """(g) 26 LASA skills among distractors, grown through these ``sizes``;
+    ``prompts_per_shape``: other people's half prompts per LASA shape; ``ceiling``: also the
+    best any shape's demo could do among the distractors."""
+
+    enabled: bool = True
+    sizes: list[int] = field(default_factory=lambda: [30, 100, 300, 1000])
+    prompts_per_shape: int = 2
+    ceiling: bool = True
+
+
+@dataclass
+class FewShot:
+    """(h) skills of several renditions: fit, learn, classify + complete. ``renditions``: K
+    (the library is also timed at K = 1 for the ratio); ``shape``: fit on the first K LASA
+    demos of this shape (other people's); ``skills``: (b)'s library, each skill learning
+    K - 1 more renditions."""
+
+    enabled: bool = True
+    renditions: int = 3
+    shape: str = "Angle"
+    demo_length: int = "${latency.demo_length}"
+    skills: int = "${latency.skills}"
+    prompt_length: int = "${latency.prompt_length}"
+
+    def __post_init__(self):
+        if self.renditions < 2:
+            raise ValueError(f"few_shot.renditions must be at least 2, got {self.renditions}")
+
+
+@dataclass
+class PerfApp:
+    """experiments.perf's settings: medians over ``repeats``; ``model``: the GeoGP settings
+    used throughout (GeoGP(): the best preset)."""
+
+    seed: int = 0
+    repeats: int = 7
+    step: Step = field(default_factory=Step)
+    latency: Latency = field(default_factory=Latency)
+    fit: Fit = field(default_factory=Fit)
+    controller: Controller = field(default_factory=Controller)
+    long: Long = field(default_factory=Long)
+    library: Library = field(default_factory=Library)
+    few_shot: FewShot = field(default_factory=FewShot)
+    model: Any = field(default_factory=lambda: {"preset": "default"})
+    output: str = "perf.json"
+
+
+ConfigStore.instance().store(name="perf_schema", node=PerfApp)
 
 log = logging.getLogger(__name__)
 
@@ -279,8 +380,6 @@ def bench_few_shot(cfg, model_cfg, rng) -> dict:
 
     c = cfg.few_shot
     K, n = int(c.renditions), int(c.demo_length)
-    if K < 2:
-        raise ValueError(f"few_shot.renditions must be at least 2, got {K}")
     demos = lasa.load_shape(c.shape, n_samples=n)[:K]
     if len(demos) < K:
         raise ValueError(f"LASA shape {c.shape!r} has {len(demos)} demos, fewer than {K}")
@@ -420,6 +519,7 @@ def markdown(results: dict) -> str:
 
 @hydra.main(config_path="../conf", config_name="perf", version_base=None)
 def main(cfg: DictConfig) -> dict:
+    checked(cfg)
     rng = np.random.default_rng(cfg.seed)
     model_cfg = OmegaConf.to_container(cfg.model)
     results = {"machine": {"cpu_count": os.cpu_count(), "python": platform.python_version(),

@@ -25,12 +25,31 @@ from __future__ import annotations
 
 import logging
 import sys
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import hydra
+from hydra.core.config_store import ConfigStore
 from hydra.core.hydra_config import HydraConfig
 from hydra.utils import to_absolute_path
 from omegaconf import DictConfig, OmegaConf
+
+
+@dataclass
+class SummariseApp:
+    """experiments.summarise's settings. ``inputs``: folders or files (required);
+    ``require_complete``: fail (after writing the merge) when a job's or shard's results are
+    missing; ``readme_snippet``: also write readme_snippet.md, the tables + the commands that
+    made them."""
+
+    inputs: Any = "???"
+    title: str = "LASA benchmark (cross-demo protocol)"
+    require_complete: bool = True
+    readme_snippet: bool = True
+
+
+ConfigStore.instance().store(name="summarise_schema", node=SummariseApp)
 
 log = logging.getLogger(__name__)
 

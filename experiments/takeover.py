@@ -47,12 +47,14 @@ class TakeoverApp:
     ('takeover.png', 'must be > 0')
     """
 
-    video: bool = setting(False, boolean)
+    # the two switches are untyped for Hydra, so that ``learn=maybe`` meets its rule and gets
+    # the app's one-line error rather than a composition traceback
+    video: Any = setting(False, boolean)
     video_every: float = setting(0.1, number(0, lo_open=True))
     video_size: list[int] = setting([320, 240], vector(2, number(16)))
     video_file: str = setting("takeover.gif", text)
     picture: str = setting("takeover.png", text)
-    learn: bool = setting(False, boolean)
+    learn: Any = setting(False, boolean)
     learn_checkpoint: str = setting("learned.pt", text)
     # the groups, typed by their own schemas (conf/takeover.yaml's defaults list)
     sim: Any = MISSING

@@ -23,6 +23,7 @@ from hydra.core.config_store import ConfigStore
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
+from p2a.config import checked
 from p2a.model.presets import PRESETS
 from p2a.predictors.base import REPLAY_SETTINGS
 
@@ -96,10 +97,7 @@ def main(cfg: DictConfig) -> None:
     from p2a.bench.tempo import tempo_rows
     from p2a.datasets import lasa
 
-    try:
-        OmegaConf.to_object(cfg)  # the value checks (TempoApp)
-    except ValueError as e:
-        raise SystemExit(f"error: {e}") from None
+    checked(cfg)
     rates = [float(r) for r in cfg.rates]
     single = [n for n in lasa.shape_names() if not n.startswith(lasa.MIXED_PREFIX)]
     shapes = [n for n in lasa.split_halves()[cfg.half] if n in single]

@@ -23,51 +23,41 @@ from p2a.sim.physics.world import WorldConfig
 from p2a.sim.takeover.outcome import Goals
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
-SCENARIO_NAMES = sorted(p.stem for p in (CONF / "scenario").glob("*.yaml"))
 
 
-def _takeover_settings():
-    """The takeover's scenario table, schema types and schema registration (imported here, so
-    that the rest of this file runs while the takeover's modules move)."""
-    from p2a.sim.takeover.settings import SCENARIO_TYPES, SCENARIOS, store_schemas
+def _scenarios() -> dict:
+    """The registered takeover scenarios (imported here, so that collecting this file does not
+    build the takeover's modules)."""
+    from p2a.sim.scenarios.registry import scenarios, store_schemas
 
-    return SCENARIOS, SCENARIO_TYPES, store_schemas
+    store_schemas()
+    return scenarios()
 
 
-def _yaml(*parts, node: str | None = None) -> dict:
-    """The values a YAML file writes out (its defaults list, naming its schema, left out)."""
-    cfg = OmegaConf.load(CONF.joinpath(*parts))
-    values = OmegaConf.to_container(cfg if node is None else cfg[node], resolve=True)
-    values.pop("defaults", None)
-    return values
+SCENARIO_NAMES = ["active", "passive", "spatial"]
 
 
 def _compose(*overrides):
-    _takeover_settings()[2]()
+    _scenarios()
+    import experiments.takeover  # noqa: F401  (registers takeover_schema)
     with initialize_config_dir(config_dir=str(CONF), version_base=None):
         return compose("takeover", overrides=list(overrides))
 
 
-def _defaults(cls) -> dict:
-    return {k: p.default for k, p in inspect.signature(cls.__init__).parameters.items()
-            if p.default is not inspect.Parameter.empty}
-
-
-@pytest.mark.parametrize("name", SCENARIO_NAMES)
-def test_scenario_yaml_is_the_python_defaults(name):
-    SCENARIOS = _takeover_settings()[0]
-    assert _yaml("scenario", f"{name}.yaml") == SCENARIOS[name]
+def test_the_built_in_scenarios_are_registered():
+    assert sorted(_scenarios()) == SCENARIO_NAMES
+    assert not (CONF / "scenario").exists(), "a scenario's settings are its schema, not a YAML"
 
 
 @pytest.mark.parametrize("name", SCENARIO_NAMES)
 def test_the_takeover_app_composes_typed_settings_from_the_schemas(name):
     """conf/ is typed by the settings dataclasses: the composed config is their defaults, a
     value of the wrong type or a key a schema lacks fails at composition."""
-    SCENARIOS, SCENARIO_TYPES, _ = _takeover_settings()
+    schema = _scenarios()[name].schema
     cfg = _compose(f"scenario={name}")
-    assert OmegaConf.get_type(cfg.scenario) is SCENARIO_TYPES[name]
+    assert OmegaConf.get_type(cfg.scenario) is schema
     assert OmegaConf.get_type(cfg.sim) is WorldConfig and OmegaConf.get_type(cfg.goals) is Goals
-    assert OmegaConf.to_container(cfg.scenario) == SCENARIOS[name]
+    assert OmegaConf.to_container(cfg.scenario) == asdict(schema())
     assert OmegaConf.to_container(cfg.sim) == asdict(WorldConfig())
     assert OmegaConf.to_container(cfg.goals) == Goals().as_dict()
     with pytest.raises(ConfigCompositionException):
@@ -77,14 +67,6 @@ def test_the_takeover_app_composes_typed_settings_from_the_schemas(name):
         _compose(f"scenario={name}", "scenario.wobble=1")
     with pytest.raises(ConfigCompositionException):
         _compose(f"scenario={name}", "goals.ink_error_mm=big")
-
-
-def test_sim_yaml_is_world_config():
-    assert _yaml("sim", "panda.yaml") == asdict(WorldConfig())
-
-
-def test_takeover_goals_are_the_goal_defaults():
-    assert _yaml("takeover.yaml", node="goals") == Goals().as_dict()
 
 
 def test_geogp_model_entries_build_the_presets():

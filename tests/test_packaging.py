@@ -27,8 +27,10 @@ def test_the_wheel_ships_the_apps_and_runs_one_outside_the_checkout(tmp_path):
     wheel = _wheel(tmp_path)
     names = zipfile.ZipFile(wheel).namelist()
     assert {n.split("/")[0] for n in names} == {"p2a", wheel.name.split("-py3")[0] + ".dist-info"}
-    for path in ("p2a/apps/takeover.py", "p2a/conf/takeover.yaml", "p2a/conf/scenario/passive.yaml",
-                 "p2a/conf/model/geogp.yaml", "p2a/_calibration/default_repeat.json"):
+    configs = [f"p2a/conf/{p.relative_to(ROOT / 'conf').as_posix()}"
+               for p in (ROOT / "conf").rglob("*.yaml")]
+    assert len(configs) > 10
+    for path in ["p2a/apps/takeover.py", "p2a/_calibration/default_repeat.json", *configs]:
         assert path in names, path
     entry = zipfile.ZipFile(wheel).read(
         next(n for n in names if n.endswith("entry_points.txt"))).decode()

@@ -5,7 +5,9 @@
 #       benchmark.shard.count=4 benchmark.shard.index=0,1,2,3 \
 #       hydra.launcher.partition=<your partition>
 #   python -m experiments.summarise inputs=[multirun/benchmark/<date>]
-# Every other submitit_slurm field can be set the same way (hydra.launcher.<field>=...).
+# submitit_slurm's defaults hold for the rest (timeout_min 60, one task on one node, no
+# partition: the cluster's default); every field can be set the same way
+# (hydra.launcher.<field>=...).
 # On a real cluster, usually: partition, account (and qos), timeout_min (under the
 # partition's MaxTime), and setup lines that load the job's environment, e.g.
 #   setup: [module load python/3.11, source /shared/p2a/.venv/bin/activate, export OMP_NUM_THREADS=1]
@@ -14,12 +16,8 @@
 defaults:
   - submitit_slurm
 
-timeout_min: 60
 cpus_per_task: 2
-tasks_per_node: 1
 mem_gb: 8
-nodes: 1
-partition: null
 array_parallelism: 64
 setup:
   - export OMP_NUM_THREADS=1

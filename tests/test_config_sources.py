@@ -37,6 +37,13 @@ def _scenarios() -> dict:
 SCENARIO_NAMES = ["active", "passive", "spatial"]
 
 
+def _yaml(*parts) -> dict:
+    """The values a YAML file writes out (its defaults list, naming its schema, left out)."""
+    values = OmegaConf.to_container(OmegaConf.load(CONF.joinpath(*parts)), resolve=True)
+    values.pop("defaults", None)
+    return values
+
+
 def _compose(*overrides):
     _scenarios()
     import experiments.takeover  # noqa: F401  (registers takeover_schema)

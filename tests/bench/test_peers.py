@@ -2,7 +2,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
+from hydra import compose, initialize_config_dir
+from omegaconf import OmegaConf
 from scipy.spatial.transform import Rotation
 
 from p2a import ProcrustesReplay
@@ -19,8 +20,18 @@ from p2a.predictors.promp import ProMPPeer
 CONF = Path(__file__).resolve().parents[2] / "conf" / "model"
 
 
+def _entry(name) -> dict:
+    """The method entry the benchmark composes from conf/model/<name> (its schemas' defaults
+    filled in)."""
+    import experiments.benchmark  # noqa: F401  (registers the benchmark's schemas)
+
+    with initialize_config_dir(config_dir=str(CONF.parent), version_base=None):
+        cfg = compose("benchmark", overrides=[f"model={Path(name).stem}"])
+    return OmegaConf.to_container(cfg.model, resolve=True)
+
+
 def _model_node(name):
-    return yaml.safe_load((CONF / name).read_text())["model"]
+    return _entry(name)["model"]
 
 
 def test_replay_settings_are_the_replay_peers():
@@ -141,8 +152,8 @@ def test_as_renditions_reads_one_list_of_points_as_one_rendition():
 @pytest.mark.parametrize("entry, cls", [("promp.yaml", ProMPPeer),
                                         ("multi_reference_replay.yaml", MultiReferenceReplay)])
 def test_model_entries_build_the_python_defaults(entry, cls):
-    cfg = yaml.safe_load((CONF / entry).read_text())
-    method = Method(cfg["name"], cfg["model"], cfg["label"], cfg["horizon"])
+    cfg = _entry(entry)
+    method = Method(cfg["name"], cfg["model"], cfg["label"], cfg.get("horizon", "model"))
     model = method.make()
     assert type(model) is cls and vars(model).keys() == vars(cls()).keys()
     if cls is ProMPPeer:

@@ -1,12 +1,15 @@
 """The extension points of docs/extending.md, used the way that page says: a toy predictor
 added only through the Predictor protocol, a toy alignment added only by defining its class.
-Each is run end to end through the skill library, the benchmark library and the calibration."""
+Each is run end to end through the skill library, the benchmark library and the calibration.
+The page's own examples (a predictor, an alignment, a scenario) run as written."""
 
 from __future__ import annotations
 
 import contextlib
 import io
+import os
 import re
+import subprocess
 import sys
 from pathlib import Path
 
@@ -260,3 +263,32 @@ def test_the_page_examples_run_and_print_what_they_say(title, module, tmp_path, 
     else:                           # conf/model/shift_replay.yaml
         method = Method(**{k: v for k, v in node.items() if not k.startswith("_")})
         assert type(method.make()).__name__ == "ShiftReplay" and method.library == node["model"]
+
+
+def test_the_page_scenario_runs_from_python_and_from_its_launcher(tmp_path, monkeypatch):
+    """The scenario section's module, its Python use (a full run) and its launcher (the
+    command line composes the registered schema and checks the override before simulating)."""
+    text = _section("A new scenario")
+    module, use = re.findall(r"```python\n(.*?)```", text, flags=re.S)
+    (launcher,) = re.findall(r"```text\n# run_line.py\n(.*?)```", text, flags=re.S)
+    (tmp_path / "mypkg").mkdir()
+    (tmp_path / "mypkg" / "__init__.py").write_text("")
+    (tmp_path / "mypkg" / "line.py").write_text(module)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    for name in [m for m in sys.modules if m == "mypkg" or m.startswith("mypkg.")]:
+        monkeypatch.delitem(sys.modules, name)
+    from p2a.sim.scenarios.base import REGISTRY
+
+    monkeypatch.setitem(REGISTRY, "line", None)     # the page's scenario is gone afterwards
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        exec(compile(use, str(DOC), "exec"), {})
+    said = [m.group(1).strip() for m in map(PRINT.match, map(str.strip, use.splitlines())) if m]
+    assert out.getvalue().splitlines() == said and len(said) == 2
+    (tmp_path / "run_line.py").write_text(launcher)
+    proc = subprocess.run([sys.executable, "run_line.py", "scenario=line", "scenario.length=0.5",
+                           f"hydra.run.dir={tmp_path / 'run'}"], cwd=tmp_path, text=True,
+                          capture_output=True, timeout=300,
+                          env={**os.environ, "PYTHONPATH": str(tmp_path), "MPLBACKEND": "Agg"})
+    assert proc.returncode == 2, proc.stderr[-2000:]
+    assert proc.stderr.strip().splitlines() == ["error: scenario.length=0.5 must be in (0, 0.2]"]

@@ -25,12 +25,12 @@ CONF = Path(__file__).resolve().parents[3] / "conf"
 class LineSettings(TakeoverSettings):
     """The robot draws a straight line of ``length`` m through the board's centre by itself."""
 
-    name: str = setting("line", text)
+    name: str = setting("toy_line", text)
     length: float = setting(0.05, number(0.0, 0.2, lo_open=True))
 
 
 class Line(Scenario):
-    name, schema, summary = "line", LineSettings, "a toy: the arm draws a short straight line"
+    name, schema, summary = "toy_line", LineSettings, "a toy: the arm draws a short straight line"
 
     def place(self, sc, board):
         half = sc["length"] / 2
@@ -59,13 +59,13 @@ LINE = register(Line())
 
 def _cfg(*overrides):
     with initialize_config_dir(config_dir=str(CONF), version_base=None):
-        return compose("takeover", overrides=["scenario=line", *overrides])
+        return compose("takeover", overrides=["scenario=toy_line", *overrides])
 
 
 def test_the_toy_scenario_is_known_by_name_and_typed_by_its_schema():
-    assert get("line") is LINE and "line " in help_text()
+    assert get("toy_line") is LINE and "toy_line " in help_text()
     cfg = _cfg("scenario.length=0.04")
-    assert cfg.scenario.name == "line" and cfg.scenario.length == 0.04
+    assert cfg.scenario.name == "toy_line" and cfg.scenario.length == 0.04
     with pytest.raises(SettingError, match=r"scenario\.length=0\.5 must be in \(0, 0\.2\]"):
         app.run(_cfg("scenario.length=0.5"), Path("/nonexistent"))   # checked before anything
 
@@ -73,7 +73,7 @@ def test_the_toy_scenario_is_known_by_name_and_typed_by_its_schema():
 def test_the_toy_scenario_runs_end_to_end_through_the_app(tmp_path):
     result = app.run(_cfg("scenario.length=0.04", "goals.takeover_latency_ms=null"), tmp_path)
     m = result.metrics
-    assert m["scenario"] == "line" and m["stop_reason"] == "done", m["reason"]
+    assert m["scenario"] == "toy_line" and m["stop_reason"] == "done", m["reason"]
     assert m["outcome"] == "completed" and m["ink_coverage"] > 0.9 and m["ink_error_mm"] < 1.0
     assert (tmp_path / "metrics.json").exists() and (tmp_path / "takeover.png").stat().st_size > 0
-    assert app.console_line("line", m).startswith("line: completed — drew the line")
+    assert app.console_line("toy_line", m).startswith("toy_line: completed — drew the line")

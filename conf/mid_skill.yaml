@@ -1,4 +1,4 @@
-# Mid-skill prompts (p2a.bench.mid_skill): other people's LASA demos, moved, 35 % prompts that
+# Mid-skill prompts (p2a.bench.mid_skill): the other demonstrations of LASA's shapes, moved, 35 % prompts that
 # start part-way through the skill, prefix-only vs segment alignment.
 #   python -m experiments.mid_skill              # the test half
 #   python -m experiments.mid_skill half=dev

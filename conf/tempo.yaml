@@ -1,4 +1,4 @@
-# Prompts drawn at another pace (p2a.bench.tempo): other people's LASA demos, moved, redrawn
+# Prompts drawn at another pace (p2a.bench.tempo): the other demonstrations of LASA's shapes, moved, redrawn
 # `rate` times as fast at the same sampling rate, 0.5 mm jitter, cut at `fraction`.
 #   python -m experiments.tempo              # the test half
 #   python -m experiments.tempo half=dev

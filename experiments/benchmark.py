@@ -62,7 +62,7 @@ class Data:
     n_samples: int = 200             # resampled uniformly in time
     unit_scale: float = 0.004        # metres per LASA unit: the largest shape spans ~20 cm
     resample: str = "time"           # time | arclength
-    # None: planar LASA; 3-D: every person's demo of a shape drawn onto one surface —
+    # None: planar LASA; 3-D: every demo of a shape drawn onto one surface —
     # cylinder | sphere | saddle | bent_board | mixed (in turn)
     surface: str | None = None
 

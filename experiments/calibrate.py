@@ -1,18 +1,18 @@
-"""Calibrate the uncertainty tubes of every predictor on other people's demonstrations.
+"""Calibrate the uncertainty tubes of every predictor on the other demonstrations of each shape.
 
     python -m experiments.calibrate                                # fit on dev, report test
     python -m experiments.calibrate write_bundled=true docs=true   # refresh the shipped ones
     python -m experiments.calibrate -m shard.count=4 shard.index=0,1,2,3   # in shards (or on SLURM:
     python -m experiments.calibrate merge=[multirun/calibrate/<date>]       # docs/cluster.md)
 
-For each method: complete every LASA dev-half case (another person's demo, randomly moved,
+For each method: complete every LASA dev-half case (another demonstration of the shape, randomly moved,
 cut at several fractions, clean and jittered), fit the tube's log-scale model and its
 conformal quantiles (:func:`p2a.uncertainty.fit_calibration`), then measure coverage both
 ways and sharpness on the test half (random similarity, 0.5 mm jitter, f = 0.3 and 0.5).
 
 A second population: the demonstrator repeating their own skill, as the takeover's operator
 does (:mod:`p2a.bench.repeats`: each dev demo — LASA references and the corpus — moved as its
-own prompt, smoothly warped by up to a few % of its size, jittered). Another person's prompt
+own prompt, smoothly warped by up to a few % of its size, jittered). A prompt from another demonstration
 can match the demo as closely as a repeat does and still go elsewhere (on the LASA dev half
 some match to a misfit below 7e-4, as closely as the passive takeover's prompt at 5e-4, and
 then leave the shape), so no prompt statistic tells the two apart: which population a tube
@@ -235,7 +235,7 @@ def plan(cfg: DictConfig) -> list[dict]:
     for name, spec in wanted.items():
         node = {**spec["model"], "calibration": NEUTRAL}
         method = Method(name, node, horizon=spec.get("horizon", "model"))
-        pairs = [(name, dev, test, {"fitted_on": "LASA dev half, other people's demos",
+        pairs = [(name, dev, test, {"fitted_on": "LASA dev half, the other demonstrations of each shape",
                                     **OmegaConf.to_container(cfg.calibrate)})]
         if spec.get("repeat"):
             pairs.append((f"{name}_repeat", rep["dev"], rep["test"], {

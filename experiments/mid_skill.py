@@ -44,7 +44,7 @@ def _methods() -> dict:
 @dataclass
 class MidSkillApp:
     """experiments.mid_skill's settings. ``starts``: where the prompts start (fractions of the
-    skill); ``length``: their length; ``max_targets``: other people's demos per shape (None:
+    skill); ``length``: their length; ``max_targets``: the other demonstrations used per shape (None:
     all); ``classify``: also top-1 of a 26-skill library built with each method's settings."""
 
     half: str = "test"

@@ -10,7 +10,7 @@ Writes ``open_set.json`` (the rule), ``rows.csv``, ``summary.json`` and
 fraction, how prompts of known and of absent shapes commit, and the ceiling of any rule of
 this form (per-band thresholds chosen on the half itself); then the expected calibration
 error of the 30-skill library's probabilities (the benchmark's library, every LASA set's
-demo 0) on other people's single-shape prompts.
+demo 0) on prompts from the other demonstrations of the single-shape sets.
 """
 
 from __future__ import annotations

@@ -13,10 +13,10 @@
 (f) long demonstrations: fit + predict time, peak memory and exact-prefix accuracy against
 the demo's length, one exact GP vs local experts (:mod:`p2a.gp.experts`), with a plot.
 (g) library size: classify + complete time, top-1 and adding a skill, for libraries of the 26
-single-shape LASA skills among distractor skills (:mod:`p2a.bench.distractors`), other
-people's half prompts, with a plot; and the rendition ceiling: the top-1 that the best of
+single-shape LASA skills among distractor skills (:mod:`p2a.bench.distractors`), half
+prompts from the other demonstrations, with a plot; and the rendition ceiling: the top-1 that the best of
 each shape's other renditions would reach among the same distractors.
-(h) few-shot skills of K renditions: fitting K LASA demos of one shape (other people's) against
+(h) few-shot skills of K renditions: fitting K LASA demos of one shape (K demonstrations of it) against
 one of them; ``SkillLibrary.learn`` of one more rendition into (b)'s library, each of its skills
 in turn, round by round until every skill has K (medians over the skills of each round); and
 classify + complete on that library with (b)'s prompt, at K = 1 before the learning and at K.
@@ -93,7 +93,7 @@ class Long:
 @dataclass
 class Library:
     """(g) 26 LASA skills among distractors, grown through these ``sizes``;
-    ``prompts_per_shape``: other people's half prompts per LASA shape; ``ceiling``: also the
+    ``prompts_per_shape``: half prompts (other demonstrations) per LASA shape; ``ceiling``: also the
     best any shape's demo could do among the distractors."""
 
     enabled: bool = True
@@ -106,7 +106,7 @@ class Library:
 class FewShot:
     """(h) skills of several renditions: fit, learn, classify + complete. ``renditions``: K
     (the library is also timed at K = 1 for the ratio); ``shape``: fit on the first K LASA
-    demos of this shape (other people's); ``skills``: (b)'s library, each skill learning
+    demonstrations of this shape; ``skills``: (b)'s library, each skill learning
     K - 1 more renditions."""
 
     enabled: bool = True
@@ -438,7 +438,7 @@ def _plot_library(rows, path, ceiling=None):
                         label=f"{n[0]} skills' top-1 − 2 points")
         axes[1].legend(fontsize=8, loc="lower left")
     axes[1].set(xscale="log", xlabel="skills in the library (26 LASA + distractors)",
-                ylabel="top-1, other people's half prompts", ylim=(0, 1), title="Accuracy")
+                ylabel="top-1, half prompts of other demos", ylim=(0, 1), title="Accuracy")
     for ax in axes:
         ax.grid(True, which="both", alpha=0.3)
     fig.tight_layout()

@@ -41,7 +41,7 @@ def _methods() -> dict:
 @dataclass
 class TempoApp:
     """experiments.tempo's settings. ``rates``: prompts redrawn this many times as fast;
-    ``max_targets``: other people's demos per shape (None: all); ``classify``: also top-1 of a
+    ``max_targets``: the other demonstrations used per shape (None: all); ``classify``: also top-1 of a
     26-skill library built with each GeoGP method; ``failed_above``: a prompt whose shape
     error exceeds this counts as failed."""
 

@@ -53,10 +53,10 @@ class Prediction:
 
     def tube(self, level: float = 0.95) -> np.ndarray:
         """Calibrated half-widths (H,) in the prompt's units: the true continuation of a
-        prompt drawn by another person lies within them at the nominal ``level``, read both
-        ways — each predicted sample within its half-width of the true path, and each true
-        sample within the half-width of some predicted sample (measured on held-out people's
-        demonstrations, docs/uncertainty.md)."""
+        prompt taken from another demonstration of the shape lies within them at the nominal
+        ``level``, read both ways — each predicted sample within its half-width of the true
+        path, and each true sample within the half-width of some predicted sample (measured on
+        held-out demonstrations; docs/results.md, *Uncertainty*)."""
         if self.tube_inputs is None or self.calibration is None:
             raise ValueError("this prediction carries no calibrated tube")
         return self.calibration.half_width(self.tube_inputs, level)

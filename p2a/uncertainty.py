@@ -5,7 +5,7 @@ A predictor describes each predicted sample h by three scale-free numbers (:data
 all invariant under moving, turning and scaling the prompt:
 
 * ``misfit`` — the alignment's residual: mean distance between the prompt and the matched
-  demonstration prefix, over the prompt's path length (another person's prompt misfits more);
+  demonstration prefix, over the prompt's path length (a prompt from another demonstration misfits more);
 * ``spread`` — the model's own predictive spread at step h, over the prompt's path length:
   for GPs the predictive std propagated through the rollout (a linearised random walk of the
   per-step posterior variances — the error compounding the paper lists as future work); 0 for
@@ -14,7 +14,7 @@ all invariant under moving, turning and scaling the prompt:
 
 The tube's scale is ``σ_h = P · exp(β · x_h)`` with x_h = [1, log(misfit + ε), log(spread + ε),
 log(horizon + ε)], P the prompt's path length (so σ moves, turns and scales with the prompt). β is a least-
-squares fit of log distance-to-truth on held-out demonstrations (other people's), and the
+squares fit of log distance-to-truth on held-out demonstrations (not the fitted one), and the
 half-width at a level is ``q(level) · σ_h``, where q is a split-conformal quantile of the
 normalised distances on the same data, chosen so that both ways of reading coverage agree
 with the level on average: each predicted sample within its half-width of the true path, and

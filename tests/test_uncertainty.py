@@ -107,12 +107,12 @@ def test_calibration_travels_in_the_checkpoint(demos, tmp_path):
     assert not np.allclose(GeoGP().fit(demo).predict(prompt).tube(0.8), model.predict(prompt).tube(0.8))
 
 
-def test_repeat_calibration_is_narrower_than_the_cross_person_one_on_a_repeat(demos):
-    """The two shipped populations: a tube for other people's prompts and one for the
+def test_repeat_calibration_is_narrower_than_the_cross_demo_one_on_a_repeat(demos):
+    """The two shipped populations: a tube for prompts from other demonstrations and one for the
     demonstrator's own repeats (what the takeover's operator does)."""
     demo = demos["s"]
     prompt = Similarity(1.7, -2.0, np.array([0.4, 0.1])).apply(demo[:70])
-    strangers = GeoGP().fit(demo).predict(prompt).tube(0.95)
+    cross_demo = GeoGP().fit(demo).predict(prompt).tube(0.95)
     repeat = GeoGP(calibration="default_repeat").fit(demo).predict(prompt).tube(0.95)
     assert load_calibration("default_repeat").info["fitted_on"].startswith("repeats")
-    assert np.all(repeat > 0) and np.median(repeat) < 0.5 * np.median(strangers)
+    assert np.all(repeat > 0) and np.median(repeat) < 0.5 * np.median(cross_demo)

@@ -1,7 +1,7 @@
 """Benchmark cases: the cross-demo protocol on LASA.
 
 Per shape, one demonstration is the *reference* (what the model is fitted on). Every other
-person's demonstration of the same shape (:func:`p2a.datasets.lasa.same_motion`) becomes a
+demonstration of the same shape (:func:`p2a.datasets.lasa.same_motion`) becomes a
 *target*: it is moved by a random similarity ``p -> s R p + t`` with R a rotation by
 ``a ~ U[-pi, pi)`` (in 3-D, a Haar-uniform rotation of space), ``log s ~ U[log s_min,
 log s_max]`` (default 0.5-2) and ``t ~ U[-T, T]^d`` (default T = 0.2 m). With ``surface``

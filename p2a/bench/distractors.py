@@ -72,9 +72,9 @@ def distractors(n: int, seed: int = 0, samples: int = 200) -> list[tuple[str, np
 def rendition_ceiling(cases, rivals, alignment) -> dict:
     """How far a library that ranks by ``alignment``'s score could go against ``rivals``.
 
-    ``cases`` are :class:`p2a.bench.cases.Case` prompts of LASA shapes (another person's demo,
-    moved); ``rivals`` are demonstrations (each (T, 2)) that are none of the shapes. For each
-    prompt, every *other* rendition of its shape (each person's demo but the prompt's own, the
+    ``cases`` are :class:`p2a.bench.cases.Case` prompts of LASA shapes (another demonstration
+    of the shape, moved); ``rivals`` are demonstrations (each (T, 2)) that are none of the shapes. For each
+    prompt, every *other* rendition of its shape (each demonstration but the prompt's own, the
     library's reference demo among them) and every rival is aligned with it. Returns
     ``prompts``; ``ceiling``, the share of prompts where some rendition scores better than
     every rival: the top-1 of a library that held, for every prompt, the one rendition that

@@ -1,6 +1,6 @@
-"""Mid-skill prompts: another person's demo, moved, prompted from part-way through the skill.
+"""Mid-skill prompts: another demonstration of the shape, moved, prompted from part-way through the skill.
 
-For each LASA case (:func:`p2a.bench.cases.make_cases`: another person's demo under a random
+For each LASA case (:func:`p2a.bench.cases.make_cases`: another demonstration under a random
 similarity) the prompt covers ``length`` of the target's arc length, starting at each of
 ``starts`` (fractions of its arc length; 0 is the usual prefix prompt). Scored: the shape
 error of the continuation (÷ its path length) and, given a skill library, whether the library

@@ -13,7 +13,7 @@ A skill is given as K *renditions* -- K demonstrations of one skill, each a (T_k
   conditioned on the prompt.
 
 :func:`peer_rows` measures both on LASA's single-shape sets (renditions from demos 0..K-1,
-prompts from other people's demos, moved by the benchmark's random similarities);
+prompts from the other demonstrations of the shape, moved by the benchmark's random similarities);
 :func:`peer_table` summarises the rows (median / p90 shape error).
 """
 

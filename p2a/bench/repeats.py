@@ -1,7 +1,7 @@
 """Repeat cases: the demonstration itself, moved, as its own prompt (the takeover's situation).
 
 In the takeover the operator teleoperates a moved, turned and scaled copy of the demonstrated
-shape, so the prompt repeats the demonstration up to sensor noise. The cross-person cases of
+shape, so the prompt repeats the demonstration up to sensor noise. The cross-demo cases of
 :mod:`p2a.bench.cases` never do. These cases calibrate the tube's low-misfit regime
 (:mod:`p2a.uncertainty`): each demonstration is moved by a random similarity (rotation,
 log-uniform scale 0.5–2, shift ±0.2 m), optionally warped — no one repeats a motion exactly:

@@ -78,7 +78,7 @@ def alignment_columns(pred, case: Case) -> dict:
     """What the model's alignment found, against the similarity that made the case.
 
     ``found_scale_ratio`` = found scale / true scale (1 is right; the target is another
-    person's demo, so only roughly), ``found_angle_error`` = wrapped found − true angle (rad;
+    demonstration, so only roughly), ``found_angle_error`` = wrapped found − true angle (rad;
     in 3-D the angle of the rotation between the found and the true one, ≥ 0),
     ``matched_length`` = demo samples the prompt was matched to (-1 if not reported).
     """

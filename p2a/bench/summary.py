@@ -263,8 +263,8 @@ def _num(x, digits=3):
 
 
 _INTRO = (
-    "Cross-demo protocol on LASA: fit on one person's demonstration, complete another "
-    "person's demonstration of the same shape after a random similarity (rotation, scale "
+    "Cross-demo protocol on LASA: fit on one demonstration of a shape, complete another "
+    "demonstration of the same shape after a random similarity (rotation, scale "
     "0.5–2, shift), cut at a fraction of its arc length. The tables hold the single-shape "
     "sets (the mixed `Multi_Models` sets, when run, are reported apart at the end). "
     "Cells are **median / 90th percentile** over cases (clean and jittered prompts "
@@ -369,7 +369,7 @@ def _classification_section(agg: dict) -> list[str]:
     top_rows = _classification_rows(agg, top1, sizes)
     return (["## Skill classification", "",
              "Top-1 accuracy of a one-demo-per-shape skill library on the same prompts "
-             "(other people's demonstrations, moved), by prompt fraction:", "",
+             "(the other demonstrations of each shape, moved), by prompt fraction:", "",
              "| library model | half | " + " | ".join(f"f = {f:g}" for f in cf)
              + " | library | prompts |", "|---|---|" + "---|" * (len(cf) + 2)] + top_rows
             + ["", "Committed classifications (a skill chosen and the best two not within the "
@@ -541,7 +541,7 @@ def mixed_markdown(agg: dict) -> str:
     comp, labels, fr = agg["completion"], agg["labels"], agg["fractions"]
     lines = ["## Mixed sets, reported apart", "",
              "LASA's `Multi_Models_1`–`4` each hold demonstrations of *different* shapes (2–3 "
-             "people per motion), so a one-shot model of demo 0 is asked to continue other "
+             "demonstrations per motion), so a one-shot model of demo 0 is asked to continue other "
              "motions too (targets are restricted to the same motion, `p2a.datasets.lasa."
              "same_motion`, but the label noise stays in classification). They are kept out of "
              "the tables and goals above. Median shape error by fraction:", "",

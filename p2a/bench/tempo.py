@@ -1,8 +1,8 @@
-"""Prompts drawn at another pace: another person's demo, moved, and redrawn faster or slower.
+"""Prompts drawn at another pace: another demonstration of the shape, moved, and redrawn faster or slower.
 
 A prompt streamed from a hand (20 Hz in the takeover) carries its pace in its sample count: a
 skill drawn twice as fast as its demonstration reaches the same point in half the samples.
-For each LASA case (:func:`p2a.bench.cases.make_cases`: another person's demo under a random
+For each LASA case (:func:`p2a.bench.cases.make_cases`: another demonstration under a random
 similarity) the target is redrawn ``rate`` times as fast at the same sampling rate
 (:func:`redrawn`), jittered, and cut at ``fraction`` of its arc length. Scored: the shape
 error of the continuation (÷ its path length) and, given a skill library, whether the library

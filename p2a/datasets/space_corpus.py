@@ -180,7 +180,7 @@ def onto_surface(points2d, surface: str, curvature: float = 1.0, *, centre=None,
         surface: one of :data:`SURFACES`.
         curvature: how strongly the surface bends (1.0: the default described above).
         centre, size: place the surface explicitly — ``c`` (2,) and ``S`` — instead of from
-            this polyline's bounding box, so that several polylines (every person's demo of
+            this polyline's bounding box, so that several polylines (every demo of
             one shape) are drawn onto *the same* surface.
 
     Returns:

@@ -6,10 +6,10 @@ likelihood, MAP under the model's priors). For the default kernel (RBF, one leng
 output) :mod:`p2a.gp.mll` computes that same likelihood with its gradient in closed form (3.7 ms
 per evaluation for a 200-sample demo, against 22 ms through GPyTorch's autograd, 2-core
 Xeon); any other kernel trains through GPyTorch's MLL. Rollouts call the model once per
-step, and one GPyTorch call costs about a millisecond whatever its size (DESIGN.md, speed
-facts), so :class:`CachedPredictor` keeps the Cholesky factor and weights from fit time and
-evaluates ARD RBF / Matérn kernels in NumPy (one kernel evaluation serves every output when
-their hyperparameters are tied, as in the paper). Other kernels fall back to evaluating the
+step, and one GPyTorch call costs about a millisecond whatever its size, so
+:class:`CachedPredictor` keeps the Cholesky factor and weights from fit time and evaluates
+ARD RBF / Matérn kernels in NumPy (one kernel evaluation serves every output when their
+hyperparameters are tied, as in the paper). Other kernels fall back to evaluating the
 GPyTorch kernel module. Both paths agree with GPyTorch's posterior to 1e-9 in float64
 (tests/gp/test_gp.py).
 """

@@ -1,4 +1,4 @@
-"""Normalised direction features, sliding windows and the training set D_aug (DESIGN.md §2).
+"""Normalised direction features, sliding windows and the training set D_aug (paper §III).
 
 A trajectory (T, d), d = 2 or 3, in its *demo frame* (origin = the demonstration's first
 sample, directions in the demonstration's start frame :func:`p2a.geometry.paths.start_frame`, radii

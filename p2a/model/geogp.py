@@ -1,4 +1,4 @@
-"""GeoGP: geometry-invariant one-shot GP prediction (the paper's §III, DESIGN.md §2).
+"""GeoGP: geometry-invariant one-shot GP prediction (the paper's §III; docs/method.md).
 
 The same code serves planar (T, 2) and spatial (T, 3) skills. fit: the demonstration's
 direction features about its first sample (directions in its start frame — in the plane,

@@ -76,7 +76,7 @@ class ReplayGuard:
     """Where the GP extrapolates, its step is handed over to the demonstration's own step.
 
     Far from every training window the GP's mean falls back to its prior (the mean
-    increment), and a rollout that has left the demo's windows — another person's prompt
+    increment), and a rollout that has left the demo's windows — a prompt from another demonstration
     meeting a cusp or a sharp corner slightly off the demo's path — drifts away and runs to
     the step guard. The GP says when: its *doubt* δ, the latent variance as a fraction of the
     prior variance given the nearest training window (an upper bound on the full GP's, at no
@@ -189,7 +189,7 @@ def position_variance(feature_std: np.ndarray, radii: np.ndarray, scale: float) 
 
 
 class EndTest:
-    """The stopping rule, one :meth:`step` per predicted sample (DESIGN.md §2).
+    """The stopping rule, one :meth:`step` per predicted sample (docs/method.md, *Stopping rule*).
 
     Stop once E_σ ≥ δ_σ and E_d ≤ δ_d, where E_d is the distance to the demo's end point
     mapped into the prompt frame, but only when the test is *armed* — the path has been more

@@ -19,7 +19,7 @@ class CartesianGP:
     The paper's hyperparameters: ℓ = 1, σf² = 1, σn² = 0.01, fixed. The paper's ℓ = 1 was in
     GUI pixels; on positions in metres it spans about five boards, so the GP is nearly linear
     in its window and cannot reproduce even the unmoved demonstration closely (measured: 36 mm
-    mean error on the alpha from a half prompt; 0.7 mm with ℓ = 0.1 m). On the cross-person
+    mean error on the alpha from a half prompt; 0.7 mm with ℓ = 0.1 m). On the cross-demo
     LASA benchmark it is nevertheless the *stronger* peer (test half, f = 0.3 / 0.5: median
     shape error 0.590 / 0.733 with ℓ = 1 against 0.690 / 0.886 with ℓ = 0.1, which blows up
     in 34 % of cases), so ℓ = 1 is the default and what the benchmark runs; pass

@@ -105,7 +105,7 @@ def test_promp_with_one_rendition_completes_it():
 
 
 def test_promp_on_lasa_gshape_with_three_renditions():
-    """Prompts from demos 3-6 (other people, moved), f = 0.5: measured median 0.0635 (the
+    """Prompts from demos 3-6 (other demonstrations, moved), f = 0.5: measured median 0.0635 (the
     one-rendition replay on the same cases: 0.0677). The bound leaves ~25 % for platform
     noise; a ProMP that ignored its prompt's similarity or phase would be far above it."""
     demos = load_shape("GShape")

@@ -28,7 +28,7 @@ def test_redrawn_keeps_the_path_and_changes_the_sample_count():
 
 
 def test_the_default_continues_prompts_drawn_at_half_and_twice_the_pace():
-    """Another person's Sshape, moved and redrawn at 1/2, 1 and 2 times the pace: GeoGP()
+    """Another demonstration of Sshape, moved and redrawn at 1/2, 1 and 2 times the pace: GeoGP()
     continues all three alike; with the tempo prior the default had before (paces within
     1.5×), the faster and the slower prompt fail."""
     rates = [0.5, 1.0, 2.0]

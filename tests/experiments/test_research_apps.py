@@ -85,7 +85,7 @@ def test_corpus_check_completes_every_exact_prefix(tmp_path, monkeypatch):
 
 def test_open_set_main_on_a_cut_down_split(tmp_path, monkeypatch):
     """Eight LASA shapes split into halves of four (two known, two absent each). Each LASA
-    set holds seven people's demonstrations and the reference is demo 0, so each half has
+    set holds seven demonstrations of its shape and the reference is demo 0, so each half has
     4 × 6 prompts at one fraction; and the ceiling, the best rule of the same form chosen on
     the half itself, is never below the fitted rule on a half where that rule lets no more
     absent prompts commit than the ceiling allows."""

@@ -48,7 +48,7 @@ def library():
 
 
 def test_a_shape_not_in_the_library_is_unknown(library):
-    """Nearly whole prompts (f = 0.9) of other people's demos of clearly different shapes are
+    """Nearly whole prompts (f = 0.9) of the other demonstrations of clearly different shapes are
     refused, and of known shapes committed to correctly (in aggregate, experiments.open_set:
     test half f = 0.9, 0 % of absent prompts and 97.6 % of known ones commit; a near shape
     such as Leaf_2 still passes as Angle in 2 of 6 prompts)."""

@@ -21,7 +21,23 @@ LOOKED_FOR = {"install": "install", "their own data": "own data", "recognise and
 
 #: development history: commit hashes, scratch paths, issue and stop numbers
 HISTORY = [re.compile(r"`[0-9a-f]{7,12}`"), re.compile(r"/tmp/"), re.compile(r"\bissue #?\d+", re.I),
-           re.compile(r"\bstop \d+\b", re.I), re.compile(r"\bscratch\b", re.I)]
+           re.compile(r"\bstop \d+\b", re.I), re.compile(r"\bscratch\b", re.I),
+           re.compile(r"\bused to\b", re.I), re.compile(r"\bfirst version\b", re.I),
+           re.compile(r"\b(?:was|were) changed\b", re.I)]
+
+#: LASA's demonstrations (and our corpora's) are repetitions of a pattern, not people's: the
+#: data set names no person. "What a person drew" (the operator using p2a) stays allowed.
+PEOPLE = re.compile(r"\b(?:other|different|seven|7) (?:people|persons?)\b|\bpeople's\b"
+                    r"|\banother person's\b|\b(?:every|each|one) person's (?:demo|prompt|drawing|rendition)"
+                    r"|\bcross-person\b|\bpeople per motion\b", re.I)
+
+#: where prose about the demonstrations lives besides the docs: docstrings, comments, configs
+SOURCES = sorted([*(ROOT / "p2a").rglob("*.py"), *(ROOT / "experiments").glob("*.py"),
+                  *(ROOT / "conf").rglob("*.yaml"), *(ROOT / "examples").glob("*.py")])
+
+#: a link target in markdown, and a file named in prose or a docstring
+LINK = re.compile(r"\]\(([^)\s]+)\)")
+NAMED = re.compile(r"(?<![\w/.])((?:docs/[\w.-]+\.(?:md|png|gif))|DESIGN\.md|uncertainty\.md)")
 
 
 def _documented_keys() -> set[str]:
@@ -29,6 +45,20 @@ def _documented_keys() -> set[str]:
     for row in re.findall(r"^\| (`[^|]+`) \|", DOCS["metrics.md"], re.M):
         keys |= set(re.findall(r"`([a-z_]+)`", row))
     return keys
+
+
+def _dead_references(text: str, base: Path, links: bool = True) -> list[str]:
+    """Markdown links (relative to ``base``; with ``links``) and named files (relative to the
+    repo root or to ``base``) in ``text`` that are not in the checkout; web links and anchors
+    are not checked."""
+    dead = []
+    for target in LINK.findall(text) if links else []:
+        path = target.split("#")[0]
+        if path and not re.match(r"[a-z]+:", path) and not (base / path).exists():
+            dead.append(target)
+    dead += [name for name in NAMED.findall(text)
+             if not (ROOT / name).exists() and not (base / name).exists()]
+    return dead
 
 
 def test_readme_is_short_and_reaches_what_a_newcomer_looks_for():
@@ -45,8 +75,47 @@ def test_no_development_log_in_the_readme_or_the_docs():
 
 
 def test_the_history_patterns_catch_what_they_are_for():
-    planted = "fixed in `3f2a9c1` (issue #12, stop 31), see /tmp/scratch.py"
+    planted = ("fixed in `3f2a9c1` (issue #12, stop 31), see /tmp/scratch.py; it used to stop "
+               "early in the first version, and the threshold was changed")
     assert sum(bool(p.search(planted)) for p in HISTORY) == len(HISTORY)
+
+
+def test_demonstrations_are_not_called_other_peoples():
+    """LASA holds 7 demonstrations (repetitions) of each pattern and names no person."""
+    found = [(name, m.group(0)) for name, text in [("README.md", README), *DOCS.items()]
+             for m in PEOPLE.finditer(text)]
+    found += [(str(p.relative_to(ROOT)), m.group(0)) for p in SOURCES
+              for m in PEOPLE.finditer(p.read_text())]
+    assert found == []
+
+
+def test_the_people_pattern_catches_what_it_is_for_and_spares_the_operator():
+    planted = ["fit on one person's demo, complete another person's demo of the shape",
+               "30 shapes × 7 people", "every LASA case: other people's demos, moved",
+               "the cross-person benchmark", "seven demonstrations by different people"]
+    assert all(PEOPLE.search(s) for s in planted)
+    kept = ["Learn only from what a person drew", "a person shows a motion once",
+            "interactive backends for people", "only the person's left-mouse stroke is learned"]
+    assert not any(PEOPLE.search(s) for s in kept)
+
+
+def test_no_reference_to_a_file_that_is_not_in_the_repo():
+    """Every relative link of the README and docs/ reaches a file, and no page, docstring or
+    config cites a page that does not exist (such as a design note that was never added)."""
+    dead = [(name, d) for name, text, base in [("README.md", README, ROOT),
+                                               *((n, t, ROOT / "docs") for n, t in DOCS.items())]
+            for d in _dead_references(text, base)]
+    dead += [(str(p.relative_to(ROOT)), d) for p in SOURCES
+             for d in _dead_references(p.read_text(), ROOT, links=p.suffix != ".py")]
+    assert dead == []
+
+
+def test_the_reference_check_catches_a_missing_file(tmp_path):
+    planted = ("See [the notes](notes.md#speed) and [the guide](guide.md), DESIGN.md §2, "
+               "docs/nowhere.md and [the site](https://example.org/x.md).")
+    (tmp_path / "guide.md").write_text("")
+    assert sorted(_dead_references(planted, tmp_path)) == ["DESIGN.md", "docs/nowhere.md",
+                                                           "notes.md#speed"]
 
 
 def test_metrics_reference_names_every_key_a_takeover_writes(tmp_path):

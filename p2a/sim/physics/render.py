@@ -9,14 +9,21 @@ import numpy as np
 
 from p2a.sim.physics.world import INK_COLOURS
 
-__all__ = ["board_png", "Video"]
+__all__ = ["board_png", "spatial_png", "visible_legend", "hidden", "zoom_3d", "Video"]
+
+
+# Drawing order: the board, then ink (thick, solid), then the thin references a reader
+# compares the ink with (intended shape, commanded continuation) on top, then the takeover.
+_INK, _INTENDED, _COMMANDED, _MARK = 2, 4, 5, 6
 
 
 def board_png(path, result, title: str | None = None) -> Path:
     """Draw the board of a :class:`~p2a.sim.scenarios.registry.TakeoverResult` to ``path`` (PNG).
 
-    Demonstration(s) in green, the intended shape dashed grey, prompt ink blue, autonomous
-    ink red, the commanded continuation dotted orange, the takeover point a black cross.
+    Demonstration(s) in green, prompt ink blue, autonomous ink red, other ink grey; on top of
+    the ink, thin, the intended shape dashed dark grey and the commanded continuation dotted
+    orange; the takeover point a black cross. The legend lists only what can be seen
+    (:func:`visible_legend`): no empty series, nothing hidden under the ink.
     """
     import matplotlib
 
@@ -29,42 +36,59 @@ def board_png(path, result, title: str | None = None) -> Path:
     ax.add_patch(plt.Rectangle((-w / 2, -d / 2), w, d, fc=(0.97, 0.97, 0.94), ec="0.4"))
     hu, hv = board.half
     ax.add_patch(plt.Rectangle((-hu, -hv), 2 * hu, 2 * hv, fc="none", ec="0.75", ls=":"))
-    for i, (name, demo) in enumerate(result.demos.items()):
-        ax.plot(*demo.T, color=INK_COLOURS["demo"], lw=1.2, alpha=0.5,
-                label="demonstration (data)" if i == 0 else None)
+    for name, demo in result.demos.items():
+        ax.plot(*demo.T, color=INK_COLOURS["demo"], lw=1.2, alpha=0.5, label="demonstration (data)")
         ax.annotate(name, demo[0], fontsize=8, color=INK_COLOURS["demo"])
-    for j, s in enumerate(result.ink.strokes("demo")):
-        ax.plot(*s.T, color=INK_COLOURS["demo"], lw=2.0, label="demonstration ink" if j == 0 else None)
-    ax.plot(*result.intended.T, color="0.55", lw=1.0, ls="--", label="intended shape")
-    if len(result.prediction):
-        ax.plot(*result.prediction.T, color="orange", lw=1.0, ls=":", label="commanded continuation")
-    for j, s in enumerate(result.ink.strokes("travel")):
-        ax.plot(*s.T, color=INK_COLOURS["travel"], lw=1.0, label="other ink" if j == 0 else None)
-    for phase, label in (("prompt", "prompt ink (operator)"), ("auto", "autonomous ink (robot)")):
-        for j, s in enumerate(result.ink.strokes(phase)):
-            ax.plot(*s.T, color=INK_COLOURS[phase], lw=1.8, label=label if j == 0 else None)
+    # stray ink first: a blot under a stroke is hidden (and unlisted), one beside it shows
+    for phase, label, lw in (("travel", "other ink", 1.0), ("demo", "demonstration ink", 2.0),
+                             ("prompt", "prompt ink (operator)", 2.2),
+                             ("auto", "autonomous ink (robot)", 2.2)):
+        for s in result.ink.strokes(phase):
+            ax.plot(*s.T, color=INK_COLOURS[phase], lw=lw, label=label, zorder=_INK,
+                    **({"marker": "o", "ms": 1.5} if len(s) == 1 else {}))
+    _references(ax, result.intended, result.prediction)
     if result.takeover_at is not None:
-        ax.plot(*result.takeover_at, "kx", ms=8, mew=2, label="takeover")
-    m = result.metrics
-    if title is None:
-        def f(k, fmt="{:.2f}"):
-            v = m.get(k)
-            return "n/a" if v is None else fmt.format(v)
-        reason = str(m.get("reason", ""))
-        reason = reason if len(reason) <= 110 else reason[:107] + "..."
-        title = (f"{m.get('scenario', '')}: {m.get('outcome', '')} — {reason}\nink error "
-                 f"{f('ink_error_mm')} mm, coverage {f('ink_coverage')}, tracking "
-                 f"{f('tracking_rms_mm')} mm RMS, takeover {f('takeover_latency_ms', '{:.0f}')} ms")
-        if m.get("skill"):
-            probs = ", ".join(f"{k} {v:.2f}" for k, v in m["probabilities_at_commit"].items())
-            title += f"\nskill: {m['skill']} ({probs})"
-    ax.set_title(title, fontsize=9)
+        ax.plot(*result.takeover_at, "kx", ms=8, mew=2, label="takeover", zorder=_MARK)
+    ax.set_title(_board_title(result.metrics) if title is None else title, fontsize=9)
     ax.set_aspect("equal")
     ax.set_xlim(-w / 2 - 0.01, w / 2 + 0.01)
     ax.set_ylim(-d / 2 - 0.01, d / 2 + 0.01)
     ax.set_xlabel("u (m)")
     ax.set_ylabel("v (m)")
-    ax.legend(fontsize=7, loc="lower left", ncol=2)
+    visible_legend(ax, fontsize=7, loc="lower left", ncol=2)
+    return _save(fig, path)
+
+
+def _references(ax, intended, prediction, copy: str = "intended shape") -> None:
+    """The intended shape and the commanded continuation, thin and on top of the ink (they
+    mostly coincide with it), each in its own dash so both show where they overlap."""
+    if len(intended):
+        ax.plot(*np.asarray(intended).T, color="0.2", lw=0.8, ls=(0, (5, 3)), label=copy,
+                zorder=_INTENDED)
+    if len(prediction):
+        ax.plot(*np.asarray(prediction).T, color="orange", lw=1.3, ls=(0, (1, 2)),
+                label="commanded continuation", zorder=_COMMANDED)
+
+
+def _board_title(m: dict) -> str:
+    def f(k, fmt="{:.2f}"):
+        v = m.get(k)
+        return "n/a" if v is None else fmt.format(v)
+
+    reason = str(m.get("reason", ""))
+    reason = reason if len(reason) <= 110 else reason[:107] + "..."
+    title = (f"{m.get('scenario', '')}: {m.get('outcome', '')} — {reason}\nink error "
+             f"{f('ink_error_mm')} mm, coverage {f('ink_coverage')}, tracking "
+             f"{f('tracking_rms_mm')} mm RMS, takeover {f('takeover_latency_ms', '{:.0f}')} ms")
+    if m.get("skill"):
+        probs = ", ".join(f"{k} {v:.2f}" for k, v in m["probabilities_at_commit"].items())
+        title += f"\nskill: {m['skill']} ({probs})"
+    return title
+
+
+def _save(fig, path) -> Path:
+    import matplotlib.pyplot as plt
+
     fig.tight_layout()
     path = Path(path)
     fig.savefig(path)
@@ -72,51 +96,150 @@ def board_png(path, result, title: str | None = None) -> Path:
     return path
 
 
-def spatial_png(path, result) -> Path:
+def visible_legend(ax, **kwargs):
+    """``ax.legend(**kwargs)`` of the labelled series a reader can see: one entry per label,
+    kept if at least one of its lines has a drawn point in view that no line drawn over it
+    hides (:func:`hidden`). Empty series and series under the ink get no entry."""
+    ax.figure.canvas.draw()            # final transforms; 3-D lines get their 2-D projection
+    lines = sorted(ax.get_lines(), key=lambda a: a.get_zorder())   # stable: drawing order
+    entries: dict = {}
+    for i, line in enumerate(lines):
+        label = line.get_label()
+        if label.startswith("_") or label in entries:
+            continue
+        group = [j for j in range(i, len(lines)) if lines[j].get_label() == label]
+        if any((~hidden(lines[j], lines[j + 1:])).any() for j in group):
+            entries[label] = line
+    others = [a for a in ax.collections if not a.get_label().startswith("_")]
+    handles = list(entries.values()) + others
+    return ax.legend(handles, [h.get_label() for h in handles], **kwargs)
+
+
+def hidden(line, over) -> np.ndarray:
+    """Per drawn point of ``line`` (display pixels, after a draw): True where it cannot be
+    seen: outside the axes, or inside the stroke of a solid opaque line in ``over`` (lines
+    drawn after it) at least as wide. A line of fewer than two points without a marker draws
+    nothing: all hidden (an empty result for an empty line)."""
+    from p2a.sim.physics.whiteboard import distance_to_polyline
+
+    px = line.get_transform().transform(np.asarray(line.get_xydata(), float).reshape(-1, 2))
+    px = px[np.isfinite(px).all(axis=1)]
+    marker = line.get_marker() not in (None, "", "None", " ", "none")
+    width = line.get_markersize() if marker and line.get_linestyle() == "None" else line.get_linewidth()
+    if len(px) < 2 and not marker:
+        return np.ones(len(px), bool)
+    to_px = line.figure.dpi / 72.0
+    box = line.axes.bbox
+    out = ~((px[:, 0] >= box.x0) & (px[:, 0] <= box.x1) & (px[:, 1] >= box.y0) & (px[:, 1] <= box.y1))
+    for top in over:
+        a = top.get_alpha()
+        if top.get_linestyle() != "-" or (a is not None and a < 0.99) or not top.get_visible():
+            continue
+        tp = top.get_transform().transform(np.asarray(top.get_xydata(), float).reshape(-1, 2))
+        tp = tp[np.isfinite(tp).all(axis=1)]
+        allow = (top.get_linewidth() - width) / 2 * to_px + 0.5
+        if len(tp) >= 2 and allow >= 0 and not out.all():
+            out[~out] = distance_to_polyline(px[~out], tp) <= allow
+    return out
+
+
+def spatial_png(path, result, margin: float = 0.1) -> Path:
     """Draw a spatial takeover (:func:`~p2a.sim.scenarios.spatial.run_spatial`) in 3-D to ``path``
-    (PNG): the board's drawable area at h = 0, the learned demonstration green, the intended
-    copy dashed grey, the measured prompt blue, the commanded continuation dotted orange, the
-    pen's autonomous trace red."""
+    (PNG), two views each zoomed to its curves (:func:`zoom_3d`): the learned demonstration
+    green; the takeover: measured prompt blue, the pen's autonomous trace red, on top, thin,
+    the intended copy dashed dark grey and the commanded continuation dotted orange, the
+    takeover a black cross. The board (h = 0) shows only where it lies within a view."""
     import matplotlib
 
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
-    fig = plt.figure(figsize=(8, 6), dpi=120)
-    ax = fig.add_subplot(projection="3d")
-    hu, hv = result.board.half
-    ax.plot([-hu, hu, hu, -hu, -hu], [-hv, -hv, hv, hv, -hv], [0] * 5, color="0.6", lw=0.8,
-            label="board (drawable area)")
+    fig = plt.figure(figsize=(11, 5.6), dpi=120)
+    grid = fig.add_gridspec(1, 2, width_ratios=(1, 1.45))
+    ax_demo = fig.add_subplot(grid[0], projection="3d", computed_zorder=False)
+    ax = fig.add_subplot(grid[1], projection="3d", computed_zorder=False)
+    half = result.board.half
     demo = result.demos.get("learned", result.demos["demo"])
-    ax.plot(*demo.T, color=INK_COLOURS["demo"], lw=1.4, label="demonstration (learned)")
-    ax.plot(*result.intended.T, color="0.55", lw=1.0, ls="--", label="intended copy")
-    if len(result.prompt):
-        ax.plot(*result.prompt.T, color=INK_COLOURS["prompt"], lw=2.0, label="prompt (operator)")
-    if len(result.prediction):
-        ax.plot(*result.prediction.T, color="orange", lw=1.0, ls=":", label="commanded continuation")
+    ax_demo.plot(*demo.T, color=INK_COLOURS["demo"], lw=1.6, label="demonstration (learned)",
+                 zorder=_INK)
+    zoom_3d(ax_demo, [demo], half, margin)
+    ax_demo.set_title("demonstration", fontsize=9)
     trace = result.extra.get("trace", np.zeros((0, 3)))
-    if len(trace):
-        ax.plot(*trace.T, color=INK_COLOURS["auto"], lw=1.8, label="autonomous trace (robot)")
-    m = result.metrics
+    for curve, colour, label in ((result.prompt, INK_COLOURS["prompt"], "prompt (operator)"),
+                                 (trace, INK_COLOURS["auto"], "autonomous trace (robot)")):
+        if len(curve):
+            ax.plot(*curve.T, color=colour, lw=2.2, label=label, zorder=_INK)
+    _references(ax, result.intended, result.prediction, copy="intended copy")
+    if result.takeover_at is not None and len(result.takeover_at) == 3:
+        ax.plot(*np.asarray(result.takeover_at)[:, None], "kx", ms=7, mew=2, label="takeover",
+                zorder=_MARK)
+    zoom_3d(ax, [result.prompt, result.prediction, trace, result.intended], half, margin)
+    ax.set_title("takeover", fontsize=9)
+    fig.suptitle(_spatial_title(result.metrics), fontsize=8)
+    for a in (ax_demo, ax):
+        visible_legend(a, fontsize=7, loc="upper left")
+    return _save(fig, path)
 
+
+def _spatial_title(m: dict) -> str:
     def f(k, fmt="{:.2f}"):
         return "n/a" if m.get(k) is None else fmt.format(m[k])
 
     reason = str(m.get("reason", ""))
     reason = reason if len(reason) <= 100 else reason[:97] + "..."
-    ax.set_title(f"spatial: {m.get('outcome', '')} — {reason}\npath error {f('path_error_mm')} mm, "
-                 f"coverage {f('path_coverage')}, tracking {f('tracking_rms_mm')} mm RMS, "
-                 f"takeover {f('takeover_latency_ms', '{:.0f}')} ms", fontsize=8)
-    ax.set_xlabel("u (m)")
-    ax.set_ylabel("v (m)")
-    ax.set_zlabel("h (m)")
-    ax.set_box_aspect((2 * hu, 2 * hv, max(0.2, 2 * hv / 2)))
-    ax.legend(fontsize=7, loc="upper left")
-    fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path)
-    plt.close(fig)
-    return path
+    return (f"spatial: {m.get('outcome', '')} — {reason}\npath error {f('path_error_mm')} mm, "
+            f"coverage {f('path_coverage')}, tracking {f('tracking_rms_mm')} mm RMS, "
+            f"takeover {f('takeover_latency_ms', '{:.0f}')} ms")
+
+
+def zoom_3d(ax, curves, half, margin: float = 0.1) -> tuple[np.ndarray, np.ndarray]:
+    """Limit the 3-D ``ax`` to the curves' (each (n, 3), u v h) extent, padded by ``margin``
+    of its largest side (at least 5 mm), at equal scale; the view reaches down to the board
+    (h = 0) when the curves are no higher above it than twice that side, and the board's
+    drawable area (``half``: its half-sizes) is drawn only within the view. Returns the
+    limits (lo, hi)."""
+    from matplotlib.ticker import MaxNLocator
+
+    pts = np.concatenate([np.asarray(c, float).reshape(-1, 3) for c in curves])
+    pts = pts[np.isfinite(pts).all(axis=1)]
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    side = float((hi - lo).max())
+    pad = max(margin * side, 0.005)
+    lo, hi = lo - pad, hi + pad
+    if lo[2] <= 2 * side + pad:
+        lo[2] = min(lo[2], 0.0)
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
+    ax.set_zlim(lo[2], hi[2])
+    ax.set_box_aspect(tuple(hi - lo))
+    ax.set_xlabel("u (m)", fontsize=8)
+    ax.set_ylabel("v (m)", fontsize=8)
+    ax.set_zlabel("h above the board (m)", fontsize=8)
+    ax.tick_params(labelsize=7)
+    for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+        axis.set_major_locator(MaxNLocator(4))
+    if lo[2] <= 0.0 <= hi[2]:
+        _board_within(ax, np.asarray(half, float), lo, hi)
+    return lo, hi
+
+
+def _board_within(ax, half, lo, hi) -> None:
+    """The part of the board's drawable area (h = 0) inside the view: a light fill and the
+    pieces of its edge that lie in view."""
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    u0, v0 = np.maximum(lo[:2], -half)
+    u1, v1 = np.minimum(hi[:2], half)
+    if u0 >= u1 or v0 >= v1:
+        return
+    ax.add_collection3d(Poly3DCollection([[(u0, v0, 0), (u1, v0, 0), (u1, v1, 0), (u0, v1, 0)]],
+                                         facecolor=(0.9, 0.9, 0.85, 0.5), edgecolor="none",
+                                         label="board (h = 0)", zorder=1))
+    for fixed, k in ((-half[0], 0), (half[0], 0), (-half[1], 1), (half[1], 1)):
+        if lo[k] <= fixed <= hi[k]:
+            a, b = (v0, v1) if k == 0 else (u0, u1)
+            seg = [[fixed, fixed], [a, b]] if k == 0 else [[a, b], [fixed, fixed]]
+            ax.plot(*seg, [0, 0], color="0.5", lw=0.8, zorder=1)
 
 
 class Video:

@@ -79,18 +79,14 @@ PRESETS["paper"] = {
 }
 # The default with segment alignment, for prompts that may start part-way through a skill:
 # the prompt is matched to any demo segment and the rollout continues from its end. Coarse to
-# fine — a 16-point pass over every 8th start, the 2 best skills refined — so a 30-skill
-# classify + complete took 22 ms (experiments.perf (b), an earlier run; 45–49 ms in a slow
-# phase of the machine, against 18–30 ms for the default). Not the default: on the LASA dev
-# half it classifies prefix prompts worse (top-1 0.63 against 0.76 at f = 0.5 with the old
-# tempo prior: other skills' segments fit too) and continues them a little worse (0.051
-# against 0.046).
+# fine (a 16-point pass over every 8th start, the 2 best skills refined); docs/results.md,
+# *Prompts that start mid-skill*, has its speed and accuracy. Not the default: on the LASA dev
+# half it classifies prefix prompts worse (other skills' segments fit too) and continues them
+# a little worse.
 # Its tempo prior is the default's range of 1.5, without the wider tempo range and ten times
-# as heavy: with start and length both free, the segment of a length near the prompt's (in
-# samples) is the likelier match. On the dev half's 35 % prompts from 10 / 25 / 40 % that
-# took the median shape error from 0.070 / 0.090 / 0.139 to 0.062 / 0.073 / 0.117 (weight
-# 0.3 → 3; 1 and 10 did less in the exhaustive search), start-0 prompts unchanged (0.051).
-# So a segment prompt must be drawn at about the demo's pace (within 1.5×).
+# as heavy (pace_weight 3, chosen on the dev half's mid-skill prompts): with start and length
+# both free, the segment of a length near the prompt's (in samples) is the likelier match.
+# So a segment prompt must be drawn at about the demo's pace (within 1.5x).
 PRESETS["segments"] = {
     **PRESETS["default"],
     "alignment": {"name": "procrustes", "segments": True, "pace_range": 1.5, "pace_weight": 3.0,

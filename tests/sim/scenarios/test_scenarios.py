@@ -199,3 +199,27 @@ def test_settings_are_checked_before_anything_is_simulated():
         run_passive(dict(channel=dict(loss=-0.1)))
     with pytest.raises(ValueError, match=r"scenario\.skill=heart is not in the library"):
         run_active(dict(skill="heart"))
+
+
+def test_a_run_checks_its_settings_once_and_builds_its_model_once(monkeypatch):
+    """One takeover run: the scenario's settings resolved (and checked) once, the world's
+    once, and one GeoGP built and fitted."""
+    import p2a.sim.scenarios.base as base
+    import p2a.sim.takeover.setup as setup
+    from p2a.model.geogp import GeoGP
+
+    calls = {"settings": 0, "world": 0, "built": 0, "fitted": 0}
+
+    def counting(name, fn):
+        def wrapper(*a, **k):
+            calls[name] += 1
+            return fn(*a, **k)
+        return wrapper
+
+    monkeypatch.setattr(base, "resolve_settings", counting("settings", base.resolve_settings))
+    monkeypatch.setattr(base, "world_settings", counting("world", setup.world_settings))
+    monkeypatch.setattr(GeoGP, "__init__", counting("built", GeoGP.__init__))
+    monkeypatch.setattr(GeoGP, "fit", counting("fitted", GeoGP.fit))
+    r = run_passive(SHORT)
+    assert r.metrics["prediction_samples"] > 0, r.metrics["reason"]
+    assert calls == {"settings": 1, "world": 1, "built": 1, "fitted": 1}

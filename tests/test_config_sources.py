@@ -52,7 +52,9 @@ def _compose(*overrides):
 
 
 def test_the_built_in_scenarios_are_registered():
-    assert sorted(_scenarios()) == SCENARIO_NAMES
+    built_in = sorted(n for n, sc in _scenarios().items()
+                      if type(sc).__module__.startswith("p2a."))   # tests may add toys
+    assert built_in == SCENARIO_NAMES
     assert not (CONF / "scenario").exists(), "a scenario's settings are its schema, not a YAML"
 
 

@@ -83,7 +83,8 @@ def recognition_rows(make_library, names, k: int, fractions=(0.3, 0.5, 0.7, 0.9)
     0 … K−1 as its renditions), the others are absent; every demo from K on of every set is a
     prompt. One row per prompt: ``known``, ``committed``, ``correct`` (committed to its own
     skill), ``wrong`` (committed to another), ``fraction``. The library should carry an
-    open-set rule (``SkillLibrary(open_set="default")``), else every prompt commits."""
+    open-set rule (``SkillLibrary``'s default, ``open_set="default"``); with ``open_set=None``
+    every prompt commits."""
     known = list(names[0::2])
     lib = make_library()
     for name in known:

@@ -55,10 +55,16 @@ class DrawingApp:
     the skill's only rendition. Only strokes drawn with the left mouse are learned, never a
     completion the model predicted.
 
+    A prompt the library's open-set rule finds no skill for (``gui.open_set``, on by default)
+    is not completed: the board, the panel and the status line say "unknown" and name the
+    best-fitting skill; ``gui.open_set: null`` turns the rule off (for a library passed in
+    or loaded from a session too), so every prompt is completed as some skill.
+
     State a test or script may read: ``library``, ``demos`` (name -> ``(T, 2)``, a skill's first
     rendition), ``current``
     (the skill being taught), ``completion`` (the last :class:`~p2a.gui.completer.Completion`
-    or None), ``message`` (the status line), ``show_baseline`` / ``show_replay`` /
+    or None), ``unknown`` (the library's classification of the last prompt the open-set rule
+    refused, else None), ``message`` (the status line), ``show_baseline`` / ``show_replay`` /
     ``show_alignment``.
     """
 
@@ -66,7 +72,7 @@ class DrawingApp:
         self.cfg = GuiConfig.from_any(config)
         self.view = BoardView(self.cfg, fig)
         self.fig = self.view.fig
-        self.library = library if library is not None else self._new_library()
+        self.library = self._ruled(library) if library is not None else self._new_library()
         self.completer = Completer(
             self.library, min_prompt=self.cfg.min_prompt, baseline_window=self.cfg.baseline_window
         )
@@ -76,6 +82,7 @@ class DrawingApp:
         self.prompt: Stroke | None = None
         self.drawing: Stroke | None = None
         self.completion = None
+        self.unknown = None  # the classification of a prompt the open-set rule refused
         self.show_baseline = self.show_replay = self.show_alignment = False
         self.rename_buffer: str | None = None
         self.message = ""
@@ -93,7 +100,13 @@ class DrawingApp:
     def _new_library(self):
         from p2a.skills.library import SkillLibrary
 
-        return SkillLibrary(model=self.cfg.model)
+        return SkillLibrary(model=self.cfg.model, open_set=self.cfg.open_set)
+
+    def _ruled(self, library):
+        """``library`` with its open-set rule off if ``gui.open_set`` is null."""
+        if self.cfg.open_set is None:
+            library.open_set = None
+        return library
 
     def _connect(self) -> None:
         canvas = self.fig.canvas
@@ -172,7 +185,7 @@ class DrawingApp:
 
     def _refresh_panel(self) -> None:
         comp = self.completion
-        cls = comp.classification if comp is not None else None
+        cls = comp.classification if comp is not None else self.unknown
         self.view.set_panel(
             self.library.names,
             self.current,
@@ -181,11 +194,16 @@ class DrawingApp:
             ambiguous=bool(getattr(cls, "ambiguous", False)),
             pending=self.pending is not None and self.current not in self.library.names,
             counts=self._counts(),
+            unknown=None if comp is not None or cls is None else cls.best,
         )
 
     def _refresh_info(self) -> None:
         comp = self.completion
         lines = []
+        if comp is None and self.unknown is not None:
+            probs = sorted(self.unknown.probabilities.items(), key=lambda kv: -kv[1])
+            lines.append(f"unknown (best fit {self.unknown.best}): no skill fits well enough")
+            lines += [f"  p({n}) = {p:.2f}" for n, p in probs[:4]]
         if comp is not None:
             pred, cls = comp.prediction, comp.classification
             probs = sorted(cls.probabilities.items(), key=lambda kv: -kv[1])
@@ -327,6 +345,7 @@ class DrawingApp:
     def update_completion(self, final: bool = True, stroke: Stroke | None = None) -> float:
         """Recompute and show the completion of the prompt; returns the seconds it took."""
         stroke = stroke if stroke is not None else self.prompt
+        self.unknown = None
         if stroke is None:
             self.completion = None
             self._show_completion()
@@ -344,8 +363,9 @@ class DrawingApp:
             )
         except ValueError as exc:
             self.completion = None
+            self.unknown = getattr(exc, "classification", None)   # the open-set rule refused it
             self._show_completion()
-            self.set_status(str(exc), error=True)
+            self.set_status(str(exc), error=self.unknown is None)
             return time.perf_counter() - t0
         if speed != 1.0:
             comp.notes.append(f"prompt sampled at {speed:.2f} x pen speed (its scale)")
@@ -595,7 +615,7 @@ class DrawingApp:
         self.set_status(f"loaded {len(self.library.names)} skills from {path} (u: undo)")
 
     def _restore(self, ses: Session) -> None:
-        self.library = ses.library if ses.library is not None else self._new_library()
+        self.library = self._ruled(ses.library) if ses.library is not None else self._new_library()
         self.completer = Completer(
             self.library, min_prompt=self.cfg.min_prompt, baseline_window=self.cfg.baseline_window
         )
@@ -612,6 +632,7 @@ class DrawingApp:
             self.update_completion(final=True)
         else:
             self.completion = None
+            self.unknown = None
             self._show_completion()
         self._refresh_panel()
 

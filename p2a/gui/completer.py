@@ -39,8 +39,10 @@ class Completer:
     """Wraps a SkillLibrary for the GUI.
 
     ``complete(prompt, max_steps, baseline=..., replay=...)`` returns a :class:`Completion` or
-    raises ``ValueError`` with a message fit for the status line. Baseline models are fitted
-    lazily per skill and cached until the skill's demo changes.
+    raises ``ValueError`` with a message fit for the status line: for a prompt the library's
+    open-set rule finds no skill for, :class:`~p2a.skills.library.UnknownPrompt` saying
+    "unknown" and carrying the classification (nothing is completed). Baseline models are
+    fitted lazily per skill and cached until the skill's demo changes.
     """
 
     def __init__(self, library, *, min_prompt: int = 4, baseline_window: int = 10):
@@ -108,7 +110,14 @@ class Completer:
         if len(prompt) < need:
             raise ValueError(f"prompt too short: {len(prompt)} of {need} samples, keep drawing")
         lib = self.library
-        skill, pred = lib.complete(prompt, max_steps=max_steps)  # classifies once
+        from p2a.skills.library import UnknownPrompt
+
+        try:
+            skill, pred = lib.complete(prompt, max_steps=max_steps)  # classifies once
+        except UnknownPrompt as exc:   # a shape the library does not hold: not completed
+            raise UnknownPrompt(f"unknown: no skill fits the prompt well enough (best fit "
+                                f"{exc.classification.best!r}); keep drawing or teach it",
+                                exc.classification) from None
         out = Completion(prompt, skill, pred.info["classification"], pred)
         if not out.classification.committed:     # shown as a best guess, not a decision
             top = sorted(out.classification.probabilities.items(), key=lambda kv: -kv[1])[:2]

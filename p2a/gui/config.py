@@ -65,9 +65,14 @@ class GuiConfig:
     (``None``: the model's own guard). ``min_prompt``: fewest resampled prompt samples before
     predicting (raised to the model's own minimum). ``baseline_window``: window of the
     Cartesian GP baseline. ``session``: file for ``s``/``l``; ``export``: PNG for ``e``.
+    ``open_set``: the library's open-set rule, a bundled name of :mod:`p2a.skills.open_set`
+    (default ``"default"``: a prompt no skill fits well enough is shown as unknown, not
+    completed); ``None`` turns it off, also for a library loaded from a session.
 
     >>> GuiConfig.from_any({"pen_speed": 0.05}).pen_speed
     0.05
+    >>> GuiConfig().open_set, GuiConfig.from_any({"open_set": None}).open_set
+    ('default', None)
     """
 
     board_size: float = 0.2
@@ -85,6 +90,7 @@ class GuiConfig:
     export: str = "p2a_drawing.png"
     figsize: tuple = (11.0, 7.0)
     colours: dict = field(default_factory=lambda: dict(DEFAULT_COLOURS))
+    open_set: str | None = "default"
 
     def __post_init__(self):
         for name in ("board_size", "pen_speed", "dt", "live_rate"):
@@ -95,6 +101,16 @@ class GuiConfig:
             v = getattr(self, name)
             if not isinstance(v, int) or v < 1:
                 raise ValueError(f"gui config: {name} must be a positive integer, got {v!r}")
+        if self.open_set is not None:
+            from p2a.skills.open_set import load_open_set
+
+            if not isinstance(self.open_set, str):
+                raise ValueError(f"gui config: open_set must be a bundled rule name or null, "
+                                 f"got {self.open_set!r}")
+            try:
+                load_open_set(self.open_set)
+            except ValueError as e:
+                raise ValueError(f"gui config: open_set: {e}") from None
         colours = dict(DEFAULT_COLOURS)
         colours.update(self.colours or {})
         colours["skills"] = list(colours["skills"]) or list(DEFAULT_COLOURS["skills"])

@@ -269,10 +269,11 @@ class BoardView:
 
     def set_panel(
         self, names, current, probabilities=None, skill=None, ambiguous=False, pending=False,
-        counts=None,
+        counts=None, unknown=None,
     ) -> None:
         """The library panel: one bar per skill, its probability for the current prompt;
-        ``counts``: name -> number of renditions (shown as "name ×K" from K = 2)."""
+        ``counts``: name -> number of renditions (shown as "name ×K" from K = 2);
+        ``unknown``: the best-fitting skill of a prompt the open-set rule refused."""
         ax = self.panel
         for b in list(ax.patches):
             b.remove()
@@ -308,7 +309,9 @@ class BoardView:
                 color="0.5",
                 transform=ax.transAxes,
             )
-        if probabilities:
+        if probabilities and unknown is not None:
+            title = f"unknown (best fit: {unknown})"
+        elif probabilities:
             title = "ambiguous" if ambiguous else f"recognised: {skill}"
         else:
             title = "skill library"

@@ -16,6 +16,7 @@ _EXPORTS = {
     'signature': 'p2a.skills.index',
     'Classification': 'p2a.skills.library',
     'SkillLibrary': 'p2a.skills.library',
+    'UnknownPrompt': 'p2a.skills.library',
     'OpenSetRule': 'p2a.skills.open_set',
     'RenditionRule': 'p2a.skills.open_set',
     'fit_open_set': 'p2a.skills.open_set',

@@ -9,6 +9,16 @@ divided by the prompt's path length — so a prompt drawn twice as large scores 
 ``probabilities`` are a softmax over −e_i/τ; ``ambiguous`` is set when the best two scores
 are closer than ``ambiguity_margin`` (a short, still featureless prompt fits many skills).
 
+A shape that is not in the library is not silently completed as a known skill: by default
+the bundled open-set rule (``open_set="default"``, :mod:`p2a.skills.open_set`) marks a prompt
+``unknown`` when even its best skill fits too poorly for how much of that skill it covers,
+and a skill of several renditions must also accept it by its own
+:class:`~p2a.skills.open_set.RenditionRule`. ``classify`` then returns ``unknown=True`` and
+``skill=None`` (``best`` still names the best fit, ``scores`` and ``probabilities`` are
+as without the rule) and ``complete`` raises :class:`UnknownPrompt` (a ``ValueError``).
+``open_set=None`` turns both rules off: every prompt is then some skill. The rule only
+gates: a prompt it accepts is scored, classified and completed exactly as without it.
+
 A library of more than ``index["above"]`` skills first asks its signature index
 (:class:`p2a.skills.index.SignatureIndex`) for the ``index["candidates"]`` skills whose
 prefixes fit the prompt best, and aligns only those; ``scores`` and ``probabilities`` then
@@ -44,6 +54,15 @@ from p2a.skills.open_set import RenditionRule, load_open_set
 from p2a.validation import as_trajectory, positive, positive_int, require_moving
 
 
+class UnknownPrompt(ValueError):
+    """``SkillLibrary.complete`` of a prompt the open-set rule finds no skill for;
+    ``classification`` is the library's :class:`Classification` of it (``unknown``)."""
+
+    def __init__(self, message: str, classification=None):
+        super().__init__(message)
+        self.classification = classification
+
+
 @dataclass
 class Classification:
     """Which skill a prompt is: ``skill`` (the best-fitting name; None when ``unknown``),
@@ -74,6 +93,12 @@ class SkillLibrary:
     classifies the skills of a predictor that has no ``alignment`` of its own (default:
     ``"procrustes"``); GeoGP skills take theirs from the model config.
 
+    ``open_set``: the open-set rule (see the module): a bundled name (default ``"default"``,
+    ``p2a/_open_set/default.json``), an :class:`~p2a.skills.open_set.OpenSetRule` or its
+    dict, or None (off: every prompt is some skill). A checkpoint keeps the rule it was
+    saved with, None included; one saved before the rule existed (no ``open_set`` in its
+    config) loads with the default rule.
+
     >>> from p2a.datasets.demos import load_demo
     >>> lib = SkillLibrary()
     >>> lib.add("alpha", load_demo("alpha")); lib.add("s", load_demo("s"))
@@ -89,14 +114,24 @@ class SkillLibrary:
     >>> skill, pred = peers.complete(2.0 * load_demo("s")[:90] + 0.1)
     >>> skill, type(peers["s"]).__name__
     ('s', 'ProcrustesReplay')
+    >>> heart = 1.5 * load_demo("heart")[:150] + 0.1     # a shape the library does not hold
+    >>> c = lib.classify(heart)
+    >>> c.unknown, c.skill, c.best
+    (True, None, 's')
+    >>> lib.complete(heart)
+    Traceback (most recent call last):
+    ...
+    p2a.skills.library.UnknownPrompt: no skill of the library fits the prompt (best: 's', ...)
+    >>> SkillLibrary(open_set=None).open_set is None      # off: every prompt is some skill
+    True
     """
 
     def __init__(self, model=None, temperature: float = 0.005, ambiguity_margin: float = 0.003,
-                 index=None, open_set=None, rendition_margin: float = 2.0, alignment=None):
+                 index=None, open_set="default", rendition_margin: float = 2.0, alignment=None):
         model = plain(model)
         self.open_set = load_open_set(plain(open_set))   # None: every prompt is some skill
         # with an open-set rule, a skill of several renditions also has its own
-        # (p2a.skills.open_set.RenditionRule); both must accept
+        # (p2a.skills.open_set.RenditionRule); both must accept. None turns both off
         self.rendition_margin = positive(rendition_margin, "rendition_margin")
         self._rules: dict[str, RenditionRule] = {}
         # a GeoGP library keeps its config (checkpoints need it); any other has None
@@ -301,12 +336,14 @@ class SkillLibrary:
 
     def complete(self, prompt, max_steps: int | None = None,
                  stop: bool = True) -> tuple[str, Prediction]:
-        """Classify ``prompt`` and predict its rest with the chosen skill; ``ValueError``
-        when an open-set rule finds that no skill fits (``classify`` says which fits best)."""
+        """Classify ``prompt`` and predict its rest with the chosen skill; :class:`UnknownPrompt`
+        (a ``ValueError`` carrying the classification) when the open-set rule finds that no
+        skill fits (its ``classification.best`` says which fits best). An ambiguous prompt
+        is completed with the best skill (``pred.info["classification"].committed`` is False)."""
         c = self.classify(prompt)
         if c.unknown:
-            raise ValueError(f"no skill of the library fits the prompt (best: {c.best!r}, score "
-                             f"{c.scores[c.best]:.4f} above the open-set threshold)")
+            raise UnknownPrompt(f"no skill of the library fits the prompt (best: {c.best!r}, score "
+                                f"{c.scores[c.best]:.4f} above the open-set threshold)", c)
         model = self._skills[c.skill]
         found = {}
         if self._strategy(model) is getattr(model, "alignment", None) and _takes(model.predict,

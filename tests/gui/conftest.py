@@ -52,7 +52,12 @@ def make_app(tmp_path):
 
     figs = []
 
-    def make(**cfg):
+    def make(rule=False, **cfg):
+        """An app; ``rule``: keep the GUI's default open-set rule. Off otherwise: these tests
+        draw prompts at 0.75 x their demo's size sampled at the pen speed, off the demo's
+        pace, which the default rule refuses as no skill (test_app's open-set tests)."""
+        if not rule:
+            cfg.setdefault("open_set", None)
         cfg.setdefault("session", str(tmp_path / "session.pt"))
         cfg.setdefault("export", str(tmp_path / "board.png"))
         fig = plt.figure(figsize=(8, 5))

@@ -398,3 +398,76 @@ def test_bundled_demos_are_laid_out_side_by_side():
         for j in range(i + 1, len(boxes)):
             (a0, a1), (b0, b1) = boxes[i], boxes[j]
             assert np.any(a1 < b0) or np.any(b1 < a0)                          # no overlap
+
+
+# ---------------------------------------------------------------- the open-set rule (default)
+def test_a_shape_not_in_the_library_is_shown_unknown(make_app, alpha, letter_s):
+    """With the GUI's default open-set rule a prompt of a shape no skill holds is not
+    completed: the status line, the panel and the info box say "unknown" and name the best
+    fit; a prompt of a trained skill drawn at its size still completes."""
+    from p2a.datasets.demos import load_demo
+    from p2a.gui.config import GuiConfig
+
+    assert GuiConfig().open_set == "default"
+    app, drv = make_app(rule=True)
+    assert app.library.open_set is not None
+    teach(drv, alpha, "alpha")
+    drv.key("n")
+    teach(drv, letter_s, "s")
+    heart = load_demo("heart")[::2][:80]
+    drv.stroke(heart, RIGHT)
+    assert app.completion is None and app.unknown is not None and app.unknown.skill is None
+    assert app.message.startswith("unknown: no skill fits") and app.unknown.best in app.message
+    assert not app.view.status.get_text().startswith("!")   # a state, not an error
+    assert app.view.panel.get_title() == f"unknown (best fit: {app.unknown.best})"
+    assert app.view.info.get_text().startswith("unknown")
+    assert not app.view.completion.get_xydata().size        # nothing drawn as a known skill
+    drv.stroke(letter_s[:50], RIGHT)
+    assert app.unknown is None and app.completion.skill == "s"
+    assert app.completion.classification.committed
+    assert app.view.panel.get_title() == "recognised: s"
+
+
+def test_open_set_null_completes_every_prompt_as_some_skill(make_app, alpha, letter_s):
+    from p2a.datasets.demos import load_demo
+
+    app, drv = make_app(open_set=None)
+    assert app.library.open_set is None
+    teach(drv, alpha, "alpha")
+    drv.key("n")
+    teach(drv, letter_s, "s")
+    drv.stroke(load_demo("heart")[::2][:80], RIGHT)
+    assert app.unknown is None and app.completion.skill in ("alpha", "s")
+
+
+def test_a_session_library_loses_its_rule_with_open_set_null(make_app, alpha, tmp_path):
+    app, drv = make_app(rule=True)
+    teach(drv, alpha)
+    drv.key("s")
+    off, _ = make_app(open_set=None)
+    off.load(app.cfg.session)
+    assert off.library.names == ["skill1"] and off.library.open_set is None
+    on, _ = make_app(rule=True)
+    on.load(app.cfg.session)
+    assert on.library.open_set == app.library.open_set
+
+
+def test_a_smaller_prompt_needs_relative_speed_under_the_rule(make_app, alpha, moved):
+    """A prompt at 0.75 x its demo's size sampled at the pen speed is off the demo's pace
+    (1 / 0.75 times as many samples per length): its fit is too poor for the default rule.
+    Sampled at the pen speed times its scale (``relative_speed``) it is the demo's pace and
+    commits."""
+    app, drv = make_app(rule=True)
+    teach(drv, alpha)
+    drv.stroke(moved.apply(alpha[:45]), RIGHT)
+    assert app.completion is None and app.unknown.best == "skill1"
+    app.cfg.relative_speed = True
+    app.update_completion(final=True)
+    assert app.unknown is None and app.completion.skill == "skill1"
+
+
+def test_bad_open_set_names_are_refused():
+    from p2a.gui.config import GuiConfig
+
+    with pytest.raises(ValueError, match=r"gui config: open_set: no bundled open-set rule named 'nope'"):
+        GuiConfig.from_any({"open_set": "nope"})

@@ -84,6 +84,7 @@ def test_paper_alignment_overlay_shows_checkpoints():
         "prompt.demo=alpha",
         "prompt.fraction=0.6",
         "overlays=[alignment]",
+        "gui.open_set=null",   # a 0.8 x prompt at the pen speed: the default rule refuses it
     )
     try:
         app = build(cfg, fig=plt.figure())

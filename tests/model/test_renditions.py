@@ -95,7 +95,7 @@ def test_a_skill_of_several_renditions_accepts_by_its_own_spread():
     prompt = Similarity(1.2, 0.5, [0.1, 0.0]).apply(g[4][:120])      # another demo of the shape
     tight = SkillLibrary(open_set="default", rendition_margin=1e-6)
     loose = SkillLibrary(open_set="default", rendition_margin=1e6)
-    off = SkillLibrary(rendition_margin=1e-6)             # no open-set rule: no own rule either
+    off = SkillLibrary(open_set=None, rendition_margin=1e-6)   # no open-set rule: no own rule either
     for lib in (tight, loose, off):
         lib.add("G", g[:3])
         lib.add("S", load_shape("Sshape")[0])

@@ -66,7 +66,72 @@ def test_the_rule_travels_in_the_checkpoint(library, tmp_path):
     library.save(tmp_path / "lib.pt")
     back = SkillLibrary.load(tmp_path / "lib.pt")
     assert back.open_set == library.open_set == load_open_set("default")
-    assert SkillLibrary().open_set is None                # off unless asked for
+
+
+def test_the_rule_is_on_by_default_and_none_turns_it_off(tmp_path):
+    from p2a.datasets.demos import load_demo
+
+    assert SkillLibrary().open_set == load_open_set("default")
+    assert SkillLibrary.from_config({}).open_set == load_open_set("default")
+    assert SkillLibrary(open_set=None).open_set is None
+    assert SkillLibrary.from_config({"open_set": None}).open_set is None
+    off = SkillLibrary(open_set=None)
+    off.add("s", load_demo("s"))
+    off.save(tmp_path / "off.pt")                          # saved with the rule off: kept off
+    assert SkillLibrary.load(tmp_path / "off.pt").open_set is None
+    state = off.state()
+    del state["config"]["open_set"]                        # a checkpoint from before the rule
+    assert SkillLibrary.from_state(state).open_set == load_open_set("default")
+
+
+def test_the_default_library_says_unknown_for_an_absent_shape():
+    """A heart prompt against a library of other shapes: unknown with the default rule
+    (``complete`` refuses it and says which skill fits best); ``open_set=None`` commits it to
+    one of the others."""
+    from p2a.datasets.demos import load_demo
+    from p2a.skills.library import UnknownPrompt
+
+    on, off = SkillLibrary(), SkillLibrary(open_set=None)
+    for lib in (on, off):
+        for n in ("alpha", "s", "spiral"):
+            lib.add(n, load_demo(n))
+    for n in (100, 150, 200, 248):
+        heart = 1.5 * load_demo("heart")[:n] + [0.1, -0.2]
+        c, c_off = on.classify(heart), off.classify(heart)
+        assert c.unknown and c.skill is None and not c.committed and c.best in on
+        assert c_off.committed and c_off.skill == c.best and not c_off.unknown
+        assert c.scores == c_off.scores and c.probabilities == c_off.probabilities
+        with pytest.raises(UnknownPrompt, match="no skill of the library fits") as err:
+            on.complete(heart)
+        assert err.value.classification.best == c.best and isinstance(err.value, ValueError)
+        skill, _ = off.complete(heart)
+        assert skill == c.best
+
+
+def test_at_one_rendition_the_rule_only_gates():
+    """K = 1: where the default rule commits, classification and completion are bit-identical
+    to the library without it (scores, probabilities, positions, tube)."""
+    from p2a.datasets.demos import load_demo
+
+    on, off = SkillLibrary(), SkillLibrary(open_set=None)
+    for lib in (on, off):
+        for n in ("alpha", "s", "heart"):
+            lib.add(n, load_demo(n))
+    committed = 0
+    for n, k in (("s", 90), ("alpha", 120), ("heart", 150), ("heart", 40)):
+        prompt = 1.3 * load_demo(n)[:k] + [0.05, 0.1]
+        c, c_off = on.classify(prompt), off.classify(prompt)
+        assert (c.scores, c.probabilities, c.ambiguous, c.best) == (
+            c_off.scores, c_off.probabilities, c_off.ambiguous, c_off.best)
+        if not c.committed:
+            continue
+        committed += 1
+        (a, pa), (b, pb) = on.complete(prompt, max_steps=60), off.complete(prompt, max_steps=60)
+        assert a == b == n
+        np.testing.assert_array_equal(pa.positions, pb.positions)
+        np.testing.assert_array_equal(pa.std, pb.std)
+        np.testing.assert_array_equal(pa.tube(0.95), pb.tube(0.95))
+    assert committed >= 3
 
 
 def test_threshold_ceiling_is_the_best_any_per_band_thresholds_can_do():

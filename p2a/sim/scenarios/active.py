@@ -36,12 +36,26 @@ from p2a.sim.takeover.settings import (
     demo_name,
     nested,
     number,
+    optional,
     setting,
     text,
 )
 from p2a.sim.takeover.setup import on_board, similarity
 
 __all__ = ["ActiveSettings", "Active", "ACTIVE", "run_active"]
+
+
+def _bundled_rule(v):
+    """A rule: ``v`` names a bundled open-set rule (``p2a/_open_set/<v>.json``)."""
+    from p2a.skills.open_set import load_open_set
+
+    if not isinstance(v, str):
+        return "must be the name of a bundled open-set rule or null"
+    try:
+        load_open_set(v)
+    except ValueError as e:
+        return f"is not a bundled open-set rule ({str(e).split('; ')[-1]})"
+    return None
 
 
 @dataclass
@@ -52,7 +66,10 @@ class ActiveSettings(OnBoardSettings):
     of the drawing time, and the run holds if no release is detected ``release_timeout`` s
     after it; ``release``: grip force thresholds (N) and dwell (s) of the estimated external
     force; ``keep_drawing``: released before the library committed, the arm says "keep
-    drawing" and the operator takes the pen again.
+    drawing" and the operator takes the pen again. ``open_set``: the library's open-set rule
+    (a bundled name of :mod:`p2a.skills.open_set`; null: off, every prompt is some skill);
+    while it finds no skill that fits, the arm holds. A library loaded from ``checkpoint``
+    keeps the rule it was saved with, unless this is null.
 
     >>> ActiveSettings().library["s"], ActiveSettings().intended.scale
     ([-0.06, 0.0], 1.2)
@@ -69,6 +86,7 @@ class ActiveSettings(OnBoardSettings):
     release: Release = nested(Release)
     release_timeout: float = setting(1.0, POSITIVE)
     keep_drawing: KeepDrawing = nested(KeepDrawing)
+    open_set: str | None = setting("default", optional(_bundled_rule))
 
     @classmethod
     def cross_check(cls, sc: dict, prefix: str) -> None:
@@ -112,7 +130,7 @@ class Active(Scenario):
 
 def _library(setup):
     """The library: loaded from the checkpoint, or one skill per demonstration, each a model
-    of the prepared model's config."""
+    of the prepared model's config; ``scenario.open_set`` null turns its open-set rule off."""
     from p2a.skills.library import SkillLibrary
 
     sc = setup.scenario
@@ -122,8 +140,10 @@ def _library(setup):
         if sc["skill"] not in lib:
             raise ValueError(f"checkpoint {sc['checkpoint']} has no skill {sc['skill']!r} "
                              f"(it holds {', '.join(lib.names)})")
+        if sc["open_set"] is None:
+            lib.open_set = None
     else:
-        lib = SkillLibrary(model=setup.model.config)
+        lib = SkillLibrary(model=setup.model.config, open_set=sc["open_set"])
         for name, d in setup.demos.items():
             lib.add(name, d)
     return lib, time.perf_counter() - t

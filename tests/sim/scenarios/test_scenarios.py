@@ -184,9 +184,26 @@ def test_release_before_a_skill_is_recognisable_holds():
 
 def test_released_too_early_the_operator_is_told_to_keep_drawing():
     """With keep_drawing.retries, a release before the library commits is not the end: the
-    arm stays compliant, the operator takes the pen again and draws on, and the takeover
-    follows a committed classification (here the gate then holds part-way, and says so)."""
-    m = run_active(dict(release_fraction=0.04, keep_drawing=dict(retries=3))).metrics
+    arm stays compliant, the operator takes the pen again and draws on. With the default
+    open-set rule the library commits only once the prompt fits well enough for how much of
+    the skill it covers: drawn on three times (to 34 % of the skill) it still finds no skill,
+    and the arm holds, drawing nothing, and says keep drawing; drawn on five times it commits
+    and the arm follows."""
+    r = run_active(dict(release_fraction=0.04, keep_drawing=dict(retries=3)))
+    m = r.metrics
+    assert m["keep_drawing"] == 3 and not m["committed_at_release"] and m.get("skill") is None
+    assert m["outcome"] == "held" and m["stop_reason"] == "hold: no skill recognisable"
+    assert "keep drawing: no skill fits (best s)" in r.message and not m.get("executed_samples")
+    assert _held_still(r, tol=3e-3)       # a blot: the arm settling from the hand's last push
+    m = run_active(dict(release_fraction=0.04, keep_drawing=dict(retries=8))).metrics
+    assert m["keep_drawing"] == 5 and m["committed_at_release"] and m["skill"] == "s"
+    assert m["executed_samples"] > 0
+
+
+def test_keep_drawing_with_the_open_set_rule_off():
+    """``open_set: null``: every prompt is some skill, so the library commits after one more
+    stroke and the takeover follows it (here the gate then holds part-way, and says so)."""
+    m = run_active(dict(release_fraction=0.04, keep_drawing=dict(retries=3), open_set=None)).metrics
     assert m["keep_drawing"] == 1 and m["committed_at_release"] and m["skill"] == "s"
     assert m["executed_samples"] > 0 and m["takeover_latency_ms"] == 1e3 * TICK
     assert m["outcome"] == "held" and m["stop_reason"] == "gated"
@@ -223,3 +240,29 @@ def test_a_run_checks_its_settings_once_and_builds_its_model_once(monkeypatch):
     r = run_passive(SHORT)
     assert r.metrics["prediction_samples"] > 0, r.metrics["reason"]
     assert calls == {"settings": 1, "world": 1, "built": 1, "fitted": 1}
+
+
+def test_the_active_library_takes_the_scenario_open_set(tmp_path):
+    """``scenario.open_set``: the fitted library's rule; null also turns off the rule of a
+    library loaded from a checkpoint, which otherwise keeps its own."""
+    from types import SimpleNamespace
+
+    from p2a.datasets.demos import load_demo
+    from p2a.model.geogp import GeoGP
+    from p2a.sim.scenarios.active import _library
+    from p2a.skills.library import SkillLibrary
+    from p2a.skills.open_set import load_open_set
+
+    demos = {"s": load_demo("s"), "alpha": load_demo("alpha")}
+
+    def setup(**sc):
+        return SimpleNamespace(scenario=dict(dict(checkpoint=None, skill="s", open_set="default"), **sc),
+                               model=GeoGP(), demos=demos)
+
+    assert _library(setup())[0].open_set == load_open_set("default")
+    assert _library(setup(open_set=None))[0].open_set is None
+    lib = SkillLibrary()
+    lib.add("s", demos["s"])
+    lib.save(tmp_path / "lib.pt")
+    assert _library(setup(checkpoint=str(tmp_path / "lib.pt")))[0].open_set == lib.open_set
+    assert _library(setup(checkpoint=str(tmp_path / "lib.pt"), open_set=None))[0].open_set is None

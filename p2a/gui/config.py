@@ -57,8 +57,9 @@ class GuiConfig:
     ``board_size`` (m): side of the square board, centred at the origin. ``pen_speed`` (m/s)
     and ``dt`` (s): strokes are resampled by arc length to samples ``pen_speed*dt`` apart, the
     20 Hz input rate. ``relative_speed``: resample a prompt at ``pen_speed`` times the scale
-    its alignment finds, so that a smaller copy is not sampled more densely than its demo
-    (GeoGP's per-step increments assume the demo's relative sampling).
+    its alignment finds (default on), so that a smaller copy is not sampled more densely than
+    its demo: GeoGP's per-step increments assume the demo's relative sampling, and the
+    open-set rule refuses a prompt drawn off its demo's pace.
     ``model``: GeoGP fields used for every skill (``None``: the SkillLibrary's default).
     ``live_rate`` (Hz): most prediction updates per second while drawing a prompt;
     ``live_max_steps``: rollout guard while drawing, ``max_steps`` after the pen is lifted
@@ -78,7 +79,7 @@ class GuiConfig:
     board_size: float = 0.2
     pen_speed: float = 0.04
     dt: float = 0.05
-    relative_speed: bool = False
+    relative_speed: bool = True
     model: dict | None = None
     live_rate: float = 20.0
     live_max_steps: int = 80

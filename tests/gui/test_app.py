@@ -282,7 +282,7 @@ def test_relative_speed_samples_a_small_prompt_like_its_demo(make_app, alpha):
     assert "x pen speed" in app.view.info.get_text()
     step = np.linalg.norm(np.diff(comp.prompt[:-1], axis=0), axis=1)
     np.testing.assert_allclose(step, 0.7 * app.cfg.pen_speed * app.cfg.dt, rtol=0.03)
-    app.cfg.relative_speed = False  # default: the plain pen speed
+    app.cfg.relative_speed = False  # the plain pen speed
     app.update_completion()
     step = np.linalg.norm(np.diff(app.completion.prompt[:-1], axis=0), axis=1)
     np.testing.assert_allclose(step, app.cfg.pen_speed * app.cfg.dt, rtol=0.01)  # chords
@@ -452,18 +452,19 @@ def test_a_session_library_loses_its_rule_with_open_set_null(make_app, alpha, tm
     assert on.library.open_set == app.library.open_set
 
 
-def test_a_smaller_prompt_needs_relative_speed_under_the_rule(make_app, alpha, moved):
+def test_a_smaller_prompt_commits_under_the_rule_because_of_relative_speed(make_app, alpha, moved):
     """A prompt at 0.75 x its demo's size sampled at the pen speed is off the demo's pace
     (1 / 0.75 times as many samples per length): its fit is too poor for the default rule.
-    Sampled at the pen speed times its scale (``relative_speed``) it is the demo's pace and
-    commits."""
+    Sampled at the pen speed times its scale (``relative_speed``, on by default) it is the
+    demo's pace and commits."""
     app, drv = make_app(rule=True)
+    assert app.cfg.relative_speed
     teach(drv, alpha)
     drv.stroke(moved.apply(alpha[:45]), RIGHT)
-    assert app.completion is None and app.unknown.best == "skill1"
-    app.cfg.relative_speed = True
-    app.update_completion(final=True)
     assert app.unknown is None and app.completion.skill == "skill1"
+    app.cfg.relative_speed = False
+    app.update_completion(final=True)
+    assert app.completion is None and app.unknown.best == "skill1"
 
 
 def test_bad_open_set_names_are_refused():

@@ -223,6 +223,8 @@ def test_from_config_takes_the_hydra_model_group(demos):
 
     from hydra import compose, initialize_config_dir
 
+    import experiments.benchmark  # noqa: F401  (registers the benchmark's schemas)
+
     conf = str(Path(__file__).resolve().parents[2] / "conf")
     with initialize_config_dir(config_dir=conf, version_base=None):
         default = compose(config_name="benchmark", overrides=["model=geogp"])

@@ -143,6 +143,11 @@ ConfigStore.instance().store(name="perf_schema", node=PerfApp)
 
 log = logging.getLogger(__name__)
 
+# _OPEN: the libraries timed here have no open-set rule (open_set=None), so that every prompt
+# is completed and every timing is of classify + complete; the rule only gates a commit and
+# leaves scores and predictions as they are. Commits under the default rule, at 30 and 1000
+# skills: experiments.open_set and experiments.few_shot.
+
 
 def median_time(fn, repeats: int, inner: int = 1) -> float:
     """Median wall time of ``fn()`` in seconds (per inner call), after one warm-up."""
@@ -251,7 +256,7 @@ def bench_step(cfg, model_cfg, rng):
 
 def bench_latency(cfg, model_cfg, rng):
     c = cfg.latency
-    lib = SkillLibrary(model=model_cfg)
+    lib = SkillLibrary(model=model_cfg, open_set=None)   # every prompt completes: see _OPEN
     demos = [demo_of_length(i, c.demo_length, rng) for i in range(c.skills)]
     for i, d in enumerate(demos):
         lib.add(f"skill{i}", d)
@@ -295,7 +300,7 @@ def bench_memory(cfg, model_cfg, rng):
 
     c = cfg.latency
     demos = [demo_of_length(i, c.demo_length, rng) for i in range(c.skills)]
-    lib = SkillLibrary(model=model_cfg)
+    lib = SkillLibrary(model=model_cfg, open_set=None)   # every prompt completes: see _OPEN
     lib.add("warm-up", demos[0])
     gc.collect()
     tracemalloc.start()
@@ -337,7 +342,7 @@ def bench_library(cfg, model_cfg, out_dir: Path) -> tuple[list[dict], dict | Non
     demos = skill_library_demos()
     cases = make_cases(single, fractions=[0.5], jitter=[0.0], seed=int(cfg.seed),
                        max_targets=c.prompts_per_shape)
-    lib = SkillLibrary(model=model_cfg)
+    lib = SkillLibrary(model=model_cfg, open_set=None)   # every prompt completes: see _OPEN
     for n in single:
         lib.add(n, demos[n])
     rivals = distractors(max(c.sizes) - len(single), seed=int(cfg.seed))
@@ -386,7 +391,7 @@ def bench_few_shot(cfg, model_cfg, rng) -> dict:
     fit_k = median_time(lambda: GeoGP(model_cfg).fit(demos), cfg.repeats)
     fit_1 = median_time(lambda: GeoGP(model_cfg).fit(demos[0]), cfg.repeats)
 
-    lib = SkillLibrary(model=model_cfg)
+    lib = SkillLibrary(model=model_cfg, open_set=None)   # every prompt completes: see _OPEN
     renditions = [[demo_of_length(i, n, rng) for _ in range(K)] for i in range(int(c.skills))]
     for i, r in enumerate(renditions):
         lib.add(f"skill{i}", r[0])

@@ -22,7 +22,7 @@ METHOD_ORDER = ("geogp_paper", "geogp", "cartesian_gp", "procrustes_replay", "dm
 HALVES = ("dev", "test")
 INT_COLUMNS = {"reference", "demo", "k", "horizon", "n_common", "steps", "rank", "library_size",
                "matched_length"}
-BOOL_COLUMNS = {"oracle_goal", "correct", "ambiguous"}
+BOOL_COLUMNS = {"oracle_goal", "correct", "ambiguous", "committed", "unknown"}
 STRING_COLUMNS = {"method", "label", "case_id", "shape", "half", "stop_reason", "error",
                   "predicted"}
 
@@ -165,11 +165,13 @@ def aggregate(rows: list[dict], class_rows: list[dict] | None = None) -> dict:
     for (method, half, f), group in _group(class_rows, "method", "half", "fraction").items():
         ok = [bool(r["correct"]) for r in group]
         entry = out["classification"].setdefault(method, {}).setdefault(half, {})
-        committed = [not bool(r["ambiguous"]) and not r.get("error") for r in group]
+        committed = [not bool(r["ambiguous"]) and not r.get("unknown") and not r.get("error")
+                     for r in group]
         entry[repr(f)] = {"top1": float(np.mean(ok)) if ok else float("nan"), "n": len(ok),
                           "library_size": int(max(r.get("library_size", 0) for r in group)),
                           "ambiguous": float(np.mean([bool(r["ambiguous"]) for r in group])),
-                          # a committed classification: a skill chosen, not ambiguous
+                          # a committed classification: a skill chosen, neither ambiguous
+                          # nor unknown to the library's open-set rule
                           "commit_rate": float(np.mean(committed)) if ok else float("nan"),
                           "committed_correct": float(np.mean([c and o for c, o in zip(committed, ok)]))
                           if ok else float("nan"),
@@ -372,9 +374,10 @@ def _classification_section(agg: dict) -> list[str]:
              "(the other demonstrations of each shape, moved), by prompt fraction:", "",
              "| library model | half | " + " | ".join(f"f = {f:g}" for f in cf)
              + " | library | prompts |", "|---|---|" + "---|" * (len(cf) + 2)] + top_rows
-            + ["", "Committed classifications (a skill chosen and the best two not within the "
-               "ambiguity margin): share of prompts committed *correctly* / share committed "
-               "at all — the rest are held as ambiguous:", "",
+            + ["", "Committed classifications (a skill chosen, the best two not within the "
+               "ambiguity margin, and the best fit good enough for the library's open-set "
+               "rule): share of prompts committed *correctly* / share committed at all — the "
+               "rest are held as ambiguous or unknown:", "",
                "| library model | half | " + " | ".join(f"f = {f:g}" for f in cf) + " |",
                "|---|---|" + "---|" * len(cf)] + _classification_rows(agg, committed) + [""])
 

@@ -88,10 +88,11 @@ def test_report_headline_is_single_shape_sets_and_mixed_sets_come_apart(tmp_path
 
 def test_classification_counts_commits_apart_from_top1():
     rows = [{"method": "geogp", "half": "dev", "fraction": 0.5, "correct": c, "ambiguous": a,
-             "library_size": 30, "error": ""}
-            for c, a in ((True, False), (True, True), (False, False), (False, True))]
+             "unknown": u, "library_size": 30, "error": ""}
+            for c, a, u in ((True, False, False), (True, True, False), (False, False, False),
+                            (False, True, False), (True, False, True), (False, False, True))]
     e = aggregate([], rows)["classification"]["geogp"]["dev"]["0.5"]
-    assert e["top1"] == 0.5 and e["commit_rate"] == 0.5 and e["committed_correct"] == 0.25
+    assert e["top1"] == 0.5 and e["commit_rate"] == 2 / 6 and e["committed_correct"] == 1 / 6
 
 
 def test_paired_comparison_counts_prompts_where_geogp_is_lower_and_tests_the_sign():

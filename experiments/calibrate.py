@@ -111,18 +111,11 @@ NEUTRAL = {"name": "uncalibrated", "coef": [0.0] * 4, "levels": [0.5], "quantile
 
 
 def collect(method, cases) -> list[dict]:
-    """One record per case: the prediction's tube inputs, positions and the truth."""
-    from p2a.bench.runner import predict_case
+    """One record per case: the prediction's tube inputs, positions and the truth
+    (:func:`p2a.bench.runner.tube_records`)."""
+    from p2a.bench.runner import tube_records
 
-    fitted, records = {}, []
-    for case in cases:
-        key = (case.shape, case.reference)
-        if key not in fitted:
-            fitted[key] = method.make().fit(case.reference_demo)
-        pred = predict_case(method, fitted[key], case)
-        records.append({"inputs": pred.tube_inputs, "positions": pred.positions,
-                        "truth": case.truth, "shape": case.shape, "fraction": case.fraction})
-    return records
+    return tube_records(method, cases)
 
 
 def evaluate(cal, records, levels) -> dict:

@@ -182,20 +182,37 @@ class GeoGP:
                 alignment=None) -> Prediction:
         """The rest of the skill from ``prompt`` (k, d), in the prompt's frame; with several
         renditions, every rendition's continuation weighed by how well it explains the prompt
-        (:func:`p2a.model.renditions.combine`). See :meth:`predict_one` for the rollout."""
+        (:func:`p2a.model.renditions.combine`; each rendition aligns on its own, an
+        ``alignment`` given is used with one rendition only). See :meth:`predict_one` for the
+        rollout."""
         if self.others:
-            from p2a.model.renditions import combine, rendition_calibration
-
-            self._require_fit()
-            prompt = self.check_prompt(prompt)
-            preds = [m.predict_one(prompt, max_steps, stop) for m in [self] + self.others]
-            spec = self.config.renditions
-            return combine(preds, prompt, spec["temperature"],
-                           rendition_calibration(spec["calibration"], len(preds)))
+            return self._predict_renditions(prompt, max_steps, stop)
         return self.predict_one(prompt, max_steps, stop, alignment=alignment)
 
+    def _predict_renditions(self, prompt, max_steps, stop) -> Prediction:
+        """:meth:`predict` of several renditions: each aligned first, as :meth:`predict_one`
+        would (relative to the prompt's first sample), and only those whose weight can count
+        in :func:`~p2a.model.renditions.combine` (above its ``KEEP_WEIGHT``, and the best)
+        rolled out: the others' rollouts it would drop."""
+        from p2a.model.renditions import KEEP_WEIGHT, combine, rendition_calibration, rendition_weights
+
+        self._require_fit()
+        prompt = self.check_prompt(prompt)
+        models = [self] + self.others
+        rel = prompt - prompt[0]
+        found = [m.alignment.align(m.demo, rel) for m in models]
+        spec = self.config.renditions
+        w = rendition_weights([a.score for a in found], spec["temperature"])
+        best = int(np.argmax(w))
+        preds = [m.predict_one(prompt, max_steps, stop, _relative=a)
+                 if w[k] > KEEP_WEIGHT or k == best else None
+                 for k, (m, a) in enumerate(zip(models, found))]
+        return combine(preds, prompt, spec["temperature"],
+                       rendition_calibration(spec["calibration"], len(preds)),
+                       scores=[a.score for a in found])
+
     def predict_one(self, prompt, max_steps: int | None = None, stop: bool = True, *,
-                    alignment=None) -> Prediction:
+                    alignment=None, _relative=None) -> Prediction:
         """Predict the rest of the skill from ``prompt`` (k, d), in the prompt's frame.
 
         Rolls out until the stopping rule fires (``stop=True``): E_σ ≥ √3 σn and E_d ≤ δ_d,
@@ -233,7 +250,7 @@ class GeoGP:
         origin = prompt[0].copy()
         shift = Similarity.shift(origin)
         rel = prompt - origin
-        found, T_rel, local, retimed = self._in_demo_frame(rel, shift, alignment)
+        found, T_rel, local, retimed = self._in_demo_frame(rel, shift, alignment, _relative)
         rate = len(prompt) / found.matched_length if retimed else 1.0
         steps = guard if max_steps is None else int(np.ceil(max_steps / rate))
         hist = self.frame.encode(local)
@@ -253,14 +270,15 @@ class GeoGP:
         inputs = TubeInputs.build(rel, positions, found.residual, np.sqrt(np.cumsum(pos_var)))
         return Prediction(positions + origin, stds, reason, T, info, inputs, self.calibration)
 
-    def _in_demo_frame(self, rel: np.ndarray, shift: Similarity, alignment):
+    def _in_demo_frame(self, rel: np.ndarray, shift: Similarity, alignment, relative=None):
         """The prompt (relative to its first sample, ``shift`` undoing that) aligned with the
         demo (or by the ``alignment`` given), mapped into the demo's frame, denoised and —
         with ``retime`` — resampled like the matched demo segment. Returns the alignment,
-        the demo → relative-prompt similarity, the local prompt and whether it was retimed."""
+        the demo → relative-prompt similarity, the local prompt and whether it was retimed.
+        ``relative``: the demo's alignment with ``rel`` itself, found already."""
         c = self.config
         if alignment is None:
-            found = self.alignment.align(self.demo, rel)
+            found = self.alignment.align(self.demo, rel) if relative is None else relative
             T_rel = found.transform
         else:
             found = alignment

@@ -31,6 +31,9 @@ from p2a.validation import as_trajectory
 
 __all__ = ["check_renditions", "combine", "rendition_calibration", "rendition_weights"]
 
+#: a rendition of weight at most this adds nothing to :func:`combine` (its rollout is not needed)
+KEEP_WEIGHT = 1e-3
+
 
 def rendition_calibration(spec, k: int):
     """The tube calibration for a skill of ``k`` renditions: for a bundled name ``n``, the
@@ -91,18 +94,20 @@ def _at_fractions(path: np.ndarray, n: int) -> np.ndarray:
     return np.stack([np.interp(t, idx, path[:, j]) for j in range(path.shape[1])], axis=1)
 
 
-def combine(preds: list[Prediction], prompt: np.ndarray, temperature: float,
-            calibration=None) -> Prediction:
+def combine(preds: list[Prediction | None], prompt: np.ndarray, temperature: float,
+            calibration=None, *, scores=None) -> Prediction:
     """One :class:`Prediction` from the renditions' own predictions of ``prompt``: weighted
     by :func:`rendition_weights` of their alignment scores at ``temperature``; the transform
     and alignment details are the best rendition's, the tube's ``calibration`` the one given
     (None: the best rendition's); ``info`` adds ``rendition_weights``, ``rendition`` (the best
     one, 0-based) and ``between_std`` (H,), the renditions' spread about the mean. Converged
-    only if every rendition that carries weight above 1 % converged."""
-    scores = [p.info["score"] for p in preds]
+    only if every rendition that carries weight above 1 % converged. ``scores``: the
+    renditions' alignment scores (default: each prediction's ``info["score"]``); with them,
+    a prediction of weight at most :data:`KEEP_WEIGHT` (never the best) may be None."""
+    scores = [p.info["score"] for p in preds] if scores is None else scores
     w = rendition_weights(scores, temperature)
     best = int(np.argmax(w))
-    keep = [k for k in range(len(preds)) if w[k] > 1e-3 and preds[k].steps]
+    keep = [k for k in range(len(preds)) if w[k] > KEEP_WEIGHT and preds[k].steps]
     if not keep:
         return preds[best]
     wk = w[keep] / w[keep].sum()

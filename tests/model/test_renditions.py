@@ -56,6 +56,48 @@ def test_renditions_weigh_by_fit_and_stay_equivariant(s_renditions):
     assert rendition_weights([0.0, 0.05], 0.01)[0] > 0.99
 
 
+def _all_rolled_out(model, prompt):
+    """The combination of every rendition's own prediction (how predict combined them
+    before it rolled out only the renditions that can count)."""
+    from p2a.model.renditions import combine, rendition_calibration
+
+    preds = [m.predict_one(prompt) for m in [model] + model.others]
+    spec = model.config.renditions
+    return combine(preds, prompt, spec["temperature"],
+                   rendition_calibration(spec["calibration"], len(preds)))
+
+
+def _recorded(fn, calls: list, k: int):
+    def recorded(*args, **kwargs):
+        calls.append(k)
+        return fn(*args, **kwargs)
+    return recorded
+
+
+def test_renditions_of_no_weight_are_not_rolled_out_and_change_nothing(s_renditions):
+    heart = Similarity(0.9, 0.2, [0.1, 0.0]).apply(load_demo("heart"))
+    model = GeoGP().fit(s_renditions[:2] + [heart])     # one rendition another shape
+    models = [model] + model.others
+    light = 0
+    for prompt in (s_renditions[0][:90], Similarity(1.3, -0.4, [0.2, 0.1]).apply(s_renditions[0][:60]),
+                   heart[:100]):
+        rolled = []
+        for k, m in enumerate(models):   # record which renditions are rolled out
+            m.predict_one = _recorded(m.predict_one, rolled, k)
+        pred = model.predict(prompt)
+        for m in models:
+            del m.predict_one                               # the plain method again
+        w = np.array(pred.info["rendition_weights"])
+        assert rolled == [k for k in range(3) if w[k] > 1e-3 or k == np.argmax(w)]
+        light += int(np.sum(w <= 1e-3))
+        old = _all_rolled_out(model, prompt)
+        assert np.array_equal(pred.positions, old.positions) and np.array_equal(pred.std, old.std)
+        assert np.array_equal(pred.tube(0.8), old.tube(0.8)) and pred.stop_reason == old.stop_reason
+        assert pred.info["rendition_weights"] == old.info["rendition_weights"]
+        assert pred.info["rendition"] == old.info["rendition"] and pred.steps == old.steps
+    assert light >= 3           # the s prompts drop the heart, the heart prompt both s renditions
+
+
 def test_checkpoints_carry_the_renditions(tmp_path, s_renditions):
     model = GeoGP().fit(s_renditions)
     model.save(tmp_path / "m.pt")

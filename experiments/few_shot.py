@@ -4,6 +4,7 @@
     python -m experiments.few_shot half=dev         # the half settings are chosen on
     python -m experiments.few_shot "ks=[1,3]" max_prompts=2     # a quick look
     python -m experiments.few_shot fit_calibration=true        # refit the tubes on the dev half
+    python -m experiments.few_shot half=dev scale.only=true    # the scale section alone
 
 With ``fit_calibration=true`` the app fits, for each K ≥ 2 of ``ks``, the tube calibration of
 skills of K renditions on the dev half's cases (``few_shot_<K>.json`` into the run dir, and
@@ -15,12 +16,31 @@ peers (``peers``) get the same renditions. With ``recognition`` (on by default) 
 open-set recognition per K (p2a.bench.few_shot.recognition_rows). Writes rows.csv,
 summary.json and few_shot.png (median, p90 and tube coverage against K) into the run dir and
 prints one table row per method and K, then the recognition table.
+
+**Commits among 1000 skills** (``scale``, on by default; ``scale.only=true`` runs it alone;
+:func:`scale_table`, p2a.bench.few_shot.scale_rows). As in experiments.perf (g) — "26 shapes
+among 974 distractors, default library" — one ``SkillLibrary`` (the app's ``model``, the
+default open-set rule ``open_set="default"``) holds all 26 single-shape LASA sets, of both
+halves, each learned from K renditions (demos 0 … K−1, K in ``ks``, K = 1 added), and
+distractor skills (p2a.bench.distractors, seed ``seed``, one rendition each) up to
+``scale.skills`` (1000). The distractors are fitted once and shared across K; only the 26
+shapes' skills are refitted per K. Prompts: each of the half's shapes' demos K … 6, moved by a
+random similarity (scale 0.5–2, rotation, shift ±0.2 m), ``jitter`` (0.5 mm), cut at
+``scale.fractions`` (0.3 / 0.5 / 0.7 / 0.9) of their arc length (p2a.bench.cases.make_cases,
+the recognition section's prompts of the half). Per (rule, K, f): correct commits (committed
+to the prompt's own skill), wrong commits (to any other skill, a distractor or another shape)
+and no commit (unknown or ambiguous), as shares of the prompts with their counts. The rule
+``none`` is the same classification without the open-set rule (its best skill, committed
+unless ambiguous: what ``open_set=None`` returns, the rule only gates). Writes
+scale_rows.csv, scale.csv and scale.md; the summary gets the rows with ``"scale": true``.
+With ``max_shapes`` the library holds only the prompted shapes (quick runs).
 """
 
 from __future__ import annotations
 
 import csv
 import json
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -40,6 +60,22 @@ def _peers() -> dict:
 
 
 @dataclass
+class ScaleSection:
+    """Commits among many skills (:func:`scale_table`): ``enabled``; ``skills``: the library's
+    size, the 26 single-shape LASA sets and distractors; ``fractions``: prompt lengths;
+    ``only``: run this section alone (no few-shot rows, peers or recognition)."""
+
+    enabled: bool = True
+    skills: int = 1000
+    fractions: list[float] = field(default_factory=lambda: [0.3, 0.5, 0.7, 0.9])
+    only: bool = False
+
+    def __post_init__(self):
+        if int(self.skills) < 1:
+            raise ValueError(f"scale.skills must be positive, got {self.skills}")
+
+
+@dataclass
 class FewShotApp:
     """experiments.few_shot's settings. ``model``: GeoGP() (the project's best settings);
     ``peers``: compared on the same renditions and prompts (None: none); ``ks``: renditions
@@ -47,6 +83,7 @@ class FewShotApp:
     (both), settings are chosen on dev; ``fractions``: prompt length, as a fraction of the
     prompt demo's arc length; ``jitter``: std (m) of noise added to the prompt samples;
     ``recognition``: also open-set recognition per K (the bundled rule and each skill's own);
+    ``scale``: commits among ``scale.skills`` skills per K (:class:`ScaleSection`);
     ``max_shapes`` / ``max_prompts``: the first that many shapes of the half, cases per
     (shape, K) (quick runs); ``fit_calibration``: fit the tube calibrations of K >= 2 on the
     dev half instead, ``write_bundled``: also into p2a/_calibration (a checkout only)."""
@@ -64,6 +101,7 @@ class FewShotApp:
     max_prompts: int | None = None
     fit_calibration: bool = False
     write_bundled: bool = False
+    scale: ScaleSection = field(default_factory=ScaleSection)
 
     def __post_init__(self):
         if self.half not in ("dev", "test", None):
@@ -82,6 +120,12 @@ def _shapes(cfg) -> list[str]:
     names = halves["dev"] + halves["test"] if cfg.half is None else halves[cfg.half]
     names = [n for n in names if not n.startswith(lasa.MIXED_PREFIX)]
     return names[: cfg.max_shapes] if cfg.max_shapes else names
+
+
+def _ks(cfg) -> list[int]:
+    """The app's ``ks``, with K = 1 first where it is missing (every ratio is to K = 1)."""
+    ks = [int(k) for k in cfg.ks]
+    return ks if 1 in ks else [1] + ks
 
 
 def summary_table(rows: list[dict], ks) -> list[dict]:
@@ -112,9 +156,7 @@ def run(cfg: DictConfig, out: Path) -> list[dict]:
 
     from p2a.bench.few_shot import few_shot_rows
 
-    ks = [int(k) for k in cfg.ks]
-    if 1 not in ks:
-        ks = [1] + ks
+    ks = _ks(cfg)
     methods = {"GeoGP": OmegaConf.to_container(cfg.model, resolve=True)}
     methods.update({name: OmegaConf.to_container(node, resolve=True)
                     for name, node in (cfg.peers or {}).items()})
@@ -131,6 +173,8 @@ def run(cfg: DictConfig, out: Path) -> list[dict]:
     table = summary_table(rows, ks)
     if cfg.recognition:
         table += recognition_table(cfg, methods["GeoGP"], shapes, ks)
+    if cfg.scale.enabled:
+        table += scale_table(cfg, methods["GeoGP"], ks, out)
     (out / "summary.json").write_text(json.dumps(table, indent=1))
     _plot(table, out / "few_shot.png")
     print("| method | K | cases | median | p90 | median ÷ K=1 | p90 ÷ K=1 | cover 50 / 80 / 95 % | "
@@ -162,6 +206,57 @@ def recognition_table(cfg, node: dict, shapes: list[str], ks) -> list[dict]:
         print(f"| {s['k']} | {s['fraction']:g} | {s['known']} | {s['correct']:.3f} | {s['wrong']:.3f} | "
               f"{s['absent']} | {s['absent_committed']:.3f} |")
     return out
+
+
+def scale_table(cfg, node: dict, ks, out: Path) -> list[dict]:
+    """Commits among ``scale.skills`` skills per K (p2a.bench.few_shot.scale_rows): the library
+    (the default open-set rule) holds all 26 single-shape LASA sets (with ``max_shapes``: the
+    prompted ones only), each of K renditions, and distractors up to ``scale.skills``; the
+    prompts are the half's. Writes scale_rows.csv (one row per prompt and rule), scale.csv and
+    scale.md (per rule, K and fraction) into ``out``, prints the table and returns its rows."""
+    from p2a import SkillLibrary
+    from p2a.bench.few_shot import scale_rows, summarise_scale
+    from p2a.datasets import lasa
+
+    shapes = _shapes(cfg)
+    library = shapes if cfg.max_shapes else [n for n in lasa.shape_names()
+                                             if not n.startswith(lasa.MIXED_PREFIX)]
+    t0 = time.perf_counter()
+    rows = scale_rows(lambda: SkillLibrary(model=node, open_set="default"), shapes, ks,
+                      int(cfg.scale.skills), list(cfg.scale.fractions), list(cfg.jitter),
+                      int(cfg.seed), library_shapes=library, max_prompts=cfg.max_prompts)
+    seconds = time.perf_counter() - t0
+    table = summarise_scale(rows)
+    for name, part in (("scale_rows.csv", rows), ("scale.csv", table)):
+        with open(out / name, "w", newline="") as fh:
+            w = csv.DictWriter(fh, fieldnames=list(part[0]) if part else ["open_set"])
+            w.writeheader()
+            w.writerows(part)
+    text = scale_markdown(table, len(library), seconds)
+    (out / "scale.md").write_text(text + "\n")
+    print(text)
+    return [{"scale": True, **s} for s in table]
+
+
+def scale_markdown(table: list[dict], shapes: int, seconds: float) -> str:
+    """The scale section's markdown: one row per (rule, K, fraction), each outcome as the
+    share of the prompts (their count).
+
+    >>> row = {"open_set": "default", "k": 3, "fraction": 0.5, "prompts": 4, "skills": 1000,
+    ...        "correct": 2, "wrong": 0, "no_commit": 2, "unknown": 2, "ambiguous": 0}
+    >>> print(scale_markdown([row], 26, 1.0).splitlines()[-1])
+    | default | 3 | 0.5 | 4 | 0.500 (2) | 0.000 (0) | 0.500 (2) | 2 / 0 |
+    """
+    skills = max((s["skills"] for s in table), default=0)
+    lines = [f"Commits among {skills} skills ({shapes} shapes of K renditions, the rest "
+             f"distractors), {seconds:.0f} s:", "",
+             "| open_set | K | f | prompts | correct | wrong | no commit | unknown / ambiguous |",
+             "|---|---|---|---|---|---|---|---|"]
+    for s in table:
+        cells = [f"{s[key] / s['prompts']:.3f} ({s[key]})" for key in ("correct", "wrong", "no_commit")]
+        lines.append(f"| {s['open_set']} | {s['k']} | {s['fraction']:g} | {s['prompts']} | "
+                     f"{' | '.join(cells)} | {s['unknown']} / {s['ambiguous']} |")
+    return "\n".join(lines)
 
 
 def _plot(table: list[dict], path: Path) -> None:
@@ -221,6 +316,9 @@ def main(cfg: DictConfig) -> None:
     out = Path(HydraConfig.get().runtime.output_dir)
     if cfg.fit_calibration:
         fit_calibrations(cfg, out)
+    elif cfg.scale.enabled and cfg.scale.only:
+        table = scale_table(cfg, OmegaConf.to_container(cfg.model, resolve=True), _ks(cfg), out)
+        (out / "summary.json").write_text(json.dumps(table, indent=1))
     else:
         run(cfg, out)
     print(f"outputs: {out}")

@@ -24,7 +24,8 @@ from p2a.metrics import shape_error
 from p2a.uncertainty import coverage, scores
 
 __all__ = ["fit_few_shot_calibration", "few_shot_predictions", "few_shot_rows", "recognition_rows",
-           "summarise_few_shot", "summarise_recognition", "truth_coverage"]
+           "scale_rows", "summarise_few_shot", "summarise_recognition", "summarise_scale",
+           "truth_coverage"]
 
 
 def few_shot_predictions(make_model, shapes, ks=(1, 2, 3, 5), fractions=(0.3, 0.5),
@@ -115,6 +116,95 @@ def summarise_recognition(rows: list[dict]) -> list[dict]:
                         "wrong": float(np.mean([r["wrong"] for r in kn])) if kn else float("nan"),
                         "absent_committed": float(np.mean([r["committed"] for r in ab])) if ab
                         else float("nan")})
+    return out
+
+
+def scale_rows(make_library, shapes, ks=(1, 3), skills: int = 1000,
+               fractions=(0.3, 0.5, 0.7, 0.9), jitter=(0.0005,), seed: int = 0,
+               library_shapes=None, rivals=None, max_prompts: int | None = None) -> list[dict]:
+    """Commits among many skills: one library made by ``make_library()`` holds every set of
+    ``library_shapes`` (default: ``shapes``), each learned from K renditions (demos 0 … K−1),
+    and the ``rivals`` (``(name, demo)`` pairs, one rendition each; default: distractors
+    (:func:`p2a.bench.distractors.distractors`, ``seed``) filling the library up to ``skills``).
+    The rivals are fitted once; only the shapes' skills are refitted per K of ``ks``. Prompts:
+    each of ``shapes``' demos from K on (at most ``max_prompts`` per (shape, K)), moved, cut at
+    ``fractions``, jittered (:func:`p2a.bench.cases.make_cases`).
+
+    One row per (prompt, rule): ``open_set`` the library's rule's name, and, where the library
+    has one, also ``"none"``: the same classification without the rule (its ``best`` skill,
+    committed unless ambiguous; the rule only gates, so this is what ``open_set=None``
+    returns). ``correct`` (committed to the prompt's skill), ``wrong`` (to another),
+    ``no_commit`` (``unknown`` or ``ambiguous``), ``skill`` (the committed one, or ""),
+    ``best``, ``skills`` (the library's size).
+
+    >>> from p2a import SkillLibrary
+    >>> rows = scale_rows(lambda: SkillLibrary(model={"train": False}), ["Sshape"], ks=[1],
+    ...                   skills=3, fractions=[0.9], max_prompts=1)
+    >>> [(r["open_set"], r["skills"], r["correct"]) for r in rows]
+    [('default', 3, True), ('none', 3, True)]
+    """
+    from p2a.bench.distractors import distractors
+
+    shapes = list(shapes)
+    library_shapes = list(shapes if library_shapes is None else library_shapes)
+    if set(shapes) - set(library_shapes):
+        raise ValueError(f"prompted shapes {sorted(set(shapes) - set(library_shapes))} are not "
+                         "in the library")
+    if rivals is None:
+        if int(skills) < len(library_shapes):
+            raise ValueError(f"a library of {skills} skills cannot hold {len(library_shapes)} shapes")
+        rivals = distractors(int(skills) - len(library_shapes), seed=seed)
+    lib = make_library()
+    every = make_cases(shapes, fractions, jitter, seed=seed)
+    rows = []
+    for i, k in enumerate(ks):
+        for name in library_shapes:
+            demos = load_shape(name)
+            lib.add(name, demos[:k] if k > 1 else demos[0], replace=i > 0)
+        if i == 0:
+            for name, demo in rivals:
+                lib.add(name, demo)
+        for name in shapes:
+            cases = [c for c in every if c.shape == name and c.demo >= k][:max_prompts]
+            rows += [r for c in cases for r in _scale_rows(lib, lib.classify(c.prompt), c, k)]
+    return rows
+
+
+def _scale_rows(lib, cl, case, k: int) -> list[dict]:
+    """:func:`scale_rows`'s rows of one prompt's classification ``cl``: with the library's
+    rule, and (if it has one) without."""
+    base = {"shape": case.shape, "half": case.half, "k": k, "case": case.case_id,
+            "fraction": case.fraction, "skills": len(lib), "best": cl.best}
+    ruled = [(lib.open_set.name if lib.open_set is not None else "none", cl.committed,
+              cl.skill, cl.unknown)]
+    if lib.open_set is not None:
+        ruled.append(("none", cl.best is not None and not cl.ambiguous, cl.best, False))
+    rows = []
+    for rule, committed, skill, unknown in ruled:
+        rows.append({**base, "open_set": rule, "skill": skill if committed else "",
+                     "committed": committed, "correct": committed and skill == case.shape,
+                     "wrong": committed and skill != case.shape, "no_commit": not committed,
+                     "unknown": unknown, "ambiguous": bool(cl.ambiguous) and not unknown})
+    return rows
+
+
+def summarise_scale(rows: list[dict]) -> list[dict]:
+    """Per (rule, K, fraction) of :func:`scale_rows`: ``prompts``, ``skills``, the counts
+    ``correct`` / ``wrong`` / ``no_commit`` (of which ``unknown`` and ``ambiguous``) and their
+    shares of the prompts (``correct_share``, ...)."""
+    out = []
+    for rule in dict.fromkeys(r["open_set"] for r in rows):
+        for k in sorted({r["k"] for r in rows}):
+            for f in sorted({r["fraction"] for r in rows}):
+                part = [r for r in rows if r["open_set"] == rule and r["k"] == k and r["fraction"] == f]
+                if not part:
+                    continue
+                s = {"open_set": rule, "k": k, "fraction": f, "prompts": len(part),
+                     "skills": max(r["skills"] for r in part)}
+                for key in ("correct", "wrong", "no_commit", "unknown", "ambiguous"):
+                    s[key] = int(sum(bool(r[key]) for r in part))
+                    s[f"{key}_share"] = s[key] / len(part)
+                out.append(s)
     return out
 
 

@@ -1,5 +1,6 @@
 """The few-shot study, run small: every method and K reported, the replay peer's K = 1 row
-equal to the plain replay on the same cases, and one-line refusals."""
+equal to the plain replay on the same cases, the scale section (commits among many skills)
+with the rest and alone, and one-line refusals."""
 
 import csv
 import json
@@ -27,7 +28,7 @@ def test_few_shot_app_reports_every_method_and_k(tmp_path):
 
     out = tmp_path / "fs"
     proc = _app("half=dev", "max_shapes=1", "max_prompts=2", "ks=[1,3]",
-                "~peers.ProMP", f"hydra.run.dir={out}")
+                "~peers.ProMP", "scale.skills=8", f"hydra.run.dir={out}")
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
     everything = json.loads((out / "summary.json").read_text())
     table = [s for s in everything if "method" in s]
@@ -52,6 +53,28 @@ def test_few_shot_app_reports_every_method_and_k(tmp_path):
         c = cases[r["case"]]
         assert np.isclose(float(r["shape_error"]), shape_error(c.truth, replay.predict(c.prompt).positions))
     assert (out / "few_shot.png").stat().st_size > 0 and "| GeoGP | 3 |" in proc.stdout
+    # the scale section: Angle and 7 distractors, the first two prompts per K, rule on and off
+    scale = [s for s in everything if s.get("scale")]
+    assert [(s["open_set"], s["k"], s["fraction"]) for s in scale] == [
+        (rule, k, f) for rule in ("default", "none") for k in (1, 3) for f in (0.3, 0.5)]
+    assert all(s["skills"] == 8 and s["prompts"] == 1 for s in scale)
+    assert "Commits among 8 skills" in proc.stdout and (out / "scale.md").exists()
+    assert len(list(csv.DictReader(open(out / "scale_rows.csv")))) == 8
+
+
+def test_few_shot_app_runs_the_scale_section_alone(tmp_path):
+    out = tmp_path / "scale"
+    proc = _app("half=test", "max_shapes=2", "ks=[3]", "scale.only=true", "scale.skills=10",
+                "scale.fractions=[0.9]", "+model.train=false", f"hydra.run.dir={out}")
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    assert not (out / "rows.csv").exists()          # no few-shot rows, peers or recognition
+    table = json.loads((out / "summary.json").read_text())
+    assert all(s["scale"] for s in table) and [s["k"] for s in table] == [1, 3, 1, 3]
+    rows = list(csv.DictReader(open(out / "scale.csv")))
+    assert [int(r["prompts"]) for r in rows] == [12, 8, 12, 8]   # 2 shapes × demos K .. 6
+    assert all(int(r["correct"]) + int(r["wrong"]) + int(r["no_commit"]) == int(r["prompts"])
+               for r in rows)
+    assert (out / "scale.md").read_text().startswith("Commits among 10 skills (2 shapes")
 
 
 def test_few_shot_app_refuses_bad_settings_in_one_line(tmp_path):

@@ -40,8 +40,9 @@ class _PlanarFits:
         return Similarity(float(np.abs(self.a[i])), float(np.angle(self.a[i])),
                           np.array([shift.real, shift.imag]))
 
-    def mean_distance(self, i: int) -> float:
-        return float(np.abs(self.err[i]).mean())
+    def mean_distances(self, idx: np.ndarray) -> np.ndarray:
+        """The mean distance of corresponding points (len(idx),) of the candidates ``idx``."""
+        return np.abs(self.err[idx]).mean(axis=1)
 class _SpatialFits:
     """Least-squares similarities (rotation, no reflection) of many candidates in space onto
     one prompt: Umeyama's closed form, one SVD of the 3x3 cross-covariance per candidate
@@ -71,8 +72,9 @@ class _SpatialFits:
         scale = max(float(self.scale[i]), 1e-300)
         return Similarity(scale, self.R[i], self.z_mean - scale * self.R[i] @ self.u_mean[i])
 
-    def mean_distance(self, i: int) -> float:
-        return float(np.linalg.norm(self.err[i], axis=1).mean())
+    def mean_distances(self, idx: np.ndarray) -> np.ndarray:
+        """The mean distance of corresponding points (len(idx),) of the candidates ``idx``."""
+        return np.linalg.norm(self.err[idx], axis=2).mean(axis=1)
 class ProcrustesAlignment(AlignmentStrategy):
     """Similarity from the best-matching demonstration prefix (Umeyama, no reflection; 2-D
     and 3-D).
@@ -281,32 +283,33 @@ class ProcrustesAlignment(AlignmentStrategy):
         all demos end to end), scored by its best-ranked one (lowest ``ranked``): the two
         differ only where ``start_factor`` makes the demo's own start outrank the segment
         that fits best."""
-        out, k = [], 0
-        for c, n_demo in zip(cands, n_demos):
-            i = k + int(np.argmin(res[k:k + len(c)]))
-            j = k + int(np.argmin(ranked[k:k + len(c)]))
-            start, L = (int(v) for v in c[i - k])
+        bounds = np.cumsum([0] + [len(c) for c in cands])
+        best = np.array([k + int(np.argmin(res[k:e])) for k, e in zip(bounds[:-1], bounds[1:])])
+        top = np.array([k + int(np.argmin(ranked[k:e])) for k, e in zip(bounds[:-1], bounds[1:])])
+        every = np.concatenate(cands)
+        residual = fits.mean_distances(best) / length          # every demo's at once
+        at_top = np.where(top == best, residual, fits.mean_distances(top) / length)
+        scores = self._scores(at_top, every[top], np.asarray(n_demos), k_prompt)
+        out = []
+        for d, (i, (start, L)) in enumerate(zip(best.tolist(), every[best].tolist())):
             T = fits.similarity(i)
-            residual = fits.mean_distance(i) / length
-            out.append(Alignment(T, residual, L, {
+            out.append(Alignment(T, float(residual[d]), L, {
                 "objective": float(res[i]),
                 "alignment": self.name, "matched_length": L, "matched_start": start,
                 "scale": T.scale, **({"heading_demo": 0.0, "heading_prompt": T.angle}
-                                     if T.dim == 2 else {})}, start,
-                self._score(residual if j == i else fits.mean_distance(j) / length, c[j - k],
-                            n_demo, k_prompt)))
-            k += len(c)
+                                     if T.dim == 2 else {})}, start, float(scores[d])))
         return out
 
-    def _score(self, residual: float, candidate, n_demo: int, k_prompt: int) -> float:
-        """A candidate (start, length)'s ranking score: its ``residual`` (mean distance ÷ the
-        prompt's path length; × ``tempo_factor`` outside ``pace_range``, × ``start_factor``
-        after the demo's start) plus the priors."""
-        c = np.asarray(candidate, dtype=int).reshape(1, 2)
-        start = int(c[0, 0])
-        return (float(self._paced_fit(np.array([residual]), c, k_prompt)[0])
-                * (self.start_factor if start else 1.0)
-                + float(self._pace_penalty(c, k_prompt)[0])
+    def _scores(self, residual: np.ndarray, cands: np.ndarray, n_demo: np.ndarray,
+                k_prompt: int) -> np.ndarray:
+        """Candidates (C, 2) (start, length)'s ranking scores (C,): each ``residual`` (mean
+        distance ÷ the prompt's path length; × ``tempo_factor`` outside ``pace_range``,
+        × ``start_factor`` after the demo's start) plus the priors (``n_demo``: its demo's
+        samples)."""
+        start = cands[:, 0]
+        return (self._paced_fit(residual, cands, k_prompt)
+                * np.where(start > 0, self.start_factor, 1.0)
+                + self._pace_penalty(cands, k_prompt)
                 + self.start_weight * start / n_demo + self.start_penalty * (start > 0))
 
     def _starts(self, n: int) -> np.ndarray:

@@ -18,22 +18,38 @@ class _PlanarFits:
     in complex numbers ``a = Σ conj(u) z / Σ |u|²`` for centred candidate points u and
     prompt points z (scale |a|, angle arg a)."""
 
+    #: candidate points (C · m) fitted at once: a block's arrays (under 128 KiB) stay below
+    #: glibc's mmap threshold, so they reuse heap memory instead of faulting in fresh pages
+    #: (whole-batch temporaries of ~1 MiB cost a 30-skill classify of K = 3 a third of its time)
+    BLOCK = 6144
+
     def __init__(self, z: np.ndarray):
         self.z = z[:, 0] + 1j * z[:, 1]
         self.zc = self.z - self.z.mean()
-        if np.sum(np.abs(self.zc) ** 2) <= 0:
+        self._zz = np.sum(np.abs(self.zc) ** 2)
+        if self._zz <= 0:
             raise ValueError("prompt does not move")
 
-    def fit(self, u: np.ndarray) -> np.ndarray:
-        """Candidates ``u`` (C, m, 2) -> relative residuals (C,); keeps the fits for
-        :meth:`similarity` and :meth:`mean_distance`."""
+    def fit_all(self, resampled, n: int, m: int) -> np.ndarray:
+        """The relative residuals (n,) of the n candidates of m points each, ``resampled(rows)``
+        -> candidates ``rows`` (a slice) as (len, m, 2), fitted a block of rows at a time (each
+        row's arithmetic as if all were fitted at once); keeps the fits for :meth:`similarity`
+        and :meth:`mean_distances`."""
+        rows = max(1, self.BLOCK // m)
+        parts = [self._fit_block(resampled(slice(lo, lo + rows))) for lo in range(0, max(n, 1), rows)]
+        self.u_mean, self.a, self.dist = (np.concatenate([p[k] for p in parts]) for k in (1, 2, 3))
+        return np.concatenate([p[0] for p in parts])
+
+    def _fit_block(self, u: np.ndarray):
+        """Candidates ``u`` (C, m, 2) -> relative residuals (C,), their means, a and mean
+        distances of corresponding points."""
         u = u[..., 0] + 1j * u[..., 1]
-        self.u_mean = u.mean(axis=1)
-        uc = u - self.u_mean[:, None]
-        self.a = np.sum(np.conj(uc) * self.zc, axis=1) / np.sum(np.abs(uc) ** 2, axis=1)
-        self.err = self.zc - self.a[:, None] * uc
-        res = np.sum(np.abs(self.err) ** 2, axis=1) / np.sum(np.abs(self.zc) ** 2)
-        return np.sqrt(np.maximum(res, 0.0))
+        u_mean = u.mean(axis=1)
+        uc = u - u_mean[:, None]
+        a = np.sum(np.conj(uc) * self.zc, axis=1) / np.sum(np.abs(uc) ** 2, axis=1)
+        dist = np.abs(self.zc - a[:, None] * uc)
+        res = np.sum(dist ** 2, axis=1) / self._zz
+        return np.sqrt(np.maximum(res, 0.0)), u_mean, a, dist.mean(axis=1)
 
     def similarity(self, i: int) -> Similarity:
         shift = self.z.mean() - self.a[i] * self.u_mean[i]
@@ -42,7 +58,7 @@ class _PlanarFits:
 
     def mean_distances(self, idx: np.ndarray) -> np.ndarray:
         """The mean distance of corresponding points (len(idx),) of the candidates ``idx``."""
-        return np.abs(self.err[idx]).mean(axis=1)
+        return self.dist[idx]
 class _SpatialFits:
     """Least-squares similarities (rotation, no reflection) of many candidates in space onto
     one prompt: Umeyama's closed form, one SVD of the 3x3 cross-covariance per candidate
@@ -53,6 +69,10 @@ class _SpatialFits:
         self.zc = z - self.z_mean
         if np.sum(self.zc ** 2) <= 0:
             raise ValueError("prompt does not move")
+
+    def fit_all(self, resampled, n: int, m: int) -> np.ndarray:
+        """:meth:`fit` of all n candidates of m points, ``resampled(slice(None))``."""
+        return self.fit(resampled(slice(None)))
 
     def fit(self, u: np.ndarray) -> np.ndarray:
         """Candidates ``u`` (C, m, 3) -> relative residuals (C,)."""
@@ -168,9 +188,14 @@ class ProcrustesAlignment(AlignmentStrategy):
         ``fits``; returns the relative residuals (C,)."""
         starts, stops = ends
         m = self.points if points is None else points
-        u_arc = starts[:, None] + (stops - starts)[:, None] * np.linspace(0.0, 1.0, m)[None, :]
-        return fits.fit(np.stack([np.interp(u_arc.ravel(), s, xy[:, j]).reshape(u_arc.shape)
-                                  for j in range(xy.shape[1])], axis=-1))
+        grid = np.linspace(0.0, 1.0, m)[None, :]
+
+        def resampled(rows):
+            u_arc = starts[rows, None] + (stops[rows] - starts[rows])[:, None] * grid
+            return np.stack([np.interp(u_arc.ravel(), s, xy[:, j]).reshape(u_arc.shape)
+                             for j in range(xy.shape[1])], axis=-1)
+
+        return fits.fit_all(resampled, len(starts), m)
 
     def _lengths(self, demo):
         s = arc_length(demo)

@@ -47,3 +47,15 @@ def test_the_rule_off_rows_are_a_library_without_the_rule():
     assert {r["open_set"] for r in off} == {"none"}
     keys = ("case", "k", "skill", "best", "correct", "wrong", "no_commit", "ambiguous")
     assert [[r[k] for k in keys] for r in ruled] == [[r[k] for k in keys] for r in off]
+
+
+def test_rows_carry_the_top_two_scores_and_the_matched_fraction():
+    rows = _rows()
+    for r in rows:
+        assert r["aligned"] == 60 and r["score_best"] <= r["score_second"]   # no index below 64
+        assert r["second"] != r["best"] and 0.0 < r["matched"] <= 1.0
+        assert np.isfinite(r["score_own"]) and r["score_own"] >= r["score_best"]
+        assert (r["best"] == r["shape"]) == (r["score_own"] == r["score_best"])
+    planted = [r for r in rows if r["case"].startswith("Angle/r0/d3/") and r["open_set"] == "none"]
+    # the copy of the prompt's own demo fits best, its own skill worse
+    assert all(r["best"] == PLANTED and r["score_best"] < r["score_own"] for r in planted)

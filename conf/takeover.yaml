@@ -6,7 +6,8 @@
 #   python -m experiments.takeover video=true           # also write takeover.gif
 #   python -m experiments.takeover learn=true scenario.cut_fraction=null   # learn from the operator
 # Every default is written once, in the schemas these lines select: the app's own settings
-# (video, picture, learn) in experiments.takeover.TakeoverApp, the scenarios' in their modules
+# (video, picture, learn, the model: p2a.sim.takeover.setup.TAKEOVER_MODEL) in
+# experiments.takeover.TakeoverApp, the scenarios' in their modules
 # (p2a/sim/scenarios/<name>.py, e.g. PassiveSettings), the world's in
 # p2a.sim.physics.world_config.WorldConfig, the goals in p2a.sim.takeover.outcome.Goals. This
 # file only selects them and sets what differs; every value is checked before anything is
@@ -18,11 +19,6 @@ defaults:
   - goals_schema@goals       # typed goals: p2a.sim.takeover.outcome.Goals
   - override hydra/help: takeover   # --help: the scenarios and the settings (conf/hydra/help)
   - _self_
-
-model:                       # GeoGP preset name or field dict (p2a.GeoGP.from_config)
-  preset: default
-  calibration: default_repeat   # the operator repeats the demonstrated skill: the tube
-                                # calibrated on repeats (experiments.calibrate), not strangers
 
 hydra:
   run:

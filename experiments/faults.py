@@ -4,7 +4,7 @@
     python -m experiments.faults quick=true      # short shapes, a subset of the cases
     python -m experiments.faults mode=link       # watchdog false alarms, channel only
 
-``mode=matrix`` runs every case of ``conf/faults.yaml`` (link loss / latency / jitter, early,
+``mode=matrix`` runs every case of the matrix (:func:`_cases`) (link loss / latency / jitter, early,
 late and no cut, a dead link, an off-board and an unreachable shape, joint-sensor noise, a
 short drag, a checkpoint cut mid-write, a stream with NaN packets) and writes faults.csv and
 faults.md: scenario, outcome, reason, ink, coverage, tracking, saturation, and whether the
@@ -19,12 +19,110 @@ from __future__ import annotations
 import csv
 import io
 import math
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import hydra
 import numpy as np
+from hydra.core.config_store import ConfigStore
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
+
+from p2a.sim.takeover.setup import TAKEOVER_MODEL
+
+
+def _cases() -> dict:
+    """The matrix. A case: ``scenario`` (passive | active), ``set`` (scenario overrides),
+    ``sim`` (world overrides), ``fault`` (corrupt_checkpoint: the skill is loaded from a
+    checkpoint cut mid-write), ``expect`` (the outcomes that are true for it), ``stop`` (the
+    stop reasons that are, if given), ``quick`` (what replaces ``set`` with quick=true, where
+    the short shape needs other numbers)."""
+    return {
+        "nominal": {"scenario": "passive", "expect": ["completed"]},
+        "nominal_active": {"scenario": "active", "expect": ["completed"]},
+        # 20 % loss: the pen lags the lost commands, bending the prompt by up to 0.7 mm at
+        # the cut, and the continuation drifts from it (docs/faults.md): completing is not
+        # guaranteed
+        "loss_20": {"scenario": "passive",
+                    "set": {"channel": {"loss": 0.2, "latency": 0.1, "jitter": 0.05}},
+                    "expect": ["completed", "held"]},
+        "loss_40_latency_300ms": {"scenario": "passive",
+                                  "set": {"channel": {"loss": 0.4, "latency": 0.3, "jitter": 0.1}},
+                                  "expect": ["completed", "held"]},
+        "early_cut": {"scenario": "passive", "set": {"cut_fraction": 0.15},
+                      "expect": ["completed", "held"]},
+        "late_cut": {"scenario": "passive", "set": {"cut_fraction": 0.8},
+                     "expect": ["completed", "held"]},
+        "no_cut": {"scenario": "passive", "set": {"cut_fraction": None}, "expect": ["completed"],
+                   "stop": ["operator finished"]},
+        "dead_link": {"scenario": "passive", "set": {"cut_fraction": 0.0}, "expect": ["held"],
+                      "stop": ["hold: link dead"]},
+        "off_board": {"scenario": "passive", "set": {"intended": {"scale": 2.0, "at": [0.2, 0.08]}},
+                      "expect": ["held"], "stop": ["off_board", "refused"],
+                      "quick": {"intended": {"scale": 1.5, "angle_deg": 90.0, "at": [0.25, 0.0]}}},
+        "unreachable": {"scenario": "passive", "sim": {"board": {"size": [0.8, 1.0]}},
+                        "set": {"intended": {"scale": 2.2, "angle_deg": 180.0, "at": [0.0, -0.2]}},
+                        "expect": ["held"],
+                        "stop": ["unreachable", "singular", "joint_limit", "refused"],
+                        "quick": {"intended": {"scale": 2.2, "angle_deg": 0.0, "at": [0.2, -0.2]}}},
+        "joint_noise_3mrad": {"scenario": "passive", "sim": {"robot": {"joint_noise": 0.003}},
+                              "expect": ["completed", "held"]},
+        "short_drag": {"scenario": "active", "set": {"release_fraction": 0.1}, "expect": ["held"]},
+        "corrupt_checkpoint": {"scenario": "passive", "fault": "corrupt_checkpoint",
+                               "expect": ["aborted"], "stop": ["aborted"]},
+        "nan_stream": {"scenario": "passive", "set": {"channel": {"corrupt": 0.1}},
+                       "expect": ["completed", "held"],
+                       "quick": {"channel": {"corrupt": 0.1}, "truncate": 10}},
+    }
+
+
+def _levels() -> list[dict]:
+    return [{"loss": 0.0, "latency": 0.05, "jitter": 0.0},
+            {"loss": 0.05, "latency": 0.05, "jitter": 0.01},
+            {"loss": 0.05, "latency": 0.05, "jitter": 0.1},
+            {"loss": 0.2, "latency": 0.1, "jitter": 0.05},
+            {"loss": 0.4, "latency": 0.3, "jitter": 0.1}]
+
+
+@dataclass
+class LinkTable:
+    """mode=link: the passive link alone, no physics: ``runs`` seeds per channel level, cut at
+    ``cut_fraction`` of the default passive drawing time; ``commit_delay`` (s) from a firing
+    to the takeover's commit (prediction + reach check); ``watchdogs``: adaptive (the
+    scenario's watchdog) and fixed (its timeout, not learnt)."""
+
+    runs: int = 200
+    cut_fraction: float = 0.4
+    commit_delay: float = 0.03
+    watchdogs: list[str] = field(default_factory=lambda: ["adaptive", "fixed"])
+    levels: list[Any] = field(default_factory=_levels)
+
+
+@dataclass
+class FaultsApp:
+    """experiments.faults's settings: ``mode`` matrix | link; ``quick``: short shapes and
+    ``quick_cases`` only, each case under ``quick_set`` (per scenario) and ``quick_sim``;
+    ``model``: a GeoGP preset name or field dict (the takeover's); ``goals`` and ``sim``:
+    overrides of the takeover goals and of the world for every case; ``seed``: the channel and
+    joint-noise seed of every case; ``cases``: the matrix (:func:`_cases`)."""
+
+    mode: str = "matrix"
+    quick: bool = False
+    model: Any = field(default_factory=lambda: dict(TAKEOVER_MODEL))
+    goals: dict[str, Any] = field(default_factory=dict)
+    sim: dict[str, Any] = field(default_factory=dict)
+    seed: int = 0
+    cases: dict[str, Any] = field(default_factory=_cases)
+    quick_cases: list[str] = field(default_factory=lambda: [
+        "nominal", "dead_link", "off_board", "corrupt_checkpoint", "nan_stream"])
+    quick_set: dict[str, Any] = field(default_factory=lambda: {
+        "passive": {"demo": "alpha", "draw_demo": False, "cut_fraction": 0.6}, "active": {}})
+    quick_sim: dict[str, Any] = field(default_factory=lambda: {"controller": {"backend": "numpy"}})
+    link: LinkTable = field(default_factory=LinkTable)
+
+
+ConfigStore.instance().store(name="faults_schema", node=FaultsApp)
 
 COLUMNS = ["scenario", "outcome", "reason", "ink_mm", "coverage", "tracking_mm", "saturation",
            "rejected", "expected", "true", "honest"]

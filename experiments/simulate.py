@@ -12,12 +12,63 @@ method: E, shape and endpoint errors, steps, stop reason, time) and ``config.yam
 from __future__ import annotations
 
 import logging
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import hydra
+from hydra.core.config_store import ConfigStore
 from hydra.core.hydra_config import HydraConfig
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
+
+
+@dataclass
+class DemoSource:
+    """The demonstration: ``source`` bundled (:func:`p2a.datasets.demos.load_demo` of
+    ``name``) or lasa (a :mod:`p2a.datasets.lasa` shape, its demonstration ``lasa_demo``)."""
+
+    source: str = "bundled"
+    name: str = "alpha"
+    lasa_demo: int = 0
+
+
+@dataclass
+class PromptSpec:
+    """The prompt: the first ``fraction`` of the moved demo, cut by ``arclength`` or
+    ``samples``, with noise of std ``noise`` (m) drawn from ``seed``."""
+
+    fraction: float = 0.5
+    cut: str = "arclength"
+    noise: float = 0.0
+    seed: int = 0
+    min_prompt: int = 12
+
+
+def _transforms() -> dict:
+    """The paper's three moves, p -> c + s R(angle) (p - c) + translation, c the centroid."""
+    return {"translation": {"scale": 1.0, "angle_deg": 0.0, "translation": [0.08, -0.05]},
+            "scaling": {"scale": 1.6, "angle_deg": 0.0, "translation": [0.0, 0.0]},
+            "rotation": {"scale": 1.0, "angle_deg": 75.0, "translation": [0.0, 0.0]}}
+
+
+@dataclass
+class SimulateApp:
+    """experiments.simulate's settings: the ``models`` compared (the ``model`` group, selected
+    in conf/simulate.yaml), the demo, the prompt, the ``transforms``, the sample period ``dt``
+    (s) of the time axes and torch's ``threads``."""
+
+    models: dict[str, Any] = field(default_factory=dict)
+    kernel: Any = None
+    alignment: Any = None
+    demo: DemoSource = field(default_factory=DemoSource)
+    prompt: PromptSpec = field(default_factory=PromptSpec)
+    transforms: dict[str, Any] = field(default_factory=_transforms)
+    dt: float = 0.05
+    threads: int = 1
+
+
+ConfigStore.instance().store(name="simulate_schema", node=SimulateApp)
 
 log = logging.getLogger(__name__)
 

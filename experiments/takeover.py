@@ -22,7 +22,7 @@ import json
 import logging
 import math
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -33,6 +33,7 @@ from omegaconf import MISSING, DictConfig, OmegaConf
 
 from p2a.sim.scenarios.registry import get, help_text, store_schemas
 from p2a.sim.takeover.settings import boolean, number, rules_of, setting, text, vector
+from p2a.sim.takeover.setup import TAKEOVER_MODEL
 
 
 @dataclass
@@ -60,7 +61,8 @@ class TakeoverApp:
     sim: Any = MISSING
     scenario: Any = MISSING
     goals: Any = MISSING
-    model: Any = MISSING
+    # a GeoGP preset name or field dict (p2a.GeoGP.from_config)
+    model: Any = field(default_factory=lambda: dict(TAKEOVER_MODEL))
 
 
 store_schemas()   # the typed schemas that conf/takeover.yaml and its groups list in their defaults

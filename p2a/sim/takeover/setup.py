@@ -18,7 +18,12 @@ from p2a.sim.takeover.outcome import Goals
 from p2a.sim.takeover.settings import SettingError, check_goals, check_sim, resolve
 
 __all__ = ["Setup", "similarity", "world_settings", "goal_settings", "build_model", "on_board",
-           "AIR_CLEARANCE"]
+           "AIR_CLEARANCE", "TAKEOVER_MODEL"]
+
+#: the takeover apps' model (experiments.takeover, experiments.faults): GeoGP's default preset
+#: with the tube calibrated on the demonstrator's own repeats (the operator repeats the
+#: demonstrated skill), not on other demonstrations
+TAKEOVER_MODEL = {"preset": "default", "calibration": "default_repeat"}
 
 
 def similarity(points, scale=1.0, angle_deg=0.0, at=(0.0, 0.0)) -> np.ndarray:

@@ -176,7 +176,7 @@ def _scale_rows(lib, cl, case, k: int) -> list[dict]:
     """:func:`scale_rows`'s rows of one prompt's classification ``cl``: with the library's
     rule, and (if it has one) without."""
     base = {"shape": case.shape, "half": case.half, "k": k, "case": case.case_id,
-            "fraction": case.fraction, "skills": len(lib), "best": cl.best, **_top_two(lib, cl, case)}
+            "fraction": case.fraction, "skills": len(lib), "best": cl.best, **_top_two(cl, case)}
     ruled = [(lib.open_set.name if lib.open_set is not None else "none", cl.committed,
               cl.skill, cl.unknown)]
     if lib.open_set is not None:
@@ -190,20 +190,17 @@ def _scale_rows(lib, cl, case, k: int) -> list[dict]:
     return rows
 
 
-def _top_two(lib, cl, case) -> dict:
+def _top_two(cl, case) -> dict:
     """The measurements a commit rule is fitted on: ``aligned`` (skills scored), ``score_best``
     and ``score_second`` (the best two scores), ``second`` (the runner-up's name), ``matched``
-    (the best skill's matched fraction: its alignment's ``matched_end`` over that rendition's
-    length, as the open-set rule reads it) and ``score_own`` (the prompt's own skill's score;
-    NaN where the index left it out)."""
+    (the best skill's matched fraction, :attr:`~p2a.skills.library.Classification.
+    matched_fraction`, as the open-set rule reads it) and ``score_own`` (the prompt's own
+    skill's score; NaN where the index left it out)."""
     order = sorted(cl.scores, key=cl.scores.get)
-    demos = lib._demos[cl.best]   # the best rendition again: the one whose alignment was kept
-    found = lib._strategy(lib[cl.best]).align_many(demos, case.prompt)
-    j = int(np.argmin([f.score for f in found]))
     return {"aligned": len(order), "score_best": cl.scores[order[0]],
             "score_second": cl.scores[order[1]] if len(order) > 1 else float("nan"),
             "second": order[1] if len(order) > 1 else "",
-            "matched": float(cl.alignments[cl.best].matched_end / len(demos[j])),
+            "matched": cl.matched_fraction,
             "score_own": cl.scores.get(case.shape, float("nan"))}
 
 

@@ -69,7 +69,9 @@ class Classification:
     ``scores`` {name: e_i} (lower is better), ``probabilities`` {name: p}, ``ambiguous``
     (the best two are too close to tell apart), ``unknown`` (with an open-set rule: not even
     the best fits well enough, :mod:`p2a.skills.open_set`), ``best`` (the best-fitting name, known
-    or not) and :attr:`committed`."""
+    or not), ``matched_fraction`` (how much of ``best``'s best-fitting rendition the prompt
+    covers: its alignment's matched end over that rendition's length, what the open-set rule
+    reads) and :attr:`committed`."""
 
     skill: str | None
     scores: dict[str, float]
@@ -78,6 +80,7 @@ class Classification:
     alignments: dict = field(default_factory=dict, compare=False, repr=False)
     unknown: bool = False
     best: str | None = None
+    matched_fraction: float = float("nan")
 
     @property
     def committed(self) -> bool:
@@ -332,7 +335,7 @@ class SkillLibrary:
             or self._rule(best) is not None and self._rule(best).unknown(float(e[order[0]]), fraction))
         return Classification(None if unknown else best, scores,
                               {n: float(v) for n, v in zip(names, p)}, ambiguous, alignments,
-                              unknown, best)
+                              unknown, best, float(fraction))
 
     def complete(self, prompt, max_steps: int | None = None,
                  stop: bool = True) -> tuple[str, Prediction]:

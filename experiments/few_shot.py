@@ -216,6 +216,7 @@ def scale_table(cfg, node: dict, ks, out: Path) -> list[dict]:
     scale.md (per rule, K and fraction) into ``out``, prints the table and returns its rows."""
     from p2a import SkillLibrary
     from p2a.bench.few_shot import scale_rows, summarise_scale
+    from p2a.bench.summary import write_csv
     from p2a.datasets import lasa
 
     shapes = _shapes(cfg)
@@ -227,11 +228,8 @@ def scale_table(cfg, node: dict, ks, out: Path) -> list[dict]:
                       int(cfg.seed), library_shapes=library, max_prompts=cfg.max_prompts)
     seconds = time.perf_counter() - t0
     table = summarise_scale(rows)
-    for name, part in (("scale_rows.csv", rows), ("scale.csv", table)):
-        with open(out / name, "w", newline="") as fh:
-            w = csv.DictWriter(fh, fieldnames=list(part[0]) if part else ["open_set"])
-            w.writeheader()
-            w.writerows(part)
+    write_csv(out / "scale_rows.csv", rows)
+    write_csv(out / "scale.csv", table)
     text = scale_markdown(table, len(library), seconds)
     (out / "scale.md").write_text(text + "\n")
     print(text)

@@ -115,9 +115,9 @@ class Active(Scenario):
                "from the library and completed")
 
     def place(self, sc, board):
-        from p2a.datasets.demos import load_demo
+        from p2a.sim.takeover.setup import board_demo
 
-        demos = {k: similarity(load_demo(k), at=at) for k, at in sc["library"].items()}
+        demos = {k: similarity(board_demo(k), at=at) for k, at in sc["library"].items()}
         intended = similarity(demos[sc["skill"]], **sc["intended"])
         on_board(board, intended[:1], "scenario.intended.at", sc["intended"]["at"],
                  "the intended shape's start")

@@ -36,7 +36,7 @@ from p2a.sim.takeover.settings import (
     setting,
     text,
 )
-from p2a.sim.takeover.setup import on_board, similarity
+from p2a.sim.takeover.setup import board_demo, on_board, similarity
 
 __all__ = ["PassiveSettings", "Passive", "PASSIVE", "run_passive"]
 
@@ -67,7 +67,7 @@ class Passive(Scenario):
     summary = "teleoperation is lost mid-skill; the watchdog fires and the arm completes it"
 
     def place(self, sc, board):
-        demo = similarity(load_demo(sc["demo"]), at=sc["demo_at"])
+        demo = similarity(board_demo(sc["demo"]), at=sc["demo_at"])
         if sc["draw_demo"]:
             on_board(board, demo, "scenario.demo_at", sc["demo_at"], "the demonstration")
         intended = similarity(demo, **sc["intended"])
@@ -78,12 +78,6 @@ class Passive(Scenario):
     def run(self, setup, frame_hook=None) -> TakeoverResult:
         return run_in_world(setup, dict(scenario="passive", demo=setup.scenario["demo"]), _model,
                             _run, frame_hook, "skill")
-
-
-def load_demo(name: str):
-    from p2a.datasets.demos import load_demo as bundled
-
-    return bundled(name)
 
 
 def _model(setup):

@@ -125,11 +125,16 @@ def optional(rule: Rule) -> Rule:
 
 
 def demo_name(v):
-    """A rule: ``v`` names a bundled demo (:func:`p2a.datasets.demos.demo_names`)."""
+    """A rule: ``v`` names a bundled demo (:func:`p2a.datasets.demos.demo_names`) or a word
+    of the compound corpus (:func:`p2a.datasets.compound_corpus.compound_names`)."""
+    from p2a.datasets.compound_corpus import compound_names
     from p2a.datasets.demos import demo_names
 
     names = demo_names()
-    return None if v in names else f"is not a bundled demo (choose from {', '.join(names)})"
+    if v in names or v in compound_names(kinds="word"):
+        return None
+    return (f"is not a bundled demo (choose from {', '.join(names)}) or a word of "
+            "p2a.datasets.compound_corpus (compound_names(kinds='word'))")
 
 
 POSITIVE, NONNEG, FINITE = number(0, lo_open=True), number(0), number()

@@ -17,13 +17,38 @@ from p2a.sim.physics.world_config import WorldConfig
 from p2a.sim.takeover.outcome import Goals
 from p2a.sim.takeover.settings import SettingError, check_goals, check_sim, resolve
 
-__all__ = ["Setup", "similarity", "world_settings", "goal_settings", "build_model", "on_board",
+__all__ = ["Setup", "board_demo", "similarity", "world_settings", "goal_settings", "build_model", "on_board",
            "AIR_CLEARANCE", "TAKEOVER_MODEL"]
 
 #: the takeover apps' model (experiments.takeover, experiments.faults): GeoGP's default preset
 #: with the tube calibrated on the demonstrator's own repeats (the operator repeats the
 #: demonstrated skill), not on other demonstrations
 TAKEOVER_MODEL = {"preset": "default", "calibration": "default_repeat"}
+
+
+#: a word of the compound corpus is written on the board this wide (its larger bounding-box
+#: side, m) and at this pen speed (m/s), one sample per 50 ms: the pace of handwriting,
+#: slower than the bundled shapes' 2-6 cm/s
+WORD_WIDTH, WRITING_SPEED = 0.14, 0.01
+
+
+def board_demo(name: str) -> np.ndarray:
+    """The demonstration ``name`` on the board (T, 2), m: a bundled demo as it is, or a word of
+    :mod:`p2a.datasets.compound_corpus` written ``WORD_WIDTH`` wide at ``WRITING_SPEED``.
+
+    >>> word = board_demo("word_hello_sans")
+    >>> word.shape[1], round(float(np.ptp(word, axis=0).max()), 2)
+    (2, 0.14)
+    """
+    from p2a.datasets.compound_corpus import get_compound
+    from p2a.datasets.demos import DEFAULT_DT, demo_names, load_demo, resample
+
+    if name in demo_names():
+        return load_demo(name)
+    points = get_compound(name).points
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    centred = (points - (lo + hi) / 2) * (WORD_WIDTH / float(np.max(hi - lo)))
+    return resample(centred, pen_speed=WRITING_SPEED, dt=DEFAULT_DT)
 
 
 def similarity(points, scale=1.0, angle_deg=0.0, at=(0.0, 0.0)) -> np.ndarray:

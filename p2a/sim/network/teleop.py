@@ -10,6 +10,11 @@ from p2a.sim.network.link import Channel, Packet, Watchdog
 __all__ = ["Channel", "Packet", "Watchdog", "TeleOperator", "RemoteLink", "HandDrag",
            "ReleaseDetector"]
 
+#: s: the simulation's times are sums of 1 ms steps, so a time on the 50 ms sample grid
+#: comes out a few ulps off it; comparisons on that grid allow this much, so that which
+#: sample the operator uses does not depend on how the clock's rounding fell
+GRID_TOLERANCE = 1e-9
+
 
 class TeleOperator:
     """A remote operator tracing an intended path (K, d) — on the board (d = 2) or in the
@@ -43,7 +48,9 @@ class TeleOperator:
 
     def reference(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """Where the operator means the pen to be at time ``t``, and how fast (each (2,))."""
-        x = np.clip(t / self.dt, 0, len(self.path) - 1)
+        x = float(np.clip(t / self.dt, 0, len(self.path) - 1))
+        if abs(x - round(x)) * self.dt <= GRID_TOLERANCE:    # on the grid: that sample's segment
+            x = float(round(x))
         i = min(int(x), len(self.path) - 2)
         s = x - i
         p = (1 - s) * self.path[i] + s * self.path[i + 1]
@@ -93,9 +100,10 @@ class RemoteLink:
         or "finished" once the drawing is over."""
         self._seen.append((t, np.asarray(pen, float)))
         delay = self.channel.latency
-        p_seen = next((p for (ts, p) in reversed(self._seen) if ts <= t - delay), self._seen[0][1])
+        p_seen = next((p for (ts, p) in reversed(self._seen) if ts <= t - delay + GRID_TOLERANCE),
+                      self._seen[0][1])
         since = t - self.t_start
-        if since <= self.op.duration:
+        if since <= self.op.duration + GRID_TOLERANCE:
             self.channel.send(t, self.op.command(since, p_seen, lag=2 * delay))
         elif self.done_time is None or since <= self.op.duration + self.done_time:
             self.channel.send(t, np.zeros(self.op.path.shape[1]), done=True)

@@ -122,6 +122,39 @@ def test_teleoperator_chord_velocity_reaches_the_samples():
     np.testing.assert_allclose(path[1] + 10.0 * nu * 0.05, path[2])
 
 
+def test_teleoperator_on_the_sample_grid_does_not_depend_on_clock_rounding():
+    """A time a few ulps below sample 1 (a clock summed from 1 ms steps) still means sample 1:
+    the chord velocity towards sample 2, not the one that ended there."""
+    path = np.array([[0.0, 0.0], [0.01, 0.0], [0.01, 0.02]])
+    op = TeleOperator(path, dt=0.05, gain=10.0, feedback=0.0)
+    clock = sum([0.001] * 50)                       # 0.05000000000000003
+    for t in (np.nextafter(0.05, 0.0), 0.05, clock):
+        p, v = op.reference(t)
+        np.testing.assert_allclose(v, (path[2] - path[1]) / 0.05)
+        np.testing.assert_allclose(p, path[1], atol=1e-12)
+
+
+def test_operator_sees_the_pen_one_latency_ago_whatever_the_clock_rounding():
+    """The video frame compared with the plan is the one sent one latency earlier, even when
+    the clock's sums of 1 ms steps land a few ulps either side of the 50 ms grid."""
+    from p2a.sim.network.teleop import RemoteLink
+
+    path = np.column_stack([np.linspace(0.0, 0.1, 101), np.zeros(101)])
+    for t0 in (0.3, 22.402, 1234.5):
+        op = TeleOperator(path, dt=0.05, gain=1.0, feedback=1.0)
+        ch = Channel(latency=0.05, jitter=0.0, loss=0.0)
+        link = RemoteLink(op, ch, Watchdog(), t0, 0.1)
+        t = t0
+        for k in range(200):
+            if k % 50 == 0:
+                # the pen is exactly where the operator meant it, so no feedback is needed
+                link.send(t, op.reference(max(t - t0 - 0.05, 0.0))[0])
+            t += 0.001
+        sent = [p.nu for p in ch._queue]
+        np.testing.assert_allclose(np.array(sent), 0.001 / 0.05 * np.array([[1.0, 0.0]] * 4),
+                                   atol=1e-12)
+
+
 def test_hand_drag_lets_go():
     hand = HandDrag([[0.0, 0.0], [0.02, 0.0]], dt=0.05, release_time=0.03, max_force=5.0)
     f = hand.force(0.01, [0.0, 0.0], [0.0, 0.0])

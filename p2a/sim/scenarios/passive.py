@@ -44,7 +44,8 @@ __all__ = ["PassiveSettings", "Passive", "PASSIVE", "run_passive"]
 @dataclass
 class PassiveSettings(OnBoardSettings, LinkedSettings):
     """The passive takeover's settings and their defaults (``scenario=passive``; any can be
-    overridden, ``scenario.channel.loss=0.1``): the bundled ``demo`` placed with its centroid
+    overridden, ``scenario.channel.loss=0.1``): the ``demo`` (a bundled demo or a word of the
+    compound corpus, :func:`~p2a.sim.takeover.setup.board_demo`) placed with its centroid
     at ``demo_at`` (u, v), drawn first when ``draw_demo``; the operator draws ``intended``, a
     moved / rotated / scaled copy, over the lossy channel, which is cut after ``cut_fraction``
     of the drawing time; ``done_time``: s the operator sends "finished" messages after the

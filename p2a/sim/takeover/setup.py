@@ -17,8 +17,8 @@ from p2a.sim.physics.world_config import WorldConfig
 from p2a.sim.takeover.outcome import Goals
 from p2a.sim.takeover.settings import SettingError, check_goals, check_sim, resolve
 
-__all__ = ["Setup", "board_demo", "similarity", "world_settings", "goal_settings", "build_model", "on_board",
-           "AIR_CLEARANCE", "TAKEOVER_MODEL"]
+__all__ = ["Setup", "board_demo", "similarity", "world_settings", "goal_settings", "build_model",
+           "on_board", "AIR_CLEARANCE", "TAKEOVER_MODEL", "WORD_WIDTH", "WRITING_SPEED"]
 
 #: the takeover apps' model (experiments.takeover, experiments.faults): GeoGP's default preset
 #: with the tube calibrated on the demonstrator's own repeats (the operator repeats the

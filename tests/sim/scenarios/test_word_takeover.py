@@ -32,9 +32,10 @@ def test_the_demo_setting_takes_a_word_and_names_what_it_takes():
 
 
 def test_the_passive_takeover_finishes_a_word_with_repeated_letters():
-    # as the app runs it, less the wall-clock latency goal, which a loaded machine can miss
-    r = run_passive({"demo": "word_committee_bold"}, model=dict(TAKEOVER_MODEL),
-                    goals={"takeover_latency_ms": None})
+    # the app's model and settings, without drawing the demonstration first (its 65 s of
+    # simulated drawing), less the wall-clock latency goal, which a loaded machine can miss
+    r = run_passive({"demo": "word_committee_bold", "draw_demo": False},
+                    model=dict(TAKEOVER_MODEL), goals={"takeover_latency_ms": None})
     m = r.metrics
     assert m["outcome"] == "completed", m["reason"]
     assert m["executed_samples"] == m["prediction_samples"] > 500

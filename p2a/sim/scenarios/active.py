@@ -40,7 +40,7 @@ from p2a.sim.takeover.settings import (
     setting,
     text,
 )
-from p2a.sim.takeover.setup import on_board, similarity
+from p2a.sim.takeover.setup import board_demo, on_board, similarity
 
 __all__ = ["ActiveSettings", "Active", "ACTIVE", "run_active"]
 
@@ -115,8 +115,6 @@ class Active(Scenario):
                "from the library and completed")
 
     def place(self, sc, board):
-        from p2a.sim.takeover.setup import board_demo
-
         demos = {k: similarity(board_demo(k), at=at) for k, at in sc["library"].items()}
         intended = similarity(demos[sc["skill"]], **sc["intended"])
         on_board(board, intended[:1], "scenario.intended.at", sc["intended"]["at"],

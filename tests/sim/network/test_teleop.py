@@ -150,7 +150,7 @@ def test_operator_sees_the_pen_one_latency_ago_whatever_the_clock_rounding():
                 # the pen is exactly where the operator meant it, so no feedback is needed
                 link.send(t, op.reference(max(t - t0 - 0.05, 0.0))[0])
             t += 0.001
-        sent = [p.nu for p in ch._queue]
+        sent = [p.nu for p in ch.receive(t + 1.0)]
         np.testing.assert_allclose(np.array(sent), 0.001 / 0.05 * np.array([[1.0, 0.0]] * 4),
                                    atol=1e-12)
 

@@ -21,9 +21,9 @@ gates: a prompt it accepts is scored, classified and completed exactly as withou
 
 A library of more than ``index["above"]`` skills first asks its signature index
 (:class:`p2a.skills.index.SignatureIndex`) for the ``index["candidates"]`` skills whose
-prefixes fit the prompt best, and aligns only those; ``scores`` and ``probabilities`` then
-hold those candidates. The index signs planar curves; a library of 3-D skills (all skills of
-a library share one dimension) aligns every skill.
+prefixes (of any of their renditions) fit the prompt best, and aligns only those; ``scores``
+and ``probabilities`` then hold those candidates. The index signs planar curves; a library of
+3-D skills (all skills of a library share one dimension) aligns every skill.
 
 A skill is aligned with the prompt on the demonstrations the library handed it (or its
 ``renditions``, where it has them) by an alignment strategy: the library's ``alignment``
@@ -262,10 +262,11 @@ class SkillLibrary:
             raise ValueError(f"the library holds {held}-D skills; cannot add a "
                              f"{dim}-D demonstration")
         # the index signs planar curves only: a 3-D library aligns every skill
-        signatures = self._index.signatures_of(demos[0]) if dim == 2 else None
+        signatures = (np.stack([self._index.signatures_of(d) for d in demos]) if dim == 2
+                      else None)
         self._skills[name], self._demos[name] = model, demos   # all built before anything changes
         if signatures is not None:
-            self._index.add(name, demos[0], signatures)
+            self._index.add(name, demos, signatures)
 
     def _strategy(self, model) -> AlignmentStrategy:
         """What skills of ``model``'s kind are aligned with (see the module docstring)."""
@@ -393,10 +394,14 @@ class SkillLibrary:
                     {**index, "signatures": checkpoint.to_numpy(index["signatures"])})
                 if lib._index.names != [n for n in names if lib._skills[n].dim == 2]:
                     raise ValueError("the index names other skills than the library")
-            else:  # a checkpoint from before the index: sign the demos now
+            if "index" not in state or lib._index.rows != sum(
+                    len(lib._demos[n]) for n in lib._index.names):
+                # a checkpoint from before the index, or whose index signed only each skill's
+                # first rendition: sign every rendition now
+                lib._index = SignatureIndex(lib.index_settings["points"], lib.index_settings["prefixes"])
                 for n, m in lib._skills.items():
                     if m.dim == 2:
-                        lib._index.add(n, m.demo)
+                        lib._index.add(n, lib._demos[n])
         except (KeyError, TypeError) as exc:
             raise ValueError(f"checkpoint holds no valid SkillLibrary state: {exc!r}") from None
         return lib

@@ -63,3 +63,45 @@ def test_a_large_library_classifies_from_its_index_and_keeps_it_in_the_checkpoin
     with pytest.raises(ValueError):
         lib.add("bad", np.zeros((50, 2)))                # refused: neither library nor index change
     assert lib._index.names == before and "bad" not in lib
+
+
+def test_a_name_of_several_curves_matches_by_its_best_curve_and_keeps_them_in_its_state():
+    demos = distractors(8, seed=3)
+    index = SignatureIndex()
+    index.add("pair", [demos[0][1], demos[1][1]])
+    for name, d in demos[2:]:
+        index.add(name, d)
+    assert index.rows == 8 and len(index) == 7
+    prompt = Similarity(2.0, 0.7, np.array([0.5, 0.1])).apply(demos[1][1][:100])
+    assert index.query(prompt, 1) == ["pair"]          # its second curve's prefix
+    solo = SignatureIndex()
+    solo.add("pair", demos[1][1])
+    assert index.match(prompt)[0] == solo.match(prompt)[0]
+    back = SignatureIndex.from_state(index.state())
+    assert back.rows == 8 and np.array_equal(back.match(prompt), index.match(prompt))
+    index.add("pair", demos[0][1])                     # replaced by one curve: the other goes
+    assert index.rows == 7 and index.query(prompt, 1) != ["pair"]
+    index.remove(demos[4][0])
+    assert index.rows == 6 and index.names[0] == "pair"
+    with pytest.raises(ValueError, match="do not match"):
+        SignatureIndex.from_state({**back.state(), "owners": [0, 0, 1, 2, 3, 4, 5, 7]})
+
+
+def test_a_learned_rendition_is_found_by_the_index_and_survives_the_checkpoint(tmp_path):
+    demos = distractors(10, seed=11)
+    lib = SkillLibrary(model={"train": False}, index={"above": 4, "candidates": 1})
+    for name, d in demos[:8]:
+        lib.add(name, d)
+    first = demos[0][0]
+    lib.learn(first, demos[9][1])                      # a rendition unlike the skill's first
+    prompt = Similarity(1.3, -0.5, np.array([0.0, 0.2])).apply(demos[9][1][:110])
+    assert lib.classify(prompt).best == first
+    lib.save(tmp_path / "lib.pt")
+    back = SkillLibrary.load(tmp_path / "lib.pt")
+    assert back._index.rows == 9 and back.classify(prompt).scores == lib.classify(prompt).scores
+    state = lib.state()                                # an index that signed first renditions only
+    old = SignatureIndex()
+    for name in lib.names:
+        old.add(name, lib._demos[name][0])
+    state["index"] = {**old.state(), "signatures": state["index"]["signatures"][:8]}
+    assert SkillLibrary.from_state(state).classify(prompt).best == first   # re-signed on load

@@ -194,22 +194,41 @@ class GeoGP:
         would (relative to the prompt's first sample), and only those whose weight can count
         in :func:`~p2a.model.renditions.combine` (above its ``KEEP_WEIGHT``, and the best)
         rolled out: the others' rollouts it would drop."""
-        from p2a.model.renditions import KEEP_WEIGHT, combine, rendition_calibration, rendition_weights
+        from p2a.model.renditions import (
+            KEEP_WEIGHT,
+            combine,
+            expected_steps,
+            rendition_calibration,
+            rendition_weights,
+            rollout_caps,
+        )
 
         self._require_fit()
         prompt = self.check_prompt(prompt)
+        if max_steps is not None:
+            max_steps = positive_int(max_steps, "max_steps")
         models = [self] + self.others
         rel = prompt - prompt[0]
         found = [m.alignment.align(m.demo, rel) for m in models]
         spec = self.config.renditions
         w = rendition_weights([a.score for a in found], spec["temperature"])
         best = int(np.argmax(w))
-        preds = [m.predict_one(prompt, max_steps, stop, _relative=a)
+        expected = expected_steps([len(m.demo) - a.matched_start - a.matched_length
+                                   for m, a in zip(models, found)],
+                                  [m._pace(a, len(prompt)) for m, a in zip(models, found)])
+        caps = [None] * len(models) if max_steps is None else rollout_caps(max_steps, expected, w)
+        preds = [m.predict_one(prompt, caps[k], stop, _relative=a)
                  if w[k] > KEEP_WEIGHT or k == best else None
                  for k, (m, a) in enumerate(zip(models, found))]
         return combine(preds, prompt, spec["temperature"],
                        rendition_calibration(spec["calibration"], len(preds)),
-                       scores=[a.score for a in found])
+                       scores=[a.score for a in found], expected=expected, max_steps=max_steps)
+
+    def _pace(self, found, k: int) -> float:
+        """Prompt samples per demo sample for a k-sample prompt aligned as ``found``: k/L
+        with ``retime`` (a matched prefix of L ≥ min_prompt samples), else 1."""
+        retimed = self.config.retime and found.matched_length >= self.min_prompt
+        return k / found.matched_length if retimed else 1.0
 
     def predict_one(self, prompt, max_steps: int | None = None, stop: bool = True, *,
                     alignment=None, _relative=None) -> Prediction:
@@ -251,7 +270,7 @@ class GeoGP:
         shift = Similarity.shift(origin)
         rel = prompt - origin
         found, T_rel, local, retimed = self._in_demo_frame(rel, shift, alignment, _relative)
-        rate = len(prompt) / found.matched_length if retimed else 1.0
+        rate = self._pace(found, len(prompt))
         steps = guard if max_steps is None else int(np.ceil(max_steps / rate))
         hist = self.frame.encode(local)
         positions, stds, pos_var, reason = self._rollout(

@@ -4,8 +4,12 @@ A :class:`~p2a.model.geogp.GeoGP` fitted on a list of renditions holds one one-r
 rendition. Each predicts the prompt's rest on its own (its own alignment, rollout and stop);
 :func:`combine` weighs them by how well each rendition explains the prompt — a softmax over
 −(score_k − min score) / ``temperature``, the alignment's scale-free misfit that the library
-also ranks skills by — and averages the continuations sample by sample, each resampled to the
-weighted mean length by the fraction of its own length. The spread between the weighted
+also ranks skills by — and averages the continuations sample by sample on one time axis:
+each rendition's expected length (its demo's samples left after the matched prefix, at the
+prompt's pace) is mapped onto their weighted mean, and a rendition that has ended stays at
+its end. That axis is known before the rollouts, so the combination is causal: a prediction
+capped at n samples begins the uncapped one exactly (the takeover starts the arm on such a
+head while the rest is computed). The spread between the weighted
 continuations at each sample is the variability between renditions; the tube
 (:mod:`p2a.uncertainty`) then reads the GP's own spread and that variability together.
 
@@ -29,7 +33,8 @@ from p2a.prediction import Prediction
 from p2a.uncertainty import TubeInputs
 from p2a.validation import as_trajectory
 
-__all__ = ["check_renditions", "combine", "rendition_calibration", "rendition_weights"]
+__all__ = ["check_renditions", "combine", "expected_steps", "rendition_calibration", "rendition_weights",
+           "rollout_caps"]
 
 #: a rendition of weight at most this adds nothing to :func:`combine` (its rollout is not needed)
 KEEP_WEIGHT = 1e-3
@@ -52,8 +57,9 @@ def _bundled_for(name: str, k: int):
     file read per prediction would cost more than combining the renditions)."""
     from p2a.uncertainty import bundled_calibrations, load_calibration
 
-    fitted = sorted((int(n.rsplit("_", 1)[1]), n) for n in bundled_calibrations()
-                    if n.startswith(name + "_") and n.rsplit("_", 1)[1].isdigit())
+    # ``<name>_<K>`` only: few_shot_repeat_3 is not a few_shot calibration
+    fitted = sorted((int(n[len(name) + 1:]), n) for n in bundled_calibrations()
+                    if n.startswith(name + "_") and n[len(name) + 1:].isdigit())
     below = [n for K, n in fitted if K <= k]
     return load_calibration(below[-1] if below else name)
 
@@ -85,17 +91,34 @@ def rendition_weights(scores, temperature: float) -> np.ndarray:
     return z / z.sum()
 
 
-def _at_fractions(path: np.ndarray, n: int) -> np.ndarray:
-    """``path`` (H + 1, m), row 0 the start, resampled to the n rows at fractions 1/n … 1 of
-    its length in samples."""
-    H = len(path) - 1
-    t = np.arange(1, n + 1) / n * H
-    idx = np.arange(H + 1)
+def _warped(path: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """``path`` (H + 1, m), row 0 the start, read at the sample times ``t`` (n,), each clipped
+    to its last row (a rendition that has ended stays at its end)."""
+    idx = np.arange(len(path))
+    t = np.minimum(t, len(path) - 1)
     return np.stack([np.interp(t, idx, path[:, j]) for j in range(path.shape[1])], axis=1)
 
 
+def expected_steps(remaining, paces) -> np.ndarray:
+    """Each rendition's expected continuation length (K,), in prompt samples: the demo
+    samples left after its matched prefix (``remaining``) at the prompt's pace (``paces``,
+    prompt samples per demo sample), at least 1. Known once the renditions are aligned, so
+    the combined time axis (:func:`combine`) does not depend on where the rollouts stop."""
+    return np.maximum(np.asarray(remaining, float) * np.asarray(paces, float), 1.0)
+
+
+def rollout_caps(max_steps: int, expected, weights) -> list[int]:
+    """The rollout length each rendition needs so that :func:`combine` can give ``max_steps``
+    samples exactly as the uncapped combination begins: combined sample h reads rendition k at
+    h · expected_k / N, N the weighted mean of ``expected``."""
+    e = np.asarray(expected, float)
+    n = float(np.dot(weights, e))
+    return [int(np.ceil(max_steps * ek / n)) + 1 for ek in e]
+
+
 def combine(preds: list[Prediction | None], prompt: np.ndarray, temperature: float,
-            calibration=None, *, scores=None) -> Prediction:
+            calibration=None, *, scores=None, expected=None,
+            max_steps: int | None = None) -> Prediction:
     """One :class:`Prediction` from the renditions' own predictions of ``prompt``: weighted
     by :func:`rendition_weights` of their alignment scores at ``temperature``; the transform
     and alignment details are the best rendition's, the tube's ``calibration`` the one given
@@ -103,7 +126,15 @@ def combine(preds: list[Prediction | None], prompt: np.ndarray, temperature: flo
     one, 0-based) and ``between_std`` (H,), the renditions' spread about the mean. Converged
     only if every rendition that carries weight above 1 % converged. ``scores``: the
     renditions' alignment scores (default: each prediction's ``info["score"]``); with them,
-    a prediction of weight at most :data:`KEEP_WEIGHT` (never the best) may be None."""
+    a prediction of weight at most :data:`KEEP_WEIGHT` (never the best) may be None.
+
+    The continuations are put on one time axis before they are averaged: rendition k's
+    ``expected`` length e_k (:func:`expected_steps`; default: its own length) is mapped onto
+    their weighted mean N, so combined sample h reads it at h · e_k / N, and a rendition that
+    has ended stays at its end. The combination ends once every rendition of weight above 1 %
+    has ended, after at most ``max_steps`` samples. Its first n samples depend only on the
+    renditions' first samples, so a prediction capped at n (each rendition rolled out to
+    :func:`rollout_caps`) begins the uncapped one exactly."""
     scores = [p.info["score"] for p in preds] if scores is None else scores
     w = rendition_weights(scores, temperature)
     best = int(np.argmax(w))
@@ -111,14 +142,23 @@ def combine(preds: list[Prediction | None], prompt: np.ndarray, temperature: flo
     if not keep:
         return preds[best]
     wk = w[keep] / w[keep].sum()
-    n = max(1, int(round(float(np.dot(wk, [preds[k].steps for k in keep])))))
+    steps = np.array([preds[k].steps for k in keep], float)
+    e = steps if expected is None else np.asarray(expected, float)[keep]
+    N = float(np.dot(wk, e))
+    ends = steps * N / e                                  # where each rendition ends, combined
+    counts = (w[keep] > 0.01) | (np.array(keep) == best)
+    n = max(1, int(np.ceil(ends[counts].max() - 1e-9)))
+    n = n if max_steps is None else min(n, int(max_steps))
+    t = np.arange(1, n + 1)[None, :] * (e / N)[:, None]   # (kept, n) each rendition's time
     start = prompt[-1]
-    paths = np.stack([_at_fractions(np.vstack([start, preds[k].positions]), n) for k in keep])
-    stds = np.stack([_at_fractions(np.vstack([preds[k].std[:1], preds[k].std]), n) for k in keep])
+    paths = np.stack([_warped(np.vstack([start, preds[k].positions]), t[j])
+                      for j, k in enumerate(keep)])
+    stds = np.stack([_warped(np.vstack([preds[k].std[:1], preds[k].std]), t[j])
+                     for j, k in enumerate(keep)])
     mean = np.einsum("k,knd->nd", wk, paths)
     between = np.einsum("k,kn->n", wk, np.sum((paths - mean) ** 2, axis=2))   # (n,) squared
-    own = np.stack([_at_fractions(np.r_[0.0, preds[k].tube_inputs.spread][:, None], n)[:, 0]
-                    for k in keep]) if preds[best].tube_inputs is not None else None
+    own = np.stack([_warped(np.r_[0.0, preds[k].tube_inputs.spread][:, None], t[j])[:, 0]
+                    for j, k in enumerate(keep)]) if preds[best].tube_inputs is not None else None
     reason = "converged" if all(preds[k].stop_reason == "converged" for k in keep if w[k] > 0.01) \
         else "max_steps"
     b = preds[best]

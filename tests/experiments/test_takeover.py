@@ -102,6 +102,12 @@ def test_learn_adds_the_trace_of_a_run_the_operator_finished(tmp_path):
     assert out.returncode == 0, out.stderr[-2000:]
     assert json.loads((tmp_path / "two" / "metrics.json").read_text())["renditions"] == 3
     assert len(GeoGP.load(again).renditions) == 3
+    # a takeover of the learned skill starts the arm on its prediction's head, as one of a
+    # single rendition does: the renditions' combination is causal
+    out = _app(tmp_path / "three", *SHORT, f"scenario.checkpoint={again}")
+    assert out.returncode == 0, out.stderr[-2000:]
+    m = json.loads((tmp_path / "three" / "metrics.json").read_text())
+    assert m["tube_calibration"] == "few_shot_3" and m["head_samples"] > 0
 
 
 def test_learn_takes_nothing_from_a_run_the_robot_completed(tmp_path):

@@ -59,12 +59,15 @@ def test_renditions_weigh_by_fit_and_stay_equivariant(s_renditions):
 def _all_rolled_out(model, prompt):
     """The combination of every rendition's own prediction (how predict combined them
     before it rolled out only the renditions that can count)."""
-    from p2a.model.renditions import combine, rendition_calibration
+    from p2a.model.renditions import combine, expected_steps, rendition_calibration
 
-    preds = [m.predict_one(prompt) for m in [model] + model.others]
+    models = [model] + model.others
+    preds = [m.predict_one(prompt) for m in models]
+    left = [len(m.demo) - p.info["matched_start"] - p.info["matched_length"] for m, p in zip(models, preds)]
     spec = model.config.renditions
     return combine(preds, prompt, spec["temperature"],
-                   rendition_calibration(spec["calibration"], len(preds)))
+                   rendition_calibration(spec["calibration"], len(preds)),
+                   expected=expected_steps(left, [p.info["pace"] for p in preds]))
 
 
 def _recorded(fn, calls: list, k: int):
@@ -152,3 +155,21 @@ def test_a_skill_of_several_renditions_accepts_by_its_own_spread():
         tight.complete(prompt)
     tight.learn("G", g[3])                                  # a new rendition: the rule is redone
     assert tight._rule("G").scores.shape[0] == 4
+
+
+def test_a_capped_prediction_of_several_renditions_begins_the_whole_one(s_renditions):
+    """The takeover starts the arm on a capped prediction (its head) and keeps it only if the
+    whole prediction begins with it: the combination must be causal."""
+    model = GeoGP().fit(s_renditions)
+    for prompt in (s_renditions[0][:90], Similarity(1.3, -0.4, [0.2, 0.1]).apply(s_renditions[1][:40])):
+        whole = model.predict(prompt)
+        assert whole.steps > 40 and len(set(np.round(whole.info["rendition_weights"], 3))) > 1
+        for n in (1, 16, 40):
+            head = model.predict(prompt, max_steps=n)
+            assert head.steps == n and head.stop_reason == "max_steps"
+            assert np.array_equal(head.positions, whole.positions[:n])
+            # the GP's variances come from one batched solve, whose rounding (as for one
+            # rendition) depends on how many samples it holds
+            assert np.allclose(head.std, whole.std[:n], rtol=1e-12, atol=0)
+            assert np.allclose(head.tube(0.95), whole.tube(0.95)[:n], rtol=1e-12, atol=0)
+

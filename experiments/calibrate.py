@@ -186,14 +186,10 @@ def figures(results: dict, out: Path) -> list[Path]:
 def repeats(cfg, half: str):
     """Repeat cases (:mod:`p2a.bench.repeats`) of one half: each LASA shape's reference demo
     and each corpus shape."""
-    from p2a.bench.repeats import repeat_cases
-    from p2a.datasets import lasa
-    from p2a.datasets.corpus import corpus
+    from p2a.bench.repeats import repeat_cases, repeat_demos
 
     node = cfg.repeats
-    demos = [(f"lasa/{n}", lasa.load_shape(n)[0]) for n in lasa.split_halves()[half]]
-    demos += [(f"corpus/{s.name}", s.points) for s in corpus(half=half)
-              if s.kind not in node.skip_kinds]
+    demos = repeat_demos(half, list(node.skip_kinds))
     return repeat_cases(demos, list(node.fractions), list(node.jitter_steps),
                         seed=int(cfg.seed), half=half, warps=list(node.warps))
 

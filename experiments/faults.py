@@ -16,6 +16,7 @@ alarm, the detection delay after the cut, the timeout learnt.
 
 from __future__ import annotations
 
+import copy
 import csv
 import io
 import math
@@ -109,7 +110,7 @@ class FaultsApp:
 
     mode: str = "matrix"
     quick: bool = False
-    model: Any = field(default_factory=lambda: dict(TAKEOVER_MODEL))
+    model: Any = field(default_factory=lambda: copy.deepcopy(TAKEOVER_MODEL))
     goals: dict[str, Any] = field(default_factory=dict)
     sim: dict[str, Any] = field(default_factory=dict)
     seed: int = 0

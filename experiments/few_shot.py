@@ -5,10 +5,19 @@
     python -m experiments.few_shot "ks=[1,3]" max_prompts=2     # a quick look
     python -m experiments.few_shot fit_calibration=true        # refit the tubes on the dev half
     python -m experiments.few_shot half=dev scale.only=true    # the scale section alone
+    python -m experiments.few_shot repeats.only=true           # the repeats section alone
 
-With ``fit_calibration=true`` the app fits, for each K ≥ 2 of ``ks``, the tube calibration of
-skills of K renditions on the dev half's cases (``few_shot_<K>.json`` into the run dir, and
-into ``p2a/_calibration`` with ``write_bundled=true``) instead of reporting.
+With ``fit_calibration=true`` the app fits, for each K ≥ 2 of ``ks``, the tube calibrations of
+skills of K renditions on the dev half's cases instead of reporting: ``few_shot_<K>`` on other
+demonstrations' prompts and ``few_shot_repeat_<K>`` on the demonstrator's own repeats (into the
+run dir, and into ``p2a/_calibration`` with ``write_bundled=true``).
+
+**Repeats** (``repeats``, on by default; ``repeats.only=true`` runs it alone;
+:func:`repeats_table`): the tube when the renditions
+and the prompt are the demonstrator's own repeats, as in the takeover after learning from use
+(p2a.bench.repeats.rendition_repeat_cases: K + 1 moved, smoothly warped repeats of each LASA
+reference and corpus shape of the half, the last one the prompt), scored with
+``repeats.model``, the takeover's model. Writes repeat_rows.csv.
 
 For each K the prompts are the shape's demos that are not renditions (demo K on); the K = 1
 model is also scored on each K's prompts, so every ratio compares the same prompts; the
@@ -75,6 +84,35 @@ class ScaleSection:
             raise ValueError(f"scale.skills must be positive, got {self.skills}")
 
 
+def _repeat_model() -> dict:
+    """The takeover's model (p2a.sim.takeover.setup.TAKEOVER_MODEL): tubes for repeats."""
+    import copy
+
+    from p2a.sim.takeover.setup import TAKEOVER_MODEL
+
+    return {"_target_": "p2a.GeoGP", **copy.deepcopy(TAKEOVER_MODEL)}
+
+
+@dataclass
+class RepeatsSection:
+    """The demonstrator's own repeats as renditions (:func:`repeats_table`,
+    p2a.bench.repeats.rendition_repeat_cases): ``enabled``; ``model``: the one scored (the
+    takeover's, whose tubes are for repeats); ``fractions`` / ``jitter_steps``: the prompts
+    (jitter × the mean sample spacing); ``warps``: each repeat's largest smooth displacement,
+    × the demo's bounding-box diagonal, drawn from these; ``fit_fractions`` /
+    ``fit_jitter_steps``: the dev cases ``fit_calibration`` fits ``few_shot_repeat_<K>`` on;
+    ``only``: run this section alone."""
+
+    enabled: bool = True
+    model: Any = field(default_factory=_repeat_model)
+    fractions: list[float] = field(default_factory=lambda: [0.3, 0.5])
+    jitter_steps: list[float] = field(default_factory=lambda: [0.1])
+    warps: list[float] = field(default_factory=lambda: [0.005, 0.01, 0.02])
+    fit_fractions: list[float] = field(default_factory=lambda: [0.2, 0.3, 0.4, 0.5])
+    fit_jitter_steps: list[float] = field(default_factory=lambda: [0.0, 0.1, 0.25])
+    only: bool = False
+
+
 @dataclass
 class FewShotApp:
     """experiments.few_shot's settings. ``model``: GeoGP() (the project's best settings);
@@ -84,6 +122,7 @@ class FewShotApp:
     prompt demo's arc length; ``jitter``: std (m) of noise added to the prompt samples;
     ``recognition``: also open-set recognition per K (the bundled rule and each skill's own);
     ``scale``: commits among ``scale.skills`` skills per K (:class:`ScaleSection`);
+    ``repeats``: the tube on the demonstrator's own repeats per K (:class:`RepeatsSection`);
     ``max_shapes`` / ``max_prompts``: the first that many shapes of the half, cases per
     (shape, K) (quick runs); ``fit_calibration``: fit the tube calibrations of K >= 2 on the
     dev half instead, ``write_bundled``: also into p2a/_calibration (a checkout only)."""
@@ -102,6 +141,7 @@ class FewShotApp:
     fit_calibration: bool = False
     write_bundled: bool = False
     scale: ScaleSection = field(default_factory=ScaleSection)
+    repeats: RepeatsSection = field(default_factory=RepeatsSection)
 
     def __post_init__(self):
         if self.half not in ("dev", "test", None):
@@ -175,6 +215,8 @@ def run(cfg: DictConfig, out: Path) -> list[dict]:
         table += recognition_table(cfg, methods["GeoGP"], shapes, ks)
     if cfg.scale.enabled:
         table += scale_table(cfg, methods["GeoGP"], ks, out)
+    if cfg.repeats.enabled:
+        table += repeats_table(cfg, ks, out)
     (out / "summary.json").write_text(json.dumps(table, indent=1))
     _plot(table, out / "few_shot.png")
     print("| method | K | cases | median | p90 | median ÷ K=1 | p90 ÷ K=1 | cover 50 / 80 / 95 % | "
@@ -206,6 +248,36 @@ def recognition_table(cfg, node: dict, shapes: list[str], ks) -> list[dict]:
         print(f"| {s['k']} | {s['fraction']:g} | {s['known']} | {s['correct']:.3f} | {s['wrong']:.3f} | "
               f"{s['absent']} | {s['absent_committed']:.3f} |")
     return out
+
+
+def repeats_table(cfg, ks, out: Path) -> list[dict]:
+    """The tube on the demonstrator's own repeats (p2a.bench.few_shot.repeat_rows) per K of
+    ``ks`` (at K = 1 one warped repeat is the skill), for ``repeats.model``; prompts of the
+    half's repeat demos (LASA references and the corpus, both halves when ``half`` is null).
+    Writes repeat_rows.csv, prints the table and returns its rows."""
+    from hydra.utils import instantiate
+
+    from p2a.bench.few_shot import repeat_rows, summarise_few_shot
+    from p2a.bench.repeats import repeat_demos
+    from p2a.bench.summary import write_csv
+
+    node, rep = OmegaConf.to_container(cfg.repeats.model, resolve=True), cfg.repeats
+    halves = ["dev", "test"] if cfg.half is None else [cfg.half]
+    rows = []
+    for half in halves:
+        demos = repeat_demos(half)[: cfg.max_shapes] if cfg.max_shapes else repeat_demos(half)
+        rows += repeat_rows(lambda: instantiate(node, _convert_="all"), demos,
+                            list(ks), list(rep.fractions), list(rep.jitter_steps),
+                            list(rep.warps), int(cfg.seed), half)
+    write_csv(out / "repeat_rows.csv", rows)
+    table = [{"repeats": True, **s} for s in summarise_few_shot(rows)]
+    print("| repeats | K | cases | median | cover 50 / 80 / 95 % | 95 % width ÷ distance |")
+    print("|---|---|---|---|---|---|")
+    for s in table:
+        print(f"| {s['half']} | {s['k']} | {s['cases']} | {s['median']:.4f} | "
+              f"{s.get('covered_0.5', float('nan')):.3f} / {s.get('covered_0.8', float('nan')):.3f} / "
+              f"{s.get('covered_0.95', float('nan')):.3f} | {s.get('width_ratio', float('nan')):.2f} |")
+    return table
 
 
 def scale_table(cfg, node: dict, ks, out: Path) -> list[dict]:
@@ -286,25 +358,37 @@ def _plot(table: list[dict], path: Path) -> None:
 
 
 def fit_calibrations(cfg: DictConfig, out: Path) -> list[str]:
-    """The few-shot tube calibrations, one per K ≥ 2 of ``ks``, fitted on the dev half."""
+    """The few-shot tube calibrations, per K ≥ 2 of ``ks``, fitted on the dev half:
+    ``few_shot_<K>`` on other demonstrations' prompts and, with ``repeats.enabled``,
+    ``few_shot_repeat_<K>`` on the demonstrator's own repeats."""
     from hydra.utils import instantiate
 
-    from p2a.bench.few_shot import fit_few_shot_calibration
+    from p2a.bench.few_shot import fit_few_shot_calibration, fit_repeat_calibration
+    from p2a.bench.repeats import repeat_demos
     from p2a.datasets import lasa
 
     node = OmegaConf.to_container(cfg.model, resolve=True)
+
+    def make():   # the tube inputs do not depend on the model's calibrations: one model serves both
+        return instantiate(node, _convert_="all")
+
     dev = [n for n in lasa.split_halves()["dev"] if not n.startswith(lasa.MIXED_PREFIX)]
+    rep = cfg.repeats
     written = []
     for k in sorted({int(k) for k in cfg.ks if int(k) >= 2}):
-        cal = fit_few_shot_calibration(lambda: instantiate(node, _convert_="all"), dev, ks=(k,),
-                                       name=f"few_shot_{k}")
-        text = json.dumps(cal.to_dict(), indent=1)
-        (out / f"few_shot_{k}.json").write_text(text)
-        if cfg.write_bundled:
-            bundled = Path(__file__).resolve().parents[1] / "p2a" / "_calibration"
-            (bundled / f"few_shot_{k}.json").write_text(text)
-        written.append(cal.name)
-        print(f"few_shot_{k}: coef {[round(float(c), 4) for c in cal.coef]}, {cal.info['cases']} cases")
+        cals = [fit_few_shot_calibration(make, dev, ks=(k,), name=f"few_shot_{k}")]
+        if rep.enabled:
+            cals.append(fit_repeat_calibration(make, repeat_demos("dev"), k, list(rep.fit_fractions),
+                                               list(rep.fit_jitter_steps), list(rep.warps),
+                                               int(cfg.seed), name=f"few_shot_repeat_{k}"))
+        for cal in cals:
+            text = json.dumps(cal.to_dict(), indent=1)
+            (out / f"{cal.name}.json").write_text(text)
+            if cfg.write_bundled:
+                bundled = Path(__file__).resolve().parents[1] / "p2a" / "_calibration"
+                (bundled / f"{cal.name}.json").write_text(text)
+            written.append(cal.name)
+            print(f"{cal.name}: coef {[round(float(c), 4) for c in cal.coef]}, {cal.info['cases']} cases")
     return written
 
 
@@ -317,6 +401,8 @@ def main(cfg: DictConfig) -> None:
     elif cfg.scale.enabled and cfg.scale.only:
         table = scale_table(cfg, OmegaConf.to_container(cfg.model, resolve=True), _ks(cfg), out)
         (out / "summary.json").write_text(json.dumps(table, indent=1))
+    elif cfg.repeats.enabled and cfg.repeats.only:
+        (out / "summary.json").write_text(json.dumps(repeats_table(cfg, _ks(cfg), out), indent=1))
     else:
         run(cfg, out)
     print(f"outputs: {out}")

@@ -18,6 +18,7 @@ outcome line and where the outputs went; ``--help`` lists the scenarios and ever
 
 from __future__ import annotations
 
+import copy
 import json
 import logging
 import math
@@ -62,7 +63,7 @@ class TakeoverApp:
     scenario: Any = MISSING
     goals: Any = MISSING
     # a GeoGP preset name or field dict (p2a.GeoGP.from_config)
-    model: Any = field(default_factory=lambda: dict(TAKEOVER_MODEL))
+    model: Any = field(default_factory=lambda: copy.deepcopy(TAKEOVER_MODEL))
 
 
 store_schemas()   # the typed schemas that conf/takeover.yaml and its groups list in their defaults

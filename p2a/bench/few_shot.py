@@ -23,7 +23,8 @@ from p2a.datasets.lasa import load_shape
 from p2a.metrics import shape_error
 from p2a.uncertainty import coverage, scores
 
-__all__ = ["fit_few_shot_calibration", "few_shot_predictions", "few_shot_rows", "recognition_rows",
+__all__ = ["fit_few_shot_calibration", "fit_repeat_calibration", "few_shot_predictions",
+           "few_shot_rows", "repeat_predictions", "repeat_rows", "recognition_rows",
            "scale_rows", "summarise_few_shot", "summarise_recognition", "summarise_scale",
            "truth_coverage"]
 
@@ -52,9 +53,9 @@ def few_shot_rows(make_model, shapes, ks=(1, 2, 3, 5), fractions=(0.3, 0.5), jit
                   first_prompt: int | None = 5, seed: int = 0, max_prompts: int | None = None,
                   levels=(0.5, 0.8, 0.95)) -> list[dict]:
     """One row per (shape, K, prompt) of :func:`few_shot_predictions`: ``shape_error``,
-    ``steps``, ``horizon``, ``fit_s``, the truth's coverage by the tube at each of ``levels``
-    (``covered_<level>``) and the 95 % half-width's median over the median distance to the
-    truth (``width_ratio``)."""
+    ``steps``, ``horizon``, ``fit_s``, ``calibration`` (the tube's), the truth's coverage by
+    the tube at each of ``levels`` (``covered_<level>``) and the 95 % half-width's median over
+    the median distance to the truth (``width_ratio``)."""
     return [_row(pred, case, name, k, fit_s, levels) for name, k, fit_s, case, pred in
             few_shot_predictions(make_model, shapes, ks, fractions, jitter, first_prompt, seed,
                                  max_prompts)]
@@ -74,6 +75,51 @@ def fit_few_shot_calibration(make_model, shapes, ks=(2, 3, 5), fractions=(0.2, 0
     info = {"fitted_on": "LASA few-shot cases: K renditions (demos 0..K-1), prompts the other "
                          "demos, moved and jittered", "shapes": list(shapes), "ks": list(ks),
             "fractions": list(fractions), "jitter": list(jitter), "cases": len(records)}
+    return fit_calibration(records, name, info)
+
+
+def repeat_predictions(make_model, demos, ks=(2, 3, 5), fractions=(0.3, 0.5),
+                       jitter_steps=(0.1,), warps=(0.005, 0.01, 0.02), seed: int = 0,
+                       half: str = "dev"):
+    """Yield ``(shape, k, fit_s, case, prediction)`` for the demonstrator's own repeats
+    (:func:`p2a.bench.repeats.rendition_repeat_cases`): K warped repeats of each of ``demos``
+    are a skill's renditions, one more is its prompt."""
+    from p2a.bench.repeats import rendition_repeat_cases
+
+    for k in ks:
+        shape = None
+        for renditions, case in rendition_repeat_cases(demos, k, fractions, jitter_steps, seed,
+                                                       half, warps=warps):
+            if case.shape != shape:   # the cases of one demo share its renditions: fit once
+                t0 = time.perf_counter()
+                model = make_model().fit(renditions if k > 1 else renditions[0])
+                shape, fit_s = case.shape, time.perf_counter() - t0
+            yield case.shape, k, fit_s, case, model.predict(case.prompt)
+
+
+def repeat_rows(make_model, demos, ks=(2, 3, 5), fractions=(0.3, 0.5), jitter_steps=(0.1,),
+                warps=(0.005, 0.01, 0.02), seed: int = 0, half: str = "dev",
+                levels=(0.5, 0.8, 0.95)) -> list[dict]:
+    """One row per case of :func:`repeat_predictions`, as :func:`few_shot_rows` scores it."""
+    return [_row(pred, case, name, k, fit_s, levels) for name, k, fit_s, case, pred in
+            repeat_predictions(make_model, demos, ks, fractions, jitter_steps, warps, seed, half)]
+
+
+def fit_repeat_calibration(make_model, demos, k: int, fractions=(0.2, 0.3, 0.4, 0.5),
+                           jitter_steps=(0.0, 0.1, 0.25), warps=(0.005, 0.01, 0.02),
+                           seed: int = 0, name: str = "few_shot_repeat"):
+    """A tube calibration for skills of ``k`` renditions that the demonstrator repeated,
+    fitted on :func:`repeat_predictions` of ``demos``."""
+    from p2a.uncertainty import fit_calibration
+
+    records = [{"inputs": pred.tube_inputs, "positions": pred.positions, "truth": case.truth}
+               for _, _, _, case, pred in repeat_predictions(make_model, demos, (k,), fractions,
+                                                             jitter_steps, warps, seed)
+               if pred.steps and pred.tube_inputs is not None]
+    info = {"fitted_on": "the demonstrator's repeats (LASA references, corpus): K warped, "
+                         "moved repeats as renditions, one more as the prompt, cut and jittered",
+            "ks": [int(k)], "fractions": list(fractions), "jitter_steps": list(jitter_steps),
+            "warps": list(warps), "demos": len(demos), "cases": len(records)}
     return fit_calibration(records, name, info)
 
 
@@ -235,7 +281,7 @@ def truth_coverage(pred, truth: np.ndarray, level: float) -> float:
 def _row(pred, case, name: str, k: int, fit_s: float, levels) -> dict:
     row = {"shape": name, "half": case.half, "k": k, "case": case.case_id, "fraction": case.fraction,
            "steps": pred.steps, "horizon": len(case.truth), "fit_s": fit_s,
-           "stop_reason": pred.stop_reason}
+           "stop_reason": pred.stop_reason, "calibration": getattr(pred.calibration, "name", None)}
     row["shape_error"] = float(shape_error(case.truth, pred.positions)) if pred.steps else float("nan")
     if pred.steps and pred.tube_inputs is not None:
         for level in levels:

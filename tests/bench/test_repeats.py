@@ -39,3 +39,35 @@ def test_warped_repeats_bend_the_whole_demo_smoothly_by_the_asked_amount():
     assert np.max(np.abs(np.diff(offset))) < 0.1 * offset.max()
     # the truth is the warped continuation
     assert np.allclose(np.vstack([warped.prompt, warped.truth]), warped.target)
+
+
+def test_rendition_repeats_are_k_differently_moved_and_warped_repeats_and_one_more_as_prompt():
+    from p2a.bench.repeats import rendition_repeat_cases
+
+    t = np.linspace(0, 3, 150)
+    demo = np.c_[t, np.sin(2 * t)] * 0.05
+    pairs = rendition_repeat_cases([("wave", demo)], 3, [0.3, 0.5], [0.0, 0.1], seed=2)
+    assert len(pairs) == 4 and all(len(r) == 3 and r is pairs[0][0] for r, _ in pairs)
+    renditions, case = pairs[0]
+    assert case.case_id == "wave/repeat/k3/f0.3/j0" and np.allclose(np.vstack([case.prompt, case.truth]),
+                                                                   case.target)
+    diag = np.linalg.norm(np.ptp(demo, axis=0))
+    u = demo[:, 0] + 1j * demo[:, 1]
+    u = u - u.mean()
+    for r in renditions + [case.target]:
+        # each is the demo moved by some similarity (fitted in closed form) and warped by up
+        # to √2 × 2 % of its diagonal
+        z = r[:, 0] + 1j * r[:, 1]
+        z = z - z.mean()
+        a = np.vdot(u, z) / np.vdot(u, u)
+        assert 0.5 * 0.9 < abs(a) < 2.0 * 1.1 and r.shape == demo.shape
+        assert 0 < np.max(np.abs(z / a - u)) < 2 * np.sqrt(2) * 0.02 * diag
+    # no two repeats are alike
+    starts = [tuple(np.round(r[0], 9)) for r in renditions + [case.target]]
+    assert len(set(starts)) == 4
+    noisy = [c for _, c in pairs if c.jitter > 0][0]
+    assert not np.allclose(noisy.prompt, noisy.target[:len(noisy.prompt)])
+    again = rendition_repeat_cases([("wave", demo)], 3, [0.3], [0.0], seed=2)[0]
+    assert all(np.array_equal(a, b) for a, b in zip(again[0], renditions))
+    assert not np.array_equal(rendition_repeat_cases([("wave", demo)], 2, [0.3], [0.0], seed=2)[0][0][0],
+                              renditions[0])          # another K, other repeats

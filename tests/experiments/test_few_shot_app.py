@@ -60,6 +60,14 @@ def test_few_shot_app_reports_every_method_and_k(tmp_path):
     assert all(s["skills"] == 8 and s["prompts"] == 1 for s in scale)
     assert "Commits among 8 skills" in proc.stdout and (out / "scale.md").exists()
     assert len(list(csv.DictReader(open(out / "scale_rows.csv")))) == 8
+    # the repeats section: K = 3 repeats of the first dev repeat demo, its tube the repeats one
+    repeats = [s for s in everything if s.get("repeats")]
+    assert [(s["half"], s["k"], s["cases"]) for s in repeats] == [("dev", 1, 2), ("dev", 3, 2)]
+    assert all(0.0 <= s["covered_0.95"] <= 1.0 and s["width_ratio"] > 0 for s in repeats)
+    rep_rows = list(csv.DictReader(open(out / "repeat_rows.csv")))
+    assert [r["calibration"] for r in rep_rows] == ["default_repeat"] * 2 + ["few_shot_repeat_3"] * 2
+    assert {r["calibration"] for r in rows if r["method"] == "GeoGP"} == {"default", "few_shot_3"}
+    assert "| repeats | K |" in proc.stdout
 
 
 def test_few_shot_app_runs_the_scale_section_alone(tmp_path):

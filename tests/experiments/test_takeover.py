@@ -107,7 +107,7 @@ def test_learn_adds_the_trace_of_a_run_the_operator_finished(tmp_path):
     out = _app(tmp_path / "three", *SHORT, f"scenario.checkpoint={again}")
     assert out.returncode == 0, out.stderr[-2000:]
     m = json.loads((tmp_path / "three" / "metrics.json").read_text())
-    assert m["tube_calibration"] == "few_shot_3" and m["head_samples"] > 0
+    assert m["tube_calibration"] == "few_shot_repeat_3" and m["head_samples"] > 0
 
 
 def test_learn_takes_nothing_from_a_run_the_robot_completed(tmp_path):

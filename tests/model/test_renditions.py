@@ -173,3 +173,20 @@ def test_a_capped_prediction_of_several_renditions_begins_the_whole_one(s_rendit
             assert np.allclose(head.std, whole.std[:n], rtol=1e-12, atol=0)
             assert np.allclose(head.tube(0.95), whole.tube(0.95)[:n], rtol=1e-12, atol=0)
 
+
+def test_each_tube_family_is_read_by_its_own_name_and_the_takeover_reads_the_repeats_one(s_renditions):
+    from p2a.model.renditions import rendition_calibration
+    from p2a.sim.takeover.setup import TAKEOVER_MODEL
+
+    names = {(family, k): rendition_calibration(family, k).name
+             for family in ("few_shot", "few_shot_repeat") for k in (2, 3, 4, 9)}
+    assert names == {("few_shot", 2): "few_shot_2", ("few_shot", 3): "few_shot_3",
+                     ("few_shot", 4): "few_shot_3", ("few_shot", 9): "few_shot_5",
+                     ("few_shot_repeat", 2): "few_shot_repeat_2", ("few_shot_repeat", 3): "few_shot_repeat_3",
+                     ("few_shot_repeat", 4): "few_shot_repeat_3", ("few_shot_repeat", 9): "few_shot_repeat_5"}
+    prompt = Similarity(1.2, 0.3, [0.1, 0.0]).apply(s_renditions[0][:90])
+    other = GeoGP().fit(s_renditions).predict(prompt)
+    repeat = GeoGP(**TAKEOVER_MODEL).fit(s_renditions).predict(prompt)
+    assert repeat.info["calibration"] == "few_shot_repeat_3" and other.info["calibration"] == "few_shot_3"
+    assert np.array_equal(repeat.positions, other.positions)   # the tube alone differs
+    assert np.median(repeat.tube(0.95)) < np.median(other.tube(0.95))

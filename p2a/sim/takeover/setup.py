@@ -22,8 +22,10 @@ __all__ = ["Setup", "board_demo", "similarity", "world_settings", "goal_settings
 
 #: the takeover apps' model (experiments.takeover, experiments.faults): GeoGP's default preset
 #: with the tube calibrated on the demonstrator's own repeats (the operator repeats the
-#: demonstrated skill), not on other demonstrations
-TAKEOVER_MODEL = {"preset": "default", "calibration": "default_repeat"}
+#: demonstrated skill), not on other demonstrations: ``default_repeat`` for a skill of one
+#: rendition, ``few_shot_repeat_<K>`` for one that has learned more from use
+TAKEOVER_MODEL = {"preset": "default", "calibration": "default_repeat",
+                  "renditions": {"temperature": 0.01, "calibration": "few_shot_repeat"}}
 
 
 #: a word of the compound corpus is written on the board this wide (its larger bounding-box

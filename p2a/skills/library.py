@@ -7,7 +7,10 @@ e_i = Σ_j ‖p(t_j) − p_i(t_j)‖ compares the prompt with skill i's demonstr
 by the alignment found; here it is made scale-free — the mean distance of corresponding points
 divided by the prompt's path length — so a prompt drawn twice as large scores the same.
 ``probabilities`` are a softmax over −e_i/τ; ``ambiguous`` is set when the best two scores
-are closer than ``ambiguity_margin`` (a short, still featureless prompt fits many skills).
+are closer than ``ambiguity_margin`` (a short, still featureless prompt fits many skills),
+unless the best skill has several renditions and the runner-up scores at least
+``rendition_ratio`` (1.8) times its score: such a skill's best rendition explains the prompt
+clearly better than anything else does.
 
 A shape that is not in the library is not silently completed as a known skill: by default
 the bundled open-set rule (``open_set="default"``, :mod:`p2a.skills.open_set`) marks a prompt
@@ -130,12 +133,18 @@ class SkillLibrary:
     """
 
     def __init__(self, model=None, temperature: float = 0.005, ambiguity_margin: float = 0.003,
-                 index=None, open_set="default", rendition_margin: float = 2.0, alignment=None):
+                 index=None, open_set="default", rendition_margin: float = 2.0, alignment=None,
+                 rendition_ratio: float | None = 1.8):
         model = plain(model)
         self.open_set = load_open_set(plain(open_set))   # None: every prompt is some skill
         # with an open-set rule, a skill of several renditions also has its own
         # (p2a.skills.open_set.RenditionRule); both must accept. None turns both off
         self.rendition_margin = positive(rendition_margin, "rendition_margin")
+        # a skill of several renditions is told apart by a ratio of scores too (None: off;
+        # skills of one rendition keep the absolute margin alone)
+        if rendition_ratio is not None and positive(rendition_ratio, "rendition_ratio") < 1:
+            raise ValueError(f"rendition_ratio must be >= 1 (or None), got {rendition_ratio!r}")
+        self.rendition_ratio = None if rendition_ratio is None else float(rendition_ratio)
         self._rules: dict[str, RenditionRule] = {}
         # a GeoGP library keeps its config (checkpoints need it); any other has None
         self.model_config, self._make = _skill_factory(model)
@@ -157,7 +166,7 @@ class SkillLibrary:
         if not isinstance(cfg, dict):
             raise ValueError(f"SkillLibrary config must be a mapping, got {type(cfg).__name__}")
         unknown = sorted(set(cfg) - {"model", "temperature", "ambiguity_margin", "index", "open_set",
-                                     "rendition_margin", "alignment", "_target_"})
+                                     "rendition_margin", "rendition_ratio", "alignment", "_target_"})
         if unknown:
             raise ValueError(f"unknown SkillLibrary settings {unknown}")
         return cls(**{k: v for k, v in cfg.items() if k != "_target_"})
@@ -328,8 +337,10 @@ class SkillLibrary:
         z = np.exp(-(e - e.min()) / self.temperature)
         p = z / z.sum()
         order = np.argsort(e)
-        ambiguous = len(e) > 1 and bool(e[order[1]] - e[order[0]] < self.ambiguity_margin)
         best = names[order[0]]
+        ambiguous = len(e) > 1 and bool(e[order[1]] - e[order[0]] < self.ambiguity_margin) and not (
+            self.rendition_ratio is not None and len(self._demos[best]) > 1
+            and e[order[1]] >= self.rendition_ratio * e[order[0]])
         fraction = alignments[best].matched_end / lengths[best]
         unknown = self.open_set is not None and (
             self.open_set.unknown(float(e[order[0]]), fraction)
@@ -370,7 +381,8 @@ class SkillLibrary:
                            "ambiguity_margin": self.ambiguity_margin,
                            "index": dict(self.index_settings),
                            "open_set": None if self.open_set is None else self.open_set.to_dict(),
-                           "rendition_margin": self.rendition_margin},
+                           "rendition_margin": self.rendition_margin,
+                           "rendition_ratio": self.rendition_ratio},
                 "names": self.names,
                 "skills": [m.state() for m in self._skills.values()],
                 "index": _index_state(self._index)}

@@ -190,3 +190,27 @@ def test_each_tube_family_is_read_by_its_own_name_and_the_takeover_reads_the_rep
     assert repeat.info["calibration"] == "few_shot_repeat_3" and other.info["calibration"] == "few_shot_3"
     assert np.array_equal(repeat.positions, other.positions)   # the tube alone differs
     assert np.median(repeat.tube(0.95)) < np.median(other.tube(0.95))
+
+
+def test_a_skill_of_several_renditions_is_told_apart_by_a_ratio_of_scores_too(tmp_path):
+    s = load_demo("s")
+    near = s + 0.001 * np.sin(np.linspace(0, 2 * np.pi, len(s)))[:, None]   # a look-alike skill
+    prompt = Similarity(1.3, 0.4, [0.1, 0.0]).apply(s[:100])
+    seen = {}
+    for reps in ([s], [s, 1.1 * s[::2]]):
+        for ratio in (1.8, None):
+            lib = SkillLibrary(model={"train": False}, rendition_ratio=ratio)
+            lib.add("s", reps)
+            lib.add("near", near)
+            c = lib.classify(prompt)
+            assert c.best == "s" and 0 < c.scores["near"] - c.scores["s"] < lib.ambiguity_margin
+            seen[len(reps), ratio] = c.ambiguous
+    # one rendition: the absolute margin alone, as before; several: the runner-up's score,
+    # far above 1.8 × the best, tells them apart, unless the ratio is off
+    assert seen == {(1, 1.8): True, (1, None): True, (2, 1.8): False, (2, None): True}
+    lib.save(tmp_path / "lib.pt")                         # the last one: the ratio off
+    back = SkillLibrary.load(tmp_path / "lib.pt")
+    assert back.rendition_ratio is None and back.classify(prompt).ambiguous
+    for bad in (0.5, 0.0, "x"):
+        with pytest.raises(ValueError, match="rendition_ratio"):
+            SkillLibrary(rendition_ratio=bad)

@@ -224,11 +224,15 @@ class GeoGP:
                        rendition_calibration(spec["calibration"], len(preds)),
                        scores=[a.score for a in found], expected=expected, max_steps=max_steps)
 
+    def _retimed(self, found) -> bool:
+        """Whether a prompt aligned as ``found`` is retimed: with ``retime``, when its matched
+        prefix holds at least min_prompt samples."""
+        return self.config.retime and found.matched_length >= self.min_prompt
+
     def _pace(self, found, k: int) -> float:
         """Prompt samples per demo sample for a k-sample prompt aligned as ``found``: k/L
-        with ``retime`` (a matched prefix of L ≥ min_prompt samples), else 1."""
-        retimed = self.config.retime and found.matched_length >= self.min_prompt
-        return k / found.matched_length if retimed else 1.0
+        when retimed (:meth:`_retimed`, a matched prefix of L samples), else 1."""
+        return k / found.matched_length if self._retimed(found) else 1.0
 
     def predict_one(self, prompt, max_steps: int | None = None, stop: bool = True, *,
                     alignment=None, _relative=None) -> Prediction:
@@ -305,7 +309,7 @@ class GeoGP:
         local = T_rel.inverse().apply(rel)
         L, a0 = found.matched_length, found.matched_start
         local, _ = denoise(local, self.demo[a0:a0 + max(L, 3)], c.denoise)
-        retimed = c.retime and L >= self.min_prompt
+        retimed = self._retimed(found)
         if retimed:  # also when k == L: the windows are sensitive to the sampling phase
             local = resample_like(local, self.demo[a0:a0 + L])
         return found, T_rel, local, retimed

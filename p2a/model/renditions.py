@@ -110,9 +110,11 @@ def expected_steps(remaining, paces) -> np.ndarray:
 def rollout_caps(max_steps: int, expected, weights) -> list[int]:
     """The rollout length each rendition needs so that :func:`combine` can give ``max_steps``
     samples exactly as the uncapped combination begins: combined sample h reads rendition k at
-    h · expected_k / N, N the weighted mean of ``expected``."""
-    e = np.asarray(expected, float)
-    n = float(np.dot(weights, e))
+    h · expected_k / N, N the mean of ``expected`` over the renditions :func:`combine` keeps
+    (weight above :data:`KEEP_WEIGHT`), weighted by ``weights`` renormalised over them."""
+    e, w = np.asarray(expected, float), np.asarray(weights, float)
+    kept = w > KEEP_WEIGHT
+    n = float(np.dot(w[kept] / w[kept].sum(), e[kept]))
     return [int(np.ceil(max_steps * ek / n)) + 1 for ek in e]
 
 

@@ -160,8 +160,11 @@ def test_a_skill_of_several_renditions_accepts_by_its_own_spread():
 def test_a_capped_prediction_of_several_renditions_begins_the_whole_one(s_renditions):
     """The takeover starts the arm on a capped prediction (its head) and keeps it only if the
     whole prediction begins with it: the combination must be causal."""
-    model = GeoGP().fit(s_renditions)
-    for prompt in (s_renditions[0][:90], Similarity(1.3, -0.4, [0.2, 0.1]).apply(s_renditions[1][:40])):
+    heart = Similarity(0.9, 0.2, [0.1, 0.0]).apply(load_demo("heart"))
+    model, dropping = GeoGP().fit(s_renditions), GeoGP().fit(s_renditions[:2] + [heart])
+    for model, prompt in ((model, s_renditions[0][:90]),
+                          (model, Similarity(1.3, -0.4, [0.2, 0.1]).apply(s_renditions[1][:40])),
+                          (dropping, s_renditions[0][:90])):   # the heart's weight is below KEEP_WEIGHT
         whole = model.predict(prompt)
         assert whole.steps > 40 and len(set(np.round(whole.info["rendition_weights"], 3))) > 1
         for n in (1, 16, 40):

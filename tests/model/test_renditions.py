@@ -161,9 +161,9 @@ def test_a_capped_prediction_of_several_renditions_begins_the_whole_one(s_rendit
     """The takeover starts the arm on a capped prediction (its head) and keeps it only if the
     whole prediction begins with it: the combination must be causal."""
     heart = Similarity(0.9, 0.2, [0.1, 0.0]).apply(load_demo("heart"))
-    model, dropping = GeoGP().fit(s_renditions), GeoGP().fit(s_renditions[:2] + [heart])
-    for model, prompt in ((model, s_renditions[0][:90]),
-                          (model, Similarity(1.3, -0.4, [0.2, 0.1]).apply(s_renditions[1][:40])),
+    three, dropping = GeoGP().fit(s_renditions), GeoGP().fit(s_renditions[:2] + [heart])
+    for model, prompt in ((three, s_renditions[0][:90]),
+                          (three, Similarity(1.3, -0.4, [0.2, 0.1]).apply(s_renditions[1][:40])),
                           (dropping, s_renditions[0][:90])):   # the heart's weight is below KEEP_WEIGHT
         whole = model.predict(prompt)
         assert whole.steps > 40 and len(set(np.round(whole.info["rendition_weights"], 3))) > 1

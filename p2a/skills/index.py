@@ -83,7 +83,8 @@ class SignatureIndex:
         ``signatures``: their :meth:`signatures_of`, (prefixes, points) or (curves, prefixes,
         points), when already computed."""
         if signatures is None:
-            curves = [demo] if isinstance(demo, np.ndarray) and demo.ndim == 2 else list(demo)
+            several = isinstance(demo, (list, tuple)) and len(demo) and np.ndim(demo[0]) == 2
+            curves = list(demo) if several else [demo]
             signatures = np.stack([self.signatures_of(c) for c in curves])
         sig = np.asarray(signatures, complex)
         if sig.ndim == 2:

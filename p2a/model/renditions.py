@@ -34,10 +34,12 @@ from p2a.uncertainty import TubeInputs
 from p2a.validation import as_trajectory
 
 __all__ = ["check_renditions", "combine", "expected_steps", "rendition_calibration", "rendition_weights",
-           "rollout_caps"]
+           "rollout_caps", "time_axis"]
 
 #: a rendition of weight at most this adds nothing to :func:`combine` (its rollout is not needed)
 KEEP_WEIGHT = 1e-3
+#: a rendition of weight above this counts: the combination converges, and ends, with it
+COUNT_WEIGHT = 0.01
 
 
 def rendition_calibration(spec, k: int):
@@ -107,15 +109,20 @@ def expected_steps(remaining, paces) -> np.ndarray:
     return np.maximum(np.asarray(remaining, float) * np.asarray(paces, float), 1.0)
 
 
-def rollout_caps(max_steps: int, expected, weights) -> list[int]:
-    """The rollout length each rendition needs so that :func:`combine` can give ``max_steps``
-    samples exactly as the uncapped combination begins: combined sample h reads rendition k at
-    h · expected_k / N, N the mean of ``expected`` over the renditions :func:`combine` keeps
-    (weight above :data:`KEEP_WEIGHT`), weighted by ``weights`` renormalised over them."""
+def time_axis(expected, weights) -> float:
+    """N, the combination's length in expected samples (:func:`combine`): the mean of the
+    renditions' ``expected`` lengths over those of weight above :data:`KEEP_WEIGHT`, weighted
+    by ``weights`` renormalised over them. Combined sample h reads rendition k at h · e_k / N."""
     e, w = np.asarray(expected, float), np.asarray(weights, float)
     kept = w > KEEP_WEIGHT
-    n = float(np.dot(w[kept] / w[kept].sum(), e[kept]))
-    return [int(np.ceil(max_steps * ek / n)) + 1 for ek in e]
+    return float(np.dot(w[kept] / w[kept].sum(), e[kept]))
+
+
+def rollout_caps(max_steps: int, expected, weights) -> list[int]:
+    """The rollout length each rendition needs so that :func:`combine` can give ``max_steps``
+    samples exactly as the uncapped combination begins (on :func:`time_axis`)."""
+    n = time_axis(expected, weights)
+    return [int(np.ceil(max_steps * ek / n)) + 1 for ek in np.asarray(expected, float)]
 
 
 def combine(preds: list[Prediction | None], prompt: np.ndarray, temperature: float,
@@ -145,10 +152,12 @@ def combine(preds: list[Prediction | None], prompt: np.ndarray, temperature: flo
         return preds[best]
     wk = w[keep] / w[keep].sum()
     steps = np.array([preds[k].steps for k in keep], float)
-    e = steps if expected is None else np.asarray(expected, float)[keep]
-    N = float(np.dot(wk, e))
+    if expected is None:
+        e, N = steps, float(np.dot(wk, steps))
+    else:   # the axis the rollout caps were read on, whichever rollouts came out empty
+        e, N = np.asarray(expected, float)[keep], time_axis(expected, w)
     ends = steps * N / e                                  # where each rendition ends, combined
-    counts = (w[keep] > 0.01) | (np.array(keep) == best)
+    counts = (w[keep] > COUNT_WEIGHT) | (np.array(keep) == best)
     n = max(1, int(np.ceil(ends[counts].max() - 1e-9)))
     n = n if max_steps is None else min(n, int(max_steps))
     t = np.arange(1, n + 1)[None, :] * (e / N)[:, None]   # (kept, n) each rendition's time
@@ -161,8 +170,8 @@ def combine(preds: list[Prediction | None], prompt: np.ndarray, temperature: flo
     between = np.einsum("k,kn->n", wk, np.sum((paths - mean) ** 2, axis=2))   # (n,) squared
     own = np.stack([_warped(np.r_[0.0, preds[k].tube_inputs.spread][:, None], t[j])[:, 0]
                     for j, k in enumerate(keep)]) if preds[best].tube_inputs is not None else None
-    reason = "converged" if all(preds[k].stop_reason == "converged" for k in keep if w[k] > 0.01) \
-        else "max_steps"
+    reason = "converged" if all(preds[k].stop_reason == "converged" for k in keep
+                                if w[k] > COUNT_WEIGHT) else "max_steps"
     b = preds[best]
     info = dict(b.info)
     info.update(rendition=best, rendition_weights=w.tolist(), between_std=np.sqrt(between))

@@ -72,18 +72,29 @@ def repeat_cases(demos, fractions, jitter_steps, seed: int = 0, half: str = "dev
         diag = float(np.linalg.norm(np.ptp(demo, axis=0)))
         for w in warps:
             target = T.apply(_warp(demo, float(w) * diag, rng))
-            step = path_length(target) / max(len(target) - 1, 1)
-            unit_noise = rng.standard_normal(target.shape)
-            for f in fractions:
-                k = cut_index(target, float(f), min_prompt)
-                for j in jitter_steps:
-                    cases.append(Case(
-                        case_id=f"{name}/repeat/w{float(w):g}/f{float(f):g}/j{float(j):g}",
-                        shape=name, half=half, reference=0, demo=0, fraction=float(f),
-                        jitter=float(j) * step, scale=T.scale, angle=T.angle,
-                        translation=(float(T.translation[0]), float(T.translation[1])),
-                        prompt=target[:k] + float(j) * step * unit_noise[:k],
-                        truth=target[k:].copy(), target=target, reference_demo=demo))
+            cases += _cut_cases(name, f"w{float(w):g}", demo, T, target, rng, fractions,
+                                jitter_steps, half, min_prompt)
+    return cases
+
+
+def _cut_cases(name: str, tag: str, demo, T: Similarity, target, rng, fractions, jitter_steps,
+               half: str, min_prompt: int) -> list[Case]:
+    """The cases of one repeat ``target`` (the demo under ``T``, maybe warped): cut at each
+    fraction, jittered by each of ``jitter_steps`` × its mean sample spacing (one noise draw
+    from ``rng``, scaled); ids ``<name>/repeat/<tag>/f<f>/j<j>``."""
+    step = path_length(target) / max(len(target) - 1, 1)
+    unit_noise = rng.standard_normal(target.shape)
+    cases = []
+    for f in fractions:
+        k = cut_index(target, float(f), min_prompt)
+        for j in jitter_steps:
+            cases.append(Case(
+                case_id=f"{name}/repeat/{tag}/f{float(f):g}/j{float(j):g}",
+                shape=name, half=half, reference=0, demo=0, fraction=float(f),
+                jitter=float(j) * step, scale=T.scale, angle=T.angle,
+                translation=(float(T.translation[0]), float(T.translation[1])),
+                prompt=target[:k] + float(j) * step * unit_noise[:k],
+                truth=target[k:].copy(), target=target, reference_demo=demo))
     return cases
 
 
@@ -114,18 +125,8 @@ def rendition_repeat_cases(demos, k: int, fractions, jitter_steps, seed: int = 0
             repeats.append((T, T.apply(_warp(demo, w * diag, rng))))
         renditions = [r for _, r in repeats[:k]]
         T, target = repeats[k]
-        step = path_length(target) / max(len(target) - 1, 1)
-        unit_noise = rng.standard_normal(target.shape)
-        for f in fractions:
-            cut = cut_index(target, float(f), min_prompt)
-            for j in jitter_steps:
-                out.append((renditions, Case(
-                    case_id=f"{name}/repeat/k{k}/f{float(f):g}/j{float(j):g}",
-                    shape=name, half=half, reference=0, demo=0, fraction=float(f),
-                    jitter=float(j) * step, scale=T.scale, angle=T.angle,
-                    translation=(float(T.translation[0]), float(T.translation[1])),
-                    prompt=target[:cut] + float(j) * step * unit_noise[:cut],
-                    truth=target[cut:].copy(), target=target, reference_demo=demo)))
+        out += [(renditions, c) for c in _cut_cases(name, f"k{k}", demo, T, target, rng, fractions,
+                                                    jitter_steps, half, min_prompt)]
     return out
 
 

@@ -224,9 +224,7 @@ def run(cfg: DictConfig, out: Path) -> list[dict]:
     print("|---|---|---|---|---|---|---|---|---|---|")
     for s in (s for s in table if "method" in s):
         print(f"| {s['method']} | {s['k']} | {s['cases']} | {s['median']:.4f} | {s['p90']:.4f} | "
-              f"{s.get('median_ratio', 1.0):.2f} | {s.get('p90_ratio', 1.0):.2f} | "
-              f"{s.get('covered_0.5', float('nan')):.3f} / {s.get('covered_0.8', float('nan')):.3f} / "
-              f"{s.get('covered_0.95', float('nan')):.3f} | {s.get('width_ratio', float('nan')):.2f} | "
+              f"{s.get('median_ratio', 1.0):.2f} | {s.get('p90_ratio', 1.0):.2f} | {_tube_cells(s)} | "
               f"{s['fit_s']:.3f} |")
     return table
 
@@ -274,10 +272,20 @@ def repeats_table(cfg, ks, out: Path) -> list[dict]:
     print("| repeats | K | cases | median | cover 50 / 80 / 95 % | 95 % width ÷ distance |")
     print("|---|---|---|---|---|---|")
     for s in table:
-        print(f"| {s['half']} | {s['k']} | {s['cases']} | {s['median']:.4f} | "
-              f"{s.get('covered_0.5', float('nan')):.3f} / {s.get('covered_0.8', float('nan')):.3f} / "
-              f"{s.get('covered_0.95', float('nan')):.3f} | {s.get('width_ratio', float('nan')):.2f} |")
+        print(f"| {s['half']} | {s['k']} | {s['cases']} | {s['median']:.4f} | {_tube_cells(s)} |")
     return table
+
+
+def _tube_cells(s: dict) -> str:
+    """A summary row's tube as two table cells: coverage at 50 / 80 / 95 % and the width ratio
+    (nan where the method has no tube).
+
+    >>> _tube_cells({"covered_0.5": 0.5, "covered_0.8": 0.81, "covered_0.95": 0.949, "width_ratio": 3.0})
+    '0.500 / 0.810 / 0.949 | 3.00'
+    """
+    nan = float("nan")
+    return (f"{s.get('covered_0.5', nan):.3f} / {s.get('covered_0.8', nan):.3f} / "
+            f"{s.get('covered_0.95', nan):.3f} | {s.get('width_ratio', nan):.2f}")
 
 
 def scale_table(cfg, node: dict, ks, out: Path) -> list[dict]:

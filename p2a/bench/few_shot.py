@@ -68,10 +68,8 @@ def fit_few_shot_calibration(make_model, shapes, ks=(2, 3, 5), fractions=(0.2, 0
     rendition)."""
     from p2a.uncertainty import fit_calibration
 
-    records = [{"inputs": pred.tube_inputs, "positions": pred.positions, "truth": case.truth}
-               for _, _, _, case, pred in few_shot_predictions(make_model, shapes, ks, fractions,
-                                                                jitter, None, seed)
-               if pred.steps and pred.tube_inputs is not None]
+    records = _tube_records(few_shot_predictions(make_model, shapes, ks, fractions, jitter, None,
+                                                 seed))
     info = {"fitted_on": "LASA few-shot cases: K renditions (demos 0..K-1), prompts the other "
                          "demos, moved and jittered", "shapes": list(shapes), "ks": list(ks),
             "fractions": list(fractions), "jitter": list(jitter), "cases": len(records)}
@@ -112,15 +110,21 @@ def fit_repeat_calibration(make_model, demos, k: int, fractions=(0.2, 0.3, 0.4, 
     fitted on :func:`repeat_predictions` of ``demos``."""
     from p2a.uncertainty import fit_calibration
 
-    records = [{"inputs": pred.tube_inputs, "positions": pred.positions, "truth": case.truth}
-               for _, _, _, case, pred in repeat_predictions(make_model, demos, (k,), fractions,
-                                                             jitter_steps, warps, seed)
-               if pred.steps and pred.tube_inputs is not None]
+    records = _tube_records(repeat_predictions(make_model, demos, (k,), fractions, jitter_steps,
+                                               warps, seed))
     info = {"fitted_on": "the demonstrator's repeats (LASA references, corpus): K warped, "
                          "moved repeats as renditions, one more as the prompt, cut and jittered",
             "ks": [int(k)], "fractions": list(fractions), "jitter_steps": list(jitter_steps),
             "warps": list(warps), "demos": len(demos), "cases": len(records)}
     return fit_calibration(records, name, info)
+
+
+def _tube_records(predictions) -> list[dict]:
+    """What :func:`p2a.uncertainty.fit_calibration` fits on, from ``(shape, k, fit_s, case,
+    prediction)`` tuples: each prediction's tube inputs and positions with its case's truth
+    (predictions without samples or tube inputs left out)."""
+    return [{"inputs": pred.tube_inputs, "positions": pred.positions, "truth": case.truth}
+            for _, _, _, case, pred in predictions if pred.steps and pred.tube_inputs is not None]
 
 
 def recognition_rows(make_library, names, k: int, fractions=(0.3, 0.5, 0.7, 0.9),

@@ -2,6 +2,8 @@
 written on the board at a handwriting pace, and the arm finishes it from the operator's
 teleoperated first 40 %."""
 
+import copy
+
 import numpy as np
 import pytest
 
@@ -35,7 +37,7 @@ def test_the_passive_takeover_finishes_a_word_with_repeated_letters():
     # the app's model and settings, without drawing the demonstration first (its 65 s of
     # simulated drawing), less the wall-clock latency goal, which a loaded machine can miss
     r = run_passive({"demo": "word_committee_bold", "draw_demo": False},
-                    model=dict(TAKEOVER_MODEL), goals={"takeover_latency_ms": None})
+                    model=copy.deepcopy(TAKEOVER_MODEL), goals={"takeover_latency_ms": None})
     m = r.metrics
     assert m["outcome"] == "completed", m["reason"]
     assert m["executed_samples"] == m["prediction_samples"] > 500

@@ -201,6 +201,7 @@ class GeoGP:
             rendition_calibration,
             rendition_weights,
             rollout_caps,
+            tempo_misfit,
         )
 
         self._require_fit()
@@ -211,7 +212,10 @@ class GeoGP:
         rel = prompt - prompt[0]
         found = [m.alignment.align(m.demo, rel) for m in models]
         spec = self.config.renditions
-        w = rendition_weights([a.score for a in found], spec["temperature"])
+        tempo = [tempo_misfit(rel, m.demo[a.matched_start:a.matched_start + a.matched_length])
+                 for m, a in zip(models, found)]
+        ranked = [a.score + spec["tempo_weight"] * t for a, t in zip(found, tempo)]
+        w = rendition_weights(ranked, spec["temperature"])
         best = int(np.argmax(w))
         expected = expected_steps([len(m.demo) - a.matched_start - a.matched_length
                                    for m, a in zip(models, found)],
@@ -220,9 +224,11 @@ class GeoGP:
         preds = [m.predict_one(prompt, caps[k], stop, _relative=a)
                  if w[k] > KEEP_WEIGHT or k == best else None
                  for k, (m, a) in enumerate(zip(models, found))]
-        return combine(preds, prompt, spec["temperature"],
+        pred = combine(preds, prompt, spec["temperature"],
                        rendition_calibration(spec["calibration"], len(preds)),
-                       scores=[a.score for a in found], expected=expected, max_steps=max_steps)
+                       scores=ranked, expected=expected, max_steps=max_steps)
+        pred.info["tempo_misfits"] = tempo
+        return pred
 
     def _retimed(self, found) -> bool:
         """Whether a prompt aligned as ``found`` is retimed: with ``retime``, when its matched

@@ -65,9 +65,10 @@ PRESETS: dict[str, dict] = {
         # above this many training windows, local exact GPs along the demo (p2a.gp.experts), each
         # shorter than the gap between a repeated letter's two passes in a long word
         "local_experts": {"above": 1500, "size": 100, "overlap": 25},
-        # several renditions: their continuations weighed by a softmax over their alignment
-        # scores at this temperature; their tube calibrated on few-shot cases (p2a.model.renditions)
-        "renditions": {"temperature": 0.01, "calibration": "few_shot"},
+        # several renditions: their continuations weighed by a softmax at this temperature
+        # over their alignment scores plus tempo_weight × their tempo misfit; their tube
+        # calibrated on few-shot cases (p2a.model.renditions)
+        "renditions": {"temperature": 0.01, "tempo_weight": 0.3, "calibration": "few_shot"},
     },
 }
 PRESETS["paper"] = {
@@ -180,15 +181,21 @@ def _guard_settings(spec) -> dict | None:
     return out
 def _rendition_settings(spec) -> dict:
     """``renditions``: ``{"temperature": τ > 0, "calibration": a tube calibration (name or
-    dict, p2a.uncertainty)}`` (``ValueError`` otherwise)."""
+    dict, p2a.uncertainty), "tempo_weight": ≥ 0 (optional: the default's when left out, as
+    in checkpoints saved before it existed)}`` (``ValueError`` otherwise)."""
     spec = plain(spec)
-    if not isinstance(spec, dict) or set(spec) != {"temperature", "calibration"}:
-        raise ValueError(f"renditions must be {{temperature, calibration}}, got {spec!r}")
+    if (not isinstance(spec, dict) or not {"temperature", "calibration"} <= set(spec)
+            or set(spec) - {"temperature", "calibration", "tempo_weight"}):
+        raise ValueError(f"renditions must be {{temperature, calibration[, tempo_weight]}}, got {spec!r}")
     from p2a.model.renditions import rendition_calibration
 
     rendition_calibration(spec["calibration"], 2**31)   # a bad name fails here, not at a prediction
+    tempo = spec.get("tempo_weight", PRESETS["default"]["renditions"]["tempo_weight"])
+    if (isinstance(tempo, bool) or not isinstance(tempo, (int, float))
+            or not (math.isfinite(tempo) and tempo >= 0)):
+        raise ValueError(f"renditions.tempo_weight must be a finite number >= 0, got {tempo!r}")
     return {"temperature": positive(spec["temperature"], "renditions.temperature"),
-            "calibration": spec["calibration"]}
+            "tempo_weight": float(tempo), "calibration": spec["calibration"]}
 _HYDRA_KEYS = ("_target_", "_recursive_", "_convert_", "_partial_")
 def config_from(spec=None, **overrides) -> GeoGPConfig:
     """A :class:`GeoGPConfig` from a preset name, a dict / OmegaConf node, or keywords.

@@ -34,12 +34,14 @@ from p2a.uncertainty import TubeInputs
 from p2a.validation import as_trajectory
 
 __all__ = ["check_renditions", "combine", "expected_steps", "rendition_calibration", "rendition_weights",
-           "rollout_caps", "time_axis"]
+           "rollout_caps", "tempo_misfit", "tempo_profile", "time_axis"]
 
 #: a rendition of weight at most this adds nothing to :func:`combine` (its rollout is not needed)
 KEEP_WEIGHT = 1e-3
 #: a rendition of weight above this counts: the combination converges, and ends, with it
 COUNT_WEIGHT = 0.01
+#: sample times at which :func:`tempo_misfit` compares two tempo profiles
+TEMPO_POINTS = 50
 
 
 def rendition_calibration(spec, k: int):
@@ -91,6 +93,44 @@ def rendition_weights(scores, temperature: float) -> np.ndarray:
     e = np.asarray(scores, float)
     z = np.exp(-(e - e.min()) / float(temperature))
     return z / z.sum()
+
+
+def tempo_profile(path, points: int = TEMPO_POINTS) -> np.ndarray:
+    """The share of ``path``'s (n, d) arc length covered at each of ``points`` evenly spaced
+    shares of its samples (points,), from 0 to 1: how the path spends its time, whatever its
+    placement, size and sample count (all zeros for a path that does
+    not move).
+
+    >>> tempo_profile(np.c_[[0.0, 1, 2, 3, 4], np.zeros(5)], 5).tolist()      # steady
+    [0.0, 0.25, 0.5, 0.75, 1.0]
+    >>> tempo_profile(np.c_[[0.0, 0.5, 1, 2.5, 4], np.zeros(5)], 5).tolist()  # slow start
+    [0.0, 0.125, 0.25, 0.625, 1.0]
+    """
+    from p2a.geometry.paths import arc_length
+
+    path = np.asarray(path, float)
+    if len(path) < 2:
+        return np.zeros(points)
+    s = arc_length(path)
+    share = s / s[-1] if s[-1] > 0 else np.zeros_like(s)
+    return np.interp(np.linspace(0.0, 1.0, points), np.linspace(0.0, 1.0, len(path)), share)
+
+
+def tempo_misfit(prompt, matched) -> float:
+    """How differently a ``prompt`` (k, d) and a rendition's matched prefix ``matched``
+    (L, d) spend their time: the mean absolute difference of their :func:`tempo_profile`,
+    in [0, 1]; 0 when one is the other resampled at a steady rate, moved, turned or scaled.
+
+    The alignment matches shapes by arc length and reads the prompt's tempo only as its
+    sample count (the pace prior), so on a featureless prompt — a straight stroke — every
+    rendition fits it alike, while renditions that started faster or slower place its end
+    at different shares of the skill. The tempo profile tells them apart.
+
+    >>> line = np.c_[np.linspace(0, 1, 40) ** 2, np.zeros(40)]     # starts slowly
+    >>> round(tempo_misfit(2 * line[:30], line[:30]), 6), round(tempo_misfit(line, line[::-1]), 3)
+    (0.0, 0.326)
+    """
+    return float(np.mean(np.abs(tempo_profile(prompt) - tempo_profile(matched))))
 
 
 def _warped(path: np.ndarray, t: np.ndarray) -> np.ndarray:

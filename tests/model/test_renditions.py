@@ -59,14 +59,18 @@ def test_renditions_weigh_by_fit_and_stay_equivariant(s_renditions):
 def _all_rolled_out(model, prompt):
     """The combination of every rendition's own prediction (how predict combined them
     before it rolled out only the renditions that can count)."""
-    from p2a.model.renditions import combine, expected_steps, rendition_calibration
+    from p2a.model.renditions import combine, expected_steps, rendition_calibration, tempo_misfit
 
     models = [model] + model.others
     preds = [m.predict_one(prompt) for m in models]
     left = [len(m.demo) - p.info["matched_start"] - p.info["matched_length"] for m, p in zip(models, preds)]
     spec = model.config.renditions
+    rel = model.check_prompt(prompt) - model.check_prompt(prompt)[0]
+    ranked = [p.info["score"] + spec["tempo_weight"] * tempo_misfit(
+        rel, m.demo[p.info["matched_start"]:p.info["matched_start"] + p.info["matched_length"]])
+        for m, p in zip(models, preds)]
     return combine(preds, prompt, spec["temperature"],
-                   rendition_calibration(spec["calibration"], len(preds)),
+                   rendition_calibration(spec["calibration"], len(preds)), scores=ranked,
                    expected=expected_steps(left, [p.info["pace"] for p in preds]))
 
 
@@ -217,3 +221,47 @@ def test_a_skill_of_several_renditions_is_told_apart_by_a_ratio_of_scores_too(tm
     for bad in (0.5, 0.0, "x"):
         with pytest.raises(ValueError, match="rendition_ratio"):
             SkillLibrary(rendition_ratio=bad)
+
+
+def test_tempo_misfit_reads_how_a_path_spends_its_time():
+    from p2a.model.renditions import tempo_misfit
+
+    u = np.linspace(0.0, 1.0, 120)
+    curve = np.c_[np.cos(3 * u), np.sin(2 * u)]                     # sampled at a steady rate
+    assert tempo_misfit(Similarity(0.3, 2.0, [5.0, -1.0]).apply(curve), curve) < 1e-12
+    line = np.c_[u, 0 * u]
+    assert tempo_misfit(line, line[::3]) < 1e-12                    # fewer samples, same tempo
+    slow_start = np.c_[u ** 2, 0 * u]
+    assert abs(tempo_misfit(slow_start, line) - 1 / 6) < 0.01      # mean |u² − u|
+    assert tempo_misfit(line[:1], line) == tempo_misfit(line[:1], line[:1]) + 0.5   # no motion: 0s
+
+
+def test_a_straight_prompt_follows_the_rendition_of_its_own_tempo():
+    """A straight prompt fits every straight rendition alike; only its tempo says how much of
+    the stroke it has drawn. Three renditions of one 1 m stroke: a slow start, steady, a fast
+    start; the prompt is the slow one's first 40 % of samples, moved and scaled."""
+    u = np.linspace(0.0, 1.0, 200)[:, None]
+    renditions = [np.c_[x, 0.02 * x] for x in (u ** 2, u, 1 - (1 - u) ** 2)]
+    T = Similarity(0.6, 0.9, [0.3, -0.2])
+    prompt, truth = T.apply(renditions[0][:80]), T.apply(renditions[0][80:])
+    preds = {w: GeoGP(renditions={"temperature": 0.01, "tempo_weight": w, "calibration": "few_shot"})
+             .fit(renditions).predict(prompt) for w in (0.0, 0.3)}
+    tempo = preds[0.3].info["tempo_misfits"]
+    assert tempo[0] < 0.01 and min(tempo[1:]) > 0.1
+    assert preds[0.3].info["rendition_weights"][0] > 0.98
+    assert max(preds[0.0].info["rendition_weights"]) < 0.9      # by shape alone: no clear choice
+    end = {w: np.linalg.norm(p.positions[-1] - truth[-1]) / T.scale for w, p in preds.items()}
+    assert end[0.3] < 0.05 < end[0.0]                            # the stroke's end, in metres
+
+
+def test_renditions_settings_take_the_default_tempo_weight_and_refuse_a_bad_one():
+    from p2a.model.presets import PRESETS
+
+    default = PRESETS["default"]["renditions"]["tempo_weight"]
+    assert GeoGP(renditions={"temperature": 0.02, "calibration": "few_shot"}).config.renditions == {
+        "temperature": 0.02, "tempo_weight": default, "calibration": "few_shot"}
+    for bad in (-0.1, float("nan"), "0.3", True):
+        with pytest.raises(ValueError, match="tempo_weight"):
+            GeoGP(renditions={"temperature": 0.01, "tempo_weight": bad, "calibration": "few_shot"})
+    with pytest.raises(ValueError, match="renditions must be"):
+        GeoGP(renditions={"temperature": 0.01, "calibration": "few_shot", "tempo": 0.3})

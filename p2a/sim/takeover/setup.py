@@ -25,7 +25,8 @@ __all__ = ["Setup", "board_demo", "similarity", "world_settings", "goal_settings
 #: demonstrated skill), not on other demonstrations: ``default_repeat`` for a skill of one
 #: rendition, ``few_shot_repeat_<K>`` for one that has learned more from use
 TAKEOVER_MODEL = {"preset": "default", "calibration": "default_repeat",
-                  "renditions": {"temperature": 0.01, "calibration": "few_shot_repeat"}}
+                  "renditions": {"temperature": 0.01, "tempo_weight": 0.3,
+                                 "calibration": "few_shot_repeat"}}
 
 
 #: a word of the compound corpus is written on the board this wide (its larger bounding-box

@@ -6,6 +6,8 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg
 
+from p2a.gp.threads import serial_blas
+
 
 def _blocks(n: int, size: int | None, count: int = 4) -> np.ndarray:
     """Indices of ``count`` evenly spread runs of consecutive points, ``size`` in all (all
@@ -60,16 +62,17 @@ class CachedPredictor:
         self.tied = kind[0] != "module" and bool(np.all(rows == rows[0]))
         groups = [list(range(m))] if self.tied else [[j] for j in range(m)]
         self.groups = []
-        for g in groups:
-            j = g[0]
-            K = self._kernel(self.X, self.X, j) + self.noise[j] * np.eye(len(self.X))
-            # finite (checked above), so the factorisations need not scan for NaN and inf
-            L = scipy.linalg.cholesky(K, lower=True, check_finite=False)
-            alpha = scipy.linalg.cho_solve((L, True), self.Y[:, g], check_finite=False)
-            self.groups.append((g, j, L, alpha))
         self._iso = False
-        if kind[0] != "module":
-            self._prepare_fast_path()
+        with serial_blas(len(self.X)):   # p2a.gp.threads: a small problem waits for no core
+            for g in groups:
+                j = g[0]
+                K = self._kernel(self.X, self.X, j) + self.noise[j] * np.eye(len(self.X))
+                # finite (checked above), so the factorisations need not scan for NaN and inf
+                L = scipy.linalg.cholesky(K, lower=True, check_finite=False)
+                alpha = scipy.linalg.cho_solve((L, True), self.Y[:, g], check_finite=False)
+                self.groups.append((g, j, L, alpha))
+            if kind[0] != "module":
+                self._prepare_fast_path()
 
     def _prepare_fast_path(self) -> None:
         """Single-input fast path (rollouts): per group the scaled inputs, L⁻¹ and weights,
@@ -143,7 +146,10 @@ class CachedPredictor:
 
     def predict(self, Xs) -> tuple[np.ndarray, np.ndarray]:
         """``Xs`` (n, D) -> posterior mean (n, m) and latent variance (n, m)."""
-        Xs = np.atleast_2d(np.asarray(Xs, dtype=np.float64))
+        with serial_blas(len(self.X)):
+            return self._predict(np.atleast_2d(np.asarray(Xs, dtype=np.float64)))
+
+    def _predict(self, Xs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         n, m = len(Xs), self.Y.shape[1]
         mean, var = np.empty((n, m)), np.empty((n, m))
         d2 = _sq_dist(Xs, self.X) if self._iso else None     # one for all groups when it can

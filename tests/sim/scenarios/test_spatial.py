@@ -1,12 +1,15 @@
 """The spatial (3-D) takeover: learn a space curve by guiding the arm, complete a moved copy."""
 
+import copy
+
 import numpy as np
 import pytest
 
 from p2a.sim.scenarios.registry import get, run_spatial
 from p2a.sim.takeover.settings import SettingError
+from p2a.sim.takeover.setup import TAKEOVER_MODEL
 
-MODEL = {"preset": "default", "calibration": "default_repeat"}   # as conf/takeover.yaml
+MODEL = copy.deepcopy(TAKEOVER_MODEL)   # the takeover apps' model
 # The latency goal is wall time (the machine's): the app and the perf benchmark judge it.
 UNTIMED = {"takeover_latency_ms": None}
 

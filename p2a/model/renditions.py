@@ -98,8 +98,7 @@ def rendition_weights(scores, temperature: float) -> np.ndarray:
 def tempo_profile(path, points: int = TEMPO_POINTS) -> np.ndarray:
     """The share of ``path``'s (n, d) arc length covered at each of ``points`` evenly spaced
     shares of its samples (points,), from 0 to 1: how the path spends its time, whatever its
-    placement, size and sample count (all zeros for a path that does
-    not move).
+    placement, size and sample count (all zeros for a path that does not move).
 
     >>> tempo_profile(np.c_[[0.0, 1, 2, 3, 4], np.zeros(5)], 5).tolist()      # steady
     [0.0, 0.25, 0.5, 0.75, 1.0]
@@ -119,7 +118,8 @@ def tempo_profile(path, points: int = TEMPO_POINTS) -> np.ndarray:
 def tempo_misfit(prompt, matched) -> float:
     """How differently a ``prompt`` (k, d) and a rendition's matched prefix ``matched``
     (L, d) spend their time: the mean absolute difference of their :func:`tempo_profile`,
-    in [0, 1]; 0 when one is the other resampled at a steady rate, moved, turned or scaled.
+    in [0, 1]; 0 when one is the other moved, turned or scaled, and about 0 when one keeps
+    every n-th sample of the other.
 
     The alignment matches shapes by arc length and reads the prompt's tempo only as its
     sample count (the pace prior), so on a featureless prompt — a straight stroke — every
@@ -169,13 +169,14 @@ def combine(preds: list[Prediction | None], prompt: np.ndarray, temperature: flo
             calibration=None, *, scores=None, expected=None,
             max_steps: int | None = None) -> Prediction:
     """One :class:`Prediction` from the renditions' own predictions of ``prompt``: weighted
-    by :func:`rendition_weights` of their alignment scores at ``temperature``; the transform
+    by :func:`rendition_weights` of their scores at ``temperature``; the transform
     and alignment details are the best rendition's, the tube's ``calibration`` the one given
     (None: the best rendition's); ``info`` adds ``rendition_weights``, ``rendition`` (the best
     one, 0-based) and ``between_std`` (H,), the renditions' spread about the mean. Converged
-    only if every rendition that carries weight above 1 % converged. ``scores``: the
-    renditions' alignment scores (default: each prediction's ``info["score"]``); with them,
-    a prediction of weight at most :data:`KEEP_WEIGHT` (never the best) may be None.
+    only if every rendition that carries weight above 1 % converged. ``scores``: what the
+    renditions are weighed by (``GeoGP.predict`` passes each alignment score plus
+    ``tempo_weight`` × its :func:`tempo_misfit`; default: each prediction's ``info["score"]``);
+    with them, a prediction of weight at most :data:`KEEP_WEIGHT` (never the best) may be None.
 
     The continuations are put on one time axis before they are averaged: rendition k's
     ``expected`` length e_k (:func:`expected_steps`; default: its own length) is mapped onto

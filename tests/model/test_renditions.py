@@ -265,3 +265,13 @@ def test_renditions_settings_take_the_default_tempo_weight_and_refuse_a_bad_one(
             GeoGP(renditions={"temperature": 0.01, "tempo_weight": bad, "calibration": "few_shot"})
     with pytest.raises(ValueError, match="renditions must be"):
         GeoGP(renditions={"temperature": 0.01, "calibration": "few_shot", "tempo": 0.3})
+
+
+def test_a_checkpoint_saved_before_the_tempo_weight_loads_with_the_default(s_renditions):
+    model = GeoGP().fit(s_renditions)
+    state = model.state()
+    del state["config"]["renditions"]["tempo_weight"]       # as saved before the setting existed
+    old = GeoGP.from_state(state)
+    assert old.config.renditions == model.config.renditions
+    prompt = s_renditions[0][:90]
+    assert np.array_equal(old.predict(prompt).positions, model.predict(prompt).positions)

@@ -8,9 +8,13 @@ by the alignment found; here it is made scale-free — the mean distance of corr
 divided by the prompt's path length — so a prompt drawn twice as large scores the same.
 ``probabilities`` are a softmax over −e_i/τ; ``ambiguous`` is set when the best two scores
 are closer than ``ambiguity_margin`` (a short, still featureless prompt fits many skills),
-unless the best skill has several renditions and the runner-up scores at least
-``rendition_ratio`` (1.8) times its score: such a skill's best rendition explains the prompt
-clearly better than anything else does.
+unless the best skill has several renditions and either the runner-up scores at least
+``rendition_ratio`` (1.8) times its score — its best rendition explains the prompt clearly
+better than anything else does — or, with ``second_rendition=True`` (off by default), its
+second-best rendition also scores below the runner-up: two of its renditions explain the
+prompt better than anything else does, however close the best scores are. That commits more
+prompts of known shapes, and also more of absent ones whose start resembles a skill's
+(docs/few_shot.md), so it is opt-in.
 
 A shape that is not in the library is not silently completed as a known skill: by default
 the bundled open-set rule (``open_set="default"``, :mod:`p2a.skills.open_set`) marks a prompt
@@ -74,7 +78,8 @@ class Classification:
     the best fits well enough, :mod:`p2a.skills.open_set`), ``best`` (the best-fitting name, known
     or not), ``matched_fraction`` (how much of ``best``'s best-fitting rendition the prompt
     covers: its alignment's matched end over that rendition's length, what the open-set rule
-    reads) and :attr:`committed`."""
+    reads), ``rendition_scores`` {name: every rendition's score, best first} and
+    :attr:`committed`."""
 
     skill: str | None
     scores: dict[str, float]
@@ -84,6 +89,7 @@ class Classification:
     unknown: bool = False
     best: str | None = None
     matched_fraction: float = float("nan")
+    rendition_scores: dict = field(default_factory=dict, compare=False, repr=False)
 
     @property
     def committed(self) -> bool:
@@ -134,7 +140,7 @@ class SkillLibrary:
 
     def __init__(self, model=None, temperature: float = 0.005, ambiguity_margin: float = 0.003,
                  index=None, open_set="default", rendition_margin: float = 2.0, alignment=None,
-                 rendition_ratio: float | None = 1.8):
+                 rendition_ratio: float | None = 1.8, second_rendition: bool = False):
         model = plain(model)
         self.open_set = load_open_set(plain(open_set))   # None: every prompt is some skill
         # with an open-set rule, a skill of several renditions also has its own
@@ -145,6 +151,11 @@ class SkillLibrary:
         if rendition_ratio is not None and positive(rendition_ratio, "rendition_ratio") < 1:
             raise ValueError(f"rendition_ratio must be >= 1 (or None), got {rendition_ratio!r}")
         self.rendition_ratio = None if rendition_ratio is None else float(rendition_ratio)
+        # ... and by its second-best rendition: one that fits better than the runner-up skill
+        # does too tells the two apart however close their best scores are
+        if not isinstance(second_rendition, (bool, np.bool_)):
+            raise ValueError(f"second_rendition must be True or False, got {second_rendition!r}")
+        self.second_rendition = bool(second_rendition)
         self._rules: dict[str, RenditionRule] = {}
         # a GeoGP library keeps its config (checkpoints need it); any other has None
         self.model_config, self._make = _skill_factory(model)
@@ -166,7 +177,8 @@ class SkillLibrary:
         if not isinstance(cfg, dict):
             raise ValueError(f"SkillLibrary config must be a mapping, got {type(cfg).__name__}")
         unknown = sorted(set(cfg) - {"model", "temperature", "ambiguity_margin", "index", "open_set",
-                                     "rendition_margin", "rendition_ratio", "alignment", "_target_"})
+                                     "rendition_margin", "rendition_ratio", "second_rendition", "alignment",
+                                     "_target_"})
         if unknown:
             raise ValueError(f"unknown SkillLibrary settings {unknown}")
         return cls(**{k: v for k, v in cfg.items() if k != "_target_"})
@@ -327,11 +339,13 @@ class SkillLibrary:
         demos = [r for n in names for r in self._demos[n]]
         owner = [i for i, n in enumerate(names) for _ in self._demos[n]]
         found = self._strategy(self._skills[names[0]]).align_many(demos, prompt)
-        alignments, lengths = {}, {}
+        alignments, lengths, every = {}, {}, {}
         for i, a, d in zip(owner, found, demos):
+            every.setdefault(names[i], []).append(a.score)
             if names[i] not in alignments or a.score < alignments[names[i]].score:
                 alignments[names[i]], lengths[names[i]] = a, len(d)
         scores = {name: a.score for name, a in alignments.items()}
+        every = {name: sorted(float(x) for x in v) for name, v in every.items()}
         names = list(scores)
         e = np.array([scores[n] for n in names])
         z = np.exp(-(e - e.min()) / self.temperature)
@@ -340,14 +354,15 @@ class SkillLibrary:
         best = names[order[0]]
         ambiguous = len(e) > 1 and bool(e[order[1]] - e[order[0]] < self.ambiguity_margin) and not (
             self.rendition_ratio is not None and len(self._demos[best]) > 1
-            and e[order[1]] >= self.rendition_ratio * e[order[0]])
+            and e[order[1]] >= self.rendition_ratio * e[order[0]]) and not (
+            self.second_rendition and len(every[best]) > 1 and every[best][1] < e[order[1]])
         fraction = alignments[best].matched_end / lengths[best]
         unknown = self.open_set is not None and (
             self.open_set.unknown(float(e[order[0]]), fraction)
             or self._rule(best) is not None and self._rule(best).unknown(float(e[order[0]]), fraction))
         return Classification(None if unknown else best, scores,
                               {n: float(v) for n, v in zip(names, p)}, ambiguous, alignments,
-                              unknown, best, float(fraction))
+                              unknown, best, float(fraction), every)
 
     def complete(self, prompt, max_steps: int | None = None,
                  stop: bool = True) -> tuple[str, Prediction]:
@@ -382,7 +397,8 @@ class SkillLibrary:
                            "index": dict(self.index_settings),
                            "open_set": None if self.open_set is None else self.open_set.to_dict(),
                            "rendition_margin": self.rendition_margin,
-                           "rendition_ratio": self.rendition_ratio},
+                           "rendition_ratio": self.rendition_ratio,
+                           "second_rendition": self.second_rendition},
                 "names": self.names,
                 "skills": [m.state() for m in self._skills.values()],
                 "index": _index_state(self._index)}

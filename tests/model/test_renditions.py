@@ -223,6 +223,42 @@ def test_a_skill_of_several_renditions_is_told_apart_by_a_ratio_of_scores_too(tm
             SkillLibrary(rendition_ratio=bad)
 
 
+def test_a_skill_whose_second_rendition_beats_the_runner_up_commits(tmp_path):
+    """Two renditions of ``s`` against a look-alike within the ambiguity margin: where the
+    second rendition also fits the prompt better than the look-alike, the prompt commits;
+    where it fits worse, or the rule is off, it stays ambiguous."""
+    s = load_demo("s")
+    t = np.linspace(0, 2 * np.pi, len(s))[:, None]
+    near = s + 0.001 * np.sin(t)
+    prompt = Similarity(1.3, 0.4, [0.1, 0.0]).apply(s[:100])
+    seen = {}
+    for warp in (0.0, 0.003):
+        second = Similarity(1.1, -0.5, [0.2, 0.3]).apply(s + warp * np.sin(2 * t))
+        for on in (True, False):
+            lib = SkillLibrary(model={"train": False}, rendition_ratio=None, second_rendition=on)
+            lib.add("s", [s, second])
+            lib.add("near", near)
+            c = lib.classify(prompt)
+            assert c.best == "s" and 0 < c.scores["near"] - c.scores["s"] < lib.ambiguity_margin
+            assert c.rendition_scores["s"] == sorted(c.rendition_scores["s"])
+            assert c.rendition_scores["s"][0] == c.scores["s"] and len(c.rendition_scores["near"]) == 1
+            seen[warp, on] = (c.rendition_scores["s"][1] < c.scores["near"], c.ambiguous)
+    assert seen == {(0.0, True): (True, False), (0.0, False): (True, True),
+                    (0.003, True): (False, True), (0.003, False): (False, True)}
+    lib.save(tmp_path / "lib.pt")                         # the last one: the rule off
+    assert SkillLibrary.load(tmp_path / "lib.pt").second_rendition is False
+    assert SkillLibrary().second_rendition is False       # opt-in
+    lib.second_rendition = True
+    lib.save(tmp_path / "on.pt")
+    assert SkillLibrary.load(tmp_path / "on.pt").second_rendition is True
+    state = lib.state()
+    del state["config"]["second_rendition"]               # a checkpoint from before the rule
+    assert SkillLibrary.from_state(state).second_rendition is False
+    for bad in ("yes", 1, None):
+        with pytest.raises(ValueError, match="second_rendition"):
+            SkillLibrary(second_rendition=bad)
+
+
 def test_tempo_misfit_reads_how_a_path_spends_its_time():
     from p2a.model.renditions import tempo_misfit
 

@@ -123,9 +123,11 @@ class FewShotApp:
     ``recognition``: also open-set recognition per K (the bundled rule and each skill's own);
     ``scale``: commits among ``scale.skills`` skills per K (:class:`ScaleSection`);
     ``repeats``: the tube on the demonstrator's own repeats per K (:class:`RepeatsSection`);
-    ``max_shapes`` / ``max_prompts``: the first that many shapes of the half, cases per
-    (shape, K) (quick runs); ``fit_calibration``: fit the tube calibrations of K >= 2 on the
-    dev half instead, ``write_bundled``: also into p2a/_calibration (a checkout only)."""
+    ``library``: further ``SkillLibrary`` settings of the recognition and scale sections'
+    libraries (e.g. ``+library.second_rendition=true``); ``max_shapes`` / ``max_prompts``: the
+    first that many shapes of the half, cases per (shape, K) (quick runs); ``fit_calibration``:
+    fit the tube calibrations of K >= 2 on the dev half instead, ``write_bundled``: also into
+    p2a/_calibration (a checkout only)."""
 
     model: Any = field(default_factory=lambda: {"_target_": "p2a.GeoGP"})
     peers: dict[str, Any] | None = field(default_factory=_peers)
@@ -142,12 +144,18 @@ class FewShotApp:
     write_bundled: bool = False
     scale: ScaleSection = field(default_factory=ScaleSection)
     repeats: RepeatsSection = field(default_factory=RepeatsSection)
+    library: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self):
         if self.half not in ("dev", "test", None):
             raise ValueError(f"half must be dev, test or null, got {self.half!r}")
         if not self.ks or min(self.ks) < 1:
             raise ValueError(f"ks must be positive rendition counts, got {list(self.ks)}")
+        if "model" in self.library:
+            raise ValueError("library.model: the libraries' model is the app's model setting")
+        from p2a import SkillLibrary
+
+        SkillLibrary.from_config({"open_set": "default", **self.library})   # a bad one named now
 
 
 ConfigStore.instance().store(name="few_shot_schema", node=FewShotApp)
@@ -229,15 +237,24 @@ def run(cfg: DictConfig, out: Path) -> list[dict]:
     return table
 
 
+def _library(cfg, node: dict):
+    """An empty library of the app's ``model`` with the default open-set rule and the app's
+    further ``library`` settings (``ValueError`` naming an unknown one)."""
+    from p2a import SkillLibrary
+
+    return SkillLibrary.from_config({"open_set": "default",
+                                     **OmegaConf.to_container(cfg.library, resolve=True),
+                                     "model": node})
+
+
 def recognition_table(cfg, node: dict, shapes: list[str], ks) -> list[dict]:
     """Open-set recognition per K (p2a.bench.few_shot.recognition_rows, the bundled rule and
     each skill's own): printed, and returned as rows of the summary."""
-    from p2a import SkillLibrary
     from p2a.bench.few_shot import recognition_rows, summarise_recognition
 
     out = []
     for k in ks:
-        rows = recognition_rows(lambda: SkillLibrary(model=node, open_set="default"), shapes, k,
+        rows = recognition_rows(lambda: _library(cfg, node), shapes, k,
                                 list(cfg.recognition_fractions), list(cfg.jitter), int(cfg.seed))
         out += [{"recognition": True, **s} for s in summarise_recognition(rows)]
     print("| K | f | known prompts | correct | wrong | absent prompts | absent committed |")
@@ -294,7 +311,6 @@ def scale_table(cfg, node: dict, ks, out: Path) -> list[dict]:
     prompted ones only), each of K renditions, and distractors up to ``scale.skills``; the
     prompts are the half's. Writes scale_rows.csv (one row per prompt and rule), scale.csv and
     scale.md (per rule, K and fraction) into ``out``, prints the table and returns its rows."""
-    from p2a import SkillLibrary
     from p2a.bench.few_shot import scale_rows, summarise_scale
     from p2a.bench.summary import write_csv
     from p2a.datasets import lasa
@@ -303,7 +319,7 @@ def scale_table(cfg, node: dict, ks, out: Path) -> list[dict]:
     library = shapes if cfg.max_shapes else [n for n in lasa.shape_names()
                                              if not n.startswith(lasa.MIXED_PREFIX)]
     t0 = time.perf_counter()
-    rows = scale_rows(lambda: SkillLibrary(model=node, open_set="default"), shapes, ks,
+    rows = scale_rows(lambda: _library(cfg, node), shapes, ks,
                       int(cfg.scale.skills), list(cfg.scale.fractions), list(cfg.jitter),
                       int(cfg.seed), library_shapes=library, max_prompts=cfg.max_prompts)
     seconds = time.perf_counter() - t0

@@ -12,9 +12,12 @@ unless the best skill has several renditions and either the runner-up scores at 
 ``rendition_ratio`` (1.8) times its score — its best rendition explains the prompt clearly
 better than anything else does — or, with ``second_rendition=True`` (off by default), its
 second-best rendition also scores below the runner-up: two of its renditions explain the
-prompt better than anything else does, however close the best scores are. That commits more
-prompts of known shapes, and also more of absent ones whose start resembles a skill's
-(docs/few_shot.md), so it is opt-in.
+prompt better than anything else does, however close the best scores are. With
+``rendition_ambiguity_margin`` (None by default), that margin replaces ``ambiguity_margin``
+where the best skill has several renditions; a best skill of one rendition keeps
+``ambiguity_margin``. Both
+options commit more prompts of known shapes, and also more of absent ones whose start
+resembles a skill's (docs/few_shot.md), so they are opt-in.
 
 A shape that is not in the library is not silently completed as a known skill: by default
 the bundled open-set rule (``open_set="default"``, :mod:`p2a.skills.open_set`) marks a prompt
@@ -140,7 +143,8 @@ class SkillLibrary:
 
     def __init__(self, model=None, temperature: float = 0.005, ambiguity_margin: float = 0.003,
                  index=None, open_set="default", rendition_margin: float = 2.0, alignment=None,
-                 rendition_ratio: float | None = 1.8, second_rendition: bool = False):
+                 rendition_ratio: float | None = 1.8, second_rendition: bool = False,
+                 rendition_ambiguity_margin: float | None = None):
         model = plain(model)
         self.open_set = load_open_set(plain(open_set))   # None: every prompt is some skill
         # with an open-set rule, a skill of several renditions also has its own
@@ -156,6 +160,9 @@ class SkillLibrary:
         if not isinstance(second_rendition, (bool, np.bool_)):
             raise ValueError(f"second_rendition must be True or False, got {second_rendition!r}")
         self.second_rendition = bool(second_rendition)
+        # the ambiguity margin where the best skill has several renditions (None: the same)
+        self.rendition_ambiguity_margin = None if rendition_ambiguity_margin is None else positive(
+            rendition_ambiguity_margin, "rendition_ambiguity_margin")
         self._rules: dict[str, RenditionRule] = {}
         # a GeoGP library keeps its config (checkpoints need it); any other has None
         self.model_config, self._make = _skill_factory(model)
@@ -177,7 +184,8 @@ class SkillLibrary:
         if not isinstance(cfg, dict):
             raise ValueError(f"SkillLibrary config must be a mapping, got {type(cfg).__name__}")
         unknown = sorted(set(cfg) - {"model", "temperature", "ambiguity_margin", "index", "open_set",
-                                     "rendition_margin", "rendition_ratio", "second_rendition", "alignment",
+                                     "rendition_margin", "rendition_ratio", "second_rendition",
+                                     "rendition_ambiguity_margin", "alignment",
                                      "_target_"})
         if unknown:
             raise ValueError(f"unknown SkillLibrary settings {unknown}")
@@ -352,7 +360,9 @@ class SkillLibrary:
         p = z / z.sum()
         order = np.argsort(e)
         best = names[order[0]]
-        ambiguous = len(e) > 1 and bool(e[order[1]] - e[order[0]] < self.ambiguity_margin) and not (
+        margin = (self.rendition_ambiguity_margin if self.rendition_ambiguity_margin is not None
+                  and len(self._demos[best]) > 1 else self.ambiguity_margin)
+        ambiguous = len(e) > 1 and bool(e[order[1]] - e[order[0]] < margin) and not (
             self.rendition_ratio is not None and len(self._demos[best]) > 1
             and e[order[1]] >= self.rendition_ratio * e[order[0]]) and not (
             self.second_rendition and len(every[best]) > 1 and every[best][1] < e[order[1]])
@@ -398,7 +408,8 @@ class SkillLibrary:
                            "open_set": None if self.open_set is None else self.open_set.to_dict(),
                            "rendition_margin": self.rendition_margin,
                            "rendition_ratio": self.rendition_ratio,
-                           "second_rendition": self.second_rendition},
+                           "second_rendition": self.second_rendition,
+                           "rendition_ambiguity_margin": self.rendition_ambiguity_margin},
                 "names": self.names,
                 "skills": [m.state() for m in self._skills.values()],
                 "index": _index_state(self._index)}

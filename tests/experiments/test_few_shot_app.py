@@ -87,7 +87,7 @@ def test_few_shot_app_runs_the_scale_section_alone(tmp_path):
 
 def test_few_shot_app_refuses_bad_settings_in_one_line(tmp_path):
     for bad in ("ks=[0,2]", "half=train", "+library.second_rendition=maybe", "+library.bogus=1",
-                "+library.model=1"):
+                "+library.model=1", "+library.rendition_ambiguity_margin=-0.001"):
         proc = _app(bad, f"hydra.run.dir={tmp_path / 'bad'}")
         assert proc.returncode != 0
         assert proc.stderr.strip().splitlines()[-1].startswith("error: "), proc.stderr[-500:]
@@ -100,9 +100,12 @@ def test_the_library_settings_reach_the_recognition_and_scale_libraries():
     from experiments.few_shot import FewShotApp, _library
 
     cfg = OmegaConf.merge(OmegaConf.structured(FewShotApp),
-                          {"library": {"second_rendition": True, "rendition_margin": 3.0}})
+                          {"library": {"second_rendition": True, "rendition_margin": 3.0,
+                                       "rendition_ambiguity_margin": 0.001}})
     lib = _library(cfg, {"_target_": "p2a.GeoGP", "train": False})
     assert lib.second_rendition is True and lib.rendition_margin == 3.0
+    assert lib.rendition_ambiguity_margin == 0.001
     assert lib.open_set is not None                   # the default rule, unless overridden
     plain = _library(OmegaConf.structured(FewShotApp), {"_target_": "p2a.GeoGP"})
     assert plain.second_rendition is False and plain.rendition_margin == 2.0
+    assert plain.rendition_ambiguity_margin is None

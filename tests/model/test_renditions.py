@@ -259,6 +259,43 @@ def test_a_skill_whose_second_rendition_beats_the_runner_up_commits(tmp_path):
             SkillLibrary(second_rendition=bad)
 
 
+def test_a_skill_of_several_renditions_may_have_its_own_ambiguity_margin(tmp_path):
+    """``rendition_ambiguity_margin`` replaces ``ambiguity_margin`` only where the best skill
+    has several renditions: a prompt whose best two skills are closer than the library's
+    margin commits when they are farther apart than the rendition margin; a best skill of
+    one rendition keeps the library's margin."""
+    s = load_demo("s")
+    near = s + 0.001 * np.sin(np.linspace(0, 2 * np.pi, len(s)))[:, None]   # a look-alike skill
+    prompt = Similarity(1.3, 0.4, [0.1, 0.0]).apply(s[:100])
+    seen = {}
+    for reps in ([s], [s, 1.1 * s[::2]]):
+        gap = None
+        for factor in (None, 0.5, 2.0):
+            lib = SkillLibrary(model={"train": False}, rendition_ratio=None)
+            lib.add("s", reps)
+            lib.add("near", near)
+            if gap is None:
+                c = lib.classify(prompt)
+                gap = c.scores["near"] - c.scores["s"]
+                assert c.best == "s" and 0 < gap < lib.ambiguity_margin and c.ambiguous
+            lib.rendition_ambiguity_margin = None if factor is None else factor * gap
+            seen[len(reps), factor] = lib.classify(prompt).ambiguous
+    assert seen == {(1, None): True, (1, 0.5): True, (1, 2.0): True,
+                    (2, None): True, (2, 0.5): False, (2, 2.0): True}
+    assert SkillLibrary().rendition_ambiguity_margin is None          # opt-in
+    lib.rendition_ambiguity_margin = 0.5 * gap
+    lib.save(tmp_path / "lib.pt")
+    back = SkillLibrary.load(tmp_path / "lib.pt")
+    assert back.rendition_ambiguity_margin == 0.5 * gap and not back.classify(prompt).ambiguous
+    state = lib.state()
+    del state["config"]["rendition_ambiguity_margin"]     # a checkpoint from before the setting
+    assert SkillLibrary.from_state(state).rendition_ambiguity_margin is None
+    assert SkillLibrary.from_config({"rendition_ambiguity_margin": 0.001}).rendition_ambiguity_margin == 0.001
+    for bad in (0.0, -0.001, "x", float("nan")):
+        with pytest.raises(ValueError, match="rendition_ambiguity_margin"):
+            SkillLibrary(rendition_ambiguity_margin=bad)
+
+
 def test_tempo_misfit_reads_how_a_path_spends_its_time():
     from p2a.model.renditions import tempo_misfit
 

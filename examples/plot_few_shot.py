@@ -13,7 +13,6 @@ renditions change is the tube, which now knows how drawings of the skill vary.
 """
 
 import matplotlib.pyplot as plt
-import numpy as np
 
 from p2a import GeoGP, Similarity
 from p2a.datasets.lasa import load_shape

@@ -15,9 +15,8 @@ second-best rendition also scores below the runner-up: two of its renditions exp
 prompt better than anything else does, however close the best scores are. With
 ``rendition_ambiguity_margin`` (None by default), that margin replaces ``ambiguity_margin``
 where the best skill has several renditions; a best skill of one rendition keeps
-``ambiguity_margin``. Both
-options commit more prompts of known shapes, and also more of absent ones whose start
-resembles a skill's (docs/few_shot.md), so they are opt-in.
+``ambiguity_margin``. Both options commit more prompts of known shapes, and also more of
+absent ones whose start resembles a skill's (docs/few_shot.md), so they are opt-in.
 
 A shape that is not in the library is not silently completed as a known skill: by default
 the bundled open-set rule (``open_set="default"``, :mod:`p2a.skills.open_set`) marks a prompt

@@ -359,12 +359,13 @@ class SkillLibrary:
         p = z / z.sum()
         order = np.argsort(e)
         best = names[order[0]]
-        margin = (self.rendition_ambiguity_margin if self.rendition_ambiguity_margin is not None
-                  and len(self._demos[best]) > 1 else self.ambiguity_margin)
-        ambiguous = len(e) > 1 and bool(e[order[1]] - e[order[0]] < margin) and not (
-            self.rendition_ratio is not None and len(self._demos[best]) > 1
-            and e[order[1]] >= self.rendition_ratio * e[order[0]]) and not (
-            self.second_rendition and len(every[best]) > 1 and every[best][1] < e[order[1]])
+        several = len(every[best]) > 1   # renditions of the best skill
+        margin = (self.rendition_ambiguity_margin if several and self.rendition_ambiguity_margin
+                  is not None else self.ambiguity_margin)
+        # close to the runner-up, unless several renditions tell the best skill apart
+        ambiguous = len(e) > 1 and bool(e[order[1]] - e[order[0]] < margin) and not (several and (
+            self.rendition_ratio is not None and e[order[1]] >= self.rendition_ratio * e[order[0]]
+            or self.second_rendition and every[best][1] < e[order[1]]))
         fraction = alignments[best].matched_end / lengths[best]
         unknown = self.open_set is not None and (
             self.open_set.unknown(float(e[order[0]]), fraction)

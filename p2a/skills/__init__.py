@@ -12,6 +12,9 @@ from p2a._lazy import lazy_exports
 
 #: public name -> the module that defines it (imported on first use)
 _EXPORTS = {
+    'DollarOne': 'p2a.skills.dollar',
+    'DollarP': 'p2a.skills.dollar',
+    'DollarResult': 'p2a.skills.dollar',
     'SignatureIndex': 'p2a.skills.index',
     'signature': 'p2a.skills.index',
     'Classification': 'p2a.skills.library',

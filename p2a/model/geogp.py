@@ -6,11 +6,12 @@ angles from its start heading —, radii over its largest radius; :mod:`p2a.mode
 sliding windows -> 1 + d GPs on the per-step feature increments. predict: an alignment
 strategy finds the similarity T mapping the demo frame onto the prompt; the prompt, mapped
 back by T⁻¹, is encoded in the demo's feature frame; the GPs roll the features forward
-(windows slide over predicted features once the prompt is used up; :mod:`p2a.model.rollout`); each
-predicted feature is decoded exactly (p = p0 + F r̄ u, F the start frame, u the unit
-direction; in the plane u = [cos θ̄, sin θ̄]) and mapped by T into the prompt's frame. Because
-every quantity the rollout sees is invariant, predict(s·R·prompt + t) = s·R·predict(prompt) + t
-for any rotation R of the plane or of space.
+(windows slide over predicted features once the prompt is used up, and a prompt shorter than
+the window is completed by the demo's own next samples, :meth:`GeoGP._completed_rollout`;
+:mod:`p2a.model.rollout`); each predicted feature is decoded exactly (p = p0 + F r̄ u, F the
+start frame, u the unit direction; in the plane u = [cos θ̄, sin θ̄]) and mapped by T into
+the prompt's frame. Because every quantity the rollout sees is invariant,
+predict(s·R·prompt + t) = s·R·predict(prompt) + t for any rotation R of the plane or of space.
 """
 
 from __future__ import annotations
@@ -84,6 +85,20 @@ class GeoGP:
 
     @property
     def min_prompt(self) -> int:
+        """The fewest prompt samples :meth:`predict` accepts: 3, the shortest prefix Procrustes
+        matches (heading_samples + 1 for an alignment that reads the prompt's start heading,
+        the paper's), or ``config.min_prompt`` where that is higher. A prompt shorter than the
+        window is completed from the demonstration (:meth:`_completed_rollout`), so the window
+        sets no floor."""
+        heading = self.config.heading_samples + 1 if hasattr(self.alignment, "heading_samples") else 3
+        return max(self.config.min_prompt or 3, heading, 3)
+
+    @property
+    def _retime_floor(self) -> int:
+        """The matched length from which a prompt that fills the window is retimed: the floor
+        that was :attr:`min_prompt` before short prompts were completed (``config.min_prompt``
+        or the window, at least heading_samples + 1 and 3), so those prompts' predictions are
+        unchanged."""
         return max(self.config.min_prompt or self.config.window, self.config.heading_samples + 1, 3)
 
     def fit(self, demo, *, _gp_state=None, _other_states=None) -> GeoGP:
@@ -146,8 +161,8 @@ class GeoGP:
         """Validate a prompt (k, d) — d the demonstration's — and return it as float64."""
         prompt = as_trajectory(prompt, "prompt", min_len=1, dim=self.dim if self.fitted else None)
         if len(prompt) < self.min_prompt:
-            raise ValueError(f"prompt too short: {len(prompt)} samples, window={self.config.window}"
-                             f" needs at least {self.min_prompt}")
+            raise ValueError(f"prompt too short: {len(prompt)} samples, the model needs at least "
+                             f"{self.min_prompt}")
         require_moving(prompt, "prompt")
         return prompt
 
@@ -230,15 +245,18 @@ class GeoGP:
         pred.info["tempo_misfits"] = tempo
         return pred
 
-    def _retimed(self, found) -> bool:
-        """Whether a prompt aligned as ``found`` is retimed: with ``retime``, when its matched
-        prefix holds at least min_prompt samples."""
-        return self.config.retime and found.matched_length >= self.min_prompt
+    def _retimed(self, found, k: int) -> bool:
+        """Whether a k-sample prompt aligned as ``found`` is retimed: with ``retime``, when its
+        matched prefix holds at least :attr:`_retime_floor` samples, or when the prompt is
+        shorter than the window (its history is then completed with demo samples, at the
+        demo's pace, :meth:`_completed_rollout`: the prompt must be at that pace too)."""
+        c = self.config
+        return c.retime and (found.matched_length >= self._retime_floor or k < c.window)
 
     def _pace(self, found, k: int) -> float:
         """Prompt samples per demo sample for a k-sample prompt aligned as ``found``: k/L
         when retimed (:meth:`_retimed`, a matched prefix of L samples), else 1."""
-        return k / found.matched_length if self._retimed(found) else 1.0
+        return k / found.matched_length if self._retimed(found, k) else 1.0
 
     def predict_one(self, prompt, max_steps: int | None = None, stop: bool = True, *,
                     alignment=None, _relative=None) -> Prediction:
@@ -264,6 +282,10 @@ class GeoGP:
         prediction is resampled back to the prompt's pace (k/L samples per demo sample).
         ``alignment`` reuses an :class:`~p2a.alignment.base.Alignment` already found for this
         prompt (as :meth:`SkillLibrary.complete` does after classifying).
+        A prompt of at least :attr:`min_prompt` (3) samples but shorter than the window — after
+        retiming, fewer than w samples at the demo's pace — is completed with the
+        demonstration's own next samples (:meth:`_completed_rollout`); they are the first
+        predicted samples (``info["completed"]`` of them, at the prompt's pace like the rest).
         With ``denoise`` a prompt whose sample noise (beyond the matched demo prefix's own
         roughness, :func:`prompt_noise`) exceeds a fraction of its step is smoothed
         (Savitzky–Golay) before the rollout; exact and clean prompts are used as they are.
@@ -282,10 +304,8 @@ class GeoGP:
         found, T_rel, local, retimed = self._in_demo_frame(rel, shift, alignment, _relative)
         rate = self._pace(found, len(prompt))
         steps = guard if max_steps is None else int(np.ceil(max_steps / rate))
-        hist = self.frame.encode(local)
-        positions, stds, pos_var, reason = self._rollout(
-            hist, T_rel, steps, stop, guarded=max_steps is None,
-            phase=found.matched_start + found.matched_length - c.window)
+        positions, stds, pos_var, reason, completed = self._completed_rollout(
+            local, found, T_rel, steps, stop, guarded=max_steps is None)
         positions, stds, pos_var, reason = self._at_prompt_pace(
             (positions, stds, pos_var), reason, rel[-1], rate if retimed else None,
             guard if max_steps is None else max_steps, max_steps is not None,
@@ -294,7 +314,7 @@ class GeoGP:
         delta_d, delta_sigma = self._thresholds(T)
         info = dict(found.info)
         info.update(residual=found.residual, score=found.score, matched_length=found.matched_length,
-                    matched_start=found.matched_start, pace=rate,
+                    matched_start=found.matched_start, pace=rate, completed=completed,
                     delta_d=delta_d, delta_sigma=delta_sigma, calibration=self.calibration.name)
         inputs = TubeInputs.build(rel, positions, found.residual, np.sqrt(np.cumsum(pos_var)))
         return Prediction(positions + origin, stds, reason, T, info, inputs, self.calibration)
@@ -315,10 +335,53 @@ class GeoGP:
         local = T_rel.inverse().apply(rel)
         L, a0 = found.matched_length, found.matched_start
         local, _ = denoise(local, self.demo[a0:a0 + max(L, 3)], c.denoise)
-        retimed = self._retimed(found)
+        retimed = self._retimed(found, len(rel))
         if retimed:  # also when k == L: the windows are sensitive to the sampling phase
             local = resample_like(local, self.demo[a0:a0 + L])
         return found, T_rel, local, retimed
+
+    def _completed_rollout(self, local: np.ndarray, found, T_rel, steps: int, stop: bool,
+                           guarded: bool):
+        """:meth:`_rollout` from the prompt in the demo frame, ``local`` (n, d), for at most
+        ``steps`` demo-pace samples; returns (positions, stds, pos_var, reason, completed).
+
+        The GP's windows need w samples. A prompt with fewer (a short prompt: the alignment
+        still matches it, by Procrustes, to a demo prefix of L ≥ 3 samples, and with
+        ``retime`` it is resampled to them) has its history completed by the demonstration's
+        own next w − n samples after that prefix, mapped into the prompt's frame by the
+        similarity found. Those are what the alignment says comes next, and what the GP was
+        trained on, so its first window is one of the demo's own (the prompt's part aside) and
+        the rollout goes on from there as usual. The ``completed`` samples are the
+        prediction's first; like a replay's they carry no GP spread (std 0; the tube reads
+        their misfit and horizon). Such a history is the demonstration's in all but the
+        prompt, so the end test is armed where the demo's path up to it has been
+        (:meth:`_demo_armed`): a short prompt matched to a segment near the end point is not
+        rolled past it. A demonstration that ends within those samples is replayed to its end,
+        converged. A history of w samples or more is rolled out as it is (completed = 0)."""
+        w = self.config.window
+        end = found.matched_start + found.matched_length   # the demo sample after the match
+        need = max(w - len(local), 0)
+        lead = self.demo[end:end + need]
+        phase = end + len(lead) - w     # the training window that the history's last ends
+        if not need:
+            return (*self._rollout(self.frame.encode(local), T_rel, steps, stop, guarded=guarded,
+                                   phase=phase), 0)
+        # one sample at a time, as the end point is mapped: a rest that ends there lands on it
+        moved = np.array([T_rel.apply(p) for p in lead]).reshape(len(lead), self.dim)
+        head = (moved, np.zeros((len(lead), self.layout.n_xi)), np.zeros(len(lead)))
+        if len(lead) < need or steps <= len(lead):  # the demo's rest, or the cap, first
+            n = min(steps, len(lead))
+            reason = "converged" if len(lead) < need and n == len(lead) else "max_steps"
+            return (*(a[:n] for a in head), reason, n)
+        rollout = self._rollout(self.frame.encode(np.vstack([local, lead])), T_rel, steps - len(lead),
+                                stop, guarded=guarded, phase=phase, armed=self._demo_armed(end + len(lead)))
+        return (*(np.concatenate([a, b]) for a, b in zip(head, rollout[:3])), rollout[3], len(lead))
+
+    def _demo_armed(self, n: int) -> bool:
+        """Whether the demo's first ``n`` samples have been more than 2 δ_d from its end point
+        (δ_d in demo units): the arming of :class:`~p2a.model.rollout.EndTest`, read on the demo."""
+        reach = 2 * self.config.stop_tolerance * self.frame.r_max
+        return bool(np.any(np.linalg.norm(self.demo[:n] - self.demo[-1], axis=1) > reach))
 
     def _at_prompt_pace(self, rollout, reason: str, last, rate, cap: int, capped: bool, end):
         """The rollout's (positions, stds, pos_var) resampled back to the prompt's pace (``rate``
@@ -341,18 +404,20 @@ class GeoGP:
                 float(np.sqrt(3 * self.gp.noise_variance.mean())))
 
     def _rollout(self, hist: np.ndarray, T, max_steps: int, stop: bool, guarded: bool = False,
-                 phase: int | None = None):
+                 phase: int | None = None, armed: bool = False):
         """Roll the features forward from ``hist`` (k, 1 + d): each step (FeatureStep) is
         decoded (PositionDecoder) for the stopping rule (EndTest); the variances of all the
         steps' inputs are computed at once afterwards (position_variance). ``phase``: the
-        training window the alignment matched the prompt's end to (local experts start there)."""
+        training window the alignment matched the prompt's end to (local experts start there).
+        ``armed``: the end test is armed from the start (else by the history's own path)."""
         c, w, gp, layout = self.config, self.config.window, self.gp, self.layout
         decoder = PositionDecoder(self.frame, T)
         end = T.apply(self.demo[-1])
         delta_d, delta_sigma = self._thresholds(T)
         prompt_pts = decoder.many(hist)
         end_test = EndTest(
-            delta_d, delta_sigma, armed=bool(np.any(np.linalg.norm(prompt_pts - end, axis=1) > 2 * delta_d)),
+            delta_d, delta_sigma,
+            armed=armed or bool(np.any(np.linalg.norm(prompt_pts - end, axis=1) > 2 * delta_d)),
             phase_at=self.end_phase,
             window=w, at_closest=c.stop_at_closest, enabled=stop,
             recover=c.stop_recover if guarded and stop else None)

@@ -184,13 +184,14 @@ def combine(preds: list[Prediction | None], prompt: np.ndarray, temperature: flo
     has ended stays at its end. The combination ends once every rendition of weight above 1 %
     has ended, after at most ``max_steps`` samples. Its first n samples depend only on the
     renditions' first samples, so a prediction capped at n (each rendition rolled out to
-    :func:`rollout_caps`) begins the uncapped one exactly."""
+    :func:`rollout_caps`) begins the uncapped one exactly. Empty predictions are held out
+    of the mean; where every rendition that counts is empty, the skill has ended (:func:`_ended`)."""
     scores = [p.info["score"] for p in preds] if scores is None else scores
     w = rendition_weights(scores, temperature)
     best = int(np.argmax(w))
     keep = [k for k in range(len(preds)) if w[k] > KEEP_WEIGHT and preds[k].steps]
-    if not keep:
-        return preds[best]
+    if not any(w[k] > COUNT_WEIGHT or k == best for k in keep):
+        return _ended(preds[best], best, w, calibration)
     wk = w[keep] / w[keep].sum()
     steps = np.array([preds[k].steps for k in keep], float)
     if expected is None:
@@ -224,3 +225,18 @@ def combine(preds: list[Prediction | None], prompt: np.ndarray, temperature: flo
     info["calibration"] = (calibration or b.calibration).name
     return Prediction(mean, np.einsum("k,knm->nm", wk, stds), reason, b.transform, info, inputs,
                       calibration or b.calibration)
+
+
+def _ended(b: Prediction, best: int, w: np.ndarray, calibration) -> Prediction:
+    """:func:`combine` where no rendition that counts — the best one, or one of weight above
+    :data:`COUNT_WEIGHT` — predicted a sample: the renditions that carry the weight say the
+    skill has ended, and a continuation of a rendition too light to count would not end with
+    them. So the best one's own empty prediction ``b`` (its stop reason), with the
+    combination's ``info`` (``between_std`` empty) and the tube ``calibration`` (None: the
+    best rendition's)."""
+    cal = calibration or b.calibration
+    info = dict(b.info)
+    info.update(rendition=best, rendition_weights=w.tolist(), between_std=np.zeros(0),
+                calibration=None if cal is None else cal.name)
+    return Prediction(b.positions.copy(), b.std.copy(), b.stop_reason, b.transform, info,
+                      b.tube_inputs, cal)

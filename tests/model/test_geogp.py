@@ -176,7 +176,7 @@ def test_presets_and_config():
     (np.zeros((20, 3)), "shape"),
     (np.full((20, 2), np.nan), "NaN"),
     (np.ones((20, 2)), "does not move"),
-    (np.c_[np.arange(5.0), np.arange(5.0)], "too short"),
+    (np.c_[np.arange(3.0), np.arange(3.0)], "too short"),   # the paper's heading needs 4
     ("abc", "numeric"),
 ])
 def test_bad_prompts(models, prompt, msg):

@@ -348,3 +348,70 @@ def test_a_checkpoint_saved_before_the_tempo_weight_loads_with_the_default(s_ren
     assert old.config.renditions == model.config.renditions
     prompt = s_renditions[0][:90]
     assert np.array_equal(old.predict(prompt).positions, model.predict(prompt).positions)
+
+
+def _hand_prediction(prompt, positions, score, reason="converged"):
+    """A rendition's prediction built by hand (as ``GeoGP.predict_one`` shapes it)."""
+    from p2a.prediction import Prediction
+    from p2a.uncertainty import TubeInputs, load_calibration
+
+    positions = np.asarray(positions, float).reshape(-1, 2)
+    spread = 0.001 * np.arange(1, len(positions) + 1)
+    return Prediction(positions, np.full((len(positions), 3), 0.01), reason, Similarity(),
+                      {"score": score, "residual": score}, TubeInputs.build(prompt, positions, score, spread),
+                      load_calibration("default"))
+
+
+def test_a_dominant_rendition_at_its_end_ends_the_combination():
+    """The rendition of most weight predicts nothing (it is at its end); the only one that
+    predicts steps weighs 0.0034, kept (above KEEP_WEIGHT) but not counting (below
+    COUNT_WEIGHT): the combination is the dominant rendition's empty prediction, converged as
+    it stopped, with the combination's details (it once raised a bare numpy ValueError)."""
+    from p2a.model.renditions import COUNT_WEIGHT, KEEP_WEIGHT, combine, rendition_calibration
+
+    prompt = np.c_[np.linspace(0.0, 0.1, 12), np.zeros(12)]
+    scores = [0.0, -0.01 * np.log(0.0034 / 0.996), 0.1]     # weights 0.996, 0.0034, 5e-5
+    ended = _hand_prediction(prompt, np.empty((0, 2)), scores[0])
+    going = _hand_prediction(prompt, prompt[-1] + np.c_[0.01 * np.arange(1, 31), np.zeros(30)], scores[1],
+                             "max_steps")
+    cal = rendition_calibration("few_shot", 3)
+    pred = combine([ended, going, None], prompt, 0.01, cal, scores=scores, expected=[1.0, 30.0, 5.0])
+    w = pred.info["rendition_weights"]
+    assert KEEP_WEIGHT < w[1] < COUNT_WEIGHT < 0.99 < w[0] and w[2] <= KEEP_WEIGHT
+    assert pred.steps == 0 and pred.stop_reason == "converged" and pred.info["rendition"] == 0
+    assert pred.tube(0.95).shape == (0,) and pred.std.shape == (0, 3)
+    assert pred.info["between_std"].shape == (0,) and pred.info["calibration"] == cal.name
+    for max_steps in (None, 5):                                # the same without expected lengths
+        again = combine([ended, going, None], prompt, 0.01, cal, scores=scores, max_steps=max_steps)
+        assert again.steps == 0 and again.stop_reason == "converged"
+    # a counting rendition with steps still carries the combination, the ended one held out
+    scores[1] = -0.01 * np.log(0.03 / 0.97)
+    carried = combine([ended, going, None], prompt, 0.01, cal, scores=scores)
+    assert carried.steps == 30 and carried.stop_reason == "max_steps"
+    assert np.allclose(carried.positions, going.positions)
+
+
+def test_a_skill_whose_dominant_rendition_has_ended_predicts_its_end():
+    """Through ``GeoGP.predict``: the prompt is all of rendition 1 drawn at twice its pace
+    (its rollout of one demo-pace step is no prompt-pace sample), rendition 2 runs on into a
+    tail of its own; at a temperature that leaves rendition 2 weight 0.004 the prediction is
+    rendition 1's end (this raised a bare numpy ValueError)."""
+    from p2a.model.renditions import COUNT_WEIGHT, KEEP_WEIGHT
+
+    s = load_demo("s")
+    warped = s + 0.002 * np.sin(np.linspace(0, 3 * np.pi, len(s)))[:, None]
+    tail = warped[-1] + np.arange(1, 41)[:, None] * (warped[-1] - warped[-2])
+    reps = [s, np.vstack([warped, tail]), Similarity(0.8, 0.5, [0.1, 0.2]).apply(load_demo("heart"))]
+    prompt = Similarity(1.2, 0.3, [0.1, 0.0]).apply(s[::2])
+    model = GeoGP().fit(reps)
+    w = np.array(model.predict(prompt).info["rendition_weights"])
+    own = [m.predict_one(prompt).steps for m in [model] + model.others]
+    assert np.argmax(w) == 0 and own[0] == 0 and own[1] > 0      # the case this test is about
+    tau = -0.01 * np.log(w[1] / w[0]) / np.log(250)             # rendition 2 at 1/250 of rendition 1
+    cold = GeoGP(renditions={"temperature": tau, "calibration": "few_shot"}).fit(reps)
+    for max_steps in (None, 5):
+        pred = cold.predict(prompt, max_steps=max_steps)
+        v = pred.info["rendition_weights"]
+        assert KEEP_WEIGHT < v[1] < COUNT_WEIGHT and v[2] <= KEEP_WEIGHT
+        assert pred.steps == 0 and pred.stop_reason == "converged" and pred.info["rendition"] == 0
+        assert pred.tube(0.95).shape == (0,) and pred.info["calibration"] == "few_shot_3"

@@ -180,6 +180,9 @@ def plan_takeover(world, predict, prompt: np.ndarray, sc: dict) -> Plan:
     check are causal, so it does unless the head ended differently), and only when the
     whole plan took no longer than drawing the head; otherwise the arm waits for both."""
     t_fire = world.t
+    if len(prompt) < sc.get("min_prompt", 0):
+        return Plan(t_fire, t_fire, None, f"no skill recognisable after {len(prompt)} prompt "
+                    f"samples (the takeover needs at least {sc['min_prompt']}); holding")
     head, head_s = _planned_head(world, predict, prompt, sc)
     w = time.perf_counter()
     try:

@@ -286,6 +286,9 @@ class TakeoverSettings:
     hold_time: float = setting(1.0, NONNEG)       # s to hold when there is nothing to execute
     ramp: float = setting(0.3, NONNEG)            # s to start from / come to rest
     truncate: int | None = setting(None, optional(integer(1)))  # execute at most this many (tests)
+    # the arm takes over only from a measured prompt of at least this many samples (the model
+    # predicts from 3, with a tube too wide to steer by so early)
+    min_prompt: int = setting(10, integer(3))
     # a path the arm cannot execute: "prefix" (then hold) or "refuse"
     infeasible: str = setting("prefix", choice("prefix", "refuse"))
 

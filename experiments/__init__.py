@@ -21,6 +21,7 @@ class ReplayModel:
     pace_weight: float = REPLAY_SETTINGS["pace_weight"]
     tempo_range: float | None = REPLAY_SETTINGS["tempo_range"]
     tempo_factor: float = REPLAY_SETTINGS["tempo_factor"]
+    relative_pace: float | None = REPLAY_SETTINGS["relative_pace"]
     coarse_points: int | None = REPLAY_SETTINGS["coarse_points"]
 
 

@@ -109,6 +109,16 @@ class ProcrustesAlignment(AlignmentStrategy):
     equally, so keeps a length near its own, and a shaped one drawn twice as fast still finds
     its prefix.
 
+    With ``relative_pace`` c the tempo prior is *relative* instead, and pace drops out of the
+    comparison: a prefix of L samples is fitted by (its residual + :attr:`PACE_FLOOR`) ×
+    (1 + c·log²(L/k)), with no
+    additive term and no ``tempo_factor``, and the ranking score (:attr:`Alignment.score`)
+    is the residual alone. The shapes are compared by arc length, so a time
+    reparametrisation of the prompt (drawn 0.25× or 4× as fast, or at a pace that changes
+    along the stroke) changes nothing but k; a factor on the residual leaves an exact match
+    exact at any pace and only breaks near-ties — a featureless prompt still keeps a length
+    near its own. Candidates lie within ``tempo_range`` (else ``pace_range``) of k.
+
     The prompt and every candidate demo prefix are resampled by arc length to the same
     ``points`` samples; for each prefix the least-squares similarity has a closed form (in
     complex numbers, ``a = Σ conj(u) z / Σ |u|²`` for centred demo points u and prompt points
@@ -123,13 +133,17 @@ class ProcrustesAlignment(AlignmentStrategy):
     """
 
     name = "procrustes"
+    #: the relative tempo prior's residual floor: prefixes that all fit a featureless prompt
+    #: exactly (a straight stroke) are still told apart by their length
+    PACE_FLOOR = 1e-3
 
     def __init__(self, points: int = 64, min_length: int = 3, stride: int = 4,
                  pace_range: float | None = None, pace_weight: float = 0.0,
                  segments: bool = False, start_weight: float = 0.0, start_penalty: float = 0.0,
                  coarse_points: int | None = None, start_stride: int | None = None,
                  refine_top: int | None = None, start_factor: float = 1.0,
-                 tempo_range: float | None = None, tempo_factor: float = 2.0):
+                 tempo_range: float | None = None, tempo_factor: float = 2.0,
+                 relative_pace: float | None = None):
         self.points = positive_int(points, "procrustes points", minimum=3)
         self.coarse_points = (self.points if coarse_points is None
                               else positive_int(coarse_points, "coarse_points", minimum=3))
@@ -161,6 +175,13 @@ class ProcrustesAlignment(AlignmentStrategy):
         self.tempo_factor = float(tempo_factor)
         if not np.isfinite(self.tempo_factor) or self.tempo_factor < 1:
             raise ValueError(f"tempo_factor must be >= 1, got {tempo_factor!r}")
+        if relative_pace is not None:
+            relative_pace = float(relative_pace)
+            if not np.isfinite(relative_pace) or relative_pace < 0:
+                raise ValueError(f"relative_pace must be >= 0 (or None), got {relative_pace!r}")
+            if self.pace_weight:
+                raise ValueError("relative_pace replaces the additive pace_weight: set one of them")
+        self.relative_pace = relative_pace
 
     def _paced(self, lengths: np.ndarray, k: int) -> np.ndarray:
         """Prefix lengths within a factor ``pace_range`` (``tempo_range`` when set) of the
@@ -251,6 +272,8 @@ class ProcrustesAlignment(AlignmentStrategy):
                                              c, k_prompt)
             if self.pace_weight:  # tempo prior: penalise segments far from the prompt's pace
                 res = res + self._pace_penalty(c, k_prompt)
+            elif self.relative_pace:   # relative tempo prior: breaks near-ties only
+                res = (res + self.PACE_FLOOR) * (1.0 + self.relative_pace * np.log(c[:, 1] / k_prompt) ** 2)
             if self.start_weight:
                 n = np.concatenate([np.full(len(ci), len(parts[i][1])) for i, ci in enumerate(cands)])
                 res = res + self.start_weight * c[:, 0] / n
@@ -297,7 +320,7 @@ class ProcrustesAlignment(AlignmentStrategy):
     def _paced_fit(self, residual: np.ndarray, cands: np.ndarray, k_prompt: int) -> np.ndarray:
         """Residuals (C,) of candidates (C, 2) as they count: ``tempo_factor`` times for a
         length outside ``pace_range`` that ``tempo_range`` admits."""
-        if self.tempo_range is None:
+        if self.tempo_range is None or self.relative_pace is not None:
             return residual
         outside = np.abs(np.log(cands[:, 1] / k_prompt)) > np.log(self.pace_range)
         return np.where(outside, self.tempo_factor * residual, residual)

@@ -58,7 +58,8 @@ PRESETS: dict[str, dict] = {
         # phase runs on by itself; above ignore_below the step blends into the demo's own,
         # all of it at full_at (p2a.model.rollout.ReplayGuard; None / False: the GP's step always)
         "extrapolation_guard": {"ignore_below": 0.002, "track_below": 0.02, "full_at": 0.03},
-        "min_prompt": None,               # fewest prompt samples accepted (None: window)
+        "min_prompt": None,               # fewest prompt samples accepted (None: 3, or the
+                                          # paper alignment's heading_samples + 1)
         "calibration": "default",         # tube calibration (p2a.uncertainty): name or dict
         # smooth a prompt whose sample noise exceeds threshold × its step (None: never)
         "denoise": {"threshold": 0.1, "window": 9, "order": 3},
@@ -92,6 +93,17 @@ PRESETS["segments"] = {
     **PRESETS["default"],
     "alignment": {"name": "procrustes", "segments": True, "pace_range": 1.5, "pace_weight": 3.0,
                   "coarse_points": 16, "start_stride": 8, "refine_top": 2},
+}
+# The default with a relative tempo prior, for prompts drawn at a pace of their own (other
+# people; docs/people.md): prefixes of k/6 … 6k samples for a k-sample prompt, each fitted by
+# (its residual + 0.001) × (1 + 3·log²(L/k)), and scored by the residual alone, so a skill's
+# score does not depend on the prompt's pace. Not the default: on LASA, where every prompt
+# is drawn at the demonstrator's own pace, that pace tells shapes apart, and without it the
+# open-set rule commits far fewer known prompts (docs/people.md, "Pace").
+PRESETS["people"] = {
+    **PRESETS["default"],
+    "alignment": {"name": "procrustes", "pace_range": 1.5, "relative_pace": 3.0,
+                  "tempo_range": 6.0, "coarse_points": 32, "refine_top": 8},
 }
 _D = PRESETS["default"]
 def _default(name):

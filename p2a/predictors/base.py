@@ -16,9 +16,10 @@ from p2a.validation import as_trajectory, require_moving
 #: The replay peer's alignment settings: GeoGP's default tempo prior and coarse pass
 #: (:data:`~p2a.model.presets.PRESETS` ``["default"]``), so the two differ only in what follows
 #: the alignment.
-REPLAY_SETTINGS = {key: PRESETS["default"]["alignment"][key]
-                   for key in ("pace_range", "pace_weight", "tempo_range", "tempo_factor",
-                               "coarse_points")}
+REPLAY_SETTINGS = {key: PRESETS["default"]["alignment"].get(key, default)
+                   for key, default in (("pace_range", None), ("pace_weight", 0.0),
+                                        ("tempo_range", None), ("tempo_factor", 2.0),
+                                        ("relative_pace", None), ("coarse_points", None))}
 def as_renditions(renditions, min_len: int = 3) -> list[np.ndarray]:
     """K renditions as a list of float (T_k, d) arrays of one d, or ``ValueError`` naming the
     rendition at fault. One (T, d) array (or a (K, T, d) array) is accepted too.

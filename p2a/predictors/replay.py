@@ -26,14 +26,15 @@ class ProcrustesReplay:
                  pace_weight: float = 0.0, calibration="procrustes_replay", segments: bool = False,
                  start_weight: float = 0.0, start_penalty: float = 0.0,
                  coarse_points: int | None = None, tempo_range: float | None = None,
-                 tempo_factor: float = 2.0):
+                 tempo_factor: float = 2.0, relative_pace: float | None = None):
         self.calibration = load_calibration(plain(calibration))
         self.alignment = ProcrustesAlignment(points=points, pace_range=pace_range,
                                              pace_weight=pace_weight, segments=segments,
                                              start_weight=start_weight,
                                              start_penalty=start_penalty,
                                              coarse_points=coarse_points,
-                                             tempo_range=tempo_range, tempo_factor=tempo_factor)
+                                             tempo_range=tempo_range, tempo_factor=tempo_factor,
+                                             relative_pace=relative_pace)
         self.min_prompt = positive_int(min_prompt, "min_prompt", minimum=2)
         self.demo = None
 

@@ -80,12 +80,22 @@ def test_the_history_patterns_catch_what_they_are_for():
     assert sum(bool(p.search(planted)) for p in HISTORY) == len(HISTORY)
 
 
+#: where the data really is other people's: Omniglot's 20 drawers per character
+BY_PEOPLE = ("people", "omniglot")
+
+
+def _about_lasa(text: str) -> str:
+    """``text`` without its paragraphs about Omniglot (drawn by 20 people per character)."""
+    return "\n\n".join(p for p in text.split("\n\n") if "Omniglot" not in p)
+
+
 def test_demonstrations_are_not_called_other_peoples():
-    """LASA holds 7 demonstrations (repetitions) of each pattern and names no person."""
+    """LASA holds 7 demonstrations (repetitions) of each pattern and names no person; only
+    Omniglot's pages, modules and paragraphs speak of other people."""
     found = [(name, m.group(0)) for name, text in [("README.md", README), *DOCS.items()]
-             for m in PEOPLE.finditer(text)]
-    found += [(str(p.relative_to(ROOT)), m.group(0)) for p in SOURCES
-              for m in PEOPLE.finditer(p.read_text())]
+             if Path(name).stem not in BY_PEOPLE for m in PEOPLE.finditer(_about_lasa(text))]
+    found += [(str(p.relative_to(ROOT)), m.group(0)) for p in SOURCES if p.stem not in BY_PEOPLE
+              for m in PEOPLE.finditer(_about_lasa(p.read_text()))]
     assert found == []
 
 

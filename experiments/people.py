@@ -13,7 +13,10 @@ Three sections (``sections``), each a markdown table printed and a CSV in the ru
 - ``prediction``: single-stroke characters; drawer ``reference``'s drawing is the skill,
   other drawers' drawings the prompts (moved by a random similarity, cut at ``fractions``);
   GeoGP against the replay peer at K = 1, and with K renditions from further drawers against
-  MultiReferenceReplay and ProMP (``prediction_rows.csv``).
+  MultiReferenceReplay and ProMP (``prediction_rows.csv``; ``people_examples.png``: eight cases).
+- ``calibrate`` (dev half only, not run by default): the ``people`` preset's tube
+  calibrations, fitted on other people's prompts (``write_bundled=true`` refreshes the
+  bundled ones).
 - ``recognition``: one library per alphabet, every character from ``recognition_k`` drawers
   from ``reference`` on (joined strokes), prompts from other drawers turned by up to ``max_turn_deg``: GeoGP's
   library with its default open-set rule, and the $1 and $P recognisers
@@ -34,7 +37,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from p2a.config import checked
 
-SECTIONS = ("pace", "prediction", "recognition")
+SECTIONS = ("pace", "prediction", "recognition", "calibrate")
 
 
 @dataclass
@@ -44,7 +47,7 @@ class PeopleApp:
     many prediction cases per fraction (None: all), chosen evenly."""
 
     half: str = "test"
-    sections: list[str] = field(default_factory=lambda: list(SECTIONS))
+    sections: list[str] = field(default_factory=lambda: list(SECTIONS[:3]))
     fractions: list[float] = field(default_factory=lambda: [0.3, 0.5, 0.7])
     recognition_fractions: list[float] = field(default_factory=lambda: [0.5, 0.9, 1.0])
     paces: list[float] = field(default_factory=lambda: [0.25, 0.33, 0.5, 1.0, 2.0, 3.0, 4.0])
@@ -56,6 +59,15 @@ class PeopleApp:
     max_turn_deg: float = 15.0
     max_cases: int | None = None
     presets: list[str] = field(default_factory=lambda: ["default", "people"])
+    # the calibrate section: the prompters it fits on (the dev half only), the preset it fits
+    # for, and whether it writes the bundled files (p2a/_calibration/people[_K].json)
+    calibration_drawers: list[int] = field(default_factory=lambda: [3, 6, 9, 12, 15, 18])
+    calibration_ks: list[int] = field(default_factory=lambda: [1, 2, 3])
+    write_bundled: bool = False
+    absent: bool = True    # recognition: also libraries with every other character left out
+    # recognition: SkillLibrary(rotation_prior=...), chosen on the dev half (0.03: top-1 at 90 %
+    # 0.34 -> 0.36 with the people preset; None: fully rotation invariant)
+    rotation_prior: float | None = 0.03
     peers: bool = True
     seed: int = 0
 
@@ -74,6 +86,8 @@ class PeopleApp:
             raise ValueError(f"paces must be > 0, got {list(self.paces)!r}")
         if not self.ks or not all(int(k) >= 1 for k in self.ks):
             raise ValueError(f"ks must be rendition counts >= 1, got {list(self.ks)!r}")
+        if "calibrate" in self.sections and self.half != "dev":
+            raise ValueError("the calibrate section fits on the dev half only: set half=dev")
         from p2a.model.presets import PRESETS
 
         bad = sorted(set(self.presets) - set(PRESETS))
@@ -139,7 +153,7 @@ def _prediction_methods(k: int, peers: bool, presets) -> dict:
     return methods
 
 
-def prediction_section(cfg, data) -> tuple[list[dict], str]:
+def prediction_section(cfg, data, run_dir: Path) -> tuple[list[dict], str]:
     from p2a.bench.few_shot import _row
     from p2a.bench.people import prediction_cases, rendition_demos
 
@@ -148,7 +162,8 @@ def prediction_section(cfg, data) -> tuple[list[dict], str]:
     if cfg.max_cases:
         cases = [c for f in cfg.fractions for c in _evenly([c for c in cases if c.fraction == f],
                                                            int(cfg.max_cases))]
-    rows = []
+    rows, shown = [], {}
+    examples = {id(c) for c in _evenly(cases, 8)}
     for k in [int(k) for k in cfg.ks]:
         for name, make in _prediction_methods(k, bool(cfg.peers), list(cfg.presets)).items():
             for case in cases:
@@ -162,10 +177,16 @@ def prediction_section(cfg, data) -> tuple[list[dict], str]:
                     pred = model.predict(case.prompt)
                     row.update(_row(pred, case, case.character, k, time.perf_counter() - t0,
                                     (0.5, 0.8, 0.95)))
+                    if k == 1 and id(case) in examples:
+                        shown.setdefault(id(case), (case, {}))[1][name] = pred
                 except ValueError as exc:
                     row.update({"k": k, "case": case.case_id, "fraction": case.fraction,
                                 "error": str(exc).splitlines()[0]})
                 rows.append(row)
+    if shown:
+        from p2a.bench.people import plot_examples
+
+        plot_examples(list(shown.values()), run_dir / "people_examples.png")
     return rows, "Prediction, single-stroke characters, other people's prompts\n" + table(
         summarise_prediction(rows), ["method", "k", "fraction", "cases", "errors", "median", "p90",
                                      "max_steps", "wins_vs_peer", "covered_0.95", "width_ratio"])
@@ -209,9 +230,21 @@ def summarise_prediction(rows: list[dict]) -> list[dict]:
     return out
 
 
+def _open_set_of(preset: str) -> str:
+    """The bundled open-set rule a library of ``preset`` skills uses: its own where one was
+    fitted for its scores (``people``), else the default."""
+    from p2a.skills.open_set import load_open_set
+
+    try:
+        load_open_set(preset)
+        return preset
+    except ValueError:
+        return "default"
+
+
 def recognition_section(cfg, data) -> tuple[list[dict], str]:
     from p2a import SkillLibrary
-    from p2a.bench.people import recognition_cases, recognition_rows, summarise_recognition
+    from p2a.bench.people import recognition_cases, recognition_rows, split_characters, summarise_recognition
 
     turn = np.deg2rad(float(cfg.max_turn_deg))
     per_alphabet = recognition_cases(data, cfg.half, [float(f) for f in cfg.recognition_fractions],
@@ -220,12 +253,22 @@ def recognition_section(cfg, data) -> tuple[list[dict], str]:
                                      seed=int(cfg.seed), max_turn=turn)
     rows = []
     for alphabet, skills, prompts in per_alphabet:
+        known, left_out = split_characters(list(skills))
         for preset in cfg.presets:
-            library = SkillLibrary(model=preset)
+            rule = _open_set_of(preset)
+            library = SkillLibrary(model=preset, open_set=rule, rotation_prior=cfg.rotation_prior)
             for name, renditions in skills.items():
                 library.add(name, renditions if len(renditions) > 1 else renditions[0])
             rows += [{"method": f"geogp_{preset}", **r}
                      for r in recognition_rows(library.classify, alphabet, prompts)]
+            if cfg.absent:   # every other character left out: its prompts can only be wrong
+                library = SkillLibrary(model=preset, open_set=rule, rotation_prior=cfg.rotation_prior)
+                for name in known:
+                    renditions = skills[name]
+                    library.add(name, renditions if len(renditions) > 1 else renditions[0])
+                rows += [{"method": f"geogp_{preset}", **r} for r in recognition_rows(
+                    library.classify, alphabet, [p for p in prompts if p["character"] in left_out],
+                    absent=set(left_out))]
         if cfg.peers:
             from p2a.skills.dollar import DollarOne, DollarP
 
@@ -237,9 +280,91 @@ def recognition_section(cfg, data) -> tuple[list[dict], str]:
     text = (f"Recognition: one library per alphabet ({', '.join(a for a, _, _ in per_alphabet)}), "
             f"K = {cfg.recognition_k} from drawer {cfg.reference} on, prompts from other drawers turned by "
             f"up to {cfg.max_turn_deg:g}°\n"
-            + table(summarise_recognition(rows), ["method", "fraction", "prompts", "errors", "top1",
-                                                 "correct", "wrong", "unknown", "ambiguous"]))
+            + table(summarise_recognition(rows), ["method", "fraction", "absent", "prompts", "errors",
+                                                 "top1", "correct", "wrong", "unknown", "ambiguous"]))
     return rows, text
+
+
+def calibrate_section(cfg, data, run_dir: Path) -> tuple[list[dict], str]:
+    """Tube calibrations for the ``people`` preset fitted on the dev half's prediction cases
+    (prompters ``calibration_drawers``): ``people`` for K = 1, ``people_<K>`` for K ≥ 2,
+    written into the run dir (and, with ``write_bundled``, into ``p2a/_calibration``)."""
+    import json
+
+    from p2a import GeoGP
+    from p2a.bench.people import prediction_cases, rendition_demos
+    from p2a.uncertainty import fit_calibration
+
+    cases = prediction_cases(data, "dev", [0.2, 0.3, 0.4, 0.5, 0.6, 0.7], int(cfg.reference),
+                             list(cfg.calibration_drawers), seed=int(cfg.seed) + 1)
+    rows = []
+    for k in [int(k) for k in cfg.calibration_ks]:
+        records = []
+        for case in cases:
+            demos = rendition_demos(data, case, k) if k > 1 else case.demo
+            if k > 1 and len(demos) < k:
+                continue
+            pred = GeoGP(preset="people").fit(demos).predict(case.prompt)
+            if pred.steps and pred.tube_inputs is not None:
+                records.append({"inputs": pred.tube_inputs, "positions": pred.positions,
+                                "truth": case.truth})
+        name = "people" if k == 1 else f"people_{k}"
+        cal = fit_calibration(records, name, {
+            "fitted_on": "Omniglot dev half (Greek, Japanese_(katakana), Latin): single-stroke "
+                         "characters, drawer 1 the skill (K >= 2: the next drawers), other "
+                         "drawers' prompts, moved", "drawers": list(cfg.calibration_drawers),
+            "k": k, "fractions": [0.2, 0.3, 0.4, 0.5, 0.6, 0.7], "cases": len(records)})
+        text = json.dumps(cal.to_dict(), indent=1)
+        (run_dir / f"{name}.json").write_text(text)
+        if cfg.write_bundled:
+            from p2a.atomic import atomic_open
+
+            target = Path(__file__).resolve().parents[1] / "p2a" / "_calibration" / f"{name}.json"
+            with atomic_open(target) as fh:
+                fh.write(text.encode())
+        rows.append({"calibration": name, "k": k, "cases": len(records)})
+    rule = fit_people_open_set(cfg, data)
+    text = json.dumps(rule.to_dict(), indent=1)
+    (run_dir / "people_open_set.json").write_text(text)
+    if cfg.write_bundled:
+        from p2a.atomic import atomic_open
+
+        with atomic_open(Path(__file__).resolve().parents[1] / "p2a" / "_open_set" / "people.json") as fh:
+            fh.write(text.encode())
+    rows.append({"calibration": "open set: people", "k": 1, "cases": rule.info["prompts"]})
+    return rows, "Tube calibrations and the open-set rule fitted on the dev half\n" + table(
+        rows, ["calibration", "k", "cases"])
+
+
+#: matched-fraction bands of the people open-set rule (as the bundled LASA rule's)
+OPEN_SET_EDGES = [0.0, 0.25, 0.4, 0.55, 0.7, 0.85, 1.0]
+
+
+def fit_people_open_set(cfg, data):
+    """The open-set rule of a ``people`` library, from the dev half: in each alphabet every
+    other character is left out of a library of the rest (and then the other way round), and
+    the best scores of the left-out characters' prompts (prompters ``calibration_drawers``, cut
+    at 30–100 %) set each band's threshold at their 2 % quantile."""
+    from p2a import SkillLibrary
+    from p2a.bench.people import recognition_cases, split_characters
+    from p2a.skills.open_set import fit_open_set
+
+    absent = []
+    for _, skills, prompts in recognition_cases(data, "dev", [0.3, 0.5, 0.7, 0.9, 1.0], int(cfg.reference),
+                                                1, list(cfg.calibration_drawers), seed=int(cfg.seed) + 1,
+                                                max_turn=np.deg2rad(float(cfg.max_turn_deg))):
+        for known, left_out in (split_characters(list(skills)), split_characters(list(skills))[::-1]):
+            library = SkillLibrary(model="people", open_set=None)
+            for name in known:
+                library.add(name, skills[name][0])
+            for p in prompts:
+                if p["character"] in left_out:
+                    c = library.classify(p["prompt"])
+                    absent.append((c.scores[c.best], c.matched_fraction))
+    return fit_open_set(absent, OPEN_SET_EDGES, 0.02, "people", {
+        "fitted_on": "Omniglot dev half: each alphabet's characters alternately left out of a "
+                     "library of the others, prompts of other drawers", "preset": "people",
+        "drawers": list(cfg.calibration_drawers)})
 
 
 @hydra.main(config_path="../conf", config_name="people", version_base=None)
@@ -252,12 +377,13 @@ def main(cfg: DictConfig) -> None:
     except ValueError as exc:
         raise SystemExit(f"error: {exc}") from None
     run_dir = Path(HydraConfig.get().runtime.output_dir)
-    data = load_omniglot() if {"prediction", "recognition"} & set(cfg.sections) else None
+    data = load_omniglot() if {"prediction", "recognition", "calibrate"} & set(cfg.sections) else None
     print(f"experiments.people, {cfg.half} half: {OmegaConf.to_container(cfg.sections)}")
     for section in cfg.sections:
         rows, text = {"pace": lambda: pace_section(cfg),
-                      "prediction": lambda: prediction_section(cfg, data),
-                      "recognition": lambda: recognition_section(cfg, data)}[section]()
+                      "prediction": lambda: prediction_section(cfg, data, run_dir),
+                      "recognition": lambda: recognition_section(cfg, data),
+                      "calibrate": lambda: calibrate_section(cfg, data, run_dir)}[section]()
         write_csv(run_dir / f"{section}_rows.csv", [{k: v for k, v in r.items() if k != "prompt"}
                                                     for r in rows])
         print(text, flush=True)

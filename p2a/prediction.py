@@ -21,7 +21,9 @@ class Prediction:
     frame. ``std`` (H, m): per-step posterior std of the model's own outputs (m = 3 feature
     increments for GeoGP, 2 coordinates for CartesianGP, zeros for replay) — model internals,
     not a positional uncertainty: use :meth:`tube`. ``stop_reason``: ``"converged"`` (the
-    stopping rule fired, or a replay ran out) or ``"max_steps"``. ``transform``: the
+    stopping rule fired, or a replay ran out), ``"phase_end"`` (GeoGP: the rollout never came
+    near the demonstration's end point as mapped into the prompt's frame, and was cut back to
+    where its own phase reached the demonstration's end) or ``"max_steps"``. ``transform``: the
     similarity found, demo frame -> prompt frame. ``info``: strategy details (alignment,
     checkpoints, matched length, thresholds). ``tube_inputs`` and ``calibration`` make the
     tube (:mod:`p2a.uncertainty`).

@@ -34,6 +34,7 @@ from p2a.bench.cases import _rng, cut_index, random_similarity
 from p2a.geometry.similarity import Similarity
 
 __all__ = ["PersonCase", "prediction_cases", "recognition_cases", "rendition_demos", "pace_cases",
+           "split_characters",
            "retimed", "recognition_rows", "summarise_recognition", "pace_rows", "summarise_pace"]
 
 #: the model's rate (samples per second) the drawings are resampled to
@@ -169,6 +170,12 @@ def recognition_cases(data, half: str, fractions=(0.5, 0.9, 1.0), first: int = 1
     return out
 
 
+def split_characters(characters: list) -> tuple[list, list]:
+    """An alphabet's characters in two: every other one known (in a library), the rest
+    absent (left out of it)."""
+    return list(characters[0::2]), list(characters[1::2])
+
+
 def cut_index_or_end(points: np.ndarray, fraction: float) -> int:
     """Prompt samples up to ``fraction`` of ``points``' arc length (at least 3, at most all)."""
     s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
@@ -293,3 +300,32 @@ def summarise_pace(rows: list[dict]) -> list[dict]:
                     "median_shape_error": float(np.median(err)) if len(err) else float("nan"),
                     "max_shape_error": float(err.max()) if len(err) else float("nan")})
     return out
+
+
+def plot_examples(examples: list[tuple], path) -> None:
+    """A grid of example cases: each ``(case, {method: prediction})`` drawn as the prompt
+    (black), the rest the prompter drew (grey, dashed) and each method's continuation."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    cols = min(len(examples), 4)
+    rows = int(np.ceil(len(examples) / cols))
+    fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 3.2 * rows), squeeze=False)
+    for ax in axes.ravel():
+        ax.set_axis_off()
+    for ax, (case, preds) in zip(axes.ravel(), examples):
+        ax.plot(*case.prompt.T, "k", lw=2)
+        ax.plot(*np.vstack([case.prompt[-1:], case.truth]).T, color="0.6", ls="--", lw=1.5)
+        for (name, pred), colour in zip(preds.items(), ("tab:red", "tab:blue", "tab:green")):
+            if pred.steps:
+                ax.plot(*np.vstack([case.prompt[-1:], pred.positions]).T, color=colour, lw=1.2,
+                        label=f"{name} ({pred.stop_reason})")
+        ax.set_title(f"{case.alphabet[:12]} {case.character[-2:]}, drawer {case.drawer}, "
+                     f"f = {case.fraction:g}", fontsize=8)
+        ax.legend(fontsize=6, loc="best")
+        ax.set_aspect("equal")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

@@ -49,6 +49,8 @@ from pathlib import Path, PurePosixPath
 
 import numpy as np
 
+from p2a.validation import positive
+
 __all__ = [
     "OMNIGLOT_DIR",
     "DEV_ALPHABETS",
@@ -110,13 +112,7 @@ def _resample_stroke(stroke: np.ndarray, rate: float) -> np.ndarray:
 
 
 def _check_rate(rate) -> float:
-    try:
-        rate = float(rate)
-    except (TypeError, ValueError):
-        raise ValueError(f"rate must be a positive number of samples per second, got {rate!r}") from None
-    if not np.isfinite(rate) or rate <= 0.0:
-        raise ValueError(f"rate must be a positive number of samples per second, got {rate!r}")
-    return rate
+    return positive(rate, "rate")   # samples per second
 
 
 @dataclass(frozen=True, eq=False)

@@ -420,7 +420,8 @@ class GeoGP:
             armed=armed or bool(np.any(np.linalg.norm(prompt_pts - end, axis=1) > 2 * delta_d)),
             phase_at=self.end_phase,
             window=w, at_closest=c.stop_at_closest, enabled=stop,
-            recover=c.stop_recover if guarded and stop else None)
+            recover=c.stop_recover if guarded and stop else None,
+            last_window=len(self.demo) - w - 1 if guarded and stop and c.stop_phase_end else None)
         zeta = np.empty((len(hist) + max_steps, layout.n_zeta))
         zeta[:len(hist)] = layout.zeta(hist)
         n = len(hist)
@@ -452,6 +453,8 @@ class GeoGP:
                 break
         if reason == "max_steps" and end_test.recovered is not None:
             h, reason = end_test.recovered + 1, "converged"
+        elif reason == "max_steps" and end_test.phase_ended is not None:
+            h, reason = end_test.phase_ended + 1, "phase_end"
         if h:
             stds = np.sqrt(stepper.variance(inputs[:h])) * gp.y_scale
         else:

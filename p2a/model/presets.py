@@ -49,6 +49,11 @@ PRESETS: dict[str, dict] = {
         # a rollout that ran to the max_steps guard after passing within this × δ_d of the end
         # point (armed, in phase) is cut back to that closest approach (0 or None: never)
         "stop_recover": 2.0,
+        # a rollout that ran to the guard all the same is cut back to its first sample whose
+        # nearest training window is the demo's last: the end by the rollout's own phase, for a
+        # prompt whose drawing ends elsewhere than the demo's end point maps to (stop reason
+        # "phase_end"; False: it stays a max_steps prediction)
+        "stop_phase_end": True,
         "stop_phase": 0.9,                # arm the end test once the rollout's nearest demo
                                           # window is this far through the demo (None: never)
         "stop_past_visits": True,         # and past the demo's own last earlier pass by its
@@ -76,7 +81,8 @@ PRESETS["paper"] = {
     **PRESETS["default"],
     "ard": True, "train": False, "standardise_targets": False, "alignment": "paper",
     "renormalise": False, "retime": False, "stop_at_closest": False, "land_on_end": False,
-    "stop_recover": None, "stop_phase": None, "stop_past_visits": False, "extrapolation_guard": None,
+    "stop_recover": None, "stop_phase_end": False, "stop_phase": None, "stop_past_visits": False,
+    "extrapolation_guard": None,
     "calibration": "paper", "denoise": None, "local_experts": None,
 }
 # The default with segment alignment, for prompts that may start part-way through a skill:
@@ -100,10 +106,14 @@ PRESETS["segments"] = {
 # score does not depend on the prompt's pace. Not the default: on LASA, where every prompt
 # is drawn at the demonstrator's own pace, that pace tells shapes apart, and without it the
 # open-set rule commits far fewer known prompts (docs/people.md, "Pace").
+# Its tubes are calibrated on other people's drawings (Omniglot's dev half, ``people`` and
+# ``people_<K>``; python -m experiments.people half=dev sections=[calibrate]).
 PRESETS["people"] = {
     **PRESETS["default"],
     "alignment": {"name": "procrustes", "pace_range": 1.5, "relative_pace": 3.0,
                   "tempo_range": 6.0, "coarse_points": 32, "refine_top": 8},
+    "calibration": "people",
+    "renditions": {**PRESETS["default"]["renditions"], "calibration": "people"},
 }
 _D = PRESETS["default"]
 def _default(name):
@@ -135,6 +145,7 @@ class GeoGPConfig:
     stop_at_closest: bool = _default("stop_at_closest")
     land_on_end: bool = _default("land_on_end")
     stop_recover: float | None = _default("stop_recover")
+    stop_phase_end: bool = _default("stop_phase_end")
     stop_phase: float | None = _default("stop_phase")
     stop_past_visits: bool = _default("stop_past_visits")
     max_steps_factor: float = _default("max_steps_factor")

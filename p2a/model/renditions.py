@@ -173,7 +173,7 @@ def combine(preds: list[Prediction | None], prompt: np.ndarray, temperature: flo
     and alignment details are the best rendition's, the tube's ``calibration`` the one given
     (None: the best rendition's); ``info`` adds ``rendition_weights``, ``rendition`` (the best
     one, 0-based) and ``between_std`` (H,), the renditions' spread about the mean. Converged
-    only if every rendition that carries weight above 1 % converged. ``scores``: what the
+    only if every rendition of weight above 1 % converged (else max_steps or phase_end). ``scores``: what the
     renditions are weighed by (``GeoGP.predict`` passes each alignment score plus
     ``tempo_weight`` × its :func:`tempo_misfit`; default: each prediction's ``info["score"]``);
     with them, a prediction of weight at most :data:`KEEP_WEIGHT` (never the best) may be None.
@@ -212,8 +212,8 @@ def combine(preds: list[Prediction | None], prompt: np.ndarray, temperature: flo
     between = np.einsum("k,kn->n", wk, np.sum((paths - mean) ** 2, axis=2))   # (n,) squared
     own = np.stack([_warped(np.r_[0.0, preds[k].tube_inputs.spread][:, None], t[j])[:, 0]
                     for j, k in enumerate(keep)]) if preds[best].tube_inputs is not None else None
-    reason = "converged" if all(preds[k].stop_reason == "converged" for k in keep
-                                if w[k] > COUNT_WEIGHT) else "max_steps"
+    ended = {preds[k].stop_reason for k in keep if w[k] > COUNT_WEIGHT} - {"converged"}
+    reason = "converged" if not ended else "max_steps" if "max_steps" in ended else "phase_end"
     b = preds[best]
     info = dict(b.info)
     info.update(rendition=best, rendition_weights=w.tolist(), between_std=np.sqrt(between))

@@ -200,7 +200,10 @@ class EndTest:
     end point and stops at the closest approach. ``enabled=False`` never stops. With
     ``recover`` (a factor ≥ 1; 0 or None: off) the test also remembers the closest approach, armed and in
     phase, within ``recover`` × δ_d: :attr:`recovered` is its sample index (None: there was
-    none), for a rollout that passed its end point just outside δ_d and ran on.
+    none), for a rollout that passed its end point just outside δ_d and ran on. With
+    ``last_window`` (the index of the demonstration's last training window) it also
+    remembers :attr:`phase_ended`, the first sample whose nearest training window is that one
+    (armed): where the rollout's own phase says the demonstration has ended.
 
     >>> t = EndTest(1.0, 0.0, armed=True, phase_at=None, window=2, at_closest=True)
     >>> [t.step(d, 1.0, 0) for d in (3.0, 0.8, 0.5, 0.6)]
@@ -210,7 +213,8 @@ class EndTest:
     GO, STOP, STOP_BEFORE = 0, 1, -1   # go on; stop after this sample; stop before it
 
     def __init__(self, delta_d: float, delta_sigma: float, *, armed: bool, phase_at,
-                 window: int, at_closest: bool, enabled: bool = True, recover: float | None = None):
+                 window: int, at_closest: bool, enabled: bool = True, recover: float | None = None,
+                 last_window: int | None = None):
         self.delta_d, self.delta_sigma = delta_d, delta_sigma
         self.armed, self.phase_at, self.window = armed, phase_at, window
         self.in_phase = phase_at is None
@@ -218,6 +222,8 @@ class EndTest:
         self.best = math.inf
         self.recover_d = recover * delta_d if recover else -math.inf   # -inf: never
         self.recovered: int | None = None
+        self.last_window = last_window
+        self.phase_ended: int | None = None
         self._steps = 0
 
     def step(self, e_d: float, e_sigma: float, nearest: int) -> int:
@@ -227,6 +233,9 @@ class EndTest:
         self.armed = self.armed or e_d > 2 * self.delta_d
         if self.armed and self.in_phase and e_d <= self.recover_d:
             self.recover_d, self.recovered = e_d, self._steps
+        if (self.phase_ended is None and self.last_window is not None and self.armed
+                and nearest >= self.last_window):
+            self.phase_ended = self._steps
         self._steps += 1
         if (self.enabled and self.armed and self.in_phase and e_sigma >= self.delta_sigma
                 and e_d <= self.delta_d):

@@ -18,6 +18,11 @@ where the best skill has several renditions; a best skill of one rendition keeps
 ``ambiguity_margin``. Both options commit more prompts of known shapes, and also more of
 absent ones whose start resembles a skill's (docs/few_shot.md), so they are opt-in.
 
+Recognition uses the alignment's full rotation invariance by default. With ``rotation_prior``
+w a skill's score also counts w (1 − cos θ), θ the rotation that maps its demonstration onto
+the prompt: for skills people draw upright (letters), where a "u" turned over is an "n";
+the completion still follows the alignment found.
+
 A shape that is not in the library is not silently completed as a known skill: by default
 the bundled open-set rule (``open_set="default"``, :mod:`p2a.skills.open_set`) marks a prompt
 ``unknown`` when even its best skill fits too poorly for how much of that skill it covers,
@@ -143,7 +148,7 @@ class SkillLibrary:
     def __init__(self, model=None, temperature: float = 0.005, ambiguity_margin: float = 0.003,
                  index=None, open_set="default", rendition_margin: float = 2.0, alignment=None,
                  rendition_ratio: float | None = 1.8, second_rendition: bool = False,
-                 rendition_ambiguity_margin: float | None = None):
+                 rendition_ambiguity_margin: float | None = None, rotation_prior: float | None = None):
         model = plain(model)
         self.open_set = load_open_set(plain(open_set))   # None: every prompt is some skill
         # with an open-set rule, a skill of several renditions also has its own
@@ -162,6 +167,14 @@ class SkillLibrary:
         # the ambiguity margin where the best skill has several renditions (None: the same)
         self.rendition_ambiguity_margin = None if rendition_ambiguity_margin is None else positive(
             rendition_ambiguity_margin, "rendition_ambiguity_margin")
+        # how much of the alignment's rotation freedom recognition uses: w (1 - cos θ) added
+        # to a skill's score, θ the rotation that maps its demonstration onto the prompt (None:
+        # fully rotation invariant). A "u" turned by 180° is then not an "n"
+        if rotation_prior is not None and not (isinstance(rotation_prior, (int, float))
+                                               and not isinstance(rotation_prior, bool)
+                                               and np.isfinite(rotation_prior) and rotation_prior >= 0):
+            raise ValueError(f"rotation_prior must be a finite number >= 0 (or None), got {rotation_prior!r}")
+        self.rotation_prior = None if rotation_prior is None else float(rotation_prior)
         self._rules: dict[str, RenditionRule] = {}
         # a GeoGP library keeps its config (checkpoints need it); any other has None
         self.model_config, self._make = _skill_factory(model)
@@ -184,7 +197,7 @@ class SkillLibrary:
             raise ValueError(f"SkillLibrary config must be a mapping, got {type(cfg).__name__}")
         unknown = sorted(set(cfg) - {"model", "temperature", "ambiguity_margin", "index", "open_set",
                                      "rendition_margin", "rendition_ratio", "second_rendition",
-                                     "rendition_ambiguity_margin", "alignment",
+                                     "rendition_ambiguity_margin", "alignment", "rotation_prior",
                                      "_target_"})
         if unknown:
             raise ValueError(f"unknown SkillLibrary settings {unknown}")
@@ -346,6 +359,8 @@ class SkillLibrary:
         demos = [r for n in names for r in self._demos[n]]
         owner = [i for i, n in enumerate(names) for _ in self._demos[n]]
         found = self._strategy(self._skills[names[0]]).align_many(demos, prompt)
+        if self.rotation_prior:
+            found = [_turned(a, self.rotation_prior) for a in found]
         alignments, lengths, every = {}, {}, {}
         for i, a, d in zip(owner, found, demos):
             every.setdefault(names[i], []).append(a.score)
@@ -409,7 +424,8 @@ class SkillLibrary:
                            "rendition_margin": self.rendition_margin,
                            "rendition_ratio": self.rendition_ratio,
                            "second_rendition": self.second_rendition,
-                           "rendition_ambiguity_margin": self.rendition_ambiguity_margin},
+                           "rendition_ambiguity_margin": self.rendition_ambiguity_margin,
+                           "rotation_prior": self.rotation_prior},
                 "names": self.names,
                 "skills": [m.state() for m in self._skills.values()],
                 "index": _index_state(self._index)}
@@ -488,6 +504,16 @@ def _skill_factory(model):
         raise ValueError(f"SkillLibrary model: cannot build one from {model!r}: {exc}") from None
     check_predictor(built, "SkillLibrary model")
     return None, make
+
+
+def _turned(found, weight: float):
+    """``found`` (an :class:`~p2a.alignment.base.Alignment`) with ``weight`` (1 − cos θ) added
+    to its score, θ the angle its similarity turns by (in space: about its axis)."""
+    import dataclasses
+
+    R = found.transform.rotation
+    cos = R[0, 0] if R.shape[0] == 2 else (np.trace(R) - 1.0) / 2.0
+    return dataclasses.replace(found, score=found.score + weight * (1.0 - float(np.clip(cos, -1, 1))))
 
 
 def _min_prompt(model) -> int:

@@ -20,8 +20,8 @@ def test_tempo_app_reports_every_method_and_pace(tmp_path):
     assert set(res) == {"default", "tempo_1.5", "replay"}
     default, narrow = res["default"], res["tempo_1.5"]
     assert default["prompts_per_rate"] == 13 and set(default["median"]) == {"0.5", "1", "2"}
-    # the narrow tempo prior fails most prompts drawn at half or twice the pace; GeoGP() not
-    assert narrow["failed"]["0.5"] > 0.4 and narrow["failed"]["2"] > 0.4
+    # the narrow tempo prior errs far more on prompts drawn at half or twice the pace; GeoGP() not
+    assert narrow["median"]["0.5"] > 5 * default["median"]["0.5"] and narrow["failed"]["2"] > 0.4
     assert max(default["failed"].values()) < 0.25
     assert default["top1"]["2"] > narrow["top1"]["2"] and "top1" not in res["replay"]
     assert "| default |" in proc.stdout and "top-1 of a library" in proc.stdout

@@ -314,7 +314,7 @@ def test_a_rollout_that_runs_past_its_end_is_cut_back_to_the_closest_approach(de
     the caller set, it runs to the cap."""
     demo = demos["alpha"]
     prompt = demo[:60]
-    free = dict(stop_tolerance=1e-9, land_on_end=False)
+    free = dict(stop_tolerance=1e-9, land_on_end=False, stop_phase_end=False)
     ran = GeoGP(**free, stop_recover=0).fit(demo).predict(prompt)      # 0: off
     cut = GeoGP(**free, stop_recover=1e9).fit(demo).predict(prompt)
     assert ran.stop_reason == "max_steps" and cut.stop_reason == "converged"

@@ -32,7 +32,8 @@ def test_bad_rules_are_refused(bad):
 
 
 def test_an_unknown_bundled_name_lists_the_known_ones():
-    with pytest.raises(ValueError, match=r"no bundled open-set rule named 'nope'; known: \['default'\]"):
+    known = r"known: \['default', 'people'\]"
+    with pytest.raises(ValueError, match=r"no bundled open-set rule named 'nope'; " + known):
         load_open_set("nope")
     with pytest.raises(ValueError, match="known: .*'default'"):
         SkillLibrary(open_set="defualt")

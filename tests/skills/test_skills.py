@@ -125,3 +125,28 @@ def test_a_geogp_instance_or_class_gives_a_geogp_library(demos):
 
     assert SkillLibrary(model=GeoGP(window=5)).model_config.window == 5
     assert SkillLibrary(model=GeoGP).model_config == SkillLibrary().model_config
+
+
+def test_a_rotation_prior_tells_a_shape_from_itself_turned_over(tmp_path):
+    """Fully rotation invariant, a "u" and the same curve turned by 180° (an "n") fit a
+    prompt alike; with a rotation prior the upright one wins, and the prior travels in the
+    checkpoint. A bad prior is refused."""
+    t = np.linspace(0.0, np.pi, 120)
+    u = np.c_[np.cos(t + np.pi), np.sin(t + np.pi)] * [1.0, 1.6]        # a "u", drawn left to right
+    n = -u                                                            # the "n": u turned by 180°
+    prompt = 0.7 * u + [0.2, 0.1]
+    plain = SkillLibrary(open_set=None)
+    upright = SkillLibrary(open_set=None, rotation_prior=0.05)
+    for lib in (plain, upright):
+        lib.add("u", u)
+        lib.add("n", n)
+    c = plain.classify(prompt)
+    assert abs(c.scores["u"] - c.scores["n"]) < 1e-6          # invariant: one shape
+    c = upright.classify(prompt)
+    assert c.skill == "u" and c.scores["n"] - c.scores["u"] > 0.09    # 0.05 (1 - cos 180°)
+    upright.save(tmp_path / "lib.pt")
+    assert SkillLibrary.load(tmp_path / "lib.pt").rotation_prior == 0.05
+    assert SkillLibrary.from_config({"rotation_prior": 0.02}).rotation_prior == 0.02
+    for bad in (-1.0, float("nan"), True, "0.1"):
+        with pytest.raises(ValueError, match="rotation_prior"):
+            SkillLibrary(rotation_prior=bad)

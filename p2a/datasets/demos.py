@@ -1,12 +1,26 @@
 """Trajectory I/O, resampling to a fixed rate, and the bundled demonstrations.
 
 A trajectory is a float64 array ``(T, 2)`` of planar positions, or ``(T, 3)`` of positions in
-space, in metres, sampled at a fixed period ``dt`` (default 0.05 s, 20 Hz). Files are CSV
-whose header names the columns, ``t,x,y`` or ``t,x,y,z`` (``x,y`` and ``x,y,z``, without
-times, are also read), or ``.npy`` holding ``[x, y]`` ``(T, 2)``, ``[t, x, y]`` ``(T, 3)`` or
-``[t, x, y, z]`` ``(T, 4)``: a ``.npy`` of three columns is always planar with times, so
-3-D positions go in a ``.npy`` with their times (as :func:`save_trajectory` writes them) or
-in a CSV.
+space, sampled at a fixed period ``dt`` (default 0.05 s, 20 Hz). Units are free: the bundled
+demonstrations are in metres, a user's data may be in millimetres, pixels or any unit (GeoGP
+is invariant to scale; a pen speed is then in that unit per second). Times are seconds.
+Files are CSV whose header names the columns, ``t,x,y`` or ``t,x,y,z`` (``x,y`` and
+``x,y,z``, without times, are also read), or ``.npy`` holding ``[x, y]`` ``(T, 2)``,
+``[t, x, y]`` ``(T, 3)`` or ``[t, x, y, z]`` ``(T, 4)``: a ``.npy`` of three columns is always
+planar with times, so 3-D positions go in a ``.npy`` with their times (as
+:func:`save_trajectory` writes them) or in a CSV.
+
+A recording as a tablet or a tracker gives it (irregular timestamps, the odd repeated or
+backward one) loads at a fixed rate with ``load_trajectory(path, rate=20)``; timestamps in
+milliseconds with ``time_unit="ms"``. Raw arrays go through :func:`resample`.
+
+Choosing the rate:
+    The model expects samples at one fixed rate (20 Hz, ``dt = 0.05 s``, by default, as the
+    bundled demonstrations are). A stroke drawn fast gives few samples at 20 Hz: a 1.6 s
+    stroke is 33 samples, and a prompt of a fifth of it only 7. For strokes of a second or
+    two use a higher rate, e.g. ``rate=50`` (``dt = 0.02``), and use the *same* rate for the
+    demonstration and for every prompt: a skill's pace is counted in samples, so a prompt at
+    another rate looks like the skill drawn at another speed.
 
 The bundled demonstrations live in ``<repo>/data/demos`` (made by ``data/make_demos.py``);
 they are drawn on a 20 cm board centred at the origin, so every coordinate lies in
@@ -24,6 +38,7 @@ Example:
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -35,6 +50,8 @@ __all__ = [
     "DEFAULT_DT",
     "DEMO_DIR",
     "BOARD_SIZE",
+    "TIME_UNITS",
+    "TimestampWarning",
     "load_trajectory",
     "save_trajectory",
     "resample",
@@ -48,17 +65,55 @@ DEFAULT_DT = 0.05
 BOARD_SIZE = 0.2
 """Side of the square board the bundled demos are drawn on, metres (centred at the origin)."""
 
+TIME_UNITS = {"s": 1.0, "ms": 1e-3}
+"""The units a file's ``t`` column may be in (``time_unit=``), and their length in seconds."""
+
 _HERE = Path(__file__).resolve().parents[1]   # the p2a package
 DEMO_DIR = next((d for d in (_HERE / "_demos", _HERE.parent / "data" / "demos") if d.is_dir()),
                 _HERE.parent / "data" / "demos")
 """Folder of the bundled demonstrations: ``<repo>/data/demos`` in a source checkout, the
 wheel's ``p2a/_demos`` (the same files, see pyproject.toml) in a regular install."""
 
+#: Times whose longest period exceeds the shortest by this factor are called irregular.
+_IRREGULAR_RATIO = 1.5
+#: A median period (s) or a span (s) above these is implausible for a stroke timed in seconds.
+_MAX_PERIOD_S, _MAX_SPAN_S = 1.0, 600.0
+
+
+class TimestampWarning(UserWarning):
+    """A file's timestamps were cleaned, or look irregular or not in seconds (the message
+    says what was done, or what to pass)."""
+
 
 # --------------------------------------------------------------------------- validation
 
 
-def _check_times(times, n: int) -> np.ndarray:
+def _samples(n: int) -> str:
+    """``"1 sample"``, ``"3 samples"``."""
+    return f"{n} sample" if n == 1 else f"{n} samples"
+
+
+def _plain(value):
+    """A NumPy scalar as the Python number it holds, so that messages print ``0.05``, not
+    ``np.float64(0.05)``; anything else unchanged."""
+    return value.item() if isinstance(value, np.generic) else value
+
+
+def _positive(value, name: str) -> float:
+    """:func:`p2a.validation.positive`, with a NumPy scalar printed as a plain number."""
+    return positive(_plain(value), name)
+
+
+def _trajectory(points, name: str, dim: int | None = None) -> np.ndarray:
+    """:func:`p2a.validation.as_trajectory`, with the sample count in good English."""
+    arr = as_trajectory(points, name, min_len=0, dim=dim)
+    if len(arr) < 2:
+        raise ValueError(f"{name} has {_samples(len(arr))}, at least 2 are needed")
+    return arr
+
+
+def _as_times(times, n: int) -> np.ndarray:
+    """``times`` as a finite float64 ``(n,)`` array (not necessarily increasing)."""
     if hasattr(times, "detach"):
         times = times.detach().cpu().numpy()
     try:
@@ -69,10 +124,16 @@ def _check_times(times, n: int) -> np.ndarray:
         raise ValueError(f"times must have shape ({n},) to match points, got {t.shape}")
     if not np.all(np.isfinite(t)):
         raise ValueError("times contains NaN or inf")
+    return t
+
+
+def _check_times(times, n: int) -> np.ndarray:
+    t = _as_times(times, n)
     if np.any(np.diff(t) <= 0.0):
         k = int(np.argmax(np.diff(t) <= 0.0))
         raise ValueError(
-            f"times must be strictly increasing (times[{k}]={t[k]!r}, times[{k + 1}]={t[k + 1]!r})"
+            f"times must be strictly increasing (times[{k}]={float(t[k])!r}, "
+            f"times[{k + 1}]={float(t[k + 1])!r})"
         )
     return t
 
@@ -80,25 +141,42 @@ def _check_times(times, n: int) -> np.ndarray:
 # --------------------------------------------------------------------------- resampling
 
 
+def _interp(tq: np.ndarray, t: np.ndarray, pts: np.ndarray) -> np.ndarray:
+    """Every column of ``pts`` (sampled at ``t``) linearly interpolated at ``tq``."""
+    return np.column_stack([np.interp(tq, t, pts[:, j]) for j in range(pts.shape[1])])
+
+
+def _time_grid(t: np.ndarray, dt: float) -> np.ndarray:
+    """``t[0] + k*dt`` for every k with that time not after ``t[-1]`` (at least 2 of them)."""
+    n = int(np.floor((t[-1] - t[0]) / dt + 1e-9)) + 1
+    if n < 2:
+        raise ValueError(
+            f"duration {t[-1] - t[0]:.4g} s is shorter than dt={dt:g} s: fewer than 2 samples"
+        )
+    tq = t[0] + dt * np.arange(n)
+    tq[-1] = min(tq[-1], t[-1])
+    return tq
+
+
 def resample(points, times=None, *, pen_speed=None, dt: float = DEFAULT_DT) -> np.ndarray:
-    """Resample raw input to a trajectory with a fixed period ``dt``.
+    """Resample raw input, planar or in space, to a trajectory with a fixed period ``dt``.
 
     Give exactly one of:
 
     * ``times`` ``(N,)``, strictly increasing seconds: the samples are linearly interpolated at
       ``times[0] + k*dt`` for every ``k`` with that time not after ``times[-1]``.
-    * ``pen_speed`` (m/s): ``points`` is a drawn polyline; the result walks along it by arc
-      length so that consecutive samples are ``pen_speed*dt`` apart. The polyline's end point
-      is kept (the last step may be shorter).
+    * ``pen_speed`` (position units per second, e.g. m/s): ``points`` is a drawn polyline;
+      the result walks along it by arc length so that consecutive samples are
+      ``pen_speed*dt`` apart. The polyline's end point is kept (the last step may be shorter).
 
     Args:
-        points: ``(N, 2)`` positions, N >= 2.
-        times: ``(N,)`` sample times, or None.
-        pen_speed: pen speed in m/s, or None.
-        dt: output period in seconds, > 0.
+        points: ``(N, 2)`` or ``(N, 3)`` positions, N >= 2, any unit.
+        times: ``(N,)`` sample times in seconds, or None.
+        pen_speed: pen speed in position units per second, or None.
+        dt: output period in seconds, > 0 (``1 / rate``).
 
     Returns:
-        ``(T, 2)`` float64 array, T >= 2.
+        ``(T, 2)`` or ``(T, 3)`` (as ``points``) float64 array, T >= 2.
 
     Example:
         >>> import numpy as np
@@ -107,24 +185,18 @@ def resample(points, times=None, *, pen_speed=None, dt: float = DEFAULT_DT) -> n
         >>> p = resample([[0, 0], [0.01, 0], [0.01, 0.01]], pen_speed=0.02, dt=0.05)
         >>> p.shape, float(np.linalg.norm(p[1] - p[0]))
         ((21, 2), 0.001)
+        >>> resample([[0, 0, 0], [0, 0, 2]], times=[0.0, 0.1], dt=0.05)[:, 2]
+        array([0., 1., 2.])
     """
     if (times is None) == (pen_speed is None):
         raise ValueError("give exactly one of times or pen_speed (got both or neither)")
-    pts = as_trajectory(points, "points", dim=2)
-    dt = positive(dt, "dt")
+    pts = _trajectory(points, "points")
+    dt = _positive(dt, "dt")
     if times is not None:
         t = _check_times(times, pts.shape[0])
-        n = int(np.floor((t[-1] - t[0]) / dt + 1e-9)) + 1
-        if n < 2:
-            raise ValueError(
-                f"duration {t[-1] - t[0]:.4g} s is shorter than dt={dt:g} s: fewer than 2 samples"
-            )
-        tq = t[0] + dt * np.arange(n)
-        tq[-1] = min(tq[-1], t[-1])
-        return np.column_stack([np.interp(tq, t, pts[:, 0]), np.interp(tq, t, pts[:, 1])])
+        return _interp(_time_grid(t, dt), t, pts)
 
-    speed = positive(pen_speed, "pen_speed")
-    step = speed * dt
+    step = _positive(pen_speed, "pen_speed") * dt
     seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
     keep = np.concatenate([[True], seg > 0.0])  # drop repeated points
     pts, seg = pts[keep], seg[seg > 0.0]
@@ -139,7 +211,73 @@ def resample(points, times=None, *, pen_speed=None, dt: float = DEFAULT_DT) -> n
         sq[-1] = total
     if sq.shape[0] < 2:  # path shorter than one step: start and end
         sq = np.array([0.0, total])
-    return np.column_stack([np.interp(sq, s, pts[:, 0]), np.interp(sq, s, pts[:, 1])])
+    return _interp(sq, s, pts)
+
+
+# --------------------------------------------------------------------------- timestamps
+
+
+def _time_scale(time_unit) -> float:
+    """Seconds per unit of ``time_unit`` (one of :data:`TIME_UNITS`), or ``ValueError``."""
+    if not isinstance(time_unit, str) or time_unit not in TIME_UNITS:
+        allowed = " or ".join(repr(u) for u in TIME_UNITS)
+        raise ValueError(f"time_unit must be {allowed} (seconds or milliseconds), got "
+                         f"{_plain(time_unit)!r}; convert other units to seconds first")
+    return TIME_UNITS[time_unit]
+
+
+def _clean_times(t: np.ndarray) -> tuple[np.ndarray, int, int]:
+    """The samples to keep (a mask) and how many were dropped because their time repeats
+    the previous kept time, or runs back before it."""
+    before = np.maximum.accumulate(t)[:-1]   # the last kept time before each sample
+    keep = np.concatenate([[True], t[1:] > before])
+    repeated, backwards = int(np.sum(t[1:] == before)), int(np.sum(t[1:] < before))
+    return keep, repeated, backwards
+
+
+def _dropped_text(path: Path, repeated: int, backwards: int, n: int) -> str:
+    parts = [f"{repeated} repeated the previous time"] if repeated else []
+    parts += [f"{backwards} ran backwards"] if backwards else []
+    return (f"{path}: dropped {repeated + backwards} of {_samples(n)} whose time did not increase "
+            f"({', '.join(parts)})")
+
+
+def _timing_advice(t: np.ndarray, resampled: bool) -> str | None:
+    """What is odd about times ``t`` (seconds, increasing), and what to pass; None if nothing."""
+    if len(t) < 2:
+        return None
+    periods = np.diff(t)
+    median, span = float(np.median(periods)), float(t[-1] - t[0])
+    if median > _MAX_PERIOD_S or span > _MAX_SPAN_S:
+        return (f"the t column does not look like seconds (median period {median:.4g}, span "
+                f"{span:.4g}): if it is in milliseconds, pass time_unit=\"ms\"")
+    ratio = float(periods.max() / periods.min())
+    if not resampled and ratio > _IRREGULAR_RATIO:
+        return (f"the samples are unevenly spaced in time (periods {periods.min():.3g} to "
+                f"{periods.max():.3g} s) and are returned as read: pass rate= (e.g. rate=20) "
+                "to resample them to a fixed rate")
+    return None
+
+
+def _cleaned(path: Path, pos: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A file's samples without those whose time does not increase (a warning counts them)."""
+    keep, repeated, backwards = _clean_times(t)
+    if repeated or backwards:
+        warnings.warn(_dropped_text(path, repeated, backwards, len(t)), TimestampWarning, stacklevel=3)
+    if keep.sum() < 2:
+        raise ValueError(f"{path}: {_samples(int(keep.sum()))} left once times that do not increase "
+                         "are dropped, at least 2 are needed")
+    return pos[keep], t[keep]
+
+
+def _at_rate(path: Path, pos: np.ndarray, t: np.ndarray, rate: float) -> tuple[np.ndarray, np.ndarray]:
+    """Samples at increasing times ``t`` linearly interpolated at ``rate``: positions, times."""
+    try:
+        tq = _time_grid(t, 1.0 / rate)
+    except ValueError:
+        raise ValueError(f"{path}: the stroke lasts {t[-1] - t[0]:.4g} s, less than one period "
+                         f"at rate={rate:g} (1/{rate:g} s): fewer than 2 samples") from None
+    return _interp(tq, t, pos), tq
 
 
 # --------------------------------------------------------------------------- file I/O
@@ -195,16 +333,50 @@ def _read_npy(path: Path) -> tuple[np.ndarray, np.ndarray | None]:
     return data, None
 
 
-def load_trajectory(path, *, return_times: bool = False):
-    """Read a 2-D or 3-D trajectory file.
+def _read(path: Path, time_unit) -> tuple[np.ndarray, np.ndarray | None]:
+    """A file's positions and its times in seconds (finite, not yet checked for order)."""
+    scale = _time_scale(time_unit)
+    if not path.is_file():
+        raise ValueError(f"cannot read trajectory file {path}: no such file")
+    pos, t = _read_npy(path) if path.suffix.lower() == ".npy" else _read_csv(path)
+    pos = _trajectory(pos, f"trajectory in {path}")
+    if t is None:
+        return pos, None
+    try:
+        return pos, _as_times(t, pos.shape[0]) * scale
+    except ValueError as exc:
+        raise ValueError(f"{path}: {exc}") from None
+
+
+def load_trajectory(path, *, rate=None, time_unit: str = "s", return_times: bool = False):
+    """Read a 2-D or 3-D trajectory file, as recorded (default) or resampled to ``rate``.
 
     A CSV's header says what it holds: ``t,x,y`` or ``x,y`` is planar, ``t,x,y,z`` or
     ``x,y,z`` is 3-D (names are case- and space-insensitive). A ``.npy`` holds ``[x, y]``
-    ``(T, 2)``, ``[t, x, y]`` ``(T, 3)`` or ``[t, x, y, z]`` ``(T, 4)``.
+    ``(T, 2)``, ``[t, x, y]`` ``(T, 3)`` or ``[t, x, y, z]`` ``(T, 4)``. Positions may be in
+    any unit; times are in ``time_unit``.
+
+    With ``rate`` (samples per second) the file must have times. Samples whose time repeats
+    the previous kept time, or runs back before it, are dropped, with a
+    :class:`TimestampWarning` that counts them; the rest are linearly interpolated at
+    ``t0 + k / rate`` (``t0`` the first time) for every k up to the last time, so a stroke
+    lasting ``D`` seconds gives ``floor(D * rate) + 1`` samples. This is the way to load a
+    tablet's or a tracker's recording for a model: the model's rate (20 Hz by default, see
+    *Choosing the rate* in this module's doc), the same for the demonstration and its prompts.
+
+    Without ``rate`` the samples are returned as read (the ``t`` column, if any, must be
+    strictly increasing), with a :class:`TimestampWarning` if their spacing is irregular
+    (then pass ``rate=``). With or without it, times that do not look like seconds (a median
+    period over 1 s, or a span over 10 minutes) give a warning to pass ``time_unit="ms"``.
 
     Args:
         path: file path; ``.npy`` is read as NumPy, anything else as CSV.
-        return_times: also return the ``t`` column (``(T,)``, or None when the file has none).
+        rate: output rate in samples per second (> 0, e.g. 20 for ``dt = 0.05``), or None for
+            the samples as read.
+        time_unit: the ``t`` column's unit, ``"s"`` (seconds) or ``"ms"`` (milliseconds,
+            converted to seconds).
+        return_times: also return the times in seconds (``(T,)``, or None when the file has
+            none); with ``rate``, the resampled times.
 
     Returns:
         ``(T, 2)`` or ``(T, 3)`` float64 positions, or ``(positions, times)`` with
@@ -212,8 +384,10 @@ def load_trajectory(path, *, return_times: bool = False):
 
     Raises:
         ValueError: missing/unreadable/malformed file (the message names the file and, for a
-        CSV, the line), an unknown header, wrong shape, NaN/inf, fewer than 2 points, or a
-        ``t`` column that is not strictly increasing.
+        CSV, the line), an unknown header, wrong shape, NaN/inf, fewer than 2 points, a ``t``
+        column that is not strictly increasing (without ``rate``), ``rate`` given for a file
+        without times, a ``rate`` that is not a positive number, or a ``time_unit`` other
+        than ``"s"`` and ``"ms"``.
 
     Example:
         >>> import tempfile, os
@@ -228,18 +402,47 @@ def load_trajectory(path, *, return_times: bool = False):
         ...     _ = fh.write("\\n".join(rows))
         >>> load_trajectory(g)[:, 2]
         array([0.   , 0.002, 0.004])
+        >>> h = os.path.join(folder, "pen_ms.csv")          # milliseconds, uneven
+        >>> with open(h, "w") as fh:
+        ...     _ = fh.write("t,x,y\\n0,0,0\\n7,7,0\\n20,20,0\\n31,31,0\\n40,40,0\\n")
+        >>> pos, t = load_trajectory(h, rate=100, time_unit="ms", return_times=True)
+        >>> pos[:, 0], t
+        (array([ 0., 10., 20., 30., 40.]), array([0.  , 0.01, 0.02, 0.03, 0.04]))
     """
     path = Path(path)
-    if not path.is_file():
-        raise ValueError(f"cannot read trajectory file {path}: no such file")
-    pos, t = _read_npy(path) if path.suffix.lower() == ".npy" else _read_csv(path)
-    pos = as_trajectory(pos, f"trajectory in {path}")
-    if t is not None:
+    pos, t = _read(path, time_unit)
+    if rate is not None:
+        rate = _positive(rate, "rate")
+        if t is None:
+            raise ValueError(f"{path} has no t column, so there is no time to resample by at "
+                             f"rate={rate:g}: load it without rate and use "
+                             "resample(points, pen_speed=...) to walk along it at a pen speed")
+    if t is None:
+        return (pos, None) if return_times else pos
+    if rate is not None:
+        pos, t = _cleaned(path, pos, t)
+    else:
         try:
             t = _check_times(t, pos.shape[0])
         except ValueError as exc:
-            raise ValueError(f"{path}: {exc}") from None
+            raise ValueError(f"{path}: {exc}; pass rate= to drop such samples and resample "
+                             "the rest") from None
+    advice = _timing_advice(t, resampled=rate is not None)
+    if advice is not None:
+        warnings.warn(f"{path}: {advice}", TimestampWarning, stacklevel=2)
+    if rate is not None:
+        pos, t = _at_rate(path, pos, t, rate)
     return (pos, t) if return_times else pos
+
+
+def _csv_rows(t: np.ndarray, pos: np.ndarray, decimals: int | None) -> list[str]:
+    """CSV lines: by default times as their shortest repr after rounding to 12 decimals
+    (``0.05``, not ``0.05000000000000000277``) and positions as their shortest exact repr."""
+    if decimals is not None:
+        fmt = f"%.{int(decimals)}f"
+        return [",".join(fmt % v for v in row) for row in np.column_stack([t, pos])]
+    times = [repr(float(v)) for v in np.round(t, 12)]
+    return [",".join([k, *(repr(float(v)) for v in row)]) for k, row in zip(times, pos)]
 
 
 def save_trajectory(path, positions, dt: float = DEFAULT_DT, *, decimals: int | None = None):
@@ -248,7 +451,8 @@ def save_trajectory(path, positions, dt: float = DEFAULT_DT, *, decimals: int | 
     The suffix picks the format: ``.npy`` stores a ``(T, 3)`` ``[t, x, y]`` or ``(T, 4)``
     ``[t, x, y, z]`` array, anything else a CSV with header ``t,x,y`` or ``t,x,y,z``. The file
     is written to a temporary file in the same folder and moved into place, so a reader never
-    sees half a file. :func:`load_trajectory` reads it back exactly.
+    sees half a file. :func:`load_trajectory` reads the positions back exactly; a CSV's times
+    are ``k*dt`` rounded to 12 decimals, so they read as ``0.05``, ``0.1``, ``0.15``.
 
     Args:
         path: destination.
@@ -268,22 +472,25 @@ def save_trajectory(path, positions, dt: float = DEFAULT_DT, *, decimals: int | 
         t,x,y,z
         0.00,0.00,0.00,0.00
         0.05,0.01,0.00,0.02
-        >>> load_trajectory(g).shape
-        (2, 3)
+        >>> save_trajectory(g, [[0.0, 0.0], [0.1, 0.2], [0.3, 0.4], [0.6, 0.8]])
+        >>> print(open(g).read().strip())
+        t,x,y
+        0.0,0.0,0.0
+        0.05,0.1,0.2
+        0.1,0.3,0.4
+        0.15,0.6,0.8
     """
-    pos = as_trajectory(positions, "positions")
-    dt = positive(dt, "dt")
+    pos = _trajectory(positions, "positions")
+    dt = _positive(dt, "dt")
     path = Path(path)
     t = dt * np.arange(pos.shape[0])
-    data = np.column_stack([t, pos])
     path.parent.mkdir(parents=True, exist_ok=True)
     with atomic_open(path) as fh:
         if path.suffix.lower() == ".npy":
-            np.save(fh, data, allow_pickle=False)
+            np.save(fh, np.column_stack([t, pos]), allow_pickle=False)
         else:
-            fmt = "%.17g" if decimals is None else f"%.{int(decimals)}f"
             header = "t,x,y" if pos.shape[1] == 2 else "t,x,y,z"
-            np.savetxt(fh, data, fmt=fmt, delimiter=",", header=header, comments="")
+            fh.write(("\n".join([header, *_csv_rows(t, pos, decimals)]) + "\n").encode("ascii"))
 
 
 # --------------------------------------------------------------------------- bundled demos

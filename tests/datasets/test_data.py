@@ -84,7 +84,7 @@ def test_unknown_header_is_refused_naming_the_file(tmp_path, header):
         ("t,x,y,z\n0,1,2,3\n0.05,1,2\n", "odd.csv:3: expected 4 values, got 3"),
         ("t,x,y,z\n0,1,2,3\n0.05,1,2,oops\n", "odd.csv:3: not a number"),
         ("t,x,y,z\n0,1,2,3\n0,1,2,4\n", "odd.csv: times must be strictly increasing"),
-        ("t,x,y,z\n0,1,2,3\n", "odd.csv has 1 samples, at least 2"),
+        ("t,x,y,z\n0,1,2,3\n", "odd.csv has 1 sample, at least 2"),
         ("x,y,z\n0,1,2\n1,2,inf\n", "odd.csv contains NaN or inf"),
     ],
 )
@@ -243,9 +243,10 @@ def test_bad_points(points, match):
         save_trajectory("/tmp/never-written.csv", points)
 
 
-def test_resample_is_planar():
-    with pytest.raises(ValueError, match=r"shape \(T, 2\)"):
-        resample(np.zeros((5, 3)), pen_speed=0.04)
+def test_resample_takes_planar_or_spatial_points_only():
+    assert resample(np.cumsum(np.ones((5, 3)), axis=0), pen_speed=1.0, dt=0.5).shape[1] == 3
+    with pytest.raises(ValueError, match=r"shape \(T, 2\) or \(T, 3\), got \(5, 4\)"):
+        resample(np.zeros((5, 4)), pen_speed=0.04)
 
 
 @pytest.mark.parametrize(

@@ -6,9 +6,10 @@ import re
 from pathlib import Path
 
 import matplotlib
+import numpy as np
 
 README = Path(__file__).resolve().parents[1] / "README.md"
-PRINTED = re.compile(r"^(print\(pred\.steps.*\))\s+#\s*(.+)$")
+PRINTED = re.compile(r"^(print\(\w*pred\.steps.*\))\s+#\s*(.+)$")
 
 
 def _blocks(heading: str) -> list[str]:
@@ -34,4 +35,10 @@ def test_quickstart_runs_and_prints_what_it_says(tmp_path, monkeypatch):
             words = expected.split(" (")[0].split()
             assert any(line.split()[:len(words)] == words for line in printed), (expected, printed)
     assert (tmp_path / "skills.pt").exists() and (tmp_path / "treble_clef.pt").exists()
+    # run in order, the blocks save what they say: the treble clef, not the 3-D block's knot
+    from p2a import GeoGP
+    from p2a.datasets.demos import load_demo
+
+    assert np.array_equal(GeoGP.load(tmp_path / "treble_clef.pt").demo, load_demo("treble_clef"))
+    assert namespace["model"].predict(namespace["prompt"]).steps == 218
     assert sorted(namespace["lib"].names) == ["alpha", "s", "treble_clef"]

@@ -13,6 +13,13 @@ defaults:
   - _self_
 
 hydra:
+  help:
+    app_name: benchmark
+    header: |
+      python -m experiments.benchmark (p2a-benchmark): LASA's other demonstrations of each shape,
+      moved and cut part-way, completed by a model (model=geogp, procrustes_replay, dmp, ...);
+      shape error, stop, tube coverage and recognition per case, into the run directory.
+      Summarise a sweep with python -m experiments.summarise; docs/benchmark.md has the results.
   run:
     dir: outputs/benchmark/${now:%Y-%m-%d_%H-%M-%S}_${hydra:runtime.choices.model}
   sweep:

@@ -8,6 +8,11 @@ defaults:
   - _self_
 
 hydra:
+  help:
+    app_name: people
+    header: |
+      python -m experiments.people (p2a-people): Omniglot handwriting by 20 people per character;
+      pace, prediction and recognition against replay, ProMP, $1 and $P (docs/people.md).
   run:
     dir: outputs/people/${now:%Y-%m-%d_%H-%M-%S}
   job:

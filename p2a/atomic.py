@@ -26,9 +26,19 @@ def atomic_open(path):
         with os.fdopen(fd, "wb") as fh:
             yield fh
             fh.flush()
+            # mkstemp makes the file private (0600); a written file gets the mode any new file
+            # would, read-write for the owner and readable as the umask allows (0644 usually)
+            os.fchmod(fh.fileno(), 0o666 & ~_umask())
             os.fsync(fh.fileno())
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
+
+
+def _umask() -> int:
+    """The process's umask (read by setting it, then putting it back)."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask

@@ -66,3 +66,27 @@ def test_interrupted_atomic_save_leaves_the_old_file_and_no_temporary(tmp_path, 
         save(path, "GeoGP", {"x": torch.ones(3)})
     assert path.read_bytes() == before
     assert [p.name for p in tmp_path.iterdir()] == ["skill.pt"]
+
+
+def test_written_files_get_the_mode_of_any_new_file_and_messages_print_plain_numbers(tmp_path):
+    """A checkpoint or a metrics file is readable as any new file is (not private 0600, as
+    the temporary file it is written through); a message says ``-1.0`` and ``1 sample``."""
+    import os
+
+    from p2a import GeoGP
+    from p2a.atomic import atomic_open
+    from p2a.datasets.demos import load_demo
+
+    mask = os.umask(0o022)
+    try:
+        with atomic_open(tmp_path / "x.json") as fh:
+            fh.write(b"{}")
+        GeoGP().fit(load_demo("s")).save(tmp_path / "s.pt")
+    finally:
+        os.umask(mask)
+    for name in ("x.json", "s.pt"):
+        assert (tmp_path / name).stat().st_mode & 0o777 == 0o644
+    with pytest.raises(ValueError, match=r"got -1.0$"):
+        positive(np.float64(-1.0), "scale")
+    with pytest.raises(ValueError, match="has 1 sample, at least 2"):
+        as_trajectory([[0.0, 1.0]], "prompt", min_len=2)

@@ -72,7 +72,10 @@ _HERE = Path(__file__).resolve().parents[1]   # the p2a package
 DEMO_DIR = next((d for d in (_HERE / "_demos", _HERE.parent / "data" / "demos") if d.is_dir()),
                 _HERE.parent / "data" / "demos")
 """Folder of the bundled demonstrations: ``<repo>/data/demos`` in a source checkout, the
-wheel's ``p2a/_demos`` (the same files, see pyproject.toml) in a regular install."""
+wheel's ``p2a/_demos`` (the same files, see pyproject.toml) in a regular install.
+
+:meta hide-value:
+"""
 
 #: Times whose longest period exceeds the shortest by this factor are called irregular.
 _IRREGULAR_RATIO = 1.5

@@ -65,7 +65,10 @@ _HERE = Path(__file__).resolve().parents[1]   # the p2a package
 OMNIGLOT_DIR = next((d for d in (_HERE / "_omniglot", _HERE.parent / "data" / "omniglot") if d.is_dir()),
                     _HERE.parent / "data" / "omniglot")
 """Folder of the bundled ``strokes_dev.zip``: ``<repo>/data/omniglot`` in a source checkout, the
-wheel's ``p2a/_omniglot`` (the same files, see pyproject.toml) in a regular install."""
+wheel's ``p2a/_omniglot`` (the same files, see pyproject.toml) in a regular install.
+
+:meta hide-value:
+"""
 
 BUNDLED_ZIP = "strokes_dev.zip"
 
@@ -233,8 +236,8 @@ def _diagnose(text: str, name: str) -> None:
     if not started:
         raise ValueError(f"{name}: no START line (not an Omniglot stroke file)")
     if current:
-        raise ValueError(f"{name}: {len(current)} samples after the last BREAK "
-                         "(the file ends inside a stroke)")
+        left = f"{len(current)} sample" + ("" if len(current) == 1 else "s")
+        raise ValueError(f"{name}: {left} after the last BREAK (the file ends inside a stroke)")
     if not closed:
         raise ValueError(f"{name}: the drawing has no samples")
     raise ValueError(f"{name}: malformed Omniglot stroke file (its numbers cannot be read)")

@@ -80,7 +80,9 @@ class UnknownPrompt(ValueError):
 @dataclass
 class Classification:
     """Which skill a prompt is: ``skill`` (the best-fitting name; None when ``unknown``),
-    ``scores`` {name: e_i} (lower is better), ``probabilities`` {name: p}, ``ambiguous``
+    ``scores`` {name: e_i} (lower is better), ``probabilities`` {name: p} (how the skills of
+    the library share the prompt between them, summing to 1: *not* the probability that the
+    prompt is any of them — an ``unknown`` prompt still has a most probable skill), ``ambiguous``
     (the best two are too close to tell apart), ``unknown`` (with an open-set rule: not even
     the best fits well enough, :mod:`p2a.skills.open_set`), ``best`` (the best-fitting name, known
     or not), ``matched_fraction`` (how much of ``best``'s best-fitting rendition the prompt

@@ -129,7 +129,7 @@ def test_bad_renditions_raise_naming_the_rendition(peer):
     bad[5, 1] = np.nan
     with pytest.raises(ValueError, match="rendition 2 contains NaN"):
         peer().fit([good, good, bad])
-    with pytest.raises(ValueError, match="rendition 1 has 1 samples"):
+    with pytest.raises(ValueError, match="rendition 1 has 1 sample,"):
         peer().fit([good, good[:1]])
     with pytest.raises(ValueError, match="rendition 0 does not move"):
         peer().fit([np.zeros((10, 2)), good])

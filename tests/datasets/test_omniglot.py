@@ -215,7 +215,7 @@ def _one(tmp_path, text, name="0001_01.txt"):
     ("START\n", r"0001_01.txt: the drawing has no samples"),
     ("", r"0001_01.txt: no START line"),
     ("START\nBREAK\n", r"0001_01.txt:2: empty stroke"),
-    ("START\n1,2,0\nBREAK\n3,4,9\n", r"0001_01.txt: 1 samples after the last BREAK"),
+    ("START\n1,2,0\nBREAK\n3,4,9\n", r"0001_01.txt: 1 sample after the last BREAK"),
     ("START\n1,2,0\nBREAK\nSTART\n1,2,9\nBREAK\n", r"0001_01.txt:4: a second START"),
 ])
 def test_a_malformed_file_is_named_with_its_problem(tmp_path, text, problem):

@@ -319,7 +319,7 @@ GOOD = sample(SHAPES["zigzag"], 50)
     ([[0.0, 0.0], [np.inf, 1.0]], "NaN or inf"),
     (np.zeros((5, 3)), r"shape \(T, 2\)"),
     (np.zeros(5), r"shape \(T, 2\)"),
-    ([[0.0, 1.0]], "1 samples, at least 2"),
+    ([[0.0, 1.0]], "1 sample, at least 2"),
     (np.ones((6, 2)), "does not move"),
     ([], "no strokes"),
     ([GOOD, np.zeros((0, 2))], "stroke 1 has 0 samples"),

@@ -70,14 +70,22 @@ def _references(ax, intended, prediction, copy: str = "intended shape") -> None:
                 label="commanded continuation", zorder=_COMMANDED)
 
 
+#: characters per line of a board's title (what fits its width at the title's font size)
+TITLE_WIDTH = 100
+
+
 def _board_title(m: dict) -> str:
     def f(k, fmt="{:.2f}"):
         v = m.get(k)
         return "n/a" if v is None else fmt.format(v)
 
-    reason = str(m.get("reason", ""))
-    reason = reason if len(reason) <= 110 else reason[:107] + "..."
-    title = (f"{m.get('scenario', '')}: {m.get('outcome', '')} — {reason}\nink error "
+    import textwrap
+
+    # wrapped, whole: a held run's reason is what a reader needs, and one long line runs off
+    # the figure
+    head = textwrap.fill(f"{m.get('scenario', '')}: {m.get('outcome', '')} — {m.get('reason', '')}",
+                         TITLE_WIDTH)
+    title = (f"{head}\nink error "
              f"{f('ink_error_mm')} mm, coverage {f('ink_coverage')}, tracking "
              f"{f('tracking_rms_mm')} mm RMS, takeover {f('takeover_latency_ms', '{:.0f}')} ms")
     if m.get("skill"):

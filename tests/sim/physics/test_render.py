@@ -181,3 +181,13 @@ def test_the_spatial_view_is_zoomed_to_its_curves_not_the_board(drawn):
     # the takeover's curves share one view
     assert any({"prompt", "prediction", "trace", "intended"} <= set(_curves_of(ax, curves))
                for ax in fig.axes)
+
+
+def test_a_long_reason_is_wrapped_whole_into_the_board_title():
+    """A held run's reason is long; the title keeps all of it, wrapped to the figure's width."""
+    reason = ("held before the end: the gate stopped the arm where the tube's 95 % half-width "
+              "reached 33 % of the skill's size (limit 25 %), 41 of 120 predicted samples drawn")
+    title = render._board_title({"scenario": "passive", "outcome": "held", "reason": reason})
+    lines = title.splitlines()
+    assert max(len(line) for line in lines) <= render.TITLE_WIDTH
+    assert " ".join(lines).count("41 of 120 predicted samples drawn") == 1 and "..." not in title

@@ -28,9 +28,17 @@ class Prediction:
     checkpoints, matched length, thresholds). ``tube_inputs`` and ``calibration`` make the
     tube (:mod:`p2a.uncertainty`).
 
+    Whether the prompt fits the skill at all is :attr:`fits`, with its number :attr:`misfit`:
+    a prompt that does not (another shape, a mirrored drawing) is still predicted — the
+    model's best continuation, its ``stop_reason`` as the rollout ended — but ``fits`` is
+    False and ``info["misfit_note"]`` says why in one line. The stop reason says how the
+    rollout ended, not whether the prompt fits, so it is left as it is (a consumer that reads
+    only ``stop_reason``, such as the combination of renditions or a takeover report, keeps
+    working, and one that cares reads ``fits``).
+
     >>> p = Prediction(np.zeros((3, 2)), np.zeros((3, 3)), "max_steps", Similarity())
-    >>> p.steps
-    3
+    >>> p.steps, p.fits
+    (3, True)
     """
 
     positions: np.ndarray
@@ -45,6 +53,28 @@ class Prediction:
     def steps(self) -> int:
         """Number of predicted samples H."""
         return len(self.positions)
+
+    @property
+    def misfit(self) -> float:
+        """How badly the prompt fits the skill: the alignment's scale-free residual, the mean
+        distance of corresponding prompt and demonstration points over the prompt's path
+        length (``info["residual"]``): 0 for an exact moved prefix, at most 0.043 for a prompt
+        from another demonstration of a LASA shape (median 0.008), typically 0.05–0.2 for a
+        mirrored prompt or another shape — though one whose start is nearly straight fits
+        its mirror image about as well. With several renditions, the best rendition's (the
+        one the combination follows). NaN where the predictor reports none."""
+        value = self.info.get("residual")
+        return float("nan") if value is None else float(value)
+
+    @property
+    def fits(self) -> bool:
+        """Whether the prompt fits the skill (``info["fits"]``): for GeoGP, :attr:`misfit` ≤
+        its ``misfit_threshold``, and not a prompt whose mirror image fits far better
+        (``mirror_check``; :meth:`p2a.GeoGP.fit_verdict`); where it is False,
+        ``info["misfit_note"]`` says why. True for a predictor that judges no fit (the peers:
+        replay, CartesianGP, DMP, ProMP) and for ``misfit_threshold`` and ``mirror_check``
+        both None (the ``paper`` preset)."""
+        return bool(self.info.get("fits", True))
 
     @property
     def stop_point(self) -> np.ndarray:

@@ -97,7 +97,7 @@ class _SpatialFits:
         return np.linalg.norm(self.err[idx], axis=2).mean(axis=1)
 class ProcrustesAlignment(AlignmentStrategy):
     """Similarity from the best-matching demonstration prefix (Umeyama, no reflection; 2-D
-    and 3-D).
+    and 3-D; :class:`ReflectingAlignment` allows reflections).
 
     With ``pace_range`` ρ only prefixes of k/ρ … k·ρ samples are candidates for a k-sample
     prompt: a tempo prior for prompts sampled in time (20 Hz streams), which keeps a short,
@@ -478,4 +478,55 @@ class ProcrustesAlignment(AlignmentStrategy):
         return refined
 
 
-__all__ = ["ProcrustesAlignment"]
+def mirror(dim: int) -> Similarity:
+    """The mirror of d-space (d = 2 or 3) that :class:`ReflectingAlignment` tries: the last
+    coordinate negated (y → −y in the plane, z → −z in space), an improper similarity."""
+    return Similarity(1.0, np.diag([1.0] * (dim - 1) + [-1.0]), reflection=True)
+
+
+class ReflectingAlignment(AlignmentStrategy):
+    """Another strategy (``base``, e.g. :class:`ProcrustesAlignment`) allowed improper
+    similarities too: each demo is aligned with the prompt and with the prompt mirrored
+    (:func:`mirror`), and the better of the two (lower :attr:`Alignment.score`; the proper
+    one on a tie) is kept. A mirrored fit's transform is the mirror after the base's fit
+    (demo frame → prompt frame, determinant −1, ``reflection`` True) and its ``info`` says
+    ``"reflected": True``; residual, score and matched segment are the base's for the
+    mirrored prompt, so they mean what they mean for a proper fit. What
+    ``GeoGP(reflections=True)`` aligns with; it costs the base's alignment twice.
+
+    >>> demo = np.c_[np.linspace(0, 1, 60), np.sin(np.linspace(0, 4, 60))]
+    >>> a = ReflectingAlignment(ProcrustesAlignment()).align(demo, 2 * demo[:25] * [1, -1])
+    >>> a.transform.reflection, a.info["reflected"], a.residual < 1e-9
+    (True, True, True)
+    """
+
+    def __init__(self, base: AlignmentStrategy):
+        if not isinstance(base, AlignmentStrategy):
+            raise ValueError(f"ReflectingAlignment wraps an AlignmentStrategy, got {base!r}")
+        self.base = base
+        self.name = base.name      # an instance's name: the class registers none of its own
+
+    def align(self, demo: np.ndarray, prompt: np.ndarray) -> Alignment:
+        return self.align_many([demo], prompt)[0]
+
+    def align_many(self, demos: list[np.ndarray], prompt: np.ndarray) -> list[Alignment]:
+        """Per demo of ``demos`` (each (T, d)), the better of the base's alignments of
+        ``prompt`` (k, d) and of ``prompt`` mirrored."""
+        prompt = np.asarray(prompt, dtype=np.float64)
+        M = mirror(prompt.shape[1])
+        proper = self.base.align_many(demos, prompt)
+        mirrored = self.base.align_many(demos, M.apply(prompt))
+        return [p if p.score <= m.score else _reflected(m, M) for p, m in zip(proper, mirrored)]
+
+
+def _reflected(found: Alignment, M: Similarity) -> Alignment:
+    """``found`` (an alignment with the mirrored prompt ``M``·prompt) as an alignment with the
+    prompt itself: its transform followed by ``M`` (its own inverse)."""
+    T = M.compose(found.transform)
+    info = {**found.info, "reflected": True}
+    if info.get("heading_prompt") is not None and T.dim == 2:   # the mirror y → −y negates it
+        info["heading_prompt"] = -float(info["heading_prompt"])
+    return Alignment(T, found.residual, found.matched_length, info, found.matched_start, found.score)
+
+
+__all__ = ["ProcrustesAlignment", "ReflectingAlignment", "mirror"]

@@ -354,63 +354,34 @@ def _read(path: Path, time_unit) -> tuple[np.ndarray, np.ndarray | None]:
 def load_trajectory(path, *, rate=None, time_unit: str = "s", return_times: bool = False):
     """Read a 2-D or 3-D trajectory file, as recorded (default) or resampled to ``rate``.
 
-    A CSV's header says what it holds: ``t,x,y`` or ``x,y`` is planar, ``t,x,y,z`` or
-    ``x,y,z`` is 3-D (names are case- and space-insensitive). A ``.npy`` holds ``[x, y]``
-    ``(T, 2)``, ``[t, x, y]`` ``(T, 3)`` or ``[t, x, y, z]`` ``(T, 4)``. Positions may be in
-    any unit; times are in ``time_unit``.
+    A CSV's header says what it holds: ``t,x,y`` / ``x,y`` (planar) or ``t,x,y,z`` / ``x,y,z``
+    (3-D; case- and space-insensitive); a ``.npy`` holds ``[x, y]``, ``[t, x, y]`` or
+    ``[t, x, y, z]`` columns. Positions in any unit; times in ``time_unit`` (``"s"``, or
+    ``"ms"``, converted to seconds).
 
-    With ``rate`` (samples per second) the file must have times. Samples whose time repeats
-    the previous kept time, or runs back before it, are dropped, with a
-    :class:`TimestampWarning` that counts them; the rest are linearly interpolated at
-    ``t0 + k / rate`` (``t0`` the first time) for every k up to the last time, so a stroke
-    lasting ``D`` seconds gives ``floor(D * rate) + 1`` samples. This is the way to load a
-    tablet's or a tracker's recording for a model: the model's rate (20 Hz by default, see
-    *Choosing the rate* in this module's doc), the same for the demonstration and its prompts.
+    With ``rate`` (samples per second, e.g. 20) the file must have times: samples whose time
+    repeats the previous kept one, or runs back before it, are dropped with a
+    :class:`TimestampWarning` that counts them, and the rest are linearly interpolated at
+    ``t0 + k / rate``: a stroke of ``D`` seconds gives ``floor(D * rate) + 1`` samples. Use the
+    same rate for a demonstration and its prompts (*Choosing the rate*, in the module doc).
+    Without ``rate`` the samples come as read (a ``t`` column must be strictly increasing),
+    with a :class:`TimestampWarning` if their spacing is irregular. Either way, times that do
+    not look like seconds (a median period over 1 s, a span over 10 minutes) warn to pass
+    ``time_unit="ms"``.
 
-    Without ``rate`` the samples are returned as read (the ``t`` column, if any, must be
-    strictly increasing), with a :class:`TimestampWarning` if their spacing is irregular
-    (then pass ``rate=``). With or without it, times that do not look like seconds (a median
-    period over 1 s, or a span over 10 minutes) give a warning to pass ``time_unit="ms"``.
+    Returns ``(T, d)`` float64 positions, or ``(positions, times)`` with ``return_times``
+    (seconds; None for a file without times; with ``rate``, the resampled times).
+    ``ValueError`` names the file (and the CSV line) for a missing, malformed or badly shaped
+    file, NaN/inf, fewer than 2 points, non-increasing times without ``rate``, ``rate``
+    without times, or a bad ``rate`` or ``time_unit``.
 
-    Args:
-        path: file path; ``.npy`` is read as NumPy, anything else as CSV.
-        rate: output rate in samples per second (> 0, e.g. 20 for ``dt = 0.05``), or None for
-            the samples as read.
-        time_unit: the ``t`` column's unit, ``"s"`` (seconds) or ``"ms"`` (milliseconds,
-            converted to seconds).
-        return_times: also return the times in seconds (``(T,)``, or None when the file has
-            none); with ``rate``, the resampled times.
-
-    Returns:
-        ``(T, 2)`` or ``(T, 3)`` float64 positions, or ``(positions, times)`` with
-        ``return_times=True``.
-
-    Raises:
-        ValueError: missing/unreadable/malformed file (the message names the file and, for a
-        CSV, the line), an unknown header, wrong shape, NaN/inf, fewer than 2 points, a ``t``
-        column that is not strictly increasing (without ``rate``), ``rate`` given for a file
-        without times, a ``rate`` that is not a positive number, or a ``time_unit`` other
-        than ``"s"`` and ``"ms"``.
-
-    Example:
-        >>> import tempfile, os
-        >>> folder = tempfile.mkdtemp()
-        >>> f = os.path.join(folder, "line.csv")
-        >>> save_trajectory(f, [[0.0, 0.0], [0.01, 0.0], [0.02, 0.0]])
-        >>> load_trajectory(f).shape
-        (3, 2)
-        >>> g = os.path.join(folder, "helix.csv")
-        >>> rows = ["t,x,y,z", "0.0,0.01,0.0,0.0", "0.05,0.0,0.01,0.002", "0.1,-0.01,0.0,0.004"]
-        >>> with open(g, "w") as fh:
-        ...     _ = fh.write("\\n".join(rows))
-        >>> load_trajectory(g)[:, 2]
-        array([0.   , 0.002, 0.004])
-        >>> h = os.path.join(folder, "pen_ms.csv")          # milliseconds, uneven
-        >>> with open(h, "w") as fh:
-        ...     _ = fh.write("t,x,y\\n0,0,0\\n7,7,0\\n20,20,0\\n31,31,0\\n40,40,0\\n")
-        >>> pos, t = load_trajectory(h, rate=100, time_unit="ms", return_times=True)
-        >>> pos[:, 0], t
-        (array([ 0., 10., 20., 30., 40.]), array([0.  , 0.01, 0.02, 0.03, 0.04]))
+    >>> import tempfile, os
+    >>> h = os.path.join(tempfile.mkdtemp(), "pen_ms.csv")          # milliseconds, uneven
+    >>> with open(h, "w") as fh:
+    ...     _ = fh.write("t,x,y\\n0,0,0\\n7,7,0\\n20,20,0\\n31,31,0\\n40,40,0\\n")
+    >>> pos, t = load_trajectory(h, rate=100, time_unit="ms", return_times=True)
+    >>> pos[:, 0], t
+    (array([ 0., 10., 20., 30., 40.]), array([0.  , 0.01, 0.02, 0.03, 0.04]))
     """
     path = Path(path)
     pos, t = _read(path, time_unit)

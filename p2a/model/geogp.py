@@ -25,6 +25,7 @@ import numpy as np
 # which a takeover would otherwise pay in its latency
 from p2a import checkpoint
 from p2a.alignment.base import make_alignment
+from p2a.alignment.procrustes import ReflectingAlignment, mirror
 from p2a.config import plain
 from p2a.geometry.paths import direction_features, start_frame
 from p2a.geometry.similarity import Similarity
@@ -59,6 +60,15 @@ class GeoGP:
     >>> pred = model.predict(moved)                     # the rest, in the prompt's frame
     >>> pred.positions.shape[1], pred.std.shape[1], pred.stop_reason in ("converged", "max_steps")
     (2, 3, True)
+
+    Every prediction says whether the prompt fits the skill (``pred.fits``, ``pred.misfit``,
+    :meth:`fit_verdict`): a mirrored drawing (taught y-down on a tablet, prompted y-up) or
+    another shape is flagged. ``GeoGP(reflections=True)`` aligns mirrored prompts too and
+    completes them as it completes unmirrored ones:
+
+    >>> mirrored = moved * [1, -1]
+    >>> model.predict(mirrored).fits, GeoGP(reflections=True).fit(demo).predict(mirrored).fits
+    (False, True)
     """
 
     def __init__(self, config=None, **fields_):
@@ -69,6 +79,8 @@ class GeoGP:
         if isinstance(spec, dict) and spec.get("name") == "paper":
             spec = {"heading_samples": c.heading_samples, **spec}  # the model's heading count
         self.alignment = make_alignment(spec)
+        if c.reflections:   # mirrored fits too, for predictions and a library's classification
+            self.alignment = ReflectingAlignment(self.alignment)
         self.calibration = load_calibration(plain(c.calibration))
         self.demo: np.ndarray | None = None
         self.others: list[GeoGP] = []     # one-rendition models of renditions 2..K (few-shot)
@@ -90,7 +102,8 @@ class GeoGP:
         the paper's), or ``config.min_prompt`` where that is higher. A prompt shorter than the
         window is completed from the demonstration (:meth:`_completed_rollout`), so the window
         sets no floor."""
-        heading = self.config.heading_samples + 1 if hasattr(self.alignment, "heading_samples") else 3
+        strategy = getattr(self.alignment, "base", self.alignment)     # a ReflectingAlignment's own
+        heading = self.config.heading_samples + 1 if hasattr(strategy, "heading_samples") else 3
         return max(self.config.min_prompt or 3, heading, 3)
 
     @property
@@ -236,7 +249,7 @@ class GeoGP:
                                    for m, a in zip(models, found)],
                                   [m._pace(a, len(prompt)) for m, a in zip(models, found)])
         caps = [None] * len(models) if max_steps is None else rollout_caps(max_steps, expected, w)
-        preds = [m.predict_one(prompt, caps[k], stop, _relative=a)
+        preds = [m.predict_one(prompt, caps[k], stop, _relative=a, _verdict=k == best)
                  if w[k] > KEEP_WEIGHT or k == best else None
                  for k, (m, a) in enumerate(zip(models, found))]
         pred = combine(preds, prompt, spec["temperature"],
@@ -259,21 +272,16 @@ class GeoGP:
         return k / found.matched_length if self._retimed(found, k) else 1.0
 
     def predict_one(self, prompt, max_steps: int | None = None, stop: bool = True, *,
-                    alignment=None, _relative=None) -> Prediction:
+                    alignment=None, _relative=None, _verdict: bool = True) -> Prediction:
         """Predict the rest of the skill from ``prompt`` (k, d), in the prompt's frame.
 
         Rolls out until the stopping rule fires (``stop=True``): E_σ ≥ √3 σn and E_d ≤ δ_d,
-        where E_σ is the norm of the 1 + d predictive std (latent + noise, in the GP's units),
-        E_d the distance to the demo's final point mapped into the prompt frame and
-        δ_d = stop_tolerance × (scale × the demo's largest radius). Because the predictive
-        std never falls below σn, the σ-test is a floor; E_d decides. The end test is armed
-        only once the path (prompt or prediction) has been more than 2 δ_d from the end
-        point, so closed shapes that start at their end are not stopped at once. With
-        ``stop_at_closest`` the rollout goes on inside the δ_d ball while it still gets closer
-        to the end point and stops at the closest approach (the paper stops on entering it);
-        with ``land_on_end`` a converged prediction then ends on the end point itself, by a
-        straight approach at the last steps' spacing (its samples carry the last sample's
-        std), so it is not up to δ_d short.
+        E_σ the norm of the 1 + d predictive std (a floor: it never falls below σn), E_d the
+        distance to the demo's final point mapped into the prompt frame, δ_d = stop_tolerance
+        × (scale × the demo's largest radius); armed once the path has been more than 2 δ_d
+        from the end point (closed shapes). With ``stop_at_closest`` it stops at the closest
+        approach inside the δ_d ball (the paper: on entering it); with ``land_on_end`` a
+        converged prediction then ends on the end point by a straight approach.
         ``max_steps`` caps the number of predicted samples; without it the rollout is
         guarded at max_steps_factor × demo length (demo-pace steps).
         With ``retime`` a prompt drawn faster or slower than the demo (k prompt samples
@@ -289,6 +297,9 @@ class GeoGP:
         With ``denoise`` a prompt whose sample noise (beyond the matched demo prefix's own
         roughness, :func:`prompt_noise`) exceeds a fraction of its step is smoothed
         (Savitzky–Golay) before the rollout; exact and clean prompts are used as they are.
+        Whether the prompt fits (:attr:`Prediction.fits`, :meth:`fit_verdict`) is judged from
+        the alignment alone. With ``reflections`` the alignment may be mirrored
+        (``transform.reflection``, ``info["reflected"]``); the rollout is the same.
         """
         self._require_fit()
         c = self.config
@@ -316,8 +327,33 @@ class GeoGP:
         info.update(residual=found.residual, score=found.score, matched_length=found.matched_length,
                     matched_start=found.matched_start, pace=rate, completed=completed,
                     delta_d=delta_d, delta_sigma=delta_sigma, calibration=self.calibration.name)
+        if _verdict:
+            info.update(self.fit_verdict(rel, found))
         inputs = TubeInputs.build(rel, positions, found.residual, np.sqrt(np.cumsum(pos_var)))
         return Prediction(positions + origin, stds, reason, T, info, inputs, self.calibration)
+
+    def fit_verdict(self, prompt, found) -> dict:
+        """Whether ``prompt`` (k, d), aligned as ``found``, fits the skill: the ``info`` entries
+        of its prediction that :attr:`Prediction.fits` reads. ``fits`` is False where its
+        misfit m (``found.residual``, the mean distance of corresponding points over the
+        prompt's path length) exceeds ``misfit_threshold``, or — with ``mirror_check`` and
+        without ``reflections`` — where m exceeds its ``floor`` and is more than ``ratio``
+        times the misfit of the prompt mirrored (:func:`~p2a.alignment.procrustes.mirror`;
+        ``mirror_misfit``, aligned only when m exceeds the floor): a prompt that the
+        skill's mirror image explains far better. Returns ``{"fits", "misfit_threshold"}``,
+        ``"mirror_misfit"`` where it was aligned and a one-line ``"misfit_note"`` where the
+        prompt does not fit."""
+        c, m = self.config, float(found.residual)
+        out = {"misfit_threshold": c.misfit_threshold}
+        check = None if c.reflections else c.mirror_check
+        if check is not None and m > check["floor"]:
+            flipped = mirror(prompt.shape[1]).apply(prompt - prompt[0])
+            out["mirror_misfit"] = float(self.alignment.align(self.demo, flipped).residual)
+        note = misfit_note(m, c.misfit_threshold, out.get("mirror_misfit"), check)
+        out["fits"] = note is None
+        if note is not None:
+            out["misfit_note"] = note
+        return out
 
     def _in_demo_frame(self, rel: np.ndarray, shift: Similarity, alignment, relative=None):
         """The prompt (relative to its first sample, ``shift`` undoing that) aligned with the
@@ -499,6 +535,26 @@ class GeoGP:
         if self.fitted and self.others:
             state = f"fitted on {len(self.others) + 1} renditions"
         return f"GeoGP({state}, alignment={self.alignment.name!r}, window={self.config.window})"
+def misfit_note(misfit: float, threshold: float | None, mirror_misfit: float | None,
+                check: dict | None) -> str | None:
+    """Why a prompt of ``misfit`` does not fit its skill (:meth:`GeoGP.fit_verdict`), one
+    line, or None where it fits: its mirror image fits ``check["ratio"]`` times better
+    (``mirror_misfit``, None where not aligned), or it exceeds ``threshold`` (None: never).
+
+    >>> misfit_note(0.01, 0.06, None, None) is None
+    True
+    >>> misfit_note(0.11, 0.06, None, None)[:34]
+    'the prompt does not fit the skill:'
+    """
+    if check is not None and mirror_misfit is not None and misfit > check["ratio"] * mirror_misfit:
+        return (f"the prompt fits the skill mirrored: misfit {misfit:.3g} is over {check['ratio']:g}x "
+                f"its mirror image's {mirror_misfit:.3g} (GeoGP(reflections=True) allows mirrored prompts)")
+    if threshold is not None and misfit > threshold:
+        return (f"the prompt does not fit the skill: misfit {misfit:.3g} > misfit_threshold "
+                f"{threshold:g} (another shape, or drawn differently?)")
+    return None
+
+
 def split_renditions(demo) -> list:
     """``demo`` as a list of renditions: a list or tuple of (T, d) arrays stays a list, one
     array (or nested list of points) becomes a list of one; ``ValueError`` for an empty list."""

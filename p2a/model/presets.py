@@ -8,6 +8,8 @@ import math
 from dataclasses import asdict, dataclass, field, fields
 from typing import Any
 
+import numpy as np
+
 # imported with the module, not at the first noisy prompt: the first import takes ~0.5 s,
 # which a takeover would otherwise pay in its latency
 from p2a.config import plain
@@ -75,6 +77,23 @@ PRESETS: dict[str, dict] = {
         # over their alignment scores plus tempo_weight × their tempo misfit; their tube
         # calibrated on few-shot cases (p2a.model.renditions)
         "renditions": {"temperature": 0.01, "tempo_weight": 0.3, "calibration": "few_shot"},
+        # whether a prompt fits the skill (Prediction.fits; its misfit is the alignment's residual,
+        # Prediction.misfit): not where the misfit exceeds misfit_threshold, nor where it exceeds
+        # mirror_check's floor and is over its ratio times the misfit of the prompt mirrored (a
+        # mirrored prompt; GeoGP.fit_verdict). A flag changes nothing else in the prediction;
+        # None / False: never flagged. Chosen above every unmirrored prompt of the LASA benchmark
+        # (26 single-shape sets, 20/30/50 %, jitter 0 and 0.5 mm), the few-shot protocol (K = 2, 3)
+        # and the shape corpus's exact prefixes: misfit at most 0.042 (p99 0.028), so 0.06 is
+        # 1.4x that; misfit over the mirror image's at most 6.9 (where the misfit is over the
+        # floor), so a ratio of 10 is 1.4x that. They flag every mirrored prompt of the bundled
+        # demos (54 / 54, prefixes of 10-90 %) and 45 % of the mirrored LASA prompts: the rest fit
+        # their mirror image as well as the skill (nearly straight starts), which no rule that
+        # spares the unmirrored prompts can tell apart.
+        "misfit_threshold": 0.06,
+        "mirror_check": {"ratio": 10.0, "floor": 0.004},
+        # also align the prompt by improper similarities (mirrored): the better of both fits
+        # (a mirrored prompt then predicts as an unmirrored one does; mirror_check is moot)
+        "reflections": False,
     },
 }
 PRESETS["paper"] = {
@@ -84,6 +103,7 @@ PRESETS["paper"] = {
     "stop_recover": None, "stop_phase_end": False, "stop_phase": None, "stop_past_visits": False,
     "extrapolation_guard": None,
     "calibration": "paper", "denoise": None, "local_experts": None,
+    "misfit_threshold": None, "mirror_check": None,
 }
 # The default with segment alignment, for prompts that may start part-way through a skill:
 # the prompt is matched to any demo segment and the rollout continues from its end. Coarse to
@@ -155,6 +175,9 @@ class GeoGPConfig:
     denoise: Any = _default("denoise")
     local_experts: Any = _default("local_experts")
     renditions: Any = _default("renditions")
+    misfit_threshold: float | None = _default("misfit_threshold")
+    mirror_check: Any = _default("mirror_check")
+    reflections: bool = _default("reflections")
 
     def __post_init__(self):
         self.window = positive_int(self.window, "window")
@@ -179,6 +202,34 @@ class GeoGPConfig:
             self.min_prompt = positive_int(self.min_prompt, "min_prompt", minimum=2)
         self.extrapolation_guard = _guard_settings(self.extrapolation_guard)
         self.renditions = _rendition_settings(self.renditions)
+        self.misfit_threshold = _misfit_threshold(self.misfit_threshold)
+        self.mirror_check = _mirror_settings(self.mirror_check)
+        if not isinstance(self.reflections, (bool, np.bool_)):
+            raise ValueError(f"reflections must be True or False, got {self.reflections!r}")
+        self.reflections = bool(self.reflections)
+def _misfit_threshold(value) -> float | None:
+    """``misfit_threshold``: a finite number > 0, or None / False (never flagged; a keyword
+    None means "not set", so ``GeoGP(misfit_threshold=False)`` turns it off)."""
+    value = plain(value)
+    if value is None or value is False:
+        return None
+    return positive(value, "misfit_threshold")
+def _mirror_settings(spec) -> dict | None:
+    """``mirror_check``: None or False (off), or ``{"ratio": ≥ 1, "floor": ≥ 0}``, both finite
+    (``ValueError`` otherwise)."""
+    spec = plain(spec)
+    if spec is None or spec is False:
+        return None
+    if not isinstance(spec, dict) or set(spec) != {"ratio", "floor"}:
+        raise ValueError(f"mirror_check must be None, False or {{ratio, floor}}, got {spec!r}")
+    ratio = positive(spec["ratio"], "mirror_check.ratio")
+    if ratio < 1:
+        raise ValueError(f"mirror_check.ratio must be >= 1, got {spec['ratio']!r}")
+    floor = spec["floor"]
+    if (isinstance(floor, (bool, np.bool_)) or not isinstance(floor, (int, float, np.floating))
+            or not (math.isfinite(floor) and floor >= 0)):
+        raise ValueError(f"mirror_check.floor must be a finite number >= 0, got {floor!r}")
+    return {"ratio": float(ratio), "floor": float(floor)}
 def _guard_settings(spec) -> dict | None:
     """``extrapolation_guard``: None or False (off; a keyword None means "not set", so
     ``GeoGP(extrapolation_guard=False)`` turns it off), or ``{"ignore_below", "track_below",

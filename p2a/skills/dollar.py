@@ -91,7 +91,7 @@ def as_strokes(gesture, name: str = "gesture") -> list[np.ndarray]:
         strokes = [as_trajectory(gesture, name, min_len=1, dim=2)]
     samples = sum(len(s) for s in strokes)
     if samples < 2:
-        raise ValueError(f"{name} has {samples} samples, at least 2 are needed")
+        raise ValueError(f"{name} has {samples} sample{'' if samples == 1 else 's'}, at least 2 are needed")
     return strokes
 
 

@@ -32,6 +32,7 @@ from p2a.sim.takeover.settings import (
     VEC2,
     LinkedSettings,
     OnBoardSettings,
+    SettingError,
     demo_name,
     setting,
     text,
@@ -44,8 +45,9 @@ __all__ = ["PassiveSettings", "Passive", "PASSIVE", "run_passive"]
 @dataclass
 class PassiveSettings(OnBoardSettings, LinkedSettings):
     """The passive takeover's settings and their defaults (``scenario=passive``; any can be
-    overridden, ``scenario.channel.loss=0.1``): the ``demo`` (a bundled demo or a word of the
-    compound corpus, :func:`~p2a.sim.takeover.setup.board_demo`) placed with its centroid
+    overridden, ``scenario.channel.loss=0.1``): the ``demo`` (a bundled demo, a word of the
+    compound corpus, or a person's own .csv / .npy / .pt file,
+    :func:`~p2a.sim.takeover.setup.board_demo`) placed with its centroid
     at ``demo_at`` (u, v), drawn first when ``draw_demo``; the operator draws ``intended``, a
     moved / rotated / scaled copy, over the lossy channel, which is cut after ``cut_fraction``
     of the drawing time; ``done_time``: s the operator sends "finished" messages after the
@@ -68,7 +70,12 @@ class Passive(Scenario):
     summary = "teleoperation is lost mid-skill; the watchdog fires and the arm completes it"
 
     def place(self, sc, board):
-        demo = similarity(board_demo(sc["demo"]), at=sc["demo_at"])
+        try:
+            drawn = board_demo(sc["demo"], sc["sample_dt"])
+        except ValueError as exc:   # a person's file that the takeover cannot draw: one line
+            raise SettingError("scenario.demo", sc["demo"],
+                               str(exc).removeprefix(f"{sc['demo']}: ")) from None
+        demo = similarity(drawn, at=sc["demo_at"])
         if sc["draw_demo"]:
             on_board(board, demo, "scenario.demo_at", sc["demo_at"], "the demonstration")
         intended = similarity(demo, **sc["intended"])

@@ -124,17 +124,29 @@ def optional(rule: Rule) -> Rule:
     return opt
 
 
+#: what a demonstration file may be (p2a.sim.takeover.setup.board_demo)
+DEMO_SUFFIXES = (".csv", ".npy", ".pt")
+
+
 def demo_name(v):
-    """A rule: ``v`` names a bundled demo (:func:`p2a.datasets.demos.demo_names`) or a word
-    of the compound corpus (:func:`p2a.datasets.compound_corpus.compound_names`)."""
+    """A rule: ``v`` names a bundled demo (:func:`p2a.datasets.demos.demo_names`), a word of
+    the compound corpus (:func:`p2a.datasets.compound_corpus.compound_names`), or an existing
+    file: a trajectory (``.csv`` / ``.npy``, :func:`p2a.datasets.demos.load_trajectory`) or a
+    GeoGP checkpoint (``.pt``)."""
+    from pathlib import Path
+
     from p2a.datasets.compound_corpus import compound_names
     from p2a.datasets.demos import demo_names
 
     names = demo_names()
+    if not isinstance(v, str):
+        return "must be a demo name or a file path"
     if v in names or v in compound_names(kinds="word"):
         return None
-    return (f"is not a bundled demo (choose from {', '.join(names)}) or a word of "
-            "p2a.datasets.compound_corpus (compound_names(kinds='word'))")
+    if Path(v).suffix.lower() in DEMO_SUFFIXES:
+        return None if Path(v).is_file() else "names no file (a .csv or .npy trajectory, or a .pt checkpoint)"
+    return (f"is not a bundled demo (choose from {', '.join(names)}), a word of "
+            "p2a.datasets.compound_corpus (compound_names(kinds='word')) or a .csv / .npy / .pt file")
 
 
 POSITIVE, NONNEG, FINITE = number(0, lo_open=True), number(0), number()

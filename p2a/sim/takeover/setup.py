@@ -18,7 +18,7 @@ from p2a.sim.takeover.outcome import Goals
 from p2a.sim.takeover.settings import SettingError, check_goals, check_sim, resolve
 
 __all__ = ["Setup", "board_demo", "similarity", "world_settings", "goal_settings", "build_model",
-           "on_board", "AIR_CLEARANCE", "TAKEOVER_MODEL", "WORD_WIDTH", "WRITING_SPEED"]
+           "on_board", "file_demo", "AIR_CLEARANCE", "TAKEOVER_MODEL", "WORD_WIDTH", "WRITING_SPEED"]
 
 #: the takeover apps' model (experiments.takeover, experiments.faults): GeoGP's default preset
 #: with the tube calibrated on the demonstrator's own repeats (the operator repeats the
@@ -35,23 +35,103 @@ TAKEOVER_MODEL = {"preset": "default", "calibration": "default_repeat",
 WORD_WIDTH, WRITING_SPEED = 0.14, 0.01
 
 
-def board_demo(name: str) -> np.ndarray:
-    """The demonstration ``name`` on the board (T, 2), m: a bundled demo as it is, or a word of
-    :mod:`p2a.datasets.compound_corpus` written ``WORD_WIDTH`` wide at ``WRITING_SPEED``.
+def board_demo(name: str, dt: float | None = None) -> np.ndarray:
+    """The demonstration ``name`` on the board (T, 2), m, sampled every ``dt`` s (default
+    0.05): a bundled demo as it is, a word of :mod:`p2a.datasets.compound_corpus` written
+    ``WORD_WIDTH`` wide at ``WRITING_SPEED``, or a person's own file (:func:`file_demo`).
 
     >>> word = board_demo("word_hello_sans")
     >>> word.shape[1], round(float(np.ptp(word, axis=0).max()), 2)
     (2, 0.14)
     """
-    from p2a.datasets.compound_corpus import get_compound
+    from p2a.datasets.compound_corpus import compound_names, get_compound
     from p2a.datasets.demos import DEFAULT_DT, demo_names, load_demo, resample
 
+    dt = DEFAULT_DT if dt is None else float(dt)
     if name in demo_names():
-        return load_demo(name)
+        return load_demo(name) if np.isclose(dt, DEFAULT_DT) else resample(
+            load_demo(name), times=np.arange(len(load_demo(name))) * DEFAULT_DT, dt=dt)
+    if name not in compound_names(kinds="word"):
+        return file_demo(name, dt)
     points = get_compound(name).points
     lo, hi = points.min(axis=0), points.max(axis=0)
     centred = (points - (lo + hi) / 2) * (WORD_WIDTH / float(np.max(hi - lo)))
-    return resample(centred, pen_speed=WRITING_SPEED, dt=DEFAULT_DT)
+    return resample(centred, pen_speed=WRITING_SPEED, dt=dt)
+
+
+#: a person's file whose longest side is outside this range (m) is not in metres on a board
+#: (pixels, millimetres): it is scaled to WORD_WIDTH, its timing kept
+BOARD_SIZES = (0.01, 0.3)
+#: the fewest samples a demonstration needs (GeoGP's window + 5)
+MIN_DEMO_SAMPLES = 15
+#: the most a person's pen may move between two samples (m): past it the measured prompt is
+#: too coarse for the takeover (a 14 cm letter: completed at 2.0 mm a sample at 4 cm/s, held at
+#: 2.4 mm at 12 cm/s; docs/takeover.md)
+MAX_STEP = 0.0022
+#: the step a refused drawing is advised to sample at (m): a 14 cm letter at 12 cm/s completed
+#: with 0.69 mm ink error at 1.2 mm a sample, and only just (0.93 mm, coverage 0.95) at 1.9
+ADVISED_STEP = 0.0012
+#: the fastest pen the arm was seen to keep up with (m/s; 15 cm/s was held, 1.1 mm RMS)
+MAX_PEN_SPEED = 0.12
+
+
+def file_demo(path, dt: float) -> np.ndarray:
+    """A person's demonstration from a file, on the board (T, 2) in metres, every ``dt`` s.
+
+    A ``.pt`` file is a GeoGP checkpoint: its demonstration as saved (a checkpoint keeps no
+    rate: fit it at 1/``dt``). A ``.csv`` / ``.npy`` trajectory
+    with times (:func:`~p2a.datasets.demos.load_trajectory`) is resampled at 1/``dt``; one
+    without times is walked at ``WRITING_SPEED``. A drawing whose longest side is outside
+    :data:`BOARD_SIZES` (pixels, say) is scaled to ``WORD_WIDTH`` about its centre, its
+    timing kept (so its pen speed scales with it). ``ValueError`` for a 3-D file or one too
+    short at this rate (it names the ``scenario.sample_dt`` that would do)."""
+    from pathlib import Path
+
+    from p2a.datasets.demos import load_trajectory, resample
+
+    path = Path(path)
+    if path.suffix.lower() == ".pt":
+        from p2a.model.geogp import GeoGP
+
+        demo = GeoGP.load(path).demo
+    else:
+        from p2a.datasets.demos import _read
+
+        raw, times = _read(path, "s")
+        if raw.shape[1] != 2:
+            raise ValueError(f"{path}: a takeover on the board needs a planar (t,x,y) drawing, "
+                             f"got {raw.shape[1]}-D")
+        demo = raw if times is None else load_trajectory(path, rate=1.0 / dt)
+        size = float(np.ptp(demo, axis=0).max())
+        if not BOARD_SIZES[0] <= size <= BOARD_SIZES[1]:
+            demo = (demo - (demo.min(axis=0) + demo.max(axis=0)) / 2) * (WORD_WIDTH / size)
+        if times is None:
+            demo = resample(demo, pen_speed=WRITING_SPEED, dt=dt)
+    if demo.shape[1] != 2:
+        raise ValueError(f"{path}: a takeover on the board needs a planar skill, got {demo.shape[1]}-D")
+    if len(demo) < MIN_DEMO_SAMPLES:
+        duration = (len(demo) - 1) * dt
+        raise ValueError(f"{path}: {len(demo)} samples at scenario.sample_dt={dt:g} s, a skill needs "
+                         f"{MIN_DEMO_SAMPLES}; sample faster (scenario.sample_dt="
+                         f"{duration / (MIN_DEMO_SAMPLES - 1):.3g} or less)")
+    _check_pace(path, demo, dt)
+    return demo
+
+
+def _check_pace(path, demo: np.ndarray, dt: float) -> None:
+    """Refuse a drawing whose pen moves more than :data:`MAX_STEP` a sample (naming the
+    ``scenario.sample_dt`` of :data:`ADVISED_STEP` a sample); warn above :data:`MAX_PEN_SPEED`."""
+    import warnings
+
+    step = float(np.median(np.linalg.norm(np.diff(demo, axis=0), axis=1)))
+    speed = step / dt
+    if step > MAX_STEP:
+        raise ValueError(f"{path}: the pen moves {step * 1e3:.1f} mm a sample ({speed * 100:.0f} cm/s "
+                         f"at scenario.sample_dt={dt:g} s), at most {MAX_STEP * 1e3:g} mm; sample "
+                         f"faster (scenario.sample_dt={max(round(ADVISED_STEP / speed, 3), 0.001):g})")
+    if speed > MAX_PEN_SPEED:
+        warnings.warn(f"{path}: the pen moves at {speed * 100:.0f} cm/s; the arm has kept up with "
+                      f"strokes up to {MAX_PEN_SPEED * 100:g} cm/s", stacklevel=3)
 
 
 def similarity(points, scale=1.0, angle_deg=0.0, at=(0.0, 0.0)) -> np.ndarray:

@@ -29,7 +29,7 @@ def test_a_bundled_demo_is_loaded_as_it_is():
 
 def test_the_demo_setting_takes_a_word_and_names_what_it_takes():
     assert resolve_settings(PassiveSettings, {"demo": "word_banana_serif"})["demo"] == "word_banana_serif"
-    with pytest.raises(SettingError, match="or a word of p2a.datasets.compound_corpus"):
+    with pytest.raises(SettingError, match="a word of p2a.datasets.compound_corpus"):
         resolve_settings(PassiveSettings, {"demo": "sequence_five"})   # compound, not a word
 
 

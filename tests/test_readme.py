@@ -9,7 +9,7 @@ import matplotlib
 import numpy as np
 
 README = Path(__file__).resolve().parents[1] / "README.md"
-PRINTED = re.compile(r"^(print\(\w*pred\.steps.*\))\s+#\s*(.+)$")
+PRINTED = re.compile(r"^(print\(.*\))\s+#\s*(.+)$")     # a print and what it prints
 
 
 def _blocks(heading: str) -> list[str]:
@@ -31,7 +31,7 @@ def test_quickstart_runs_and_prints_what_it_says(tmp_path, monkeypatch):
         with contextlib.redirect_stdout(out):
             exec(compile(block, str(README), "exec"), namespace)
         printed = out.getvalue().splitlines()
-        for expected in said:   # "218 converged 1.5", "130 converged (129 remain)"
+        for expected in said:   # "218 converged 1.5", "0.0017 m next, ...", "130 converged (129 remain)"
             words = expected.split(" (")[0].split()
             assert any(line.split()[:len(words)] == words for line in printed), (expected, printed)
     assert (tmp_path / "skills.pt").exists() and (tmp_path / "treble_clef.pt").exists()

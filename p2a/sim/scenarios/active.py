@@ -68,8 +68,10 @@ class ActiveSettings(OnBoardSettings):
     force; ``keep_drawing``: released before the library committed, the arm says "keep
     drawing" and the operator takes the pen again. ``open_set``: the library's open-set rule
     (a bundled name of :mod:`p2a.skills.open_set`; null: off, every prompt is some skill);
-    while it finds no skill that fits, the arm holds. A library loaded from ``checkpoint``
-    keeps the rule it was saved with, unless this is null.
+    while it finds no skill that fits, the arm holds. A library loaded from ``checkpoint`` (a
+    saved :class:`~p2a.skills.library.SkillLibrary`, whose skills need not be bundled demos:
+    ``library`` places those it names, else all of them in a row) keeps the rule it was saved
+    with, unless this is null.
 
     >>> ActiveSettings().library["s"], ActiveSettings().intended.scale
     ([-0.06, 0.0], 1.2)
@@ -95,11 +97,12 @@ class ActiveSettings(OnBoardSettings):
         if not isinstance(lib, dict) or not lib:
             raise SettingError(f"{prefix}.library", lib, "must map skill names to positions (u, v)")
         for skill, at in lib.items():
-            if demo_name(skill):
+            # a library checkpoint's skills need not be bundled demos (place() reads them)
+            if demo_name(skill) and not sc["checkpoint"]:
                 raise SettingError(f"{prefix}.library", skill, demo_name(skill))
             if VEC2(at):
                 raise SettingError(f"{prefix}.library.{skill}", at, VEC2(at))
-        if sc["skill"] not in lib:
+        if sc["skill"] not in lib and not sc["checkpoint"]:
             raise SettingError(f"{prefix}.skill", sc["skill"],
                                f"is not in the library ({', '.join(lib)})")
         if sc["release"]["release_force"] >= sc["release"]["hold_force"]:
@@ -115,7 +118,10 @@ class Active(Scenario):
                "from the library and completed")
 
     def place(self, sc, board):
-        demos = {k: similarity(board_demo(k), at=at) for k, at in sc["library"].items()}
+        if sc["checkpoint"]:
+            demos = _checkpoint_demos(sc)
+        else:
+            demos = {k: similarity(board_demo(k), at=at) for k, at in sc["library"].items()}
         intended = similarity(demos[sc["skill"]], **sc["intended"])
         on_board(board, intended[:1], "scenario.intended.at", sc["intended"]["at"],
                  "the intended shape's start")
@@ -124,6 +130,33 @@ class Active(Scenario):
     def run(self, setup, frame_hook=None) -> TakeoverResult:
         return run_in_world(setup, dict(scenario="active", skill_true=setup.skill), _library,
                             _run, frame_hook, "skills")
+
+
+#: where a library checkpoint's skills sit when ``scenario.library`` names none of them: in a
+#: row along the board's left half, 12 cm apart (u), at v = 0
+ROW_START, ROW_STEP = -0.24, 0.12
+
+
+def _checkpoint_demos(sc) -> dict:
+    """The demonstrations (first renditions) of a library checkpoint's skills on the board:
+    those ``scenario.library`` names, where it puts them, or else every skill, in a row
+    (``ROW_START``, ``ROW_STEP``). ``SettingError`` for a file that is no library checkpoint
+    or that lacks ``scenario.skill``."""
+    from p2a.skills.library import SkillLibrary
+
+    try:
+        lib = SkillLibrary.load(sc["checkpoint"])
+    except ValueError as exc:
+        raise SettingError("scenario.checkpoint", sc["checkpoint"], str(exc)) from None
+    if sc["skill"] not in lib:
+        raise SettingError("scenario.skill", sc["skill"],
+                           f"is not in the checkpoint's library ({', '.join(lib.names)})")
+    named = {k: at for k, at in sc["library"].items() if k in lib}
+    if not named:
+        named = {k: [ROW_START + i * ROW_STEP, 0.0] for i, k in enumerate(lib.names)}
+    if sc["skill"] not in named:
+        named[sc["skill"]] = [ROW_START + len(named) * ROW_STEP, 0.0]
+    return {k: similarity(lib[k].demo, at=at) for k, at in named.items()}
 
 
 def _library(setup):

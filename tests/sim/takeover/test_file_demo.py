@@ -61,3 +61,25 @@ def test_the_passive_takeover_draws_a_persons_stroke_file(tmp_path):
     m = r.metrics
     assert m["outcome"] == "held" and m["stop_reason"] == "truncated" and m["prompt_samples"] > 20
     assert m["demo"] == str(path)
+
+
+def test_the_active_takeover_takes_a_library_checkpoint_of_a_persons_own_skills(tmp_path):
+    """scenario.checkpoint: a saved library whose skills are no bundled demos; its skills are
+    placed in a row when scenario.library names none of them, and the operator's is found."""
+    from p2a import SkillLibrary
+    from p2a.sim.scenarios.registry import run_active
+
+    path, _ = _tablet_csv(tmp_path / "l.csv", speed=0.04)
+    with pytest.warns(UserWarning, match="dropped 1"):
+        stroke = file_demo(path, 0.05)
+    t = np.linspace(0.0, 1.6 * np.pi, 120)
+    lib = SkillLibrary()
+    lib.add("my_l", stroke)
+    lib.add("my_c", np.c_[0.05 * np.cos(t + 0.5), 0.05 * np.sin(t + 0.5)])
+    lib.save(tmp_path / "mine.pt")
+    r = run_active({"checkpoint": str(tmp_path / "mine.pt"), "skill": "my_c", "truncate": 12})
+    m = r.metrics
+    assert m["skill"] == "my_c" and m["stop_reason"] == "truncated", m["reason"]
+    assert set(r.demos) == {"my_l", "my_c"}
+    with pytest.raises(SettingError, match="scenario.skill=my_x is not in the checkpoint's library"):
+        run_active({"checkpoint": str(tmp_path / "mine.pt"), "skill": "my_x"})

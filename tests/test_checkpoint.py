@@ -152,3 +152,49 @@ def test_unsaveable_config_and_unfitted(tmp_path):
     assert not (tmp_path / "x.pt").exists()
     with pytest.raises(ValueError, match="does not exist"):
         GeoGP().fit(m.demo).save(tmp_path / "no" / "x.pt")
+
+
+def _same_prediction(a, b):
+    assert np.array_equal(a.positions, b.positions) and np.array_equal(a.std, b.std)
+    assert np.array_equal(a.tube(0.9), b.tube(0.9)) and a.stop_reason == b.stop_reason
+    assert a.info.keys() == b.info.keys()
+    for key, value in a.info.items():
+        other = b.info[key]
+        assert (np.array_equal(value, other) if isinstance(value, np.ndarray) else value == other), key
+
+
+def test_loaded_models_predict_bit_for_bit_without_retraining(demos, tmp_path, monkeypatch):
+    """One rendition, three renditions and a library of both, saved and loaded: every
+    prediction is the saved model's exactly, and loading restores the GPs, training none."""
+    import inspect
+
+    from p2a.gp.model_set import GPModelSet
+
+    s, alpha = demos["s"], demos["alpha"]
+    warped = s + 0.004 * np.sin(np.linspace(0, 3 * np.pi, len(s)))[:, None]
+    renditions = [s, Similarity(0.7, 0.4, [0.2, -0.1]).apply(warped[::2]), 1.3 * s[3:]]
+    one = GeoGP(train={"iterations": 10}).fit(alpha)
+    three = GeoGP(train={"iterations": 10}).fit(renditions)
+    lib = SkillLibrary()
+    lib.add("alpha", alpha)
+    lib.add("s", renditions)
+    one.save(tmp_path / "one.pt")
+    three.save(tmp_path / "three.pt")
+    lib.save(tmp_path / "lib.pt")
+
+    def no_training(*args, **kwargs):
+        raise AssertionError("a checkpoint's GP was retrained")
+
+    monkeypatch.setattr(GPModelSet, "_train", no_training)
+    monkeypatch.setattr(GPModelSet, "_initialise", no_training)
+    one_back, three_back = GeoGP.load(tmp_path / "one.pt"), GeoGP.load(tmp_path / "three.pt")
+    lib_back = SkillLibrary.load(tmp_path / "lib.pt")
+    assert len(one_back.renditions) == 1 and len(three_back.renditions) == 3
+    prompts = [Similarity(1.4, -0.6, [0.3, 0.1]).apply(s[:80]),
+               Similarity(2.0, 1.0, np.zeros(2)).apply(alpha[:70]), s[:20]]
+    for prompt in prompts:
+        _same_prediction(one.predict(prompt), one_back.predict(prompt))
+        _same_prediction(three.predict(prompt), three_back.predict(prompt))
+        assert lib_back.classify(prompt) == lib.classify(prompt)
+        _same_prediction(lib.complete(prompt)[1], lib_back.complete(prompt)[1])
+    assert list(inspect.signature(GeoGP.fit).parameters) == ["self", "demo"]   # no restore arguments

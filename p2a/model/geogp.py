@@ -114,7 +114,7 @@ class GeoGP:
         unchanged."""
         return max(self.config.min_prompt or self.config.window, self.config.heading_samples + 1, 3)
 
-    def fit(self, demo, *, _gp_state=None, _other_states=None) -> GeoGP:
+    def fit(self, demo) -> GeoGP:
         """Learn from one demonstration ``demo`` (T, d), d = 2 or 3, or from a list of K
         renditions of one skill (each (T_k, d), any lengths, placements, scales and
         rotations, all of one d): rendition 1 is fitted as a single demonstration is, and each
@@ -122,20 +122,36 @@ class GeoGP:
         combines them, :mod:`p2a.model.renditions`). Returns ``self``; on bad input raises
         ``ValueError`` (naming the rendition) and leaves the model as it was."""
         renditions = split_renditions(demo)
+        return self._build(renditions, [None] * len(renditions))
+
+    def _restore(self, demos, gp_state: dict, other_states=()) -> GeoGP:
+        """What :meth:`fit` builds from the renditions ``demos`` (rendition 1 first), with
+        each GP restored bit for bit from its stored raw state instead of trained:
+        ``gp_state`` rendition 1's, ``other_states`` those of renditions 2..K
+        (:meth:`state`'s; :meth:`from_state`). Returns ``self``; ``ValueError`` on bad input."""
+        states = [gp_state, *other_states]
+        if len(states) != len(demos):
+            raise ValueError(f"{len(demos)} renditions but {len(states)} stored GP states")
+        return self._build(list(demos), states)
+
+    def _build(self, renditions: list, raw_states: list) -> GeoGP:
+        """:meth:`fit` of the renditions (a list of K ≥ 1), each rendition's GP trained
+        (raw state None) or restored from the raw state at its index in ``raw_states``."""
         if len(renditions) > 1:
             from p2a.model.renditions import check_renditions
 
             checked = check_renditions(renditions, self.min_demo)
-            states = _other_states or [None] * (len(checked) - 1)
-            others = [GeoGP(self.config)._fit_one(r, s) for r, s in zip(checked[1:], states)]
-            self._fit_one(checked[0], _gp_state)
+            others = [GeoGP(self.config)._fit_one(r, s) for r, s in zip(checked[1:], raw_states[1:])]
+            self._fit_one(checked[0], raw_states[0])
             self.others = others
             return self
-        self._fit_one(renditions[0], _gp_state)
+        self._fit_one(renditions[0], raw_states[0])
         self.others = []
         return self
 
-    def _fit_one(self, demo, _gp_state=None) -> GeoGP:
+    def _fit_one(self, demo, raw_state: dict | None = None) -> GeoGP:
+        """Fit one rendition ``demo``; its GP trained, or restored from ``raw_state``
+        (:meth:`GPModelSet.fit <p2a.gp.model_set.GPModelSet.fit>`)."""
         c = self.config
         demo = as_trajectory(demo, "demonstration", min_len=1)
         if len(demo) < self.min_demo:
@@ -148,7 +164,7 @@ class GeoGP:
         xi = frame.encode(demo)
         X, Y = dataset(xi, c.window, c.features)
         gp = GPModelSet(c.kernel, c.lengthscale, c.outputscale, c.noise, c.train,
-                        c.standardise_targets, c.ard, c.local_experts).fit(X, Y, raw_state=_gp_state)
+                        c.standardise_targets, c.ard, c.local_experts).fit(X, Y, raw_state=raw_state)
         layout = FeatureLayout(demo.shape[1], c.features)
         self.end_phase = end_phase(demo, c.stop_tolerance * frame.r_max, c.stop_phase,
                                    c.stop_past_visits)
@@ -512,12 +528,14 @@ class GeoGP:
 
     @classmethod
     def from_state(cls, state: dict) -> GeoGP:
+        """The model :meth:`state` saved: what :meth:`fit` built from its renditions, each GP's
+        trained hyperparameters restored (not retrained), so it predicts bit for bit as the
+        saved model did. ``ValueError`` for a payload that holds no valid GeoGP state."""
         try:
             model = cls(config_of_state(state["config"]))
             others = list(state.get("renditions", []))
             demos = [checkpoint.to_numpy(state["demo"])] + [checkpoint.to_numpy(o["demo"]) for o in others]
-            return model.fit(demos if others else demos[0], _gp_state=dict(state["gp"]),
-                             _other_states=[dict(o["gp"]) for o in others] or None)
+            return model._restore(demos, dict(state["gp"]), [dict(o["gp"]) for o in others])
         except (KeyError, TypeError, AttributeError) as exc:
             raise ValueError(f"checkpoint holds no valid GeoGP state: {exc!r}") from None
 

@@ -57,7 +57,7 @@ def as_trajectory(points, name: str = "trajectory", min_len: int = 2,
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"{name} contains NaN or inf")
     if len(arr) < min_len:
-        raise ValueError(f"{name} has {_count(len(arr), 'sample')}, at least {min_len} are needed")
+        raise ValueError(f"{name} has {counted(len(arr), 'sample')}, at least {min_len} are needed")
     return arr
 
 
@@ -78,13 +78,13 @@ def positive(value, name: str) -> float:
     """Return ``value`` as a float after checking that it is finite and > 0 (a bool or a
     complex number is not a positive number)."""
     if isinstance(value, (bool, np.bool_, complex, np.complexfloating)):
-        raise ValueError(f"{name} must be a positive number, got {_plain(value)!r}")
+        raise ValueError(f"{name} must be a positive number, got {plain_number(value)!r}")
     try:
         v = float(value)
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a positive number, got {_plain(value)!r}") from None
+        raise ValueError(f"{name} must be a positive number, got {plain_number(value)!r}") from None
     if not np.isfinite(v) or v <= 0:
-        raise ValueError(f"{name} must be a positive number, got {_plain(value)!r}")
+        raise ValueError(f"{name} must be a positive number, got {plain_number(value)!r}")
     return v
 
 
@@ -95,19 +95,19 @@ def positive_int(value, name: str, minimum: int = 1) -> int:
     except (TypeError, ValueError):
         ok = False
     if not ok:
-        raise ValueError(f"{name} must be an integer >= {minimum}, got {_plain(value)!r}")
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {plain_number(value)!r}")
     v = int(value)
     if v < minimum:
-        raise ValueError(f"{name} must be an integer >= {minimum}, got {_plain(value)!r}")
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {plain_number(value)!r}")
     return v
 
 
-def _plain(value):
+def plain_number(value):
     """A NumPy scalar as the Python number it holds (so a message says ``-1.0``, not
     ``np.float64(-1.0)``); anything else as it is."""
     return value.item() if isinstance(value, np.generic) else value
 
 
-def _count(n: int, noun: str) -> str:
+def counted(n: int, noun: str) -> str:
     """``"1 sample"``, ``"3 samples"``."""
     return f"{n} {noun}" if n == 1 else f"{n} {noun}s"

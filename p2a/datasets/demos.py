@@ -44,7 +44,7 @@ from pathlib import Path
 import numpy as np
 
 from p2a.atomic import atomic_open
-from p2a.validation import as_trajectory, positive
+from p2a.validation import as_trajectory, counted, plain_number, positive
 
 __all__ = [
     "DEFAULT_DT",
@@ -89,30 +89,6 @@ class TimestampWarning(UserWarning):
 
 
 # --------------------------------------------------------------------------- validation
-
-
-def _samples(n: int) -> str:
-    """``"1 sample"``, ``"3 samples"``."""
-    return f"{n} sample" if n == 1 else f"{n} samples"
-
-
-def _plain(value):
-    """A NumPy scalar as the Python number it holds, so that messages print ``0.05``, not
-    ``np.float64(0.05)``; anything else unchanged."""
-    return value.item() if isinstance(value, np.generic) else value
-
-
-def _positive(value, name: str) -> float:
-    """:func:`p2a.validation.positive`, with a NumPy scalar printed as a plain number."""
-    return positive(_plain(value), name)
-
-
-def _trajectory(points, name: str, dim: int | None = None) -> np.ndarray:
-    """:func:`p2a.validation.as_trajectory`, with the sample count in good English."""
-    arr = as_trajectory(points, name, min_len=0, dim=dim)
-    if len(arr) < 2:
-        raise ValueError(f"{name} has {_samples(len(arr))}, at least 2 are needed")
-    return arr
 
 
 def _as_times(times, n: int) -> np.ndarray:
@@ -193,13 +169,13 @@ def resample(points, times=None, *, pen_speed=None, dt: float = DEFAULT_DT) -> n
     """
     if (times is None) == (pen_speed is None):
         raise ValueError("give exactly one of times or pen_speed (got both or neither)")
-    pts = _trajectory(points, "points")
-    dt = _positive(dt, "dt")
+    pts = as_trajectory(points, "points", min_len=2)
+    dt = positive(dt, "dt")
     if times is not None:
         t = _check_times(times, pts.shape[0])
         return _interp(_time_grid(t, dt), t, pts)
 
-    step = _positive(pen_speed, "pen_speed") * dt
+    step = positive(pen_speed, "pen_speed") * dt
     seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
     keep = np.concatenate([[True], seg > 0.0])  # drop repeated points
     pts, seg = pts[keep], seg[seg > 0.0]
@@ -225,7 +201,7 @@ def _time_scale(time_unit) -> float:
     if not isinstance(time_unit, str) or time_unit not in TIME_UNITS:
         allowed = " or ".join(repr(u) for u in TIME_UNITS)
         raise ValueError(f"time_unit must be {allowed} (seconds or milliseconds), got "
-                         f"{_plain(time_unit)!r}; convert other units to seconds first")
+                         f"{plain_number(time_unit)!r}; convert other units to seconds first")
     return TIME_UNITS[time_unit]
 
 
@@ -241,7 +217,7 @@ def _clean_times(t: np.ndarray) -> tuple[np.ndarray, int, int]:
 def _dropped_text(path: Path, repeated: int, backwards: int, n: int) -> str:
     parts = [f"{repeated} repeated the previous time"] if repeated else []
     parts += [f"{backwards} ran backwards"] if backwards else []
-    return (f"{path}: dropped {repeated + backwards} of {_samples(n)} whose time did not increase "
+    return (f"{path}: dropped {repeated + backwards} of {counted(n, 'sample')} whose time did not increase "
             f"({', '.join(parts)})")
 
 
@@ -268,7 +244,7 @@ def _cleaned(path: Path, pos: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np
     if repeated or backwards:
         warnings.warn(_dropped_text(path, repeated, backwards, len(t)), TimestampWarning, stacklevel=3)
     if keep.sum() < 2:
-        raise ValueError(f"{path}: {_samples(int(keep.sum()))} left once times that do not increase "
+        raise ValueError(f"{path}: {counted(int(keep.sum()), 'sample')} left once times that do not increase "
                          "are dropped, at least 2 are needed")
     return pos[keep], t[keep]
 
@@ -342,7 +318,7 @@ def _read(path: Path, time_unit) -> tuple[np.ndarray, np.ndarray | None]:
     if not path.is_file():
         raise ValueError(f"cannot read trajectory file {path}: no such file")
     pos, t = _read_npy(path) if path.suffix.lower() == ".npy" else _read_csv(path)
-    pos = _trajectory(pos, f"trajectory in {path}")
+    pos = as_trajectory(pos, f"trajectory in {path}", min_len=2)
     if t is None:
         return pos, None
     try:
@@ -386,7 +362,7 @@ def load_trajectory(path, *, rate=None, time_unit: str = "s", return_times: bool
     path = Path(path)
     pos, t = _read(path, time_unit)
     if rate is not None:
-        rate = _positive(rate, "rate")
+        rate = positive(rate, "rate")
         if t is None:
             raise ValueError(f"{path} has no t column, so there is no time to resample by at "
                              f"rate={rate:g}: load it without rate and use "
@@ -454,8 +430,8 @@ def save_trajectory(path, positions, dt: float = DEFAULT_DT, *, decimals: int | 
         0.1,0.3,0.4
         0.15,0.6,0.8
     """
-    pos = _trajectory(positions, "positions")
-    dt = _positive(dt, "dt")
+    pos = as_trajectory(positions, "positions", min_len=2)
+    dt = positive(dt, "dt")
     path = Path(path)
     t = dt * np.arange(pos.shape[0])
     path.parent.mkdir(parents=True, exist_ok=True)

@@ -49,7 +49,7 @@ from pathlib import Path, PurePosixPath
 
 import numpy as np
 
-from p2a.validation import positive
+from p2a.validation import counted, positive
 
 __all__ = [
     "OMNIGLOT_DIR",
@@ -236,8 +236,8 @@ def _diagnose(text: str, name: str) -> None:
     if not started:
         raise ValueError(f"{name}: no START line (not an Omniglot stroke file)")
     if current:
-        left = f"{len(current)} sample" + ("" if len(current) == 1 else "s")
-        raise ValueError(f"{name}: {left} after the last BREAK (the file ends inside a stroke)")
+        raise ValueError(f"{name}: {counted(len(current), 'sample')} after the last BREAK "
+                         "(the file ends inside a stroke)")
     if not closed:
         raise ValueError(f"{name}: the drawing has no samples")
     raise ValueError(f"{name}: malformed Omniglot stroke file (its numbers cannot be read)")

@@ -36,7 +36,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from p2a.validation import as_trajectory, positive, positive_int
+from p2a.validation import as_trajectory, counted, positive, positive_int
 
 #: The golden ratio's conjugate, (√5 − 1) / 2: Golden Section Search keeps this part of its interval.
 PHI = 0.5 * (np.sqrt(5.0) - 1.0)
@@ -91,7 +91,7 @@ def as_strokes(gesture, name: str = "gesture") -> list[np.ndarray]:
         strokes = [as_trajectory(gesture, name, min_len=1, dim=2)]
     samples = sum(len(s) for s in strokes)
     if samples < 2:
-        raise ValueError(f"{name} has {samples} sample{'' if samples == 1 else 's'}, at least 2 are needed")
+        raise ValueError(f"{name} has {counted(samples, 'sample')}, at least 2 are needed")
     return strokes
 
 

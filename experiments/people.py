@@ -289,8 +289,6 @@ def calibrate_section(cfg, data, run_dir: Path) -> tuple[list[dict], str]:
     """Tube calibrations for the ``people`` preset fitted on the dev half's prediction cases
     (prompters ``calibration_drawers``): ``people`` for K = 1, ``people_<K>`` for K ≥ 2,
     written into the run dir (and, with ``write_bundled``, into ``p2a/_calibration``)."""
-    import json
-
     from p2a import GeoGP
     from p2a.bench.people import prediction_cases, rendition_demos
     from p2a.uncertainty import fit_calibration
@@ -314,26 +312,31 @@ def calibrate_section(cfg, data, run_dir: Path) -> tuple[list[dict], str]:
                          "characters, drawer 1 the skill (K >= 2: the next drawers), other "
                          "drawers' prompts, moved", "drawers": list(cfg.calibration_drawers),
             "k": k, "fractions": [0.2, 0.3, 0.4, 0.5, 0.6, 0.7], "cases": len(records)})
-        text = json.dumps(cal.to_dict(), indent=1)
-        (run_dir / f"{name}.json").write_text(text)
-        if cfg.write_bundled:
-            from p2a.atomic import atomic_open
-
-            target = Path(__file__).resolve().parents[1] / "p2a" / "_calibration" / f"{name}.json"
-            with atomic_open(target) as fh:
-                fh.write(text.encode())
+        _write_fitted(cal.to_dict(), run_dir / f"{name}.json",
+                      ("p2a._calibration", f"{name}.json") if cfg.write_bundled else None)
         rows.append({"calibration": name, "k": k, "cases": len(records)})
     rule = fit_people_open_set(cfg, data)
-    text = json.dumps(rule.to_dict(), indent=1)
-    (run_dir / "people_open_set.json").write_text(text)
-    if cfg.write_bundled:
-        from p2a.atomic import atomic_open
-
-        with atomic_open(Path(__file__).resolve().parents[1] / "p2a" / "_open_set" / "people.json") as fh:
-            fh.write(text.encode())
+    _write_fitted(rule.to_dict(), run_dir / "people_open_set.json",
+                  ("p2a._open_set", "people.json") if cfg.write_bundled else None)
     rows.append({"calibration": "open set: people", "k": 1, "cases": rule.info["prompts"]})
     return rows, "Tube calibrations and the open-set rule fitted on the dev half\n" + table(
         rows, ["calibration", "k", "cases"])
+
+
+def _write_fitted(fitted: dict, run_file: Path, bundled: tuple[str, str] | None) -> None:
+    """``fitted`` as JSON into the run dir and, with ``bundled`` (package, file name), over the
+    bundled file of that package (atomically; in the checkout or an installed wheel alike)."""
+    import json
+    from importlib import resources
+
+    text = json.dumps(fitted, indent=1)
+    run_file.write_text(text)
+    if bundled is not None:
+        from p2a.atomic import atomic_open
+
+        package, name = bundled
+        with atomic_open(Path(str(resources.files(package))) / name) as fh:
+            fh.write(text.encode())
 
 
 #: matched-fraction bands of the people open-set rule (as the bundled LASA rule's)

@@ -31,6 +31,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from p2a.bench.cases import _rng, cut_index, random_similarity
+from p2a.geometry.paths import arc_length
 from p2a.geometry.similarity import Similarity
 
 __all__ = ["PersonCase", "prediction_cases", "recognition_cases", "rendition_demos", "pace_cases",
@@ -178,7 +179,7 @@ def split_characters(characters: list) -> tuple[list, list]:
 
 def cut_index_or_end(points: np.ndarray, fraction: float) -> int:
     """Prompt samples up to ``fraction`` of ``points``' arc length (at least 3, at most all)."""
-    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
+    s = arc_length(points)
     return min(max(int(np.searchsorted(s, fraction * s[-1])) + 1, 3), len(points))
 
 
@@ -273,15 +274,19 @@ def pace_rows(library, cases: list[dict]) -> list[dict]:
     """Per pace case: whether ``library`` committed to its own skill, and the completion's
     shape error of the rest (NaN when it did not commit or predicted nothing)."""
     from p2a.metrics import shape_error
+    from p2a.skills.library import UnknownPrompt
 
     rows = []
     for case in cases:
-        c = library.classify(case["prompt"])
+        try:    # one classification: complete's own
+            _, pred = library.complete(case["prompt"])
+            c = pred.info["classification"]
+        except UnknownPrompt as exc:
+            pred, c = None, exc.classification
         row = {"name": case["name"], "pace": case["pace"], "fraction": case["fraction"],
                "committed": c.committed and c.skill == case["name"], "best": c.best,
                "unknown": c.unknown, "ambiguous": c.ambiguous, "shape_error": float("nan")}
         if row["committed"]:
-            _, pred = library.complete(case["prompt"])
             if pred.steps:
                 row["shape_error"] = float(shape_error(case["truth"], pred.positions))
             row["stop_reason"] = pred.stop_reason

@@ -49,8 +49,10 @@ def board_demo(name: str, dt: float | None = None) -> np.ndarray:
 
     dt = DEFAULT_DT if dt is None else float(dt)
     if name in demo_names():
-        return load_demo(name) if np.isclose(dt, DEFAULT_DT) else resample(
-            load_demo(name), times=np.arange(len(load_demo(name))) * DEFAULT_DT, dt=dt)
+        demo = load_demo(name)
+        if np.isclose(dt, DEFAULT_DT):
+            return demo
+        return resample(demo, times=np.arange(len(demo)) * DEFAULT_DT, dt=dt)
     if name not in compound_names(kinds="word"):
         return file_demo(name, dt)
     points = get_compound(name).points

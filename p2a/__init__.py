@@ -17,13 +17,14 @@ from p2a._lazy import lazy_exports
 _EXPORTS = {"GeoGP": "p2a.model.geogp", "GeoGPConfig": "p2a.model.presets",
             "CartesianGP": "p2a.predictors.cartesian_gp", "ProcrustesReplay": "p2a.predictors.replay",
             "SkillLibrary": "p2a.skills.library", "Classification": "p2a.skills.library",
-            "Similarity": "p2a.geometry.similarity", "Prediction": "p2a.prediction"}
+            "Similarity": "p2a.geometry.similarity", "Prediction": "p2a.prediction", "Drawing": "p2a.drawing"}
 
 __all__ = ["GeoGP", "GeoGPConfig", "CartesianGP", "ProcrustesReplay", "SkillLibrary",
-           "Classification", "Similarity", "Prediction"]
+           "Classification", "Similarity", "Prediction", "Drawing"]
 __version__ = "0.1.0"
 
 if TYPE_CHECKING:
+    from p2a.drawing import Drawing
     from p2a.geometry.similarity import Similarity
     from p2a.model.geogp import GeoGP
     from p2a.model.presets import GeoGPConfig

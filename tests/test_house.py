@@ -19,7 +19,7 @@ LAYERS = [
     {"p2a._lazy", "p2a.validation", "p2a.atomic", "p2a.config", "p2a.checkpoint", "p2a._calibration",
      "p2a._open_set"},
     {"p2a.geometry"},
-    {"p2a.uncertainty", "p2a.prediction", "p2a.metrics", "p2a.datasets"},
+    {"p2a.uncertainty", "p2a.prediction", "p2a.metrics", "p2a.datasets", "p2a.drawing"},
     {"p2a.alignment"},
     {"p2a.gp"},
     {"p2a.model"},

@@ -21,7 +21,9 @@ def _stroke_lengths(strokes) -> np.ndarray:
 class Drawing:
     """Strokes in drawing order, each ``(T_i, d)`` (d = 2 or 3, all alike), with the pen-up
     gaps between them: ``gaps[i]`` is the time in seconds from the end of stroke i to the
-    start of stroke i + 1 (None where unknown).
+    start of stroke i + 1 (None where unknown). ``lifted`` says, of a prompt, that the pen
+    has been lifted after its last stroke (the stroke is finished); False (the default): the
+    pen is still down and the last stroke may go on. A demonstration is always finished.
 
     >>> import numpy as np
     >>> bar = np.c_[np.linspace(0, 1, 11), np.zeros(11)]
@@ -31,15 +33,19 @@ class Drawing:
     (2, 2, 13, (0.4,))
     >>> [len(s) for s in d.cut(0.5).strokes]     # half its arc length: inside the bar
     [7]
+    >>> d.cut(1 / 1.01).lifted                    # exactly the bar: the pen is up
+    True
     >>> d.moved(Similarity(2.0, 0.0, [1.0, 0.0])).strokes[1][0].tolist()
     [2.0, 0.6]
     """
 
-    __slots__ = ("strokes", "gaps")
+    __slots__ = ("strokes", "gaps", "lifted")
 
-    def __init__(self, strokes, gaps=None):
+    def __init__(self, strokes, gaps=None, lifted: bool = False):
         if isinstance(strokes, Drawing):
             strokes, gaps = strokes.strokes, strokes.gaps if gaps is None else gaps
+        if not isinstance(lifted, (bool, np.bool_)):
+            raise ValueError(f"lifted must be True or False, got {lifted!r}")
         if isinstance(strokes, np.ndarray) or hasattr(strokes, "detach") or not hasattr(strokes, "__len__"):
             raise ValueError("a Drawing takes a list of strokes, each a (T, d) array; "
                              "wrap a single stroke as Drawing([stroke])")
@@ -60,6 +66,7 @@ class Drawing:
         gaps = tuple(None if g is None else _gap(g, i) for i, g in enumerate(gaps))
         object.__setattr__(self, "strokes", tuple(checked))
         object.__setattr__(self, "gaps", gaps)
+        object.__setattr__(self, "lifted", bool(lifted))
 
     def __setattr__(self, name, value):
         raise AttributeError("a Drawing is immutable")
@@ -79,10 +86,11 @@ class Drawing:
 
     def __repr__(self) -> str:
         sizes = ", ".join(str(len(s)) for s in self.strokes)
-        return f"Drawing({counted(self.n_strokes, 'stroke')} of [{sizes}] samples, d={self.dim})"
+        pen = ", lifted" if self.lifted else ""
+        return f"Drawing({counted(self.n_strokes, 'stroke')} of [{sizes}] samples, d={self.dim}{pen})"
 
     def __eq__(self, other) -> bool:
-        return (isinstance(other, Drawing) and self.gaps == other.gaps
+        return (isinstance(other, Drawing) and self.gaps == other.gaps and self.lifted == other.lifted
                 and self.n_strokes == other.n_strokes
                 and all(a.shape == b.shape and np.array_equal(a, b)
                         for a, b in zip(self.strokes, other.strokes)))
@@ -90,7 +98,7 @@ class Drawing:
     __hash__ = None
 
     def __reduce__(self):
-        return (Drawing, (list(self.strokes), self.gaps))
+        return (Drawing, (list(self.strokes), self.gaps, self.lifted))
 
     @property
     def stroke_lengths(self) -> np.ndarray:
@@ -110,25 +118,28 @@ class Drawing:
     # ------------------------------------------------------------------ transforms
     def moved(self, transform: Similarity) -> Drawing:
         """Every stroke mapped by ``transform``."""
-        return Drawing([transform.apply(s) for s in self.strokes], self.gaps)
+        return Drawing([transform.apply(s) for s in self.strokes], self.gaps, self.lifted)
 
     def cut(self, fraction: float) -> Drawing:
         """The prefix drawn up to ``fraction`` (0 < f ≤ 1) of the total inked arc length: the
         strokes before, and the stroke it falls in up to the first sample at or past that
-        length (a cut that lands on a stroke's end ends at the lift)."""
+        length. A cut that takes a whole stroke ends at the lift (``lifted``); ``cut(1)`` is
+        the whole drawing, lifted."""
         f = float(fraction)
         if not 0 < f <= 1:
             raise ValueError(f"fraction must be in (0, 1], got {plain(fraction)}")
         target = f * self.arc_length
+        tol = 1e-9 * max(self.arc_length, 1e-300)
         done = 0.0
         for i, s in enumerate(self.strokes):
             seg = np.linalg.norm(np.diff(s, axis=0), axis=1)
-            if done + seg.sum() >= target - 1e-12 * max(target, 1.0):
+            if done + seg.sum() >= target - tol:
                 cum = done + np.concatenate([[0.0], np.cumsum(seg)])
-                k = int(np.searchsorted(cum, target - 1e-12 * max(target, 1.0))) + 1
-                return Drawing([*self.strokes[:i], s[:min(k, len(s))]], self.gaps[:i])
+                k = min(int(np.searchsorted(cum, target - tol)) + 1, len(s))
+                lifted = k == len(s) and cum[-1] <= target + tol
+                return Drawing([*self.strokes[:i], s[:k]], self.gaps[:i], lifted)
             done += float(seg.sum())
-        return self
+        return Drawing(self.strokes, self.gaps, True)
 
     def joined(self) -> np.ndarray:
         """One path (N, d): the strokes concatenated, each pen-up move a single jump."""

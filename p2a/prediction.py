@@ -36,9 +36,18 @@ class Prediction:
     only ``stop_reason``, such as the combination of renditions or a takeover report, keeps
     working, and one that cares reads ``fits``).
 
+    A prediction of a drawing of several strokes (:class:`~p2a.drawing.Drawing`) is in
+    :attr:`strokes`: the rest of the prompt's last stroke first (empty where the prompt
+    ended at a lift), then each remaining stroke; ``positions`` holds them one after the
+    other (``stroke_sizes`` says where each ends) and the pen is up between them.
+
     >>> p = Prediction(np.zeros((3, 2)), np.zeros((3, 3)), "max_steps", Similarity())
-    >>> p.steps, p.fits
-    (3, True)
+    >>> p.steps, p.fits, len(p.strokes)
+    (3, True, 1)
+    >>> q = Prediction(np.zeros((5, 2)), np.zeros((5, 3)), "converged", Similarity(),
+    ...                stroke_sizes=(0, 3, 2))
+    >>> [len(s) for s in q.strokes], [len(s) for s in q.truncated(4).strokes]
+    ([0, 3, 2], [0, 3, 1])
     """
 
     positions: np.ndarray
@@ -48,6 +57,24 @@ class Prediction:
     info: dict = field(default_factory=dict)
     tube_inputs: TubeInputs | None = None
     calibration: TubeCalibration | None = None
+    stroke_sizes: tuple[int, ...] | None = None
+
+    def __post_init__(self):
+        if self.stroke_sizes is not None:
+            sizes = tuple(int(n) for n in self.stroke_sizes)
+            if any(n < 0 for n in sizes) or sum(sizes) != len(self.positions):
+                raise ValueError(f"stroke_sizes {sizes} do not add up to the {len(self.positions)} "
+                                 "predicted samples")
+            self.stroke_sizes = sizes
+
+    @property
+    def strokes(self) -> tuple[np.ndarray, ...]:
+        """The predicted strokes, each (H_i, d), in drawing order; a one-stroke prediction's
+        is ``(positions,)``."""
+        if self.stroke_sizes is None:
+            return (self.positions,)
+        cuts = np.cumsum(self.stroke_sizes)[:-1]
+        return tuple(np.split(self.positions, cuts))
 
     @property
     def steps(self) -> int:
@@ -103,5 +130,10 @@ class Prediction:
         if n >= self.steps:
             return self
         inputs = None if self.tube_inputs is None else self.tube_inputs.sliced(n)
+        sizes = None
+        if self.stroke_sizes is not None:   # the strokes up to sample n, the last one cut
+            ends = np.cumsum(self.stroke_sizes)
+            keep = int(np.searchsorted(ends, n, side="left")) + 1
+            sizes = (*self.stroke_sizes[:keep - 1], n - (int(ends[keep - 2]) if keep > 1 else 0))
         return Prediction(self.positions[:n], self.std[:n], reason, self.transform,
-                          self.info, inputs, self.calibration)
+                          self.info, inputs, self.calibration, sizes)

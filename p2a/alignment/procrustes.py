@@ -529,4 +529,23 @@ def _reflected(found: Alignment, M: Similarity) -> Alignment:
     return Alignment(T, found.residual, found.matched_length, info, found.matched_start, found.score)
 
 
-__all__ = ["ProcrustesAlignment", "ReflectingAlignment", "mirror"]
+def fit_points(source: np.ndarray, target: np.ndarray) -> tuple[Similarity, np.ndarray]:
+    """The least-squares similarity (no reflection) mapping the points ``source`` (n, d) onto
+    their counterparts ``target`` (n, d), by the closed forms of :class:`ProcrustesAlignment`
+    (complex numbers in the plane, Umeyama's SVD in space); returns it and the distances of
+    corresponding points after the fit (n,). ``ValueError`` where ``target`` does not move.
+
+    >>> from p2a.geometry import rotation
+    >>> u = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 2.0]])
+    >>> T, dist = fit_points(u, 2 * u @ rotation(0.5).T + 3)
+    >>> round(T.scale, 9), round(T.angle, 9), float(dist.max()) < 1e-12
+    (2.0, 0.5, True)
+    """
+    source, target = np.asarray(source, float), np.asarray(target, float)
+    fits = (_PlanarFits if target.shape[1] == 2 else _SpatialFits)(target)
+    fits.fit_all(lambda rows: source[None][rows], 1, len(source))
+    T = fits.similarity(0)
+    return T, np.linalg.norm(T.apply(source) - target, axis=1)
+
+
+__all__ = ["ProcrustesAlignment", "ReflectingAlignment", "mirror", "fit_points"]

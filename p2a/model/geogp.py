@@ -27,6 +27,7 @@ from p2a import checkpoint
 from p2a.alignment.base import make_alignment
 from p2a.alignment.procrustes import ReflectingAlignment, mirror
 from p2a.config import plain
+from p2a.drawing import Drawing, as_drawing
 from p2a.geometry.paths import direction_features, start_frame
 from p2a.geometry.similarity import Similarity
 from p2a.gp.model_set import GPModelSet
@@ -84,6 +85,7 @@ class GeoGP:
         self.calibration = load_calibration(plain(c.calibration))
         self.demo: np.ndarray | None = None
         self.others: list[GeoGP] = []     # one-rendition models of renditions 2..K (few-shot)
+        self.stroke_skills: list = []     # a skill of several strokes: one StrokeSkill a rendition
 
     @classmethod
     def from_config(cls, cfg=None, **overrides) -> GeoGP:
@@ -122,7 +124,39 @@ class GeoGP:
         combines them, :mod:`p2a.model.renditions`). Returns ``self``; on bad input raises
         ``ValueError`` (naming the rendition) and leaves the model as it was."""
         renditions = split_renditions(demo)
+        if any(isinstance(r, Drawing) and r.n_strokes > 1 for r in renditions):
+            return self._build_drawings(renditions, [None] * len(renditions))
+        renditions = [r.strokes[0] if isinstance(r, Drawing) else r for r in renditions]
         return self._build(renditions, [None] * len(renditions))
+
+    def _build_drawings(self, drawings: list, raw_states: list) -> GeoGP:
+        """:meth:`fit` of renditions of which one at least has several strokes: a
+        :class:`~p2a.model.strokes.StrokeSkill` each, every stroke long enough for the GP's
+        windows fitted as a one-stroke skill (raw state None) or restored (its raw state in
+        ``raw_states[k]``, a list per stroke)."""
+        from p2a.model.strokes import StrokeSkill
+
+        skills = []
+        for k, (d, states) in enumerate(zip(drawings, raw_states)):
+            name = "demonstration" if len(drawings) == 1 else f"rendition {k + 1}"
+            d = as_drawing(d, name, dim=skills[0].drawing.dim if skills else None)
+            states = [None] * d.n_strokes if states is None else list(states)
+            if len(states) != d.n_strokes:
+                raise ValueError(f"{name}: {d.n_strokes} strokes but {len(states)} stored GP states")
+            models = [GeoGP(self.config)._fit_one(s, st) if self._fits_stroke(s) else None
+                      for s, st in zip(d.strokes, states)]
+            if all(m is None for m in models):
+                raise ValueError(f"{name}: no stroke is long enough for the GP's windows (the "
+                                 f"longest has {max(len(s) for s in d.strokes)} samples, "
+                                 f"{self.min_demo} needed)")
+            skills.append(StrokeSkill(d, models))
+        self.stroke_skills, self.others = skills, []
+        self.demo = skills[0].drawing.points
+        return self
+
+    def _fits_stroke(self, stroke: np.ndarray) -> bool:
+        """Whether a stroke of a drawing gets a GeoGP of its own (else it is replayed)."""
+        return len(stroke) >= self.min_demo and float(np.ptp(stroke, axis=0).max()) > 0
 
     def _restore(self, demos, gp_state: dict, other_states=()) -> GeoGP:
         """What :meth:`fit` builds from the renditions ``demos`` (rendition 1 first), with
@@ -212,14 +246,26 @@ class GeoGP:
         from p2a.model.renditions import check_renditions
 
         self._require_fit()
+        if self.stroke_skills or isinstance(demo, Drawing) and demo.n_strokes > 1:
+            from p2a.model.strokes import skills_of
+
+            fresh = GeoGP(self.config)._build_drawings([as_drawing(demo, "rendition", self.dim)], [None])
+            self.stroke_skills = skills_of(self) + fresh.stroke_skills   # the fitted ones kept
+            self.others = []
+            return self
+        if isinstance(demo, Drawing):
+            demo = demo.strokes[0]
         checked = check_renditions(self.renditions + [demo], self.min_demo)
         self.others = self.others + [GeoGP(self.config).fit(checked[-1])]   # a new list: copies keep theirs
         return self
 
     @property
-    def renditions(self) -> list[np.ndarray]:
-        """The demonstrations the skill was learned from (K ≥ 1), rendition 1 first."""
+    def renditions(self) -> list:
+        """The demonstrations the skill was learned from (K ≥ 1), rendition 1 first: arrays
+        (T_k, d), or :class:`~p2a.drawing.Drawing` for a skill of several strokes."""
         self._require_fit()
+        if self.stroke_skills:
+            return [s.drawing for s in self.stroke_skills]
         return [self.demo] + [m.demo for m in self.others]
 
     def predict(self, prompt, max_steps: int | None = None, stop: bool = True, *,
@@ -229,9 +275,37 @@ class GeoGP:
         (:func:`p2a.model.renditions.combine`; each rendition aligns on its own, an
         ``alignment`` given is used with one rendition only). See :meth:`predict_one` for the
         rollout."""
+        if isinstance(prompt, Drawing) and not self.stroke_skills and prompt.n_strokes == 1 \
+                and not prompt.lifted:
+            prompt = prompt.strokes[0]    # a one-stroke prompt of a one-stroke skill: as an array
+        if self.stroke_skills or isinstance(prompt, Drawing):
+            from p2a.model.strokes import predict_drawing
+
+            return predict_drawing(self, self.check_drawing(prompt), max_steps, stop)
         if self.others:
             return self._predict_renditions(prompt, max_steps, stop)
         return self.predict_one(prompt, max_steps, stop, alignment=alignment)
+
+    def check_drawing(self, prompt) -> Drawing:
+        """Validate a prompt drawing (a :class:`~p2a.drawing.Drawing`, or one array: one
+        stroke) of the model's d: a prompt still inside its first stroke needs
+        :attr:`min_prompt` samples, as a one-stroke prompt does, and the ink must move."""
+        self._require_fit()
+        prompt = as_drawing(prompt, "prompt", dim=self.dim)
+        if prompt.n_strokes == 1 and not prompt.lifted:
+            self.check_prompt(prompt.strokes[0])
+        elif prompt.arc_length <= 1e-9 * max(1.0, float(np.abs(prompt.points).max())):
+            raise ValueError(f"prompt does not move (inked length {prompt.arc_length:.3g})")
+        return prompt
+
+    def match_drawing(self, prompt) -> list:
+        """Where the prompt drawing lies on each rendition of the skill
+        (:class:`~p2a.model.strokes.StrokeMatch`, one per rendition); a one-stroke skill is
+        a drawing of one stroke here."""
+        from p2a.model.strokes import skills_of
+
+        prompt = self.check_drawing(prompt)
+        return [s.match(prompt) for s in skills_of(self)]
 
     def _predict_renditions(self, prompt, max_steps, stop) -> Prediction:
         """:meth:`predict` of several renditions: each aligned first, as :meth:`predict_one`
@@ -518,6 +592,12 @@ class GeoGP:
     def state(self) -> dict:
         """Checkpoint payload (plain containers and tensors only)."""
         self._require_fit()
+        if self.stroke_skills:
+            from p2a.model.strokes import drawings_state
+
+            return {"config": checkpoint.plain_config(asdict(self.config)),
+                    "demo": checkpoint.to_tensor(self.demo),
+                    "drawings": drawings_state(self.stroke_skills)}
         state = {"config": checkpoint.plain_config(asdict(self.config)),
                  "demo": checkpoint.to_tensor(self.demo),
                  "gp": self.gp.raw_state()}
@@ -533,6 +613,10 @@ class GeoGP:
         saved model did. ``ValueError`` for a payload that holds no valid GeoGP state."""
         try:
             model = cls(config_of_state(state["config"]))
+            if "drawings" in state:
+                from p2a.model.strokes import drawings_of_state
+
+                return model._build_drawings(*drawings_of_state(state["drawings"]))
             others = list(state.get("renditions", []))
             demos = [checkpoint.to_numpy(state["demo"])] + [checkpoint.to_numpy(o["demo"]) for o in others]
             return model._restore(demos, dict(state["gp"]), [dict(o["gp"]) for o in others])
@@ -550,7 +634,11 @@ class GeoGP:
 
     def __repr__(self):
         state = f"fitted on {len(self.demo)} samples" if self.fitted else "not fitted"
-        if self.fitted and self.others:
+        if self.stroke_skills:
+            n = self.stroke_skills[0].n_strokes
+            state = (f"fitted on a drawing of {n} strokes" if len(self.stroke_skills) == 1 else
+                     f"fitted on {len(self.stroke_skills)} renditions of drawings")
+        elif self.fitted and self.others:
             state = f"fitted on {len(self.others) + 1} renditions"
         return f"GeoGP({state}, alignment={self.alignment.name!r}, window={self.config.window})"
 def misfit_note(misfit: float, threshold: float | None, mirror_misfit: float | None,
@@ -574,10 +662,14 @@ def misfit_note(misfit: float, threshold: float | None, mirror_misfit: float | N
 
 
 def split_renditions(demo) -> list:
-    """``demo`` as a list of renditions: a list or tuple of (T, d) arrays stays a list, one
-    array (or nested list of points) becomes a list of one; ``ValueError`` for an empty list."""
-    if isinstance(demo, (list, tuple)) and len(demo) and all(np.ndim(r) == 2 or hasattr(r, "detach")
-                                                              and r.dim() == 2 for r in demo):
+    """``demo`` as a list of renditions: a list or tuple of (T, d) arrays or drawings stays a
+    list, one array (or nested list of points) or drawing becomes a list of one;
+    ``ValueError`` for an empty list."""
+    if isinstance(demo, Drawing):
+        return [demo]
+    if isinstance(demo, (list, tuple)) and len(demo) and all(
+            isinstance(r, Drawing) or np.ndim(r) == 2 or hasattr(r, "detach") and r.dim() == 2
+            for r in demo):
         return list(demo)
     if isinstance(demo, (list, tuple)) and not len(demo):
         raise ValueError("no demonstration: the list of renditions is empty")

@@ -58,6 +58,7 @@ import numpy as np
 from p2a import checkpoint
 from p2a.alignment.base import AlignmentStrategy, make_alignment
 from p2a.config import plain
+from p2a.drawing import Drawing
 from p2a.geometry.paths import arc_length
 from p2a.model.geogp import GeoGP
 from p2a.model.presets import GeoGPConfig, config_from, config_of_state
@@ -227,7 +228,13 @@ class SkillLibrary:
     @property
     def dim(self) -> int | None:
         """The dimension (2 or 3) of the library's skills; None while it is empty."""
-        return next(iter(self._demos.values()))[0].shape[1] if self._skills else None
+        return _curve(next(iter(self._demos.values()))[0]).shape[1] if self._skills else None
+
+    @property
+    def _drawings(self) -> bool:
+        """Whether a skill of several strokes is in the library (it then classifies by
+        matching drawings, :meth:`_classify_drawing`)."""
+        return any(isinstance(d[0], Drawing) for d in self._demos.values())
 
     def add(self, name: str, demo, replace: bool = False) -> None:
         """Fit a skill ``name`` on ``demo`` (T, d), or on a list of renditions of it (each
@@ -276,7 +283,7 @@ class SkillLibrary:
         """Skill ``name``'s own acceptance rule (None for a skill of one rendition), computed
         from its renditions when first needed."""
         model, demos = self._skills[name], self._demos[name]
-        if len(demos) < 2:
+        if len(demos) < 2 or isinstance(demos[0], Drawing):   # drawings: the open-set rule only
             return None
         if name not in self._rules:
             strategy, min_prompt = self._strategy(model), _min_prompt(model)
@@ -299,17 +306,17 @@ class SkillLibrary:
 
     def _put(self, name: str, model: Predictor, demos: list[np.ndarray]) -> None:
         self._rules.pop(name, None)
-        dim = demos[0].shape[1]
-        held = next((d[0].shape[1] for n, d in self._demos.items() if n != name), dim)
+        dim = _curve(demos[0]).shape[1]
+        held = next((_curve(d[0]).shape[1] for n, d in self._demos.items() if n != name), dim)
         if held != dim:
             raise ValueError(f"the library holds {held}-D skills; cannot add a "
                              f"{dim}-D demonstration")
         # the index signs planar curves only: a 3-D library aligns every skill
-        signatures = (np.stack([self._index.signatures_of(d) for d in demos]) if dim == 2
+        signatures = (np.stack([self._index.signatures_of(_curve(d)) for d in demos]) if dim == 2
                       else None)
         self._skills[name], self._demos[name] = model, demos   # all built before anything changes
         if signatures is not None:
-            self._index.add(name, demos, signatures)
+            self._index.add(name, [_curve(d) for d in demos], signatures)
 
     def _strategy(self, model) -> AlignmentStrategy:
         """What skills of ``model``'s kind are aligned with (see the module docstring)."""
@@ -353,6 +360,10 @@ class SkillLibrary:
         """Score ``prompt`` (k, d) against every skill."""
         if not self._skills:
             raise ValueError("the skill library is empty: add a skill first")
+        if self._drawings or isinstance(prompt, Drawing) and (prompt.n_strokes > 1 or prompt.lifted):
+            return self._classify_drawing(prompt)
+        if isinstance(prompt, Drawing):
+            prompt = prompt.strokes[0]
         prompt = self._check_prompt(prompt)
         names = list(self._skills)
         if len(names) > self.index_settings["above"] and self.dim == 2:
@@ -391,6 +402,35 @@ class SkillLibrary:
                               {n: float(v) for n, v in zip(names, p)}, ambiguous, alignments,
                               unknown, best, float(fraction), every)
 
+    def _classify_drawing(self, prompt) -> Classification:
+        """:meth:`classify` of a library that holds skills of several strokes, or of a prompt
+        of several strokes: every skill's renditions matched as drawings
+        (:meth:`p2a.GeoGP.match_drawing`; a one-stroke skill is a drawing of one stroke), no
+        signature index; the same probabilities, ambiguity and open-set rule on the match
+        scores, the fraction the rule reads being the share of the skill's inked length the
+        prompt covers."""
+        if self.model_config is None:
+            raise ValueError("prompts and skills of several strokes need a library of GeoGP skills")
+        found, every = {}, {}
+        for name, model in self._skills.items():
+            matches = model.match_drawing(prompt)
+            if self.rotation_prior:
+                matches = [_turned(a, self.rotation_prior) for a in matches]
+            matches.sort(key=lambda a: a.score)
+            found[name], every[name] = matches[0], [float(a.score) for a in matches]
+        names = list(found)
+        e = np.array([found[n].score for n in names])
+        p = np.exp(-(e - e.min()) / self.temperature)
+        p /= p.sum()
+        order = np.argsort(e)
+        best = names[order[0]]
+        ambiguous = len(e) > 1 and bool(e[order[1]] - e[order[0]] < self.ambiguity_margin)
+        fraction = float(found[best].fraction)
+        unknown = self.open_set is not None and self.open_set.unknown(float(e[order[0]]), fraction)
+        return Classification(None if unknown else best, {n: float(found[n].score) for n in names},
+                              {n: float(v) for n, v in zip(names, p)}, ambiguous, found,
+                              unknown, best, fraction, every)
+
     def complete(self, prompt, max_steps: int | None = None,
                  stop: bool = True) -> tuple[str, Prediction]:
         """Classify ``prompt`` and predict its rest with the chosen skill; :class:`UnknownPrompt`
@@ -403,7 +443,9 @@ class SkillLibrary:
                                 f"{c.scores[c.best]:.4f} above the open-set threshold)", c)
         model = self._skills[c.skill]
         found = {}
-        if self._strategy(model) is getattr(model, "alignment", None) and _takes(model.predict,
+        if isinstance(prompt, Drawing) or self._drawings:
+            pass    # drawings: the skill matches the prompt again (cheap next to its rollout)
+        elif self._strategy(model) is getattr(model, "alignment", None) and _takes(model.predict,
                                                                                  "alignment"):
             found["alignment"] = c.alignments[c.skill]   # aligned already: GeoGP reuses it
         pred = model.predict(prompt, max_steps=max_steps, stop=stop, **found)
@@ -458,7 +500,7 @@ class SkillLibrary:
                 lib._index = SignatureIndex(lib.index_settings["points"], lib.index_settings["prefixes"])
                 for n, m in lib._skills.items():
                     if m.dim == 2:
-                        lib._index.add(n, lib._demos[n])
+                        lib._index.add(n, [_curve(d) for d in lib._demos[n]])
         except (KeyError, TypeError) as exc:
             raise ValueError(f"checkpoint holds no valid SkillLibrary state: {exc!r}") from None
         return lib
@@ -506,6 +548,15 @@ def _skill_factory(model):
         raise ValueError(f"SkillLibrary model: cannot build one from {model!r}: {exc}") from None
     check_predictor(built, "SkillLibrary model")
     return None, make
+
+
+def _curve(demo) -> np.ndarray:
+    """A rendition as one curve: an array as it is; a drawing's first stroke (what a prompt
+    still inside it is compared with), or all its points where that stroke is a dot."""
+    if not isinstance(demo, Drawing):
+        return demo
+    first = demo.strokes[0]
+    return first if len(first) >= 3 and np.ptp(first, axis=0).max() > 0 else demo.points
 
 
 def _turned(found, weight: float):

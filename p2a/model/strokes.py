@@ -130,13 +130,11 @@ class StrokeSkill:
         T, dist, flips = self._joint_fit(pairs, done)
         ink = max(sum(path_length(s) for s in strokes[:done + (partial is not None)]), 1e-300)
         residual = float(dist.mean()) / ink
-        drawn = sum(len(s) for _, s in pairs)
-        demo = sum(len(d) for d, _ in pairs)
         covered = float(self.lengths[:done].sum()) + (path_length(self.drawing.strokes[done][:L])
                                                      if partial is not None else 0.0)
         return StrokeMatch(T, residual, residual + EXTRA_STROKE_PENALTY * extra, done,
                            done if partial is not None else None, L,
-                           drawn / max(demo, 1), extra, covered / max(self.lengths.sum(), 1e-300),
+                           _pace(pairs) or 1.0, extra, covered / max(self.lengths.sum(), 1e-300),
                            tuple(flips))
 
     def _first_stroke(self, partial: np.ndarray) -> StrokeMatch | None:
@@ -158,7 +156,10 @@ class StrokeSkill:
         is ``partial``'s."""
         stroke, model = self.drawing.strokes[index], self.models[index]
         if model is not None and _predictable(model, partial):
-            return int(model.align(partial).matched_end)
+            # at the finished strokes' pace: the alignment's tempo prior then sees the demo's
+            pace = _pace(pairs)
+            timed = partial if pace is None else _retimed(partial, 1.0 / pace)
+            return int(model.align(timed if _predictable(model, timed) else partial).matched_end)
         scale = self._joint_fit(pairs, len(pairs))[0].scale if pairs else 1.0
         s = arc_length(stroke) * scale
         return int(min(len(stroke), max(1, np.searchsorted(s, path_length(partial)) + 1)))
@@ -216,6 +217,14 @@ class StrokeSkill:
                         m.pace)[1:]
         return Prediction(rest, np.zeros((len(rest), d_xi(prompt.dim))), "converged", m.transform,
                           {"replayed": True})
+
+
+def _pace(pairs) -> float | None:
+    """Prompt sample intervals per demo interval over the (demo, prompt) stroke ``pairs``
+    (None where there are none to tell)."""
+    drawn = sum(len(p) - 1 for _, p in pairs)
+    demo = sum(len(d) - 1 for d, _ in pairs)
+    return drawn / demo if drawn > 0 and demo > 0 else None
 
 
 def d_xi(dim: int) -> int:

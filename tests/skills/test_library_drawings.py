@@ -1,0 +1,85 @@
+"""SkillLibrary with skills and prompts of several strokes."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from p2a import Drawing, Similarity, SkillLibrary
+from p2a.datasets.demos import load_demo
+from p2a.skills.library import UnknownPrompt
+
+
+def _two(first: str, second: str, offset) -> Drawing:
+    a, b = load_demo(first), load_demo(second)
+    return Drawing([a, 0.6 * (b - b[0]) + a[-1] + offset], gaps=[0.3])
+
+
+DRAWINGS = {"s+alpha": _two("s", "alpha", [0.04, 0.0]), "s+heart": _two("s", "heart", [0.0, 0.05]),
+            "alpha+s": _two("alpha", "s", [0.03, 0.03])}
+MOVE = Similarity(1.4, -0.6, [0.2, 0.1])
+
+
+@pytest.fixture(scope="module")
+def lib():
+    lib = SkillLibrary()
+    for name, d in DRAWINGS.items():
+        lib.add(name, d)
+    lib.add("heart", load_demo("heart"))
+    return lib
+
+
+@pytest.mark.parametrize("name", sorted(DRAWINGS))
+def test_a_drawing_is_recognised_by_its_second_stroke(lib, name):
+    d = DRAWINGS[name].moved(MOVE)
+    prompt = Drawing([d.strokes[0], d.strokes[1][:len(d.strokes[1]) // 2]], d.gaps)
+    c = lib.classify(prompt)
+    assert c.committed and c.skill == name
+    skill, pred = lib.complete(prompt)
+    assert skill == name and len(pred.strokes) == 1 and pred.fits
+
+
+def test_the_first_stroke_alone_is_ambiguous_between_skills_that_share_it(lib):
+    prompt = DRAWINGS["s+alpha"].moved(MOVE).cut(0.3)
+    c = lib.classify(prompt)
+    assert c.best in ("s+alpha", "s+heart") and c.ambiguous and not c.committed
+
+
+def test_a_one_stroke_prompt_still_finds_a_one_stroke_skill(lib):
+    heart = MOVE.apply(load_demo("heart")[:120])
+    c = lib.classify(heart)
+    assert c.skill == "heart" and c.committed
+    skill, pred = lib.complete(Drawing([heart]))
+    assert skill == "heart" and pred.steps > 0
+
+
+def test_extra_strokes_count_against_a_skill(lib):
+    d = DRAWINGS["s+alpha"].moved(MOVE)
+    three = Drawing([*d.strokes, d.strokes[1][:30] + 0.2], gaps=[0.3, 0.3])
+    c = lib.classify(three)
+    assert c.scores["s+alpha"] >= 0.1
+
+
+def test_a_shape_not_in_the_library_is_unknown(lib):
+    star = Drawing([load_demo("spiral")], lifted=True)
+    c = lib.classify(star.moved(MOVE))
+    assert c.unknown and c.skill is None
+    with pytest.raises(UnknownPrompt):
+        lib.complete(star.moved(MOVE))
+
+
+def test_a_library_of_drawings_saves_and_loads(lib, tmp_path):
+    lib.save(tmp_path / "lib.pt")
+    back = SkillLibrary.load(tmp_path / "lib.pt")
+    assert back.names == lib.names and back.renditions("s+alpha") == 1
+    prompt = DRAWINGS["alpha+s"].moved(MOVE).cut(0.7)
+    a, b = lib.complete(prompt)[1], back.complete(prompt)[1]
+    assert np.array_equal(a.positions, b.positions)
+
+
+def test_learn_adds_a_rendition_of_a_drawing(lib):
+    import copy
+
+    mine = copy.deepcopy(lib)
+    other = Drawing([1.1 * s for s in DRAWINGS["s+heart"].strokes], [0.5])
+    assert mine.learn("s+heart", other) == 2 and lib.renditions("s+heart") == 1

@@ -533,7 +533,8 @@ def fit_points(source: np.ndarray, target: np.ndarray) -> tuple[Similarity, np.n
     """The least-squares similarity (no reflection) mapping the points ``source`` (n, d) onto
     their counterparts ``target`` (n, d), by the closed forms of :class:`ProcrustesAlignment`
     (complex numbers in the plane, Umeyama's SVD in space); returns it and the distances of
-    corresponding points after the fit (n,). ``ValueError`` where ``target`` does not move.
+    corresponding points after the fit (n,); where ``source`` is a single point repeated, the
+    translation alone. ``ValueError`` where ``target`` does not move.
 
     >>> from p2a.geometry import rotation
     >>> u = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 2.0]])
@@ -542,6 +543,9 @@ def fit_points(source: np.ndarray, target: np.ndarray) -> tuple[Similarity, np.n
     (2.0, 0.5, True)
     """
     source, target = np.asarray(source, float), np.asarray(target, float)
+    if not np.ptp(source, axis=0).max() > 0:    # a point: only the translation is determined
+        T = Similarity.shift(target.mean(axis=0) - source[0])
+        return T, np.linalg.norm(T.apply(source) - target, axis=1)
     fits = (_PlanarFits if target.shape[1] == 2 else _SpatialFits)(target)
     fits.fit_all(lambda rows: source[None][rows], 1, len(source))
     T = fits.similarity(0)

@@ -1,4 +1,5 @@
-"""Demonstrations and shape corpora: bundled demos, LASA, the planar, spatial and compound corpora.
+"""Demonstrations and shape corpora: bundled demos, LASA, the planar, spatial and compound corpora,
+drawings of several strokes (files, words with pen lifts).
 
 >>> from p2a.datasets import demo_names, get_shape
 >>> "treble_clef" in demo_names(), get_shape("circle").points.shape[1]
@@ -15,6 +16,10 @@ _EXPORTS = {
     'compound_names': 'p2a.datasets.compound_corpus',
     'get_compound': 'p2a.datasets.compound_corpus',
     'word_outline': 'p2a.datasets.compound_corpus',
+    'word_drawing': 'p2a.datasets.compound_corpus',
+    'PEN_LIFT_WORDS': 'p2a.datasets.compound_corpus',
+    'load_drawing': 'p2a.datasets.drawings',
+    'save_drawing': 'p2a.datasets.drawings',
     'KINDS': 'p2a.datasets.corpus',
     'HALVES': 'p2a.datasets.corpus',
     'CorpusShape': 'p2a.datasets.corpus',

@@ -45,11 +45,15 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from p2a.datasets.corpus import CorpusShape, find_spec, get_shape, select_specs, split_halves
+from p2a.datasets.demos import resample
 from p2a.datasets.space_corpus import get_space_shape
+from p2a.drawing import Drawing
 from p2a.geometry.paths import arc_length_resample
 from p2a.geometry.similarity import rotation
+from p2a.validation import positive
 
-__all__ = ["COMPOUND_KINDS", "compound_corpus", "compound_names", "get_compound", "word_outline"]
+__all__ = ["COMPOUND_KINDS", "PEN_LIFT_WORDS", "compound_corpus", "compound_names", "get_compound",
+           "word_drawing", "word_outline"]
 
 COMPOUND_KINDS: tuple[str, ...] = ("word", "sequence", "passes", "scaled_repeat", "long")
 """The families of the compound corpus, in corpus order."""
@@ -63,6 +67,13 @@ _FONTS = {  # name -> matplotlib FontProperties keywords (DejaVu ships with matp
     "serif_bold": {"family": "DejaVu Serif", "weight": "bold"},
 }
 _GAP = 0.01            # metres between one shape's end and the next one's start
+
+PEN_LIFT_WORDS: tuple[str, ...] = ("i", "j", "it", "ti", "xi", "hi", "lit", "jet", "mix", "join", "tide")
+"""Short words for :func:`word_drawing` whose pen lifts matter: i- and j-dots (a short stroke
+after the stem), letters of several contours (the hole of an e, an o, a d)."""
+
+PEN_SPEED = 0.04       # m/s: a :func:`word_drawing`'s pen, as fast as the bundled demos' pens
+LIFT_TIME = 0.2        # s: a pen-up gap's lift and set-down, besides the travel
 
 
 # --------------------------------------------------------------------------- words
@@ -94,9 +105,53 @@ def word_outline(text: str, font: str = "sans") -> np.ndarray:
     >>> stroke.shape[1], bool(np.allclose(stroke[0], stroke[len(word_outline("l")) - 1]))
     (2, True)
     """
+    _check_font(font)
+    return np.vstack(_outline(text, font))
+
+
+def _check_font(font) -> None:
     if font not in _FONTS:
         raise ValueError(f"unknown font {font!r}; choose from {sorted(_FONTS)}")
-    return np.vstack(_outline(text, font))
+
+
+def word_drawing(text: str, font: str = "sans", *, size: float | None = None,
+                 pen_speed: float = PEN_SPEED, rate: float = 20.0) -> Drawing:
+    """``text`` written in ``font`` with real pen lifts: one stroke per glyph contour.
+
+    Each contour of the outline (:func:`word_outline`: reading order, an i's stem before its
+    dot, a letter's outer contour before its hole) is a stroke from its lowest-left point
+    around and back, sampled at ``rate`` as a pen at ``pen_speed`` (m/s) gives it
+    (:func:`~p2a.datasets.demos.resample`); an i-dot is a short stroke. The word is scaled
+    so the longest side of its box is ``size`` (default ``0.05 * len(text)`` m, as the corpus
+    words are) and centred on the origin. Between two strokes the pen is up
+    :data:`LIFT_TIME` plus the travel from one's end to the next one's start at twice
+    ``pen_speed``, in seconds, to the millisecond.
+
+    Returns:
+        a :class:`~p2a.drawing.Drawing` of ``(T_i, 2)`` strokes in metres.
+
+    >>> d = word_drawing("it")                  # the i's stem, its dot, the t
+    >>> d
+    Drawing(3 strokes of [85, 28, 157] samples, d=2)
+    >>> d.gaps                                  # seconds with the pen up
+    (1.263, 1.326)
+    """
+    if not isinstance(text, str) or not text.strip():
+        raise ValueError(f"text must be a string with something to write, got {text!r}")
+    _check_font(font)
+    contours = _outline(text, font)
+    if not contours:
+        raise ValueError(f"{text!r} has no glyph outline to draw in font {font!r}")
+    pen_speed, rate = positive(pen_speed, "pen_speed"), positive(rate, "rate")
+    target = 0.05 * len(text) if size is None else positive(size, "size")
+    allpts = np.vstack(contours)
+    lo, hi = allpts.min(axis=0), allpts.max(axis=0)
+    scale = target / float((hi - lo).max())
+    placed = [(c - (lo + hi) / 2) * scale for c in contours]
+    strokes = [resample(c, pen_speed=pen_speed, dt=1.0 / rate) for c in placed]
+    gaps = [round(LIFT_TIME + float(np.linalg.norm(b[0] - a[-1])) / (2 * pen_speed), 3)
+            for a, b in zip(strokes, strokes[1:])]
+    return Drawing(strokes, gaps)
 
 
 def _word(text: str, font: str, n: int) -> Callable:

@@ -52,6 +52,11 @@ __all__ = [
     "BOARD_SIZE",
     "TIME_UNITS",
     "TimestampWarning",
+    "read_csv",
+    "time_scale",
+    "clean_times",
+    "timing_advice",
+    "csv_rows",
     "load_trajectory",
     "save_trajectory",
     "resample",
@@ -196,8 +201,12 @@ def resample(points, times=None, *, pen_speed=None, dt: float = DEFAULT_DT) -> n
 # --------------------------------------------------------------------------- timestamps
 
 
-def _time_scale(time_unit) -> float:
-    """Seconds per unit of ``time_unit`` (one of :data:`TIME_UNITS`), or ``ValueError``."""
+def time_scale(time_unit) -> float:
+    """Seconds per unit of ``time_unit`` (one of :data:`TIME_UNITS`), or ``ValueError``.
+
+    >>> time_scale("ms")
+    0.001
+    """
     if not isinstance(time_unit, str) or time_unit not in TIME_UNITS:
         allowed = " or ".join(repr(u) for u in TIME_UNITS)
         raise ValueError(f"time_unit must be {allowed} (seconds or milliseconds), got "
@@ -214,15 +223,23 @@ def _clean_times(t: np.ndarray) -> tuple[np.ndarray, int, int]:
     return keep, repeated, backwards
 
 
-def _dropped_text(path: Path, repeated: int, backwards: int, n: int) -> str:
+def _dropped_text(path, repeated: int, backwards: int, n: int) -> str:
     parts = [f"{repeated} repeated the previous time"] if repeated else []
     parts += [f"{backwards} ran backwards"] if backwards else []
     return (f"{path}: dropped {repeated + backwards} of {counted(n, 'sample')} whose time did not increase "
             f"({', '.join(parts)})")
 
 
-def _timing_advice(t: np.ndarray, resampled: bool) -> str | None:
-    """What is odd about times ``t`` (seconds, increasing), and what to pass; None if nothing."""
+def timing_advice(t: np.ndarray, resampled: bool) -> str | None:
+    """What is odd about times ``t`` ``(N,)`` (seconds, increasing), and what to pass; None if
+    nothing. Times that do not look like seconds are odd; uneven periods are odd only when the
+    samples are not ``resampled`` to a fixed rate.
+
+    >>> timing_advice(np.array([0.0, 10.0, 20.0]), resampled=True)[:38]
+    'the t column does not look like second'
+    >>> timing_advice(np.array([0.0, 0.01, 0.05]), resampled=True) is None
+    True
+    """
     if len(t) < 2:
         return None
     periods = np.diff(t)
@@ -230,23 +247,46 @@ def _timing_advice(t: np.ndarray, resampled: bool) -> str | None:
     if median > _MAX_PERIOD_S or span > _MAX_SPAN_S:
         return (f"the t column does not look like seconds (median period {median:.4g}, span "
                 f"{span:.4g}): if it is in milliseconds, pass time_unit=\"ms\"")
+    if resampled:
+        return None
     ratio = float(periods.max() / periods.min())
-    if not resampled and ratio > _IRREGULAR_RATIO:
+    if ratio > _IRREGULAR_RATIO:
         return (f"the samples are unevenly spaced in time (periods {periods.min():.3g} to "
                 f"{periods.max():.3g} s) and are returned as read: pass rate= (e.g. rate=20) "
                 "to resample them to a fixed rate")
     return None
 
 
-def _cleaned(path: Path, pos: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """A file's samples without those whose time does not increase (a warning counts them)."""
+def clean_times(pos: np.ndarray, t: np.ndarray, *, source, stacklevel: int = 2
+                ) -> tuple[np.ndarray, np.ndarray]:
+    """Samples ``pos`` ``(N, d)`` at times ``t`` ``(N,)`` without those whose time repeats the
+    previous kept time or runs back before it: a :class:`TimestampWarning` (its message starts
+    with ``source``, a file's name, say) counts them. The first sample is always kept, so the
+    kept times rise strictly. ``stacklevel`` as for :func:`warnings.warn`.
+
+    >>> import warnings
+    >>> with warnings.catch_warnings(record=True) as notes:
+    ...     warnings.simplefilter("always")
+    ...     pos, t = clean_times(np.arange(8.0).reshape(4, 2), np.array([0, 1, 1, 2.0]), source="pen.csv")
+    >>> t
+    array([0., 1., 2.])
+    >>> print(notes[0].message)
+    pen.csv: dropped 1 of 4 samples whose time did not increase (1 repeated the previous time)
+    """
     keep, repeated, backwards = _clean_times(t)
     if repeated or backwards:
-        warnings.warn(_dropped_text(path, repeated, backwards, len(t)), TimestampWarning, stacklevel=3)
-    if keep.sum() < 2:
-        raise ValueError(f"{path}: {counted(int(keep.sum()), 'sample')} left once times that do not increase "
-                         "are dropped, at least 2 are needed")
+        warnings.warn(_dropped_text(source, repeated, backwards, len(t)), TimestampWarning,
+                      stacklevel=stacklevel + 1)
     return pos[keep], t[keep]
+
+
+def _cleaned(path: Path, pos: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A file's samples without those whose time does not increase (a warning counts them)."""
+    pos, t = clean_times(pos, t, source=path, stacklevel=3)
+    if len(t) < 2:
+        raise ValueError(f"{path}: {counted(len(t), 'sample')} left once times that do not increase "
+                         "are dropped, at least 2 are needed")
+    return pos, t
 
 
 def _at_rate(path: Path, pos: np.ndarray, t: np.ndarray, rate: float) -> tuple[np.ndarray, np.ndarray]:
@@ -262,19 +302,36 @@ def _at_rate(path: Path, pos: np.ndarray, t: np.ndarray, rate: float) -> tuple[n
 # --------------------------------------------------------------------------- file I/O
 
 
-def _read_csv(path: Path) -> tuple[np.ndarray, np.ndarray | None]:
+def read_csv(path, headers, *, expected: str, what: str = "trajectory"
+             ) -> tuple[list[str], np.ndarray, np.ndarray]:
+    """A CSV file's columns, its values ``(N, k)`` float64 and each row's line number ``(N,)``.
+
+    The header (case- and space-insensitive) must be one of ``headers`` (lists of column
+    names); blank lines are skipped. ``ValueError`` names the file (and the line) for a file
+    that cannot be read (``what`` names its kind), an empty file, a header not in ``headers``
+    (the message says it must be ``expected``), a row of the wrong length or a value that is
+    not a number. NaN and inf are read as they are.
+
+    >>> import tempfile, os
+    >>> f = os.path.join(tempfile.mkdtemp(), "a.csv")
+    >>> with open(f, "w") as fh:
+    ...     _ = fh.write("T, X\\n0,1\\n\\n1,2\\n")
+    >>> cols, values, lines = read_csv(f, [["t", "x"]], expected="'t,x'")
+    >>> cols, values.tolist(), lines.tolist()
+    (['t', 'x'], [[0.0, 1.0], [1.0, 2.0]], [2, 4])
+    """
     try:
         with open(path, encoding="utf-8") as fh:
             header = fh.readline()
             body = fh.read()
     except (OSError, UnicodeDecodeError) as exc:
-        raise ValueError(f"cannot read trajectory file {path}: {exc}") from None
+        raise ValueError(f"cannot read {what} file {path}: {exc}") from None
+    if not header.strip() and not body.strip():
+        raise ValueError(f"{path}: the file is empty (no header line, no samples)")
     cols = [c.strip().lower() for c in header.strip().split(",")]
-    if cols not in _CSV_HEADERS:
-        raise ValueError(f"{path}: header must be 't,x,y' or 't,x,y,z' (or 'x,y' or 'x,y,z', "
-                         f"without times), got {header.strip()!r}")
-    has_t = cols[0] == "t"
-    rows = []
+    if cols not in [list(h) for h in headers]:
+        raise ValueError(f"{path}: header must be {expected}, got {header.strip()!r}")
+    rows, lines = [], []
     for lineno, line in enumerate(body.splitlines(), start=2):
         if not line.strip():
             continue
@@ -285,8 +342,14 @@ def _read_csv(path: Path) -> tuple[np.ndarray, np.ndarray | None]:
             rows.append([float(p) for p in parts])
         except ValueError:
             raise ValueError(f"{path}:{lineno}: not a number in {line.strip()!r}") from None
-    data = np.array(rows, dtype=np.float64).reshape(-1, len(cols))
-    if has_t:
+        lines.append(lineno)
+    return cols, np.array(rows, dtype=np.float64).reshape(-1, len(cols)), np.array(lines, dtype=int)
+
+
+def _read_csv(path: Path) -> tuple[np.ndarray, np.ndarray | None]:
+    cols, data, _ = read_csv(path, _CSV_HEADERS, expected="'t,x,y' or 't,x,y,z' (or 'x,y' or "
+                             "'x,y,z', without times)")
+    if cols[0] == "t":
         return data[:, 1:], data[:, 0]
     return data, None
 
@@ -314,7 +377,7 @@ def _read_npy(path: Path) -> tuple[np.ndarray, np.ndarray | None]:
 
 def _read(path: Path, time_unit) -> tuple[np.ndarray, np.ndarray | None]:
     """A file's positions and its times in seconds (finite, not yet checked for order)."""
-    scale = _time_scale(time_unit)
+    scale = time_scale(time_unit)
     if not path.is_file():
         raise ValueError(f"cannot read trajectory file {path}: no such file")
     pos, t = _read_npy(path) if path.suffix.lower() == ".npy" else _read_csv(path)
@@ -377,7 +440,7 @@ def load_trajectory(path, *, rate=None, time_unit: str = "s", return_times: bool
         except ValueError as exc:
             raise ValueError(f"{path}: {exc}; pass rate= to drop such samples and resample "
                              "the rest") from None
-    advice = _timing_advice(t, resampled=rate is not None)
+    advice = timing_advice(t, resampled=rate is not None)
     if advice is not None:
         warnings.warn(f"{path}: {advice}", TimestampWarning, stacklevel=2)
     if rate is not None:
@@ -385,9 +448,15 @@ def load_trajectory(path, *, rate=None, time_unit: str = "s", return_times: bool
     return (pos, t) if return_times else pos
 
 
-def _csv_rows(t: np.ndarray, pos: np.ndarray, decimals: int | None) -> list[str]:
-    """CSV lines: by default times as their shortest repr after rounding to 12 decimals
-    (``0.05``, not ``0.05000000000000000277``) and positions as their shortest exact repr."""
+def csv_rows(t: np.ndarray, pos: np.ndarray, decimals: int | None = None) -> list[str]:
+    """CSV lines ``t,x,y[,z]`` for times ``t`` ``(T,)`` and positions ``pos`` ``(T, d)``: by
+    default times as their shortest repr after rounding to 12 decimals (``0.05``, not
+    ``0.05000000000000000277``) and positions as their shortest exact repr; with ``decimals``,
+    every value with that many digits after the point.
+
+    >>> csv_rows(np.array([0.0, 0.1 + 0.2]), np.array([[1.0, 2.0], [0.5, 1 / 3]]))
+    ['0.0,1.0,2.0', '0.3,0.5,0.3333333333333333']
+    """
     if decimals is not None:
         fmt = f"%.{int(decimals)}f"
         return [",".join(fmt % v for v in row) for row in np.column_stack([t, pos])]
@@ -440,7 +509,7 @@ def save_trajectory(path, positions, dt: float = DEFAULT_DT, *, decimals: int | 
             np.save(fh, np.column_stack([t, pos]), allow_pickle=False)
         else:
             header = "t,x,y" if pos.shape[1] == 2 else "t,x,y,z"
-            fh.write(("\n".join([header, *_csv_rows(t, pos, decimals)]) + "\n").encode("ascii"))
+            fh.write(("\n".join([header, *csv_rows(t, pos, decimals)]) + "\n").encode("ascii"))
 
 
 # --------------------------------------------------------------------------- bundled demos

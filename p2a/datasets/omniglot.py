@@ -49,6 +49,7 @@ from pathlib import Path, PurePosixPath
 
 import numpy as np
 
+from p2a.drawing import Drawing
 from p2a.validation import counted, positive
 
 __all__ = [
@@ -170,6 +171,19 @@ class OmniglotDrawing:
     def pen_up_gaps(self) -> list[float]:
         """Seconds between one stroke's last sample and the next one's first (``n_strokes - 1``)."""
         return [float(b[0, 2] - a[-1, 2]) / 1000.0 for a, b in zip(self.raw_strokes, self.raw_strokes[1:])]
+
+    def drawing(self, rate: float = 20.0) -> Drawing:
+        """The strokes at ``rate`` (:meth:`strokes`, pixels, y up) with the pen lifted between
+        them for :meth:`pen_up_gaps` seconds, as a :class:`~p2a.drawing.Drawing`.
+
+        Example:
+            >>> d = load_omniglot().drawings(alphabet="Latin", character="character01", drawer=1)[0]
+            >>> d.drawing(rate=20.0)
+            Drawing(2 strokes of [7, 32] samples, d=2)
+            >>> d.drawing().gaps
+            (0.842,)
+        """
+        return Drawing(self.strokes(rate), self.pen_up_gaps())
 
     def joined(self, rate: float = 20.0, *, return_pen: bool = False):
         """All strokes as one trajectory at ``rate``, the pen-up moves drawn in.

@@ -7,9 +7,11 @@ from p2a import GeoGP, ProcrustesReplay
 from p2a.bench.exact_prefix import exact_prefix_rows, summarise
 from p2a.datasets.compound_corpus import (
     COMPOUND_KINDS,
+    PEN_LIFT_WORDS,
     compound_corpus,
     compound_names,
     get_compound,
+    word_drawing,
     word_outline,
 )
 from p2a.datasets.corpus import CorpusShape
@@ -93,3 +95,66 @@ def test_experts_start_where_the_alignment_matched():
     near = ex.stepper()
     near.mean_one_nearest(X[10])
     assert near.used == [int(ex.expert_of(ex.nearest(X[10])[0]))]
+
+
+# --------------------------------------------------------------------------- words with pen lifts
+
+
+def _steps(stroke):
+    return np.linalg.norm(np.diff(stroke, axis=0), axis=1)
+
+
+def _at_pen_speed(d, step):
+    """Samples ``step`` apart along each contour: a chord across a corner is shorter, never longer."""
+    steps = np.concatenate([_steps(s) for s in d.strokes])
+    assert steps.max() <= step * (1 + 1e-9) and np.median(steps) == pytest.approx(step)
+
+
+def test_the_i_in_it_has_a_dot_stroke_after_its_stem():
+    d = word_drawing("it")
+    stem, dot, t = d.strokes
+    assert d.n_strokes == 3 and len(d.gaps) == 2 and all(g > 0.2 for g in d.gaps)
+    assert dot[:, 1].min() > stem[:, 1].max()                   # the dot sits above the stem
+    assert np.ptp(dot, axis=0).max() < 0.3 * np.ptp(stem, axis=0).max()   # and is small
+    assert len(dot) < len(stem) < len(t)
+    assert t[:, 0].min() > stem[:, 0].max()                     # the t comes after the i
+    for s in d.strokes:                                         # each contour drawn closed
+        assert np.array_equal(s[0], s[-1])
+
+
+def test_word_drawings_are_sized_like_the_corpus_words_and_sampled_at_a_pen_speed():
+    for word in PEN_LIFT_WORDS:
+        d = word_drawing(word)
+        assert d.n_strokes >= 2 and d.dim == 2, word
+        # the outline's box: the samples may cut a corner by less than a step
+        size = np.ptp(d.points, axis=0).max()
+        assert 0.05 * len(word) - 0.002 < size <= 0.05 * len(word) + 1e-12
+        assert np.abs(d.points.max(axis=0) + d.points.min(axis=0)).max() < 0.002   # centred
+        _at_pen_speed(d, 0.04 * 0.05)                                # 4 cm/s at 20 Hz
+        assert all(g == round(g, 3) for g in d.gaps)
+    assert word_drawing("i").n_strokes == 2
+    assert word_drawing("join").n_strokes == 7                   # j, its dot, o and its hole, i, dot, n
+
+
+def test_word_drawing_follows_the_outline_and_its_options():
+    d = word_drawing("ti", size=0.2, pen_speed=0.1, rate=50.0)
+    assert np.ptp(d.points, axis=0).max() == pytest.approx(0.2, abs=0.002)
+    _at_pen_speed(d, 0.1 / 50.0)
+    outline = word_outline("ti")                                # the same contours, scaled
+    box = lambda p: np.ptp(p, axis=0)                           # noqa: E731
+    np.testing.assert_allclose(box(d.points) / box(d.points).max(), box(outline) / box(outline).max())
+    # a longer gap for a longer pen-up move: the t to the i's stem, then the stem to its dot
+    moves = [np.linalg.norm(b[0] - a[-1]) for a, b in zip(d.strokes, d.strokes[1:])]
+    assert (moves[0] < moves[1]) == (d.gaps[0] < d.gaps[1])
+
+
+def test_word_drawing_refuses_what_it_cannot_write():
+    with pytest.raises(ValueError, match="unknown font"):
+        word_drawing("it", font="comic")
+    with pytest.raises(ValueError, match="something to write"):
+        word_drawing("  ")
+    with pytest.raises(ValueError, match="pen_speed"):
+        word_drawing("it", pen_speed=0)
+    with pytest.raises(ValueError, match="size"):
+        word_drawing("it", size=-1)
+

@@ -8,6 +8,7 @@ import pytest
 
 from p2a.datasets import omniglot
 from p2a.datasets.omniglot import DEV_ALPHABETS, TEST_ALPHABETS, half_of, load_omniglot
+from p2a.drawing import Drawing
 
 COUNTS = {"Early_Aramaic": 22, "Greek": 24, "Japanese_(katakana)": 47, "Latin": 26, "Sanskrit": 42}
 
@@ -177,6 +178,29 @@ def test_small_joined_draws_the_pen_up_move(small):
     o = small.drawings(drawer=2)[0]                    # a zero gap still takes one period
     path = o.joined(rate=10.0)
     assert np.allclose(path, [[0, 0], [4, 0], [4, 4], [8, 4], [9, 9]])   # no point in between
+
+
+def test_drawing_holds_the_strokes_and_the_pen_up_gaps(small):
+    o = small.drawings(drawer=2)[0]                    # overlapping strokes shifted: a zero gap
+    d = o.drawing(rate=10.0)
+    assert isinstance(d, Drawing) and d.n_strokes == o.n_strokes == 3
+    assert [s.tolist() for s in d.strokes] == [[[0, 0], [4, 0]], [[4, 4], [8, 4]], [[9, 9]]]
+    assert d.gaps == pytest.approx((0.0, 0.06))
+    with pytest.raises(ValueError, match="rate must be"):
+        o.drawing(rate=-1)
+
+
+def test_bundled_drawings_keep_every_stroke_and_lift_the_pen(bundled):
+    drawings = bundled.drawings(alphabet="Latin") + bundled.drawings(alphabet="Sanskrit")[:200]
+    lifts = 0
+    for o in drawings:
+        d = o.drawing()                                # the model's rate, 20 Hz
+        assert d.n_strokes == o.n_strokes and len(d.gaps) == o.n_strokes - 1
+        assert all(g is not None and g >= 0 for g in d.gaps)
+        assert d.gaps == tuple(o.pen_up_gaps())
+        assert all(np.array_equal(a, b) for a, b in zip(d.strokes, o.strokes(20.0)))
+        lifts += sum(g > 0 for g in d.gaps)
+    assert lifts > len(drawings) // 2                   # most of them lift the pen
 
 
 def test_zip_and_folder_of_the_same_content_load_identically(tmp_path, small):

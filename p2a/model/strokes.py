@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from p2a.alignment.base import Alignment
+from p2a.alignment.point_cloud import cloud_points, match_clouds
 from p2a.alignment.procrustes import fit_points
 from p2a.drawing import Drawing
 from p2a.geometry.paths import arc_length, arc_length_resample, path_length
@@ -104,6 +105,7 @@ class StrokeSkill:
     def __init__(self, drawing: Drawing, models: list):
         self.drawing, self.models = drawing, list(models)
         self.lengths = drawing.stroke_lengths
+        self.cloud = cloud_points(drawing.strokes)
 
     @property
     def n_strokes(self) -> int:
@@ -111,7 +113,27 @@ class StrokeSkill:
 
     # ------------------------------------------------------------------ match
     def match(self, prompt: Drawing) -> StrokeMatch:
-        """Where ``prompt`` lies on this skill (see the module)."""
+        """Where ``prompt`` lies on this skill (see the module): stroke by stroke, and — for a
+        prompt that ended at a lift — as the whole drawing in its own strokes
+        (:meth:`match_whole`), whichever fits better."""
+        found = self._match_strokes(prompt)
+        if prompt.lifted:
+            whole = self.match_whole(prompt)
+            if whole.score < found.score:
+                return whole
+        return found
+
+    def match_whole(self, prompt: Drawing) -> StrokeMatch:
+        """``prompt`` as the whole drawing, drawn in strokes of its own number, order and
+        direction: the inked points of both laid on each other
+        (:func:`~p2a.alignment.point_cloud.match_clouds`); nothing is left to draw."""
+        T, misfit = match_clouds(self.cloud, cloud_points(prompt.strokes), prompt.arc_length)
+        drawn = len(prompt) - prompt.n_strokes
+        demo = len(self.drawing) - self.n_strokes
+        return StrokeMatch(T, misfit, misfit, self.n_strokes, None, 0,
+                           drawn / demo if drawn > 0 and demo > 0 else 1.0, 0, 1.0, (), None)
+
+    def _match_strokes(self, prompt: Drawing) -> StrokeMatch:
         strokes = prompt.strokes
         finished = len(strokes) if prompt.lifted else len(strokes) - 1
         n = self.n_strokes

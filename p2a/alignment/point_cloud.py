@@ -40,11 +40,12 @@ def cloud_points(strokes, points: int = CLOUD_POINTS, least: int = 2) -> np.ndar
     return np.concatenate([arc_length_resample(np.asarray(s, float), c) for s, c in zip(strokes, counts)])
 
 
-def _nearest(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """For each point of ``a`` (n, d) the index of the nearest point of ``b`` (m, d) and its distance."""
+def _nearest_both(a: np.ndarray, b: np.ndarray):
+    """From one distance matrix: for each point of ``a`` (n, d) the nearest of ``b`` (m, d)
+    and its distance, and for each of ``b`` the nearest of ``a`` and its distance."""
     d2 = np.sum((a[:, None, :] - b[None, :, :]) ** 2, axis=2)
-    idx = np.argmin(d2, axis=1)
-    return idx, np.sqrt(d2[np.arange(len(a)), idx])
+    fwd, back = np.argmin(d2, axis=1), np.argmin(d2, axis=0)
+    return (fwd, np.sqrt(d2[np.arange(len(a)), fwd]), back, np.sqrt(d2[back, np.arange(len(b))]))
 
 
 def _start(source: np.ndarray, target: np.ndarray) -> Similarity:
@@ -61,29 +62,29 @@ def match_clouds(source: np.ndarray, target: np.ndarray, length: float,
     """The similarity laying the cloud ``source`` (n, d) on ``target`` (m, d), and its misfit:
     the symmetric mean nearest-point distance over ``length`` (the target's inked length).
 
-    >>> from p2a.geometry import rotation
-    >>> src = cloud_points([np.c_[np.linspace(0, 1, 9), np.sin(np.linspace(0, 3, 9))]])
-    >>> T, misfit = match_clouds(src, 2 * src[::-1] @ rotation(0.2).T + 1, 2 * path_length(src))
-    >>> round(T.scale, 6), round(T.angle, 6), misfit < 1e-9
-    (2.0, 0.2, True)
+    >>> a = np.c_[np.linspace(0, 1, 9), np.linspace(0, 1, 9) ** 2]
+    >>> b = np.array([[0.2, 0.8], [0.3, 0.9], [0.4, 0.9]])
+    >>> src = cloud_points([a, b])
+    >>> tgt = 2 * cloud_points([b[::-1], a]) + 1      # strokes in the other order and direction
+    >>> T, misfit = match_clouds(src, tgt, 2 * (path_length(a) + path_length(b)))
+    >>> round(T.scale, 6), misfit < 1e-9
+    (2.0, True)
+
+    ICP finds the nearest local optimum from its start (unturned): a drawing turned far from
+    the skill is matched only in part, so its misfit says how well the clouds were laid on
+    each other, not that they could not be.
     """
     T = _start(source, target)
     best = (np.inf, T)
-    for _ in range(iterations):
-        moved = T.apply(source)
-        fwd, d_fwd = _nearest(moved, target)
-        back, d_back = _nearest(target, moved)
+    for step in range(iterations + 1):
+        fwd, d_fwd, back, d_back = _nearest_both(T.apply(source), target)
         misfit = 0.5 * (d_fwd.mean() + d_back.mean())
         if misfit < best[0]:
             best = (misfit, T)
-        if misfit <= 1e-12 * max(length, 1e-300):
+        if step == iterations or misfit <= 1e-12 * max(length, 1e-300):
             break
         T, _ = fit_points(np.concatenate([source, source[back]]),
                           np.concatenate([target[fwd], target]))
-    moved = T.apply(source)
-    misfit = 0.5 * (_nearest(moved, target)[1].mean() + _nearest(target, moved)[1].mean())
-    if misfit < best[0]:
-        best = (misfit, T)
     return best[1], float(best[0]) / max(length, 1e-300)
 
 

@@ -133,7 +133,7 @@ class GeoGP:
         """:meth:`fit` of renditions of which one at least has several strokes: a
         :class:`~p2a.model.strokes.StrokeSkill` each, every stroke long enough for the GP's
         windows fitted as a one-stroke skill (raw state None) or restored (its raw state in
-        ``raw_states[k]``, a list per stroke)."""
+        ``raw_states[k]``, a list per stroke); shorter strokes are replayed."""
         from p2a.model.strokes import StrokeSkill
 
         skills = []
@@ -145,11 +145,7 @@ class GeoGP:
                 raise ValueError(f"{name}: {d.n_strokes} strokes but {len(states)} stored GP states")
             models = [GeoGP(self.config)._fit_one(s, st) if self._fits_stroke(s) else None
                       for s, st in zip(d.strokes, states)]
-            if all(m is None for m in models):
-                raise ValueError(f"{name}: no stroke is long enough for the GP's windows (the "
-                                 f"longest has {max(len(s) for s in d.strokes)} samples, "
-                                 f"{self.min_demo} needed)")
-            skills.append(StrokeSkill(d, models))
+            skills.append(StrokeSkill(d, models, self))
         self.stroke_skills, self.others = skills, []
         self.demo = skills[0].drawing.points
         return self

@@ -88,7 +88,9 @@ class StrokeSkill:
 
     ``drawing``: the demonstration (a :class:`~p2a.drawing.Drawing`); ``models``: per stroke
     its fitted one-stroke GeoGP, or None for a stroke too short for the GP's windows (it is
-    replayed). Built by :meth:`p2a.GeoGP.fit` from a drawing of several strokes.
+    replayed; a drawing of short strokes only is replayed whole); ``owner``: the GeoGP whose
+    config (misfit threshold) and tube calibration the predictions use. Built by
+    :meth:`p2a.GeoGP.fit` from a drawing of several strokes.
 
     >>> import numpy as np
     >>> from p2a import Drawing, GeoGP
@@ -102,8 +104,9 @@ class StrokeSkill:
     (0, 1)
     """
 
-    def __init__(self, drawing: Drawing, models: list):
+    def __init__(self, drawing: Drawing, models: list, owner):
         self.drawing, self.models = drawing, list(models)
+        self.config, self.calibration = owner.config, owner.calibration
         self.lengths = drawing.stroke_lengths
         self.cloud = cloud_points(drawing.strokes)
 
@@ -223,7 +226,7 @@ class StrokeSkill:
             pieces = [np.zeros((0, d))]
         gaps = self.drawing.gaps[(m.current if m.current is not None else m.done - 1):][:len(pieces) - 1]
         pen_up = [None if g is None else g * m.pace for g in gaps]
-        return _assembled(prompt, m, current, pieces, pen_up, self.models, max_steps)
+        return _assembled(prompt, m, current, pieces, pen_up, self, max_steps)
 
     def _current_rest(self, prompt: Drawing, m: StrokeMatch, stop: bool) -> Prediction | None:
         """The rest of the stroke being drawn, as a one-stroke prediction (None at a lift)."""
@@ -262,7 +265,7 @@ def _predictable(model, partial: np.ndarray) -> bool:
     return path_length(partial) > 1e-9 * scale
 
 
-def _assembled(prompt: Drawing, m: StrokeMatch, current, pieces, pen_up, models, max_steps):
+def _assembled(prompt: Drawing, m: StrokeMatch, current, pieces, pen_up, skill, max_steps):
     """The :class:`Prediction` of the strokes ``pieces`` (the current stroke's rest first)."""
     d = prompt.dim
     positions = np.concatenate(pieces)
@@ -276,8 +279,7 @@ def _assembled(prompt: Drawing, m: StrokeMatch, current, pieces, pen_up, models,
             own[:current.steps] = current.tube_inputs.spread * current.tube_inputs.path_length
             own[current.steps:] = own[current.steps - 1]
     reason = "converged" if current is None or current.stop_reason == "converged" else current.stop_reason
-    base = next(x for x in models if x is not None)
-    threshold = base.config.misfit_threshold
+    threshold = skill.config.misfit_threshold
     info = dict(current.info) if current is not None else {}
     info.update(residual=m.residual, score=m.score, strokes_done=m.done, current_stroke=m.current,
                 strokes_left=len(pieces) - 1, pen_up=pen_up,
@@ -294,7 +296,7 @@ def _assembled(prompt: Drawing, m: StrokeMatch, current, pieces, pen_up, models,
     path = np.vstack([prompt.strokes[-1][-1:], positions])
     horizon = arc_length(path)[1:] / max(ink, 1e-300)
     inputs = TubeInputs(max(ink, 1e-300), m.residual, own / max(ink, 1e-300), horizon)
-    pred = Prediction(positions, std, reason, m.transform, info, inputs, base.calibration,
+    pred = Prediction(positions, std, reason, m.transform, info, inputs, skill.calibration,
                       tuple(len(p) for p in pieces))
     return pred if max_steps is None else pred.truncated(int(max_steps))
 
@@ -310,7 +312,7 @@ def skills_of(model) -> list[StrokeSkill]:
     for m in [model] + model.others:
         core = copy.copy(m)
         core.others, core.stroke_skills = [], []
-        out.append(StrokeSkill(Drawing([m.demo]), [core]))
+        out.append(StrokeSkill(Drawing([m.demo]), [core], model))
     return out
 
 

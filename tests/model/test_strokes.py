@@ -144,10 +144,20 @@ def test_checkpoints_carry_drawings(model, tmp_path):
 
 def test_a_failed_fit_leaves_the_model_as_it_was(model):
     before = model.renditions[0]
-    dots = Drawing([np.array([[0.0, 0.0], [0.001, 0.0]]), np.array([[0.1, 0.0], [0.1, 0.001]])])
-    with pytest.raises(ValueError, match="no stroke is long enough"):
-        model.fit(dots)
+    spatial = Drawing([np.c_[s, np.zeros(len(s))] for s in DRAWING.strokes], DRAWING.gaps)
+    with pytest.raises(ValueError, match=r"rendition 2 must have strokes of shape \(T, 2\)"):
+        model.fit([DRAWING, spatial])
     assert model.renditions[0] is before
+
+
+def test_a_drawing_of_short_strokes_only_is_replayed():
+    ticks = [np.c_[np.linspace(0, 0.02, 6), np.full(6, 0.01 * i)] for i in range(3)]
+    skill = GeoGP().fit(Drawing(ticks, [0.2, 0.2]))
+    assert all(m is None for m in skill.stroke_skills[0].models)
+    T = Similarity(2.0, 0.3, [1.0, 1.0])
+    pred = skill.predict(Drawing([T.apply(ticks[0])], lifted=True))
+    assert [len(s) for s in pred.strokes] == [0, 6, 6]
+    assert np.allclose(pred.strokes[2], T.apply(ticks[2]), atol=1e-9)
 
 
 def test_a_prompt_too_short_to_predict_is_refused(model):

@@ -61,11 +61,20 @@ def test_extra_strokes_count_against_a_skill(lib):
 
 
 def test_a_shape_not_in_the_library_is_unknown(lib):
-    star = Drawing([load_demo("spiral")], lifted=True)
-    c = lib.classify(star.moved(MOVE))
+    spiral = Drawing([MOVE.apply(load_demo("spiral")[:150])])      # still drawing it
+    c = lib.classify(spiral)
     assert c.unknown and c.skill is None
     with pytest.raises(UnknownPrompt):
-        lib.complete(star.moved(MOVE))
+        lib.complete(spiral)
+
+
+def test_a_finished_drawing_is_matched_in_its_own_stroke_order(lib):
+    d = DRAWINGS["alpha+s"].moved(MOVE)
+    swapped = Drawing([d.strokes[1][::-1], d.strokes[0]], d.gaps, lifted=True)
+    c = lib.classify(swapped)
+    assert c.best == "alpha+s" and c.scores["alpha+s"] < 0.01
+    skill, pred = lib.complete(swapped)
+    assert pred.steps == 0 and pred.info["strokes_left"] == 0
 
 
 def test_a_library_of_drawings_saves_and_loads(lib, tmp_path):

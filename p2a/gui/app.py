@@ -26,12 +26,57 @@ import numpy as np
 from p2a.gui.completer import Completer
 from p2a.gui.config import GuiConfig
 from p2a.gui.session import Session, load_session, save_session
-from p2a.gui.stroke import Stroke
+from p2a.gui.stroke import Sketch, nan_joined
 from p2a.gui.view import BoardView, skill_text
 
 log = logging.getLogger(__name__)
 
 LEFT, RIGHT = 1, 3
+ENDING_KEYS = {"enter", "return", "t", "T", "n", "s"}  # end an open drawing first
+
+
+def _strokes_text(value) -> str:
+    """``" in 3 strokes"`` for a drawing (or a count) of several strokes, else ``""``.
+
+    >>> _strokes_text(3), _strokes_text(np.zeros((5, 2)))
+    (' in 3 strokes', '')
+    """
+    n = value if isinstance(value, int) else getattr(value, "n_strokes", 1)
+    return f" in {n} strokes" if n > 1 else ""
+
+
+def _demo_value(demo):
+    """A demo as the library takes it: a Drawing as it is, anything else as a float array."""
+    from p2a.drawing import Drawing
+
+    return demo if isinstance(demo, Drawing) else np.asarray(demo, dtype=np.float64)
+
+
+def _sketch(kind: str, value) -> Sketch:
+    """A :class:`Sketch` of ``value``: a ``(k, 2)`` array (one stroke) or a Drawing (pen up
+    after its last stroke where it is ``lifted``)."""
+    strokes = getattr(value, "strokes", None)
+    if strokes is None:
+        return Sketch(kind, [np.asarray(value, dtype=np.float64)])
+    return Sketch(kind, strokes, value.gaps, lifted=value.lifted)
+
+
+def _raw_value(sketch: Sketch):
+    """A sketch's raw mouse samples: ``(N, 2)`` for one stroke, else a Drawing of them."""
+    from p2a.drawing import Drawing
+
+    raw = sketch.raw_strokes
+    return raw[0] if len(raw) == 1 else Drawing(raw, sketch.gaps, lifted=not sketch.cut_short)
+
+
+def _pending(meta: dict) -> Sketch | None:
+    """The untrained demo a session's ``meta`` holds (one stroke, or several), or None."""
+    strokes = meta.get("pending_strokes")
+    if strokes:
+        gaps = [None if g is None or g < 0 else g for g in meta.get("pending_gaps") or []]
+        return Sketch("demo", strokes, gaps)
+    pend = meta.get("pending")
+    return Sketch("demo", [pend]) if pend else None
 
 
 def _button(event) -> int | None:
@@ -55,13 +100,22 @@ class DrawingApp:
     the skill's only rendition. Only strokes drawn with the left mouse are learned, never a
     completion the model predicted.
 
+    Lifting the pen continues the same drawing: a skill or a prompt may have several strokes
+    (characters, words with i-dots). A drawing ends once the pen has been up
+    ``gui.end_pause_s`` (a timer, or the next press), on ``Enter``, when the other mouse button
+    starts a drawing, or on a key that acts on it (``t``, ``n``, ``s`` ...). While a prompt is
+    drawn the completion is recomputed from the drawing so far, every stroke included; when it
+    ends, in full. A one-stroke drawing goes to the model as its ``(T, 2)`` array, exactly as
+    before; one of several as a :class:`~p2a.drawing.Drawing`.
+
     A prompt the library's open-set rule finds no skill for (``gui.open_set``, on by default)
     is not completed: the board, the panel and the status line say "unknown" and name the
     best-fitting skill; ``gui.open_set: null`` turns the rule off (for a library passed in
     or loaded from a session too), so every prompt is completed as some skill.
 
-    State a test or script may read: ``library``, ``demos`` (name -> ``(T, 2)``, a skill's first
-    rendition), ``current``
+    State a test or script may read: ``library``, ``demos`` (name -> ``(T, 2)`` or a Drawing, a
+    skill's first rendition), ``drawing`` (the :class:`~p2a.gui.stroke.Sketch` open now, or
+    None), ``pending`` / ``prompt`` (the demo not trained yet, the prompt), ``current``
     (the skill being taught), ``completion`` (the last :class:`~p2a.gui.completer.Completion`
     or None), ``unknown`` (the library's classification of the last prompt the open-set rule
     refused, else None), ``message`` (the status line), ``show_baseline`` / ``show_replay`` /
@@ -78,9 +132,11 @@ class DrawingApp:
         )
         self.demos: dict[str, np.ndarray] = {}
         self.current = self._auto_name()
-        self.pending: Stroke | None = None  # demo drawn for `current`, not trained yet
-        self.prompt: Stroke | None = None
-        self.drawing: Stroke | None = None
+        self.pending: Sketch | None = None  # demo drawn for `current`, not trained yet
+        self.prompt: Sketch | None = None
+        self.drawing: Sketch | None = None  # open: the pen is down, or up less than end_pause_s
+        self.clock = time.monotonic  # seconds; a test may put its own clock here
+        self._timer = None
         self.completion = None
         self.unknown = None  # the classification of a prompt the open-set rule refused
         self.show_baseline = self.show_replay = self.show_alignment = False
@@ -120,6 +176,9 @@ class DrawingApp:
             canvas.mpl_connect("button_release_event", self._guard(self.on_release)),
             canvas.mpl_connect("key_press_event", self._guard(self.on_key)),
         ]
+        self._timer = canvas.new_timer(interval=int(1000 * self.cfg.end_pause_s))
+        self._timer.single_shot = True   # a non-interactive canvas (Agg) never fires it
+        self._timer.add_callback(self._guard(self.check_pause))
 
     def _guard(self, handler):
         """Wrap an event handler: errors go to the status line, never a traceback."""
@@ -154,8 +213,12 @@ class DrawingApp:
         self._show_skills()
 
     def _library_demo(self, name):
+        """Skill ``name``'s first rendition (a Drawing for one of several strokes), or None."""
         model = self.completer.skill_model(name)
-        return None if model is None else np.asarray(model.demo, dtype=np.float64)
+        if model is None:
+            return None
+        renditions = getattr(model, "renditions", None)
+        return _demo_value(renditions[0] if renditions else model.demo)
 
     @property
     def order(self) -> list[str]:
@@ -175,7 +238,7 @@ class DrawingApp:
         for n in self.library.names:
             model = self.completer.skill_model(n)
             if model is not None and len(model.renditions) > 1:
-                extra[n] = [np.asarray(r, dtype=np.float64) for r in model.renditions[1:]]
+                extra[n] = [_demo_value(r) for r in model.renditions[1:]]
         self.view.set_skills(self.demos, self.order, extra)
 
     # ------------------------------------------------------------------ status / panel
@@ -211,7 +274,9 @@ class DrawingApp:
                     else f"skill  {skill_text(comp.skill, self.renditions(comp.skill))}")
             lines.append(head)
             lines += [f"  p({n}) = {p:.2f}" for n, p in probs[:4]]
-            lines.append(f"prompt {len(comp.prompt)} samples, +{len(pred.positions)} predicted")
+            ink = len(comp.pieces[0])
+            lines.append(f"prompt {len(comp.prompt)} samples{_strokes_text(comp.drawing)}, "
+                         f"+{len(pred.positions)} predicted{_strokes_text(ink)}")
             lines.append(f"stop   {pred.stop_reason}  ({1000 * comp.seconds:.0f} ms)")
             if self.show_alignment:
                 T = pred.transform
@@ -249,22 +314,30 @@ class DrawingApp:
             return
         if event.inaxes is not self.view.board or event.xdata is None:
             return
-        button = _button(event)
-        if button == LEFT:
-            self.drawing = Stroke("demo", [(event.xdata, event.ydata)])
-            self.set_status(f"drawing a demo of '{self.current}'")
-        elif button == RIGHT:
-            self.drawing = Stroke("prompt", [(event.xdata, event.ydata)])
-            self._live_samples = 0
-            self._next_live = 0.0
-            self.set_status("drawing a prompt")
-        if self.drawing is not None:
-            self.view.start_fast()
+        kind = {LEFT: "demo", RIGHT: "prompt"}.get(_button(event))
+        if kind is not None:
+            self.pen_down(kind, event.xdata, event.ydata)
+
+    def pen_down(self, kind: str, x: float, y: float) -> None:
+        """Put the pen down for a ``"demo"`` or ``"prompt"`` stroke at ``(x, y)``: the next
+        stroke of the open drawing of that kind, else the first of a new one."""
+        d = self.drawing
+        if d is not None and (d.kind != kind or self._pause_over()):
+            self.end_drawing()
+            d = None
+        self._stop_timer()
+        if d is None:
+            d = self.drawing = Sketch(kind)
+            self._live_samples, self._next_live = 0, 0.0
+        d.begin(x, y, self.clock())
+        what = f"a demo of '{self.current}'" if kind == "demo" else "a prompt"
+        self.set_status(f"drawing {what}" + (f", stroke {d.n_strokes}" if d.n_strokes > 1 else ""))
+        self.view.start_fast()
         self._draw_stroke()
 
     def on_motion(self, event) -> None:
         s = self.drawing
-        if s is None or event.inaxes is not self.view.board or event.xdata is None:
+        if s is None or not s.down or event.inaxes is not self.view.board or event.xdata is None:
             return
         if not s.add(event.xdata, event.ydata):
             return
@@ -273,34 +346,87 @@ class DrawingApp:
             self._live_update()
 
     def on_release(self, event) -> None:
-        s = self.drawing
-        if s is None:
+        d = self.drawing
+        if d is None or not d.down:
             return
         if event.inaxes is self.view.board and event.xdata is not None:
-            s.add(event.xdata, event.ydata)
-        self.drawing = None
+            d.add(event.xdata, event.ydata)
+        self.pen_up()
+
+    def pen_up(self) -> None:
+        """Lift the pen: the drawing stays open for its next stroke until ``end_pause_s``
+        passes, ``Enter`` is pressed or the other button draws. A prompt is completed as it
+        stands (live: ``live_max_steps``, no overlays)."""
+        d = self.drawing
+        d.lift(self.clock())
         self.view.stop_fast()
-        pts = s.points(self.cfg.pen_speed, self.cfg.dt)
-        if s.kind == "demo":
-            if len(pts) < 2:
-                self.set_status("that was a dot, not a demo: press and drag", error=True)
-                self._draw_stroke()
-                return
-            self.pending = s
+        self._start_timer()
+        n = d.samples(self.cfg.pen_speed, self.cfg.dt)
+        tail = f"; draw on, or Enter / a {self.cfg.end_pause_s:g} s pause ends it"
+        if d.kind == "prompt" and n >= 2:
+            self.prompt = d
+            self.update_completion(final=False, stroke=d)
+            failed = self.completion is None and self.unknown is None
+            self.set_status(self.message + " (pen up)" + tail, error=failed)
+        else:
+            what = f"demo of '{self.current}'" if d.kind == "demo" else "prompt"
+            self.set_status(f"{what}: {n} samples{_strokes_text(d)} so far" + tail)
+        self._draw_stroke()
+
+    def end_drawing(self) -> bool:
+        """End the open drawing (``Enter``, the pause, the other button or a key that acts on
+        it): a demo waits for ``t``, a prompt is completed in full. True if one was open."""
+        d = self.drawing
+        self._stop_timer()
+        if d is None:
+            return False
+        self.drawing = None
+        if d.down:
+            d.lift(self.clock())
+            self.view.stop_fast()
+        n = d.samples(self.cfg.pen_speed, self.cfg.dt)
+        if n < 2:
+            self.set_status(f"that was a dot, not a {d.kind}: press and drag", error=True)
+        elif d.kind == "demo":
+            self.pending = d
             self._discard_armed = False
             k = self.renditions(self.current)
-            self.set_status(f"demo for '{self.current}': {len(pts)} samples; " + (
+            self.set_status(f"demo for '{self.current}': {n} samples{_strokes_text(d)}; " + (
                 "t: train it" if k == 0 else f"t: add it as rendition {k + 1}, T: make it the only one"))
-            self._draw_stroke()
-            self._refresh_panel()
         else:
-            if len(pts) < 2:
-                self.set_status("that was a dot, not a prompt: press and drag", error=True)
-                self._draw_stroke()
-                return
-            self.prompt = s
-            self._draw_stroke()
+            self.prompt = d
             self.update_completion(final=True)
+        self._draw_stroke()
+        self._refresh_panel()
+        return True
+
+    def check_pause(self) -> None:
+        """End the open drawing if the pen has been up ``end_pause_s`` (the timer's callback;
+        early, it waits the rest)."""
+        d = self.drawing
+        if d is None or d.down or d.lifted_at is None:
+            return
+        left = d.lifted_at + self.cfg.end_pause_s - self.clock()
+        if left > 1e-3:
+            self._start_timer(left)
+        else:
+            self.end_drawing()
+
+    def _pause_over(self) -> bool:
+        d = self.drawing
+        return (d is not None and not d.down and d.lifted_at is not None
+                and self.clock() - d.lifted_at >= self.cfg.end_pause_s)
+
+    def _start_timer(self, seconds: float | None = None) -> None:
+        t = self._timer
+        if t is not None:
+            t.stop()
+            t.interval = max(1, int(round(1000 * (seconds or self.cfg.end_pause_s))))
+            t.start()
+
+    def _stop_timer(self) -> None:
+        if self._timer is not None:
+            self._timer.stop()
 
     def _toolbar_busy(self) -> bool:
         tb = getattr(self.fig.canvas, "toolbar", None)
@@ -325,13 +451,14 @@ class DrawingApp:
         pend = s if s is not None and s.kind == "demo" else self.pending
         prm = s if s is not None and s.kind == "prompt" else self.prompt
         self.view.set_line(self.view.pending, None if pend is None else pend.raw_array)
-        self.view.set_line(self.view.prompt, None if prm is None else prm.points(cfg.pen_speed, cfg.dt))
+        self.view.set_line(self.view.prompt,
+                           None if prm is None else nan_joined(prm.point_strokes(cfg.pen_speed, cfg.dt)))
 
     # ------------------------------------------------------------------ prediction
     def _live_update(self) -> None:
         """Predict while the prompt is drawn: once per new 20 Hz sample, throttled in wall time."""
         s = self.drawing
-        n = len(s.points(self.cfg.pen_speed, self.cfg.dt))
+        n = s.samples(self.cfg.pen_speed, self.cfg.dt)
         now = time.perf_counter()
         if n <= self._live_samples or now < self._next_live:
             return
@@ -342,8 +469,9 @@ class DrawingApp:
         self.view.redraw(full=True)  # the panel and info changed too
         self._next_live = time.perf_counter() + max(1.0 / self.cfg.live_rate, took)
 
-    def update_completion(self, final: bool = True, stroke: Stroke | None = None) -> float:
-        """Recompute and show the completion of the prompt; returns the seconds it took."""
+    def update_completion(self, final: bool = True, stroke: Sketch | None = None) -> float:
+        """Recompute and show the completion of the prompt (or of ``stroke``, the drawing
+        being drawn: every stroke so far); returns the seconds it took."""
         stroke = stroke if stroke is not None else self.prompt
         self.unknown = None
         if stroke is None:
@@ -374,20 +502,22 @@ class DrawingApp:
         cls = comp.classification
         what = "ambiguous" if getattr(cls, "ambiguous", False) else f"'{comp.skill}'"
         self.set_status(
-            f"{what}: predicted {len(comp.prediction.positions)} samples "
+            f"{what}: predicted {len(comp.prediction.positions)} samples"
+            f"{_strokes_text(len(comp.pieces[0]))} "
             f"({comp.prediction.stop_reason})" + ("" if final else " ...")
         )
         return time.perf_counter() - t0
 
-    def _prompt_points(self, stroke: Stroke) -> tuple[np.ndarray, float]:
-        """The prompt as a trajectory, and the pen-speed factor used.
+    def _prompt_points(self, stroke: Sketch) -> tuple[object, float]:
+        """The prompt as the model takes it (a trajectory, or a Drawing of several strokes),
+        and the pen-speed factor used.
 
         With ``relative_speed`` the prompt is resampled at ``pen_speed`` times the scale the
         recognised skill's alignment finds (two passes), so a prompt drawn at 70 % size is
         sampled like a 70 % copy of its demo rather than 1/0.7 times more densely.
         """
         cfg = self.cfg
-        pts = stroke.points(cfg.pen_speed, cfg.dt)
+        pts = stroke.value(cfg.pen_speed, cfg.dt)
         need = self.completer.required_prompt()
         if not cfg.relative_speed or not self.library.names or len(pts) < need:
             return pts, 1.0
@@ -398,7 +528,7 @@ class DrawingApp:
                 break
             if abs(lam - factor) < 1e-3 * factor:
                 break
-            trial = stroke.points(cfg.pen_speed * lam, cfg.dt)
+            trial = stroke.value(cfg.pen_speed * lam, cfg.dt)
             if len(trial) < need:
                 break
             best, factor = trial, lam
@@ -435,7 +565,11 @@ class DrawingApp:
         if self.rename_buffer is not None:
             self._rename_key(key)
             return
+        if key in ENDING_KEYS and self.end_drawing() and key in ("enter", "return"):
+            return
         action = {
+            "enter": self._nothing_to_end,
+            "return": self._nothing_to_end,
             "t": self.train,
             "T": lambda: self.train(replace=True),
             "n": self.new_skill,
@@ -452,6 +586,9 @@ class DrawingApp:
         }.get(key)
         if action is not None:
             action()
+
+    def _nothing_to_end(self) -> None:
+        self.set_status("Enter ends a drawing: there is none open (draw with the mouse)")
 
     def toggle_help(self) -> None:
         self.view.show_help(not self.view.help.get_visible())
@@ -470,11 +607,14 @@ class DrawingApp:
     # ------------------------------------------------------------------ skills
     def train(self, replace: bool = False) -> None:
         """Train the drawn demo as skill ``current``: a new skill, or another rendition of a
-        trained one (``replace``: its only rendition, the others dropped)."""
+        trained one (``replace``: its only rendition, the others dropped). A demo still being
+        drawn ends here; one of several strokes is learned as a Drawing."""
+        if self.drawing is not None and self.drawing.kind == "demo":
+            self.end_drawing()
         if self.pending is None:
             raise ValueError("no demo to train: draw one with the left mouse first")
-        # only the person's left-mouse stroke is learned, never a predicted completion
-        demo = self.pending.points(self.cfg.pen_speed, self.cfg.dt)
+        # only the person's left-mouse strokes are learned, never a predicted completion
+        demo = self.pending.value(self.cfg.pen_speed, self.cfg.dt)
         if len(demo) < self.cfg.min_demo:
             raise ValueError(f"demo too short: {len(demo)} of {self.cfg.min_demo} samples; draw a longer one")
         name = self.current
@@ -483,17 +623,18 @@ class DrawingApp:
         self._draw_stroke()
         self._show_skills()
         what = f"trained '{name}'" if k == 1 else f"added rendition {k} to '{name}'"
-        self.set_status(f"{what} ({len(demo)} samples); n: new skill, m: rename")
+        what += f" ({len(demo)} samples{_strokes_text(demo)})"
+        self.set_status(f"{what}; n: new skill, m: rename")
         if self.prompt is not None:
             self.update_completion(final=True)
-            self.set_status(f"{what} ({len(demo)} samples); prompt re-completed")
+            self.set_status(f"{what}; prompt re-completed")
         self._refresh_panel()
 
-    def _learn(self, name: str, demo: np.ndarray, replace: bool = False) -> int:
+    def _learn(self, name: str, demo, replace: bool = False) -> int:
         """Add skill ``name``, or one more rendition of it (``replace``: refit it on ``demo``
         alone); returns its number of renditions. On failure the library is as it was
         (SkillLibrary's rule)."""
-        demo = np.asarray(demo, dtype=np.float64)
+        demo = _demo_value(demo)
         if name in self.library.names and not replace:
             k = self.library.learn(name, demo)
         else:
@@ -504,20 +645,25 @@ class DrawingApp:
         return k
 
     def teach(self, name: str, demo) -> int:
-        """Add skill ``name`` from a ``(T, 2)`` demo without drawing it (scripts, start-up); a
-        name already trained gets it as another rendition. Returns its number of renditions."""
-        demo = np.asarray(demo, dtype=np.float64)
+        """Add skill ``name`` from a ``(T, 2)`` demo or a Drawing without drawing it (scripts,
+        start-up); a name already trained gets it as another rendition. Returns its number of
+        renditions."""
+        demo = _demo_value(demo)
         k = self._learn(name, demo)
         self._show_skills()
         if self.current == name or self.current in self.library.names:
             self.current = self._auto_name()
         self._refresh_panel()
-        self.set_status(f"taught '{name}' ({len(demo)} samples" + (f", rendition {k})" if k > 1 else ")"))
+        self.set_status(f"taught '{name}' ({len(demo)} samples{_strokes_text(demo)}"
+                        + (f", rendition {k})" if k > 1 else ")"))
         return k
 
     def set_prompt(self, points) -> None:
-        """Use ``points`` ``(k, 2)`` as the prompt, as if drawn with the right mouse."""
-        self.prompt = Stroke("prompt", np.asarray(points, dtype=np.float64))
+        """Use ``points`` ``(k, 2)`` (or a Drawing: its strokes) as the prompt, as if drawn
+        with the right mouse and ended."""
+        self.drawing = None
+        self._stop_timer()
+        self.prompt = _sketch("prompt", points)
         self._draw_stroke()
         self.update_completion(final=True)
 
@@ -596,8 +742,13 @@ class DrawingApp:
             "board_size": self.cfg.board_size,
         }
         if self.pending is not None:
-            meta["pending"] = self.pending.raw_array.tolist()
-        prompt = None if self.prompt is None else self.prompt.raw_array
+            raw = self.pending.raw_strokes
+            if len(raw) == 1:
+                meta["pending"] = raw[0].tolist()
+            else:
+                meta["pending_strokes"] = [r.tolist() for r in raw]
+                meta["pending_gaps"] = [-1.0 if g is None else g for g in self.pending.gaps]
+        prompt = None if self.prompt is None else _raw_value(self.prompt)
         return Session(demos, self.library, prompt, self.current, meta)
 
     def save(self, path=None) -> None:
@@ -620,10 +771,10 @@ class DrawingApp:
             self.library, min_prompt=self.cfg.min_prompt, baseline_window=self.cfg.baseline_window
         )
         self.demos = {k: v for k, v in ses.demos.items()}
-        pend = ses.meta.get("pending")
-        self.pending = Stroke("demo", pend) if pend else None
-        self.prompt = Stroke("prompt", ses.prompt) if ses.prompt is not None else None
+        self.pending = _pending(ses.meta)
+        self.prompt = _sketch("prompt", ses.prompt) if ses.prompt is not None else None
         self.drawing = None
+        self._stop_timer()
         self._sync_library_demos()
         self.current = ses.current or self._auto_name()
         self._show_skills()

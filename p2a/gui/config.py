@@ -66,6 +66,8 @@ class GuiConfig:
     (``None``: the model's own guard). ``min_prompt``: fewest resampled prompt samples before
     predicting (raised to the model's own minimum). ``baseline_window``: window of the
     Cartesian GP baseline. ``session``: file for ``s``/``l``; ``export``: PNG for ``e``.
+    ``end_pause_s`` (s): lifting the pen continues the same drawing (one skill or prompt of
+    several strokes); the drawing ends once the pen has been up this long, or on ``Enter``.
     ``open_set``: the library's open-set rule, a bundled name of :mod:`p2a.skills.open_set`
     (default ``"default"``: a prompt no skill fits well enough is shown as unknown, not
     completed); ``None`` turns it off, also for a library loaded from a session.
@@ -74,6 +76,8 @@ class GuiConfig:
     0.05
     >>> GuiConfig().open_set, GuiConfig.from_any({"open_set": None}).open_set
     ('default', None)
+    >>> GuiConfig().end_pause_s
+    1.0
     """
 
     board_size: float = 0.2
@@ -92,9 +96,10 @@ class GuiConfig:
     figsize: tuple = (11.0, 7.0)
     colours: dict = field(default_factory=lambda: dict(DEFAULT_COLOURS))
     open_set: str | None = "default"
+    end_pause_s: float = 1.0
 
     def __post_init__(self):
-        for name in ("board_size", "pen_speed", "dt", "live_rate"):
+        for name in ("board_size", "pen_speed", "dt", "live_rate", "end_pause_s"):
             v = getattr(self, name)
             if not isinstance(v, int | float) or not v > 0:
                 raise ValueError(f"gui config: {name} must be a positive number, got {v!r}")

@@ -9,6 +9,16 @@ in the same folder, then ``os.replace``).
 >>> save_session(f, Session(demos={"a": np.zeros((3, 2))}, current="a"))
 >>> load_session(f).demos["a"].shape
 (3, 2)
+
+A drawing of several strokes (a demo, the prompt) is stored as its samples one stroke after
+another, with the strokes' lengths and pen-up gaps beside them (``strokes``), so that an
+older reader still finds a ``(T, 2)`` array:
+
+>>> from p2a.drawing import Drawing
+>>> ka = Drawing([np.zeros((3, 2)), np.ones((2, 2))], gaps=[0.5])
+>>> save_session(f, Session(demos={"ka": ka}))
+>>> load_session(f).demos["ka"] == ka
+True
 """
 
 from __future__ import annotations
@@ -29,8 +39,9 @@ VERSION = 1
 class Session:
     """What a session file holds.
 
-    ``demos``: skill name -> ``(T, 2)`` demo (trained skills and the one being drawn);
-    ``library``: the SkillLibrary (or None); ``prompt``: ``(k, 2)`` or None; ``current``: the
+    ``demos``: skill name -> ``(T, 2)`` demo or a :class:`~p2a.drawing.Drawing` of several
+    strokes (trained skills and the one being drawn); ``library``: the SkillLibrary (or
+    None); ``prompt``: ``(k, 2)``, a Drawing, or None; ``current``: the
     name of the skill being taught; ``meta``: small settings (pen speed, dt, board size).
     """
 
@@ -54,7 +65,38 @@ def library_from_payload(payload: dict):
 
 
 def _tensor(a) -> torch.Tensor:
+    strokes = getattr(a, "strokes", None)
+    a = np.concatenate(strokes) if strokes is not None else a
     return torch.as_tensor(np.asarray(a, dtype=np.float64))
+
+
+def _layout(a) -> dict | None:
+    """A Drawing's stroke lengths and gaps (NaN: unknown) as tensors, and its ``lifted``;
+    None for an array."""
+    strokes = getattr(a, "strokes", None)
+    if strokes is None:
+        return None
+    gaps = [np.nan if g is None else g for g in a.gaps]
+    return {"lengths": torch.as_tensor([len(s) for s in strokes], dtype=torch.int64),
+            "gaps": torch.as_tensor(gaps, dtype=torch.float64), "lifted": bool(a.lifted)}
+
+
+def _strokes(points: np.ndarray, layout, what: str):
+    """``points`` cut into the Drawing ``layout`` describes (None: the array as it is)."""
+    if layout is None:
+        return points
+    from p2a.drawing import Drawing
+
+    try:
+        lengths = [int(n) for n in layout["lengths"].tolist()]
+        gaps = [None if np.isnan(g) else float(g) for g in layout["gaps"].tolist()]
+        lifted = layout.get("lifted", False) is True
+    except (KeyError, TypeError, AttributeError, ValueError):
+        raise ValueError(f"session: bad stroke layout of {what}") from None
+    if sum(lengths) != len(points) or min(lengths, default=0) < 1:
+        raise ValueError(f"session: the strokes of {what} do not add up to its {len(points)} samples")
+    cuts = np.cumsum(lengths)[:-1]
+    return Drawing(np.split(points, cuts), gaps, lifted)
 
 
 def save_session(path, session: Session) -> None:
@@ -68,6 +110,8 @@ def save_session(path, session: Session) -> None:
         "prompt": None if session.prompt is None else _tensor(session.prompt),
         "current": session.current,
         "meta": dict(session.meta),
+        "strokes": {str(k): _layout(v) for k, v in session.demos.items() if _layout(v) is not None},
+        "prompt_strokes": None if session.prompt is None else _layout(session.prompt),
     }
     path.parent.mkdir(parents=True, exist_ok=True)
     with atomic_open(path) as fh:
@@ -102,9 +146,12 @@ def load_session(path) -> Session:
     demos_in = payload.get("demos")
     if not isinstance(demos_in, dict):
         raise ValueError(f"{path}: session has no demos table")
-    demos = {str(k): _array(v, f"demo {k!r}") for k, v in demos_in.items()}
+    layouts = payload.get("strokes") if isinstance(payload.get("strokes"), dict) else {}
+    demos = {str(k): _strokes(_array(v, f"demo {k!r}"), layouts.get(k), f"demo {k!r}")
+             for k, v in demos_in.items()}
     prompt = payload.get("prompt")
-    prompt = None if prompt is None else _array(prompt, "prompt")
+    prompt = None if prompt is None else _strokes(_array(prompt, "prompt"),
+                                                  payload.get("prompt_strokes"), "the prompt")
     library = None
     if payload.get("library") is not None:
         try:

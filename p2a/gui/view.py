@@ -7,10 +7,14 @@ from __future__ import annotations
 
 import numpy as np
 from matplotlib.lines import Line2D
-from matplotlib.patches import Patch, Polygon
+from matplotlib.patches import Patch, PathPatch, Polygon
+from matplotlib.path import Path
+
+from p2a.gui.stroke import nan_joined
 
 HELP = """\
 left mouse    draw a demonstration of the current skill
+pen up        the next press adds a stroke; a pause or Enter ends the drawing
 t             train it (a trained skill: add it as a rendition)
 T             make it the skill's only rendition   n   start another skill
 m             rename the current skill (type, Enter = ok, Esc = cancel)
@@ -35,6 +39,31 @@ def band_polygon(path: np.ndarray, sigma: np.ndarray, k: float = 1.0) -> np.ndar
     normal = np.column_stack([-tangent[:, 1], tangent[:, 0]])
     off = normal * (k * np.asarray(sigma, dtype=np.float64))[:, None]
     return np.vstack([path + off, (path - off)[::-1]])
+
+
+def bands_path(paths, sigmas) -> Path:
+    """One compound path of the tubes (:func:`band_polygon`) around several pieces of ink.
+
+    >>> line = np.c_[np.linspace(0, 1, 5), np.zeros(5)]
+    >>> len(bands_path([line, line + 1], [np.ones(5), np.ones(5)]).vertices)
+    22
+    """
+    verts, codes = [], []
+    for path, sigma in zip(paths, sigmas, strict=True):
+        poly = band_polygon(path, sigma)
+        if len(poly) < 3:
+            continue
+        verts += [poly, poly[:1]]
+        codes += [Path.MOVETO] + [Path.LINETO] * (len(poly) - 1) + [Path.CLOSEPOLY]
+    if not verts:
+        return Path(np.zeros((1, 2)))
+    return Path(np.vstack(verts), codes)
+
+
+def first_point(demo) -> np.ndarray:
+    """A demonstration's first sample (an array or a Drawing)."""
+    strokes = getattr(demo, "strokes", None)
+    return np.asarray(strokes[0][0] if strokes is not None else np.asarray(demo)[0])
 
 
 def skill_text(name: str, renditions: int = 1) -> str:
@@ -66,12 +95,14 @@ class BoardView:
         returns the board."""
         cfg, col = self.cfg, self.cfg.colours
         half = cfg.board_size / 2
-        ax = self.board = self.fig.add_axes([0.04, 0.09, 0.58, 0.86])
+        ax = self.board = self.fig.add_axes([0.04, 0.09, 0.58, 0.83])
         ax.set_xlim(-half, half)
         ax.set_ylim(-half, half)
         ax.set_aspect("equal")
         ax.set_facecolor(col["background"])
-        ax.set_title("p2a: draw a demo (left mouse), t to train; prompt with the right mouse")
+        ax.set_title("p2a: draw a demo (left mouse), t to train; prompt with the right mouse\n"
+                     f"lift the pen between strokes; a {cfg.end_pause_s:g} s pause or Enter "
+                     "ends a drawing", fontsize=9.5)
         ax.set_xlabel("x [m]")
         ax.set_ylabel("y [m]")
         ax.grid(True, lw=0.3, alpha=0.5)
@@ -114,6 +145,9 @@ class BoardView:
         self.completion = line(color=col["completion"], lw=2.0, ls="--", zorder=5)
         self.band = Polygon(np.zeros((0, 2)), closed=True, fc=col["band"], ec="none", alpha=0.18, zorder=3)
         ax.add_patch(self.band)
+        self.bands = PathPatch(Path(np.zeros((1, 2))), fc=col["band"], ec="none", alpha=0.18, zorder=3)
+        ax.add_patch(self.bands)   # the tubes of a completion's further strokes
+        self.travel = line(color=col["completion"], lw=1.0, ls=(0, (1, 3)), alpha=0.6, zorder=5)
         self.stop = line(color=col["stop"], marker="X", ms=10, ls="none", zorder=7)
         self.baseline = line(color=col["baseline"], lw=1.6, ls=":", zorder=5)
         self.replay = line(color=col["replay"], lw=1.6, ls="-.", zorder=5)
@@ -139,7 +173,8 @@ class BoardView:
             weight="bold",
             zorder=9,
         )
-        self.dynamic = [self.pending, self.prompt, self.completion, self.band, self.stop, self.skill_label]
+        self.dynamic = [self.pending, self.prompt, self.completion, self.band, self.bands,
+                        self.travel, self.stop, self.skill_label]
 
     def _make_legend(self, ax) -> None:
         col = self.cfg.colours
@@ -148,6 +183,7 @@ class BoardView:
             Line2D([], [], color=col["prompt"], lw=2.4, label="prompt"),
             Line2D([], [], color=col["completion"], lw=2, ls="--", label="GeoGP"),
             Patch(fc=col["band"], alpha=0.25, label="95 % tube"),
+            Line2D([], [], color=col["completion"], lw=1, ls=(0, (1, 3)), label="pen up"),
             Line2D([], [], color=col["stop"], marker="X", ls="none", label="stop"),
             Line2D([], [], color=col["baseline"], ls=":", lw=1.6, label="Cartesian GP (b)"),
             Line2D([], [], color=col["replay"], ls="-.", lw=1.6, label="replay (r)"),
@@ -174,7 +210,7 @@ class BoardView:
         for i, name in enumerate(order):
             if name not in demos:
                 continue
-            d = np.asarray(demos[name])
+            d = nan_joined(demos[name])
             c = self.skill_colour(i)
             if name not in self.skill_lines:
                 (self.skill_lines[name],) = self.board.plot([], [], lw=1.2, alpha=0.55, zorder=2)
@@ -182,10 +218,10 @@ class BoardView:
             ln, lab = self.skill_lines[name], self.skill_labels[name]
             ln.set_data(d[:, 0], d[:, 1])
             ln.set_color(c)
-            more = [np.asarray(r) for r in renditions.get(name, [])]
+            more = [nan_joined(r) for r in renditions.get(name, [])]
             self.rendition_lines[name] = [self.board.plot(r[:, 0], r[:, 1], lw=0.8, alpha=0.4,
                                                           color=c, zorder=2)[0] for r in more]
-            lab.set_position(d[0])
+            lab.set_position(first_point(demos[name]))
             lab.set_text(skill_text(name, 1 + len(more)))
             lab.set_color(c)
 
@@ -202,10 +238,13 @@ class BoardView:
             self.aligned_demo,
             self.checkpoints,
             self.partners,
+            self.travel,
         ):
             self.set_line(ln, None)
         self.band.set_xy(np.zeros((1, 2)))
         self.band.set_visible(False)
+        self.bands.set_path(Path(np.zeros((1, 2))))
+        self.bands.set_visible(False)
         self.heading.set_visible(False)
         self.skill_label.set_text("")
 
@@ -216,14 +255,7 @@ class BoardView:
         self.clear_completion()
         if comp is None:
             return
-        pred = comp.prediction
-        path = comp.path
-        self.set_line(self.completion, path)
-        sigma = np.concatenate([[0.0], np.asarray(pred.tube(0.95), dtype=float).reshape(-1)])  # 95 % tube
-        if len(path) >= 2 and len(sigma) == len(path) and np.all(np.isfinite(sigma)):
-            self.band.set_xy(band_polygon(path, sigma))
-            self.band.set_visible(True)
-        self.set_line(self.stop, path[-1:])
+        self._show_ink(comp)
         cls = comp.classification
         probs = dict(getattr(cls, "probabilities", {}) or {})
         if getattr(cls, "ambiguous", False):
@@ -242,12 +274,35 @@ class BoardView:
         if alignment:
             self._show_alignment(comp, demo)
 
+    def _show_ink(self, comp) -> None:
+        """The completion stroke by stroke (no line across a pen-up move, which is shown
+        faint and dotted), each piece in its calibrated 95 % tube, the stop at its end."""
+        ink, travel = comp.pieces
+        self.set_line(self.completion, nan_joined(ink))
+        self.set_line(self.travel, nan_joined(travel))
+        tube = np.asarray(comp.prediction.tube(0.95), dtype=float).reshape(-1)
+        sigmas, at = [], 0
+        for i, piece in enumerate(ink):   # the first piece starts at the prompt: width 0
+            n = len(piece) - (i == 0)
+            sigmas.append(np.concatenate([[0.0] * (i == 0), tube[at:at + n]]))
+            at += n
+        ok = [len(s) == len(p) and np.all(np.isfinite(s)) for p, s in zip(ink, sigmas, strict=True)]
+        if len(ink[0]) >= 2 and ok[0]:
+            self.band.set_xy(band_polygon(ink[0], sigmas[0]))
+            self.band.set_visible(True)
+        rest = [(p, s) for p, s, good in zip(ink[1:], sigmas[1:], ok[1:], strict=True) if good]
+        if rest:
+            self.bands.set_path(bands_path(*zip(*rest, strict=True)))
+            self.bands.set_visible(True)
+        self.set_line(self.stop, ink[-1][-1:])
+
     def _show_alignment(self, comp, demo) -> None:
         T = comp.prediction.transform
         info = getattr(comp.prediction, "info", {}) or {}
         if demo is not None:
-            demo = np.asarray(demo)
-            self.set_line(self.aligned_demo, T.apply(demo))
+            shown = nan_joined(demo)
+            demo = np.asarray(getattr(demo, "points", demo))   # checkpoints index all samples
+            self.set_line(self.aligned_demo, T.apply(shown))
             pairs = [p for p in info.get("checkpoints", []) or [] if np.ndim(p) == 1 and len(p) == 2]
             try:
                 ci = np.array([int(a) for a, _ in pairs], dtype=int)

@@ -28,7 +28,9 @@ class Driver:
         x, y = self.app.view.board.transData.transform(p)
         self.canvas.callbacks.process(name, MouseEvent(name, self.canvas, x, y, button=button))
 
-    def stroke(self, pts, button=LEFT, release=True):
+    def stroke(self, pts, button=LEFT, release=True, end=True):
+        """Draw ``pts`` with ``button``; ``release`` lifts the pen, ``end`` then ends the
+        drawing with Enter (lifting the pen alone continues the drawing)."""
         pts = np.asarray(pts, dtype=float)
         half = self.app.cfg.board_size / 2
         assert np.all(np.abs(pts) < half), "stroke leaves the board"
@@ -37,6 +39,15 @@ class Driver:
             self._mouse("motion_notify_event", p, button)
         if release:
             self._mouse("button_release_event", pts[-1], button)
+            if end:
+                self.key("enter")
+
+    def strokes(self, strokes, button=LEFT, end=True):
+        """Draw several strokes, the pen lifted between them, as one drawing."""
+        for s in strokes:
+            self.stroke(s, button, end=False)
+        if end:
+            self.key("enter")
 
     def key(self, *keys):
         for k in keys:
@@ -83,3 +94,29 @@ def letter_s():
 @pytest.fixture(scope="session")
 def moved():
     return Similarity(0.75, 0.5, np.array([0.01, -0.01]))
+
+
+@pytest.fixture(scope="session")
+def ka():
+    """A drawing of three strokes (m): an arch, a bar down from its right foot, a bar across
+    under it; each densely sampled, as a mouse would give it."""
+    t = np.linspace(0.0, np.pi, 60)
+    arch = np.c_[0.03 * np.cos(t), 0.03 * np.sin(t) + 0.02]
+    down = np.c_[np.full(30, -0.03), np.linspace(0.02, -0.03, 30)]
+    across = np.c_[np.linspace(-0.04, 0.04, 40), np.full(40, -0.045)]
+    return [arch, down, across]
+
+
+class Clock:
+    """A clock a test moves on by hand (the app's ``clock``)."""
+
+    def __init__(self):
+        self.now = 100.0
+
+    def __call__(self):
+        return self.now
+
+
+@pytest.fixture
+def clock():
+    return Clock()

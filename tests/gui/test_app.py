@@ -123,8 +123,11 @@ def test_live_completion_while_drawing_is_throttled(make_app, alpha, moved):
     assert len(calls) == 1  # once enough samples arrived, then throttled
     assert app.completion is not None and app.message.endswith("...")
     assert len(app.completion.prediction.positions) <= app.cfg.live_max_steps
+    # lifting the pen no longer ends the prompt: it is completed as it stands (live) ...
     drv._mouse("button_release_event", moved.apply(alpha[34]), RIGHT)
-    assert len(calls) == 2 and not app.message.endswith("...")
+    assert len(calls) == 2 and app.drawing is not None and "(pen up)" in app.message
+    drv.key("enter")   # ... and in full when the drawing ends (Enter, or gui.end_pause_s)
+    assert len(calls) == 3 and app.drawing is None and not app.message.endswith("...")
 
 
 def test_errors_go_to_the_status_line_and_keep_the_drawing(make_app, alpha, tmp_path):
@@ -341,7 +344,7 @@ def test_a_predicted_completion_is_never_learned(make_app, alpha, moved):
     drv.key("t")                                    # the prompt and its completion are no demo
     assert "no demo to train" in app.message and app.library.renditions("alpha") == 1
     drv.stroke(0.9 * alpha + 0.005, LEFT)
-    drawn = app.pending.points(app.cfg.pen_speed, app.cfg.dt)
+    drawn = app.pending.value(app.cfg.pen_speed, app.cfg.dt)   # one stroke: its (T, 2) array
     drv.key("t")                                    # learned: the left-mouse stroke, as drawn
     assert app.library.renditions("alpha") == 2
     learned = app.library["alpha"].renditions[1]

@@ -21,9 +21,10 @@ def cfg_for(*overrides):
 
 
 def test_config_builds_a_gui_config():
-    cfg = cfg_for("gui.pen_speed=0.05")
+    cfg = cfg_for("gui.pen_speed=0.05", "gui.end_pause_s=0.6")
     gui = GuiConfig.from_any(cfg.gui)
     assert gui.pen_speed == 0.05 and gui.board_size == 0.2
+    assert gui.end_pause_s == 0.6 and GuiConfig().end_pause_s == 1.0
     assert model_fields(cfg.model) == {"preset": "default", "alignment": {
         "name": "procrustes", "pace_range": None, "pace_weight": 0.0}}  # no tempo prior in the GUI
     assert model_fields(cfg_for("model=geogp_paper").model) == {"preset": "paper"}
@@ -67,6 +68,7 @@ def test_scripted_start_up(tmp_path):
         ({"pen_speed": 0}, "pen_speed"),
         ({"board_size": -1}, "board_size"),
         ({"min_prompt": 0}, "min_prompt"),
+        ({"end_pause_s": 0}, "end_pause_s must be a positive number"),
         ({"nonsense": 1}, "Key .nonsense. not in .GuiConfig."),
     ],
 )

@@ -9,7 +9,9 @@ alignment matches; one least-squares similarity is fitted to all corresponding p
 stroke resampled by arc length (so pace drops out) to points in proportion to its length.
 The prediction (:meth:`StrokeSkill.predict`) is the rest of the current stroke, rolled out by
 its GeoGP with that similarity, and each remaining stroke mapped by it, at the prompt's
-pace; the pen-up times between them are the demonstration's, at that pace.
+pace; the pen-up times between them are the demonstration's, at that pace. The tube reads
+the model's calibration with the inked length predicted so far as its horizon (pen-up
+travel does not count) and the current stroke's GP spread, held over the strokes after it.
 
 A prompt still inside the first stroke is predicted by the first stroke's GeoGP exactly as a
 one-stroke skill would predict it. Strokes are assumed to come in the demonstration's order;
@@ -265,6 +267,20 @@ def _predictable(model, partial: np.ndarray) -> bool:
     return path_length(partial) > 1e-9 * scale
 
 
+def _inked_horizon(start: np.ndarray, pieces) -> np.ndarray:
+    """The inked length predicted up to each sample of ``pieces`` (the current stroke's rest
+    from ``start``, then the strokes): pen-up travel does not count, as the tube's horizon."""
+    out, done = [], 0.0
+    for i, piece in enumerate(pieces):
+        if not len(piece):
+            continue
+        path = np.vstack([start, piece]) if i == 0 else piece
+        s = arc_length(path)
+        out.append(done + (s[1:] if i == 0 else s))
+        done = float(out[-1][-1])
+    return np.concatenate(out) if out else np.zeros(0)
+
+
 def _assembled(prompt: Drawing, m: StrokeMatch, current, pieces, pen_up, skill, max_steps):
     """The :class:`Prediction` of the strokes ``pieces`` (the current stroke's rest first)."""
     d = prompt.dim
@@ -293,8 +309,7 @@ def _assembled(prompt: Drawing, m: StrokeMatch, current, pieces, pen_up, skill, 
                                f"misfit_threshold {threshold:g}")
     else:
         info.pop("misfit_note", None)
-    path = np.vstack([prompt.strokes[-1][-1:], positions])
-    horizon = arc_length(path)[1:] / max(ink, 1e-300)
+    horizon = _inked_horizon(prompt.strokes[-1][-1], pieces) / max(ink, 1e-300)
     inputs = TubeInputs(max(ink, 1e-300), m.residual, own / max(ink, 1e-300), horizon)
     pred = Prediction(positions, std, reason, m.transform, info, inputs, skill.calibration,
                       tuple(len(p) for p in pieces))

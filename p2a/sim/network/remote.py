@@ -44,7 +44,9 @@ class Teleoperation:
 
 
 def teleoperate(world, sc: dict, intended: np.ndarray, predict: Callable, *,
-                sample: Callable, move: Callable, done_time: float | None = None) -> Teleoperation:
+                sample: Callable, move: Callable, done_time: float | None = None,
+                prompt_of: Callable | None = None,
+                cut_time_fraction: float | None = None) -> Teleoperation:
     """Stream the operator tracing ``intended`` (K, d) until the operator finishes, the arm
     commits to a takeover, the watchdog's plan has nothing to do, or the reflex stops the arm.
 
@@ -52,18 +54,22 @@ def teleoperate(world, sc: dict, intended: np.ndarray, predict: Callable, *,
     step ``k`` or None; ``move(world, p_d, nu)`` returns the next desired pen position (3,),
     its velocity (3,) and whether the pen was held back; ``predict`` is what
     :func:`~p2a.sim.takeover.continuation.plan_takeover` calls. ``done_time``: how long the operator
-    sends "finished" after the drawing (None: from then on).
+    sends "finished" after the drawing (None: from then on). ``prompt_of()``: the prompt so
+    far, where ``sample`` keeps it itself (a drawing of several strokes; None: the samples
+    it returned, (k, d)). The link is cut after ``cut_time_fraction`` of the drawing time
+    (None: ``sc["cut_fraction"]``; with that None too, never).
     """
     dim = intended.shape[1]
     op = TeleOperator(intended, dt=sc["sample_dt"], **sc["operator"])
     t_start = world.t
-    cut = None if sc["cut_fraction"] is None else t_start + sc["cut_fraction"] * op.duration
+    cut = _cut_time(sc, op, t_start, cut_time_fraction)
     ch = Channel(cut_time=cut, **sc["channel"])
     dog = Watchdog(**sc["watchdog"])
     dog.arm(t_start)
     link = RemoteLink(op, ch, dog, t_start, float(sc["command_ttl"]), done_time)
     tick = max(int(round(sc["sample_dt"] / world.dt)), 1)
     prompt: list[np.ndarray] = []
+    prompt_of = prompt_of or (lambda: np.array(prompt).reshape(-1, dim))
     blocked = k = 0
     committed = False
     plan = None
@@ -89,11 +95,17 @@ def teleoperate(world, sc: dict, intended: np.ndarray, predict: Callable, *,
             break
         if dog.fired_at is None:
             if dog.check(world.t):
-                plan = plan_takeover(world, predict, np.array(prompt).reshape(-1, dim), sc)
+                plan = plan_takeover(world, predict, prompt_of(), sc)
         elif plan is not None and plan.executable and world.t >= plan.commit_at - 1e-9:
             committed = True
             break
         elif plan is not None and world.t >= max(plan.commit_at, plan.t_fire + sc["hold_time"]):
             break                                   # nothing to do and nobody came back
-    return Teleoperation(np.array(prompt).reshape(-1, dim), plan, committed, link, ch, dog, cut,
-                         blocked)
+    return Teleoperation(prompt_of(), plan, committed, link, ch, dog, cut, blocked)
+
+
+def _cut_time(sc: dict, op: TeleOperator, t_start: float, fraction: float | None):
+    """When the link is cut: after ``fraction`` of the drawing time (None:
+    ``sc["cut_fraction"]``; with that None too, never)."""
+    f = sc["cut_fraction"] if fraction is None else fraction
+    return None if f is None else t_start + f * op.duration

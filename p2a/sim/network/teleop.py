@@ -146,7 +146,8 @@ class RemoteLink:
 
 
 class HandDrag:
-    """A hand pulling the pen tip along a path (K, 2) (board frame), then letting go.
+    """A hand pulling the pen tip along a path (K, 2) (board frame), then letting go; a path
+    (K, 3) also lifts the pen (u, v, h: :meth:`height`), between strokes.
 
     The hand is a spring–damper to a point moving along the path: F = k (p_ref − p) +
     d (v_ref − v), clipped to ``max_force``; zero after ``release_time``.
@@ -169,9 +170,17 @@ class HandDrag:
         if t >= self.release_time:
             return np.zeros(2)
         p_r, v_r = self.op.reference(t)
+        p_r, v_r = p_r[:2], v_r[:2]
         f = self.k * (p_r - np.asarray(p)[:2]) + self.d * (v_r - np.asarray(v)[:2])
         n = float(np.hypot(*f))
         return f if n <= self.max_force else f * (self.max_force / n)
+
+
+    def height(self, t: float) -> float:
+        """How high above the board the hand holds the pen at time ``t`` (m): the path's h
+        for a path (K, 3) with the pen lifted between strokes, else 0."""
+        p_r, _ = self.op.reference(t)
+        return float(p_r[2]) if len(p_r) > 2 else 0.0
 
 
 class ReleaseDetector:
@@ -197,6 +206,15 @@ class ReleaseDetector:
         self.released_at: float | None = None
         self._below = 0.0
         self._prev = None
+
+    def hold(self) -> None:
+        """The hand is known to hold the pen (it lifts it between strokes, the planar force
+        falling away): no release counts now.
+
+        >>> det = ReleaseDetector(); det.hold(); det.held
+        True
+        """
+        self.held, self._below = True, 0.0
 
     def update(self, t: float, M, J, h, dq, tau_applied, planar_axes) -> bool:
         """Feed one control step (the model at the step's start and the torque applied during

@@ -77,6 +77,14 @@ class PathReference:
         udd[t <= 0] = 0.0
         return u, ud, udd
 
+    def progress(self, t) -> np.ndarray:
+        """Knot-unit progress u(t) (n,) at times ``t``: knot i is passed at u = i.
+
+        >>> PathReference([[0.0], [1.0], [2.0]], dt=1.0, ramp=0.0).progress([0.5, 9.0]).tolist()
+        [0.5, 2.0]
+        """
+        return self._phase(np.atleast_1d(np.asarray(t, float)))[0]
+
     def sample(self, t):
         """p, v, a at times ``t`` (n,): each (n, d)."""
         t = np.atleast_1d(np.asarray(t, float))

@@ -37,16 +37,26 @@ def board_png(path, result, title: str | None = None) -> Path:
     hu, hv = board.half
     ax.add_patch(plt.Rectangle((-hu, -hv), 2 * hu, 2 * hv, fc="none", ec="0.75", ls=":"))
     for name, demo in result.demos.items():
-        ax.plot(*demo.T, color=INK_COLOURS["demo"], lw=1.2, alpha=0.5, label="demonstration (data)")
-        ax.annotate(name, demo[0], fontsize=8, color=INK_COLOURS["demo"])
+        strokes = getattr(demo, "strokes", [demo])      # a drawing: each stroke apart
+        for s in strokes:
+            ax.plot(*s.T, color=INK_COLOURS["demo"], lw=1.2, alpha=0.5,
+                    label="demonstration (data)")
+        ax.annotate(name, strokes[0][0], fontsize=8, color=INK_COLOURS["demo"])
     # stray ink first: a blot under a stroke is hidden (and unlisted), one beside it shows
     for phase, label, lw in (("travel", "other ink", 1.0), ("demo", "demonstration ink", 2.0),
                              ("prompt", "prompt ink (operator)", 2.2),
-                             ("auto", "autonomous ink (robot)", 2.2)):
+                             ("auto", "autonomous ink (robot)", 2.2),
+                             ("lift", "stray ink (robot's pen should be up)", 2.2)):
         for s in result.ink.strokes(phase):
+            if phase == "lift" and len(s) == 1:   # where the pen leaves or meets the board
+                continue
             ax.plot(*s.T, color=INK_COLOURS[phase], lw=lw, label=label, zorder=_INK,
                     **({"marker": "o", "ms": 1.5} if len(s) == 1 else {}))
-    _references(ax, result.intended, result.prediction)
+    _references(ax, _strokes_apart(result), result.prediction)
+    travel = result.extra.get("travel")
+    if travel is not None and len(travel):
+        ax.plot(*np.asarray(travel).T, color="0.45", lw=0.9, ls=(0, (6, 2, 1, 2)),
+                label="pen-up travel (commanded, in the air)", zorder=_COMMANDED)
     if result.takeover_at is not None:
         ax.plot(*result.takeover_at, "kx", ms=8, mew=2, label="takeover", zorder=_MARK)
     ax.set_title(_board_title(result.metrics) if title is None else title, fontsize=9)
@@ -57,6 +67,15 @@ def board_png(path, result, title: str | None = None) -> Path:
     ax.set_ylabel("v (m)")
     visible_legend(ax, fontsize=7, loc="lower left", ncol=2)
     return _save(fig, path)
+
+
+def _strokes_apart(result) -> np.ndarray:
+    """The intended shape's samples; a drawing's strokes apart (NaN rows between them)."""
+    drawing = result.extra.get("intended_drawing")
+    if drawing is None:
+        return result.intended
+    gap = np.full((1, drawing.dim), np.nan)
+    return np.concatenate([x for s in drawing.strokes for x in (s, gap)][:-1])
 
 
 def _references(ax, intended, prediction, copy: str = "intended shape") -> None:

@@ -16,9 +16,10 @@ from p2a.sim.physics.world_config import WorldConfig
 
 __all__ = ["World", "WorldConfig", "INK_COLOURS"]
 
-#: Colours per ink phase (RGB 0..1), shared by the GUI lines and the pictures.
+#: Colours per ink phase (RGB 0..1), shared by the GUI lines and the pictures ("lift": ink
+#: laid while the robot's pen should be up, travelling between strokes).
 INK_COLOURS = {"demo": (0.1, 0.6, 0.2), "prompt": (0.1, 0.3, 0.9), "auto": (0.85, 0.1, 0.1),
-               "travel": (0.5, 0.5, 0.5)}
+               "travel": (0.5, 0.5, 0.5), "lift": (0.8, 0.0, 0.8)}
 
 
 class World:
@@ -175,10 +176,13 @@ class World:
 
     # ------------------------------------------------------------------ paths
     def follow(self, ref: PathReference, phase: str, settle: float | None = None,
-               track: bool = False) -> np.ndarray:
+               track: bool = False, segment_phases=None) -> np.ndarray:
         """Run a board-frame (u, v, h) reference from now to its end plus ``settle`` s.
 
-        Returns the tracking errors (n,) in m when ``track``, else an empty array."""
+        ``segment_phases`` (K − 1,) names the ink phase of each knot-to-knot segment of
+        ``ref`` (e.g. pen down / pen up); each step takes the phase of the segment it is in,
+        the settling hold that of the last one. Returns the tracking errors (n,) in m when
+        ``track``, else an empty array."""
         settle = self.cfg.settle if settle is None else settle
         n = int(round((ref.end_time - self.t) / self.dt)) + 1
         times = self.t + self.dt * np.arange(max(n, 0))
@@ -188,10 +192,13 @@ class World:
             P, V, A = ref.sample(times)
             b = self.board
             Pw, Vw, Aw = b.centre + P @ b.R.T, V @ b.R.T, A @ b.R.T
+            phases = _step_phases(ref, times, phase, segment_phases)
             for k in range(len(times)):
-                self.step(P[k], phase=phase, world_targets=(Pw[k], Vw[k], Aw[k]))
+                self.step(P[k], phase=phases[k], world_targets=(Pw[k], Vw[k], Aw[k]))
                 if self.reflex is not None:
                     break
+        if segment_phases is not None and len(segment_phases):
+            phase = segment_phases[-1]
         self.hold(settle, phase)
         return self.stop_tracking() if track else np.zeros(0)
 
@@ -216,3 +223,15 @@ class World:
             knots += list(p0 + (p1 - p0) * (np.arange(1, n + 1)[:, None] / n))
         ref = PathReference(np.array(knots), dt=0.05, ramp=0.3, t0=self.t)
         self.follow(ref, phase)
+
+
+def _step_phases(ref: PathReference, times, phase: str, segment_phases) -> list:
+    """The ink phase of each step at ``times``: ``phase``, or the phase of the reference's
+    segment it is in (``segment_phases`` (K − 1,))."""
+    if segment_phases is None:
+        return [phase] * len(times)
+    names = list(segment_phases)
+    if len(names) != ref.U:
+        raise ValueError(f"segment_phases needs {ref.U} entries (one per segment), got {len(names)}")
+    seg = np.minimum(np.floor(ref.progress(times) + 1e-9).astype(int), ref.U - 1)
+    return [names[i] for i in seg]

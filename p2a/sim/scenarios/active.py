@@ -40,7 +40,8 @@ from p2a.sim.takeover.settings import (
     setting,
     text,
 )
-from p2a.sim.takeover.setup import board_demo, on_board, similarity
+from p2a.sim.takeover.setup import board_drawing, on_board, similarity
+from p2a.sim.takeover.strokes import StrokeRecorder, down_fraction_index, stroke_path
 
 __all__ = ["ActiveSettings", "Active", "ACTIVE", "run_active"]
 
@@ -121,10 +122,10 @@ class Active(Scenario):
         if sc["checkpoint"]:
             demos = _checkpoint_demos(sc)
         else:
-            demos = {k: similarity(board_demo(k), at=at) for k, at in sc["library"].items()}
+            demos = {k: similarity(board_drawing(k), at=at) for k, at in sc["library"].items()}
         intended = similarity(demos[sc["skill"]], **sc["intended"])
-        on_board(board, intended[:1], "scenario.intended.at", sc["intended"]["at"],
-                 "the intended shape's start")
+        on_board(board, getattr(intended, "points", intended)[:1], "scenario.intended.at",
+                 sc["intended"]["at"], "the intended shape's start")
         return demos, intended, sc["skill"]
 
     def run(self, setup, frame_hook=None) -> TakeoverResult:
@@ -195,11 +196,11 @@ class _LiveCommit:
         self.at_release = None
         self.samples = 0                # prompt samples the last classification saw
 
-    def update(self, prompt: list) -> None:
+    def update(self, prompt) -> None:
         if len(prompt) < self.need:
             return
         try:
-            c = self.lib.classify(np.array(prompt))
+            c = self.lib.classify(prompt if hasattr(prompt, "strokes") else np.array(prompt))
         except ValueError:              # a prompt that has not moved yet
             return
         self.at_release, self.samples = c, len(prompt)
@@ -255,16 +256,61 @@ def _drag(world, sc: dict, hand: HandDrag, release_time: float, prompt: list,
         m = world.last_model
         v_uv = (axes.T @ (m.J[:3] @ m.dq)) if m is not None else np.zeros(2)
         f = hand.force(t - t_start, pen[:2], v_uv)
-        if k % tick == 0 and det.held and world.board.touching(world.robot.pen_pose()[0]):
-            prompt.append(world.measured_uv())
-            live.update(prompt)
-        p_d = np.array([pen[0], pen[1], 0.0])   # no stiffness in u, v: p_d follows the pen
+        if k % tick == 0 and det.held:
+            _record(world, prompt, live, t)
+        # no stiffness in u, v: p_d follows the pen; the hand holds its height
+        p_d = np.array([pen[0], pen[1], hand.height(t - t_start)])
         m = world.step(p_d, phase="prompt", push_uv=f)
         k += 1
+        if max(hand.height(t - t_start), hand.height(t - t_start - LANDING)) > 0.0:
+            det.hold()          # the hand lifts the pen between strokes, or has just landed it
         if det.update(world.t, m.M, m.J, m.h, m.dq, world.last_tau, axes):
             break
     world.set_compliant(False)
     return det
+
+
+#: s after the hand has put the pen down on a stroke during which it still counts as holding
+#: it (the planar force builds up again as the stroke starts from rest)
+LANDING = 0.2
+
+
+def _record(world, prompt, live: _LiveCommit, t: float) -> None:
+    """A prompt sample where the pen touches the board, classified live: appended to a list
+    (one stroke) or to a :class:`~p2a.sim.takeover.strokes.StrokeRecorder` (several, where
+    the pen lifted half ``sim.travel.lift`` ends a stroke)."""
+    pen = world.robot.pen_pose()[0]
+    on = world.board.touching(pen)
+    if isinstance(prompt, StrokeRecorder):
+        lifted = world.board.to_board(pen)[2] > world.cfg.travel["lift"] / 2
+        prompt.add(t, world.measured_uv() if on else None, lifted)
+        if on:
+            live.update(prompt.drawing())
+    elif on:
+        prompt.append(world.measured_uv())
+        live.update(prompt)
+
+
+def _current(prompt):
+    """The prompt so far: (k, 2) from a list, a Drawing from a recorder of several strokes."""
+    if isinstance(prompt, StrokeRecorder):
+        return prompt.drawing()
+    return np.array(prompt) if prompt else np.zeros((0, 2))
+
+
+def _hand_path(setup, world) -> tuple[np.ndarray, float]:
+    """The path the hand drags the pen along and the share of its time after which it lets
+    go: the intended shape and ``release_fraction``, or for several strokes the pen lifted
+    between them (``sim.travel``), let go once ``release_fraction`` of the inked length is
+    drawn."""
+    sc = setup.scenario
+    if setup.drawing is None:
+        return setup.intended, sc["release_fraction"]
+    travel = world.cfg.travel
+    path = stroke_path(world.desired, setup.drawing.strokes, travel["lift"], travel["speed"],
+                       sc["sample_dt"], world.board.touch_tolerance)
+    n = max(len(path.knots) - 1, 1)
+    return path.knots, down_fraction_index(path, sc["release_fraction"]) / n
 
 
 def _hand(sc: dict, path: np.ndarray, fraction_of: int, fraction: float) -> tuple[HandDrag, float]:
@@ -284,12 +330,13 @@ def _drag_until_released(setup, world, lib, metrics):
     to on the intended path."""
     sc, intended = setup.scenario, setup.intended
     world.place(intended[0])
-    hand, delay = _hand(sc, intended, len(intended), sc["release_fraction"])
+    path, fraction = _hand_path(setup, world)
+    hand, delay = _hand(sc, path, len(path), fraction)
     release_time = world.t + delay
-    prompt: list = []
+    prompt = [] if setup.drawing is None else StrokeRecorder()
     live = _LiveCommit(lib, len(intended))
     det = _drag(world, sc, hand, release_time, prompt, live)
-    progress = int(round(sc["release_fraction"] * (len(intended) - 1)))   # where the hand got to
+    progress = int(round(fraction * (len(path) - 1)))   # where the hand got to
     metrics["keep_drawing"] = 0
     kd = sc["keep_drawing"]
     while (det.released_at is not None and not world.stopped and metrics["keep_drawing"] < kd["retries"]
@@ -298,18 +345,18 @@ def _drag_until_released(setup, world, lib, metrics):
         world.set_compliant(True)
         world.hold(kd["regrab_delay"], "prompt")
         world.set_compliant(False)
-        j = takeover_index(intended, world.pen_board()[:2], progress)
-        hand, delay = _hand(sc, intended[j:], len(intended), kd["extra_fraction"])
+        j = takeover_index(path, world.pen_board()[:path.shape[1]], progress)
+        hand, delay = _hand(sc, path[j:], len(path), kd["extra_fraction"])
         release_time = world.t + delay
         det = _drag(world, sc, hand, release_time, prompt, live)
-        progress = min(j + int(round(kd["extra_fraction"] * (len(intended) - 1))), len(intended) - 1)
+        progress = min(j + int(round(kd["extra_fraction"] * (len(path) - 1))), len(path) - 1)
     return det, prompt, live, release_time, progress
 
 
 def _run(setup, world, lib, metrics, wall0) -> TakeoverResult:
     sc = setup.scenario
     det, prompt, live, release_time, progress = _drag_until_released(setup, world, lib, metrics)
-    prompt_arr = np.array(prompt) if prompt else np.zeros((0, 2))
+    prompt_arr = _current(prompt)
     metrics.update(prompt_samples=len(prompt_arr), release_time_s=release_time, **live.metrics())
     here = world.pen_board()[:2]
     if world.stopped:
@@ -334,8 +381,9 @@ def _run(setup, world, lib, metrics, wall0) -> TakeoverResult:
                     probabilities_at_commit={k_: float(v) for k_, v in c.probabilities.items()},
                     scores={k_: float(v) for k_, v in c.scores.items()})
         skill = lib[c.skill]   # continued from the alignment the classification found
-        return (skill.predict(p, max_steps, alignment=c.alignments[c.skill]), skill.demo,
-                info)
+        # a drawing's size is that of all its strokes
+        demo = skill.demo if setup.drawing is None else setup.demos.get(c.skill, skill.demo)
+        return skill.predict(p, max_steps, alignment=c.alignments[c.skill]), demo, info
 
     plan = plan_takeover(world, predict, prompt_arr, sc)
     world.hold(plan.commit_at - world.t, "auto")       # the arm holds while the computer thinks
@@ -350,5 +398,6 @@ def _run(setup, world, lib, metrics, wall0) -> TakeoverResult:
                       prompt_arr, takeover_at=world.desired[:2], progress=progress)
     cont = plan.continuation
     stop, stop_reason = execute_plan(world, plan, sc, metrics)
-    return finish(setup, world, metrics, stop, stop_reason, wall0, prompt_arr, cont.knots[:, :2],
-                  cont.knots[0, :2], progress)
+    drawn, travel = (cont.knots[:, :2], None) if cont.path is None else cont.path.lines()
+    return finish(setup, world, metrics, stop, stop_reason, wall0, prompt_arr, drawn,
+                  cont.knots[0, :2], progress, travel=travel)

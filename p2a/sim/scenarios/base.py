@@ -59,7 +59,8 @@ class Scenario:
     def place(self, sc: dict, board) -> tuple[dict, np.ndarray, str]:
         """The demonstrations (name → (T, d) on the board), the intended shape (K, d) and the
         name of the demonstration it copies, checked against ``board``
-        (:class:`~p2a.sim.physics.whiteboard.Whiteboard`, without a simulator)."""
+        (:class:`~p2a.sim.physics.whiteboard.Whiteboard`, without a simulator). A shape of
+        several strokes is a :class:`~p2a.drawing.Drawing` (demonstration and intended)."""
         raise NotImplementedError
 
     def run(self, setup: Setup, frame_hook=None):
@@ -80,8 +81,10 @@ class Scenario:
         sc = self.settings(scenario)
         world = world_settings(sim)
         demos, intended, skill = self.place(sc, Whiteboard(None, **world.board))
+        drawing = intended if hasattr(intended, "strokes") else None   # several strokes
+        points = intended if drawing is None else drawing.points
         return Setup(self.name, sc, world, goal_settings(goals), build_model(model), demos,
-                     np.asarray(intended, float), skill)
+                     np.asarray(points, float), skill, drawing)
 
     def __call__(self, scenario=None, sim=None, model=None, frame_hook=None, goals=None):
         """Prepare and run: ``scenario``, ``sim`` and ``goals`` are overrides of the defaults,

@@ -37,7 +37,8 @@ from p2a.sim.takeover.settings import (
     setting,
     text,
 )
-from p2a.sim.takeover.setup import board_demo, on_board, similarity
+from p2a.sim.takeover.setup import board_drawing, on_board, similarity
+from p2a.sim.takeover.strokes import StrokeRecorder, down_fraction_index, stroke_path
 
 __all__ = ["PassiveSettings", "Passive", "PASSIVE", "run_passive"]
 
@@ -71,15 +72,15 @@ class Passive(Scenario):
 
     def place(self, sc, board):
         try:
-            drawn = board_demo(sc["demo"], sc["sample_dt"])
+            drawn = board_drawing(sc["demo"], sc["sample_dt"])
         except ValueError as exc:   # a person's file that the takeover cannot draw: one line
             raise SettingError("scenario.demo", sc["demo"],
                                str(exc).removeprefix(f"{sc['demo']}: ")) from None
         demo = similarity(drawn, at=sc["demo_at"])
         if sc["draw_demo"]:
-            on_board(board, demo, "scenario.demo_at", sc["demo_at"], "the demonstration")
+            on_board(board, _points(demo), "scenario.demo_at", sc["demo_at"], "the demonstration")
         intended = similarity(demo, **sc["intended"])
-        on_board(board, intended[:1], "scenario.intended.at", sc["intended"]["at"],
+        on_board(board, _points(intended)[:1], "scenario.intended.at", sc["intended"]["at"],
                  "the intended shape's start")
         return {"demo": demo}, intended, "demo"
 
@@ -125,7 +126,20 @@ def run_passive(scenario=None, sim=None, model=None, frame_hook=None,
     return PASSIVE(scenario, sim, model, frame_hook, goals)
 
 
+def _points(shape) -> np.ndarray:
+    """A shape's samples: a (T, 2) as it is, a drawing's strokes concatenated."""
+    return getattr(shape, "points", shape)
+
+
 def _draw_demo(world, demo, sc) -> None:
+    if hasattr(demo, "strokes"):          # several strokes: the pen lifted between them
+        world.place(demo.strokes[0][0])
+        travel = world.cfg.travel
+        path = stroke_path(world.desired, demo.strokes, travel["lift"], travel["speed"],
+                           sc["sample_dt"], world.board.touch_tolerance)
+        world.follow(PathReference(path.knots, dt=sc["sample_dt"], ramp=sc["ramp"], t0=world.t),
+                     "demo", segment_phases=["demo" if d else "travel" for d in path.down])
+        return
     world.place(demo[0])
     knots = np.column_stack([demo, np.zeros(len(demo))])
     world.follow(PathReference(knots, dt=sc["sample_dt"], ramp=sc["ramp"], t0=world.t), "demo")
@@ -147,14 +161,44 @@ def _run(setup, world, gp, metrics, wall0) -> TakeoverResult:
 
 
 def _teleoperate(setup, world, gp) -> Teleoperation:
+    # a drawing's size is that of all its strokes (the model's demo may be one of them)
+    demo = gp.demo if setup.drawing is None else setup.demos["demo"]
+
     def predict(p, max_steps=None):
         pred = gp.predict(p, max_steps)
-        return pred, gp.demo, dict(scale=float(pred.transform.scale),
-                                   angle_deg=float(np.degrees(pred.transform.angle)))
+        return pred, demo, dict(scale=float(pred.transform.scale),
+                                angle_deg=float(np.degrees(pred.transform.angle)))
 
     sc = setup.scenario
+    if setup.drawing is not None:
+        return _teleoperate_strokes(setup, world, predict)
     return teleoperate(world, sc, setup.intended, predict, sample=_sample_on_board,
                        move=_move_on_board, done_time=sc["done_time"])
+
+
+def _teleoperate_strokes(setup, world, predict) -> Teleoperation:
+    """The operator draws a drawing of several strokes, lifting the pen between them (to
+    ``sim.travel.lift``, at ``sim.travel.speed``); the prompt is measured stroke by stroke
+    (a stroke ends once the pen is half the lift above the board: touches while it lands
+    belong to the stroke it lands on), and the link is cut once the
+    operator has drawn ``cut_fraction`` of the drawing's inked length."""
+    sc, travel = setup.scenario, world.cfg.travel
+    path = stroke_path(world.desired, setup.drawing.strokes, travel["lift"], travel["speed"],
+                       sc["sample_dt"], world.board.touch_tolerance)
+    rec = StrokeRecorder()
+
+    def sample(world, link, k, t, tick):
+        if link.live(t) and (k - link.first_step) % tick == 0:
+            pen = world.robot.pen_pose()[0]
+            on = world.board.touching(pen)
+            lifted = world.board.to_board(pen)[2] > travel["lift"] / 2
+            rec.add(t, world.measured_uv() if on else None, lifted)
+        return None
+
+    f = sc["cut_fraction"]
+    cut = None if f is None else down_fraction_index(path, f) / max(len(path.knots) - 1, 1)
+    return teleoperate(world, sc, path.knots, predict, sample=sample, move=_move_in_strokes,
+                       done_time=sc["done_time"], prompt_of=rec.drawing, cut_time_fraction=cut)
 
 
 def _sample_on_board(world, link, k, t, tick):
@@ -173,6 +217,18 @@ def _move_on_board(world, p_d, nu):
     if held:
         nxt, nu = p_d[:2], np.zeros(2)
     return np.array([nxt[0], nxt[1], 0.0]), np.array([nu[0], nu[1], 0.0]), held
+
+
+def _move_in_strokes(world, p_d, nu):
+    """The pen moved by the command ``nu`` (3,: u, v, h), never below the board; a virtual
+    wall at the drawable edge holds it back."""
+    nxt = p_d + nu * world.dt
+    if nxt[2] <= 0.0:                     # on the board: the pen presses no deeper
+        nxt[2], nu = 0.0, np.array([nu[0], nu[1], 0.0])
+    held = not world.board.in_workspace(nxt[:2])[0]
+    if held:
+        nxt, nu = p_d.copy(), np.zeros(3)
+    return nxt, nu, held
 
 
 def _link_metrics(tele: Teleoperation) -> dict:
@@ -223,5 +279,6 @@ def _conclude(setup, world, tele: Teleoperation, metrics, wall0) -> TakeoverResu
     metrics["takeover_true"] = cut is not None and plan.t_fire >= cut
     stop, stop_reason = execute_plan(world, plan, sc, metrics)
     metrics["packets_after_takeover"] = sum(p.valid for p in tele.channel.receive(world.t))
-    return finish(setup, world, metrics, stop, stop_reason, wall0, prompt_arr, cont.knots[:, :2],
-                  cont.knots[0, :2], progress)
+    drawn, travel = (cont.knots[:, :2], None) if cont.path is None else cont.path.lines()
+    return finish(setup, world, metrics, stop, stop_reason, wall0, prompt_arr, drawn,
+                  cont.knots[0, :2], progress, travel=travel)

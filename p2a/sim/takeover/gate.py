@@ -17,17 +17,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Gate", "GateDecision", "skill_size", "retime"]
+__all__ = ["Gate", "GateDecision", "skill_size", "retime", "retime_progress"]
 
 
 def skill_size(demo, scale: float) -> float:
-    """Bounding-box diagonal of a demonstration (T, 2) times the alignment's scale.
+    """Bounding-box diagonal of a demonstration (T, 2) (or a drawing's samples) times the
+    alignment's scale.
 
     Example:
         >>> skill_size([[0.0, 0.0], [0.03, 0.04]], scale=2.0)
         0.1
     """
-    d = np.asarray(demo, float)
+    d = np.asarray(getattr(demo, "points", demo), float)    # a Drawing: all its strokes
     return float(np.linalg.norm(np.ptp(d, axis=0))) * float(scale)
 
 
@@ -111,10 +112,24 @@ def retime(knots, speed, dt: float) -> np.ndarray:
     s = np.asarray(speed, float)
     if len(K) < 2 or np.all(s >= 1.0):
         return K
-    t = np.concatenate([[0.0], np.cumsum(dt / s)])
-    n = int(np.ceil(t[-1] / dt - 1e-9))
-    at = np.minimum(np.arange(n + 1) * dt, t[-1])
-    u = np.interp(at, t, np.arange(len(K)))
+    u = retime_progress(s, dt)
     i = np.minimum(u.astype(int), len(K) - 2)
     w = (u - i)[:, None]
     return (1 - w) * K[i] + w * K[i + 1]
+
+
+def retime_progress(speed, dt: float) -> np.ndarray:
+    """Where each knot of :func:`retime`'s output lies on the input knots (knot units): knots
+    traversed one per ``dt`` with segment i taking ``dt / speed[i]`` (speed (K − 1,)).
+
+    Example:
+        >>> retime_progress([1.0, 0.5], 1.0).tolist()
+        [0.0, 1.0, 1.5, 2.0]
+    """
+    s = np.asarray(speed, float)
+    if np.all(s >= 1.0):
+        return np.arange(len(s) + 1, dtype=float)
+    t = np.concatenate([[0.0], np.cumsum(dt / s)])
+    n = int(np.ceil(t[-1] / dt - 1e-9))
+    at = np.minimum(np.arange(n + 1) * dt, t[-1])
+    return np.interp(at, t, np.arange(len(s) + 1))

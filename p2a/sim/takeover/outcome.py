@@ -28,6 +28,8 @@ class Goals:
     Example:
         >>> Goals().missed({"ink_error_mm": 8.44, "ink_coverage": 0.99})
         ['ink error 8.44 mm > 5 mm']
+        >>> Goals().missed({"stray_ink_mm": 0.2, "continuation_stroke_coverage": [None, 0.4]})
+        ['stroke 2 of 2 coverage 0.40 < 0.95']
     """
 
     ink_error_mm: float | None = 5.0         # mean distance of the ink to the intended shape
@@ -37,6 +39,8 @@ class Goals:
     ink_coverage: float | None = 0.95        # share of the intended continuation inked (or
                                              # traced, spatial)
     coverage_tolerance_mm: float = 2.0       # "inked": ink within this distance
+    stray_ink_mm: float | None = 1.0         # several strokes: ink laid while the pen should
+                                             # be up (each stroke's coverage: ink_coverage)
 
     @classmethod
     def from_config(cls, cfg) -> Goals:
@@ -55,7 +59,8 @@ class Goals:
         for key, label, unit in (("ink_error_mm", "ink error", "mm"),
                                  ("path_error_mm", "path error", "mm"),
                                  ("tracking_rms_mm", "tracking", "mm RMS"),
-                                 ("takeover_latency_ms", "takeover latency", "ms")):
+                                 ("takeover_latency_ms", "takeover latency", "ms"),
+                                 ("stray_ink_mm", "stray ink", "mm")):
             limit, v = getattr(self, key), metrics.get(key)
             if limit is None or v is None:
                 continue
@@ -67,9 +72,21 @@ class Goals:
             limit, v = self.ink_coverage, metrics.get(key)
             if limit is not None and v is not None and not v >= limit:
                 out.append(f"coverage {v:.2f} < {limit:g}")
+        out += self._strokes_missed(metrics.get("continuation_stroke_coverage"))
         if metrics.get("takeover_true") is False:
             out.append("takeover on a false alarm (the link was up)")
         return out
+
+
+    def _strokes_missed(self, coverage) -> list[str]:
+        """A drawing of several strokes is complete only when every stroke the continuation
+        has a part of (``coverage``: per stroke, None before the takeover) is inked."""
+        limit = self.ink_coverage
+        if limit is None or not coverage:
+            return []
+        n = len(coverage)
+        return [f"stroke {i + 1} of {n} coverage {c:.2f} < {limit:g}"
+                for i, c in enumerate(coverage) if c is not None and not c >= limit]
 
 
 @dataclass(frozen=True)

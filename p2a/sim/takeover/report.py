@@ -11,6 +11,13 @@ import numpy as np
 from p2a.sim.physics.whiteboard import Ink, Whiteboard, distance_to_polyline
 from p2a.sim.takeover.continuation import execute
 from p2a.sim.takeover.outcome import Stop, ink_coverage, judge, takeover_index
+from p2a.sim.takeover.stroke_ink import (
+    stray_ink_mm,
+    stroke_distances,
+    stroke_metrics,
+    takeover_stroke,
+)
+from p2a.sim.takeover.strokes import LIFT
 
 __all__ = ["TakeoverResult", "finish", "reflex_stop", "reach_metrics", "gate_metrics",
            "prediction_metrics", "on_grid_ms", "base_metrics", "record_verdict", "execute_plan"]
@@ -164,12 +171,17 @@ def record_verdict(metrics: dict, stop: Stop, goals, world):
 
 
 def finish(setup, world, metrics: dict, stop: Stop, stop_reason: str, wall0: float,
-           prompt=None, prediction=None, takeover_at=None, progress: int = 0) -> TakeoverResult:
+           prompt=None, prediction=None, takeover_at=None, progress: int = 0,
+           travel=None) -> TakeoverResult:
     """Measure the ink, judge the run and pack the result.
 
     ``takeover_at`` (2,): where the arm took over (None: nobody did — the whole intended shape
     is the part to cover); ``progress``: the index of the intended shape the operator had
-    reached, to find the takeover point on a shape that crosses itself.
+    reached, to find the takeover point on a shape that crosses itself. For a drawing of
+    several strokes (``setup.drawing``) ``prompt`` is the measured prompt as a
+    :class:`~p2a.drawing.Drawing`, the ink is judged stroke by stroke, and ``travel`` (M, 2)
+    is the commanded pen-up travel (NaN rows between hops), kept for the picture in
+    ``extra["travel"]``.
     """
     goals = setup.goals
     metrics.update(base_metrics(world, time.perf_counter() - wall0))
@@ -180,12 +192,20 @@ def finish(setup, world, metrics: dict, stop: Stop, stop_reason: str, wall0: flo
         ink = Ink(board)
     pts = ink.points("prompt", "auto")
     intended = setup.intended
-    start = 0 if takeover_at is None else takeover_index(intended, takeover_at, progress)
-    metrics.update(
-        ink_error_mm=float(distance_to_polyline(pts, intended).mean() * 1e3) if len(pts)
-        else float("nan"),
-        ink_coverage=ink_coverage(pts, intended[start:], goals.coverage_tolerance_mm * 1e-3),
-        continuation_from=int(start), ink_points=int(len(pts)), stop_reason=stop_reason)
+    extra = {}
+    if setup.drawing is not None:
+        extra.update(prompt_drawing=prompt, intended_drawing=setup.drawing,
+                     travel=np.zeros((0, 2)) if travel is None else travel)
+        stop = _stroke_ink(setup, ink, metrics, stop, prompt, takeover_at, prediction)
+        prompt = getattr(prompt, "points", prompt)
+    else:
+        start = 0 if takeover_at is None else takeover_index(intended, takeover_at, progress)
+        metrics.update(
+            ink_error_mm=float(distance_to_polyline(pts, intended).mean() * 1e3) if len(pts)
+            else float("nan"),
+            ink_coverage=ink_coverage(pts, intended[start:], goals.coverage_tolerance_mm * 1e-3),
+            continuation_from=int(start))
+    metrics.update(ink_points=int(len(pts)), stop_reason=stop_reason)
     verdict = record_verdict(metrics, stop, goals, world)
     empty = np.zeros((0, 2))
     return TakeoverResult(
@@ -193,4 +213,29 @@ def finish(setup, world, metrics: dict, stop: Stop, stop_reason: str, wall0: flo
         prompt=empty if prompt is None else np.asarray(prompt),
         prediction=empty if prediction is None else np.asarray(prediction),
         takeover_at=None if takeover_at is None else np.asarray(takeover_at, float),
-        message=verdict.reason)
+        message=verdict.reason, extra=extra)
+
+
+def _stroke_ink(setup, ink, metrics: dict, stop: Stop, prompt, takeover_at,
+                prediction=None) -> Stop:
+    """The ink of a takeover of several strokes into ``metrics``, stroke by stroke
+    (:func:`~p2a.sim.takeover.stroke_ink.stroke_metrics`), with the stray ink of the robot's
+    pen-up travel; ``prompt``: the measured prompt (a Drawing, or None). A run that stopped
+    short gets the stroke it held in (the end of ``prediction``, the commanded pen-down
+    path) and those it did not draw named in its reason."""
+    drawing, goals = setup.drawing, setup.goals
+    n_prompt = 0 if prompt is None or not len(prompt) else prompt.n_strokes
+    k, j = takeover_stroke(drawing, n_prompt, takeover_at)
+    m = stroke_metrics(ink.points("prompt", "auto"), drawing, (k, j),
+                       goals.coverage_tolerance_mm * 1e-3)
+    metrics.update(m, strokes=drawing.n_strokes, continuation_from=int(j),
+                   continuation_from_stroke=k + 1, stray_ink_mm=stray_ink_mm(ink, LIFT),
+                   prompt_strokes=n_prompt)
+    if stop.kind != "held" or prediction is None or not np.isfinite(prediction).any():
+        return stop
+    end = np.asarray(prediction)[np.isfinite(prediction).all(axis=1)][-1]   # where it held
+    last = int(np.argmin(stroke_distances(end[None], drawing)[0]))
+    n = drawing.n_strokes
+    rest = f", strokes {last + 2}–{n} not drawn" if last + 2 < n else (
+        f", stroke {n} not drawn" if last + 1 < n else "")
+    return Stop("held", f"{stop.reason}; held in stroke {last + 1} of {n}{rest}")

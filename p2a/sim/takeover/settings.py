@@ -130,9 +130,10 @@ DEMO_SUFFIXES = (".csv", ".npy", ".pt")
 
 def demo_name(v):
     """A rule: ``v`` names a bundled demo (:func:`p2a.datasets.demos.demo_names`), a word of
-    the compound corpus (:func:`p2a.datasets.compound_corpus.compound_names`), or an existing
-    file: a trajectory (``.csv`` / ``.npy``, :func:`p2a.datasets.demos.load_trajectory`) or a
-    GeoGP checkpoint (``.pt``)."""
+    the compound corpus (:func:`p2a.datasets.compound_corpus.compound_names`), a word written
+    in strokes (``strokes_<text>``), or an existing file: a trajectory (``.csv`` / ``.npy``,
+    :func:`p2a.datasets.demos.load_trajectory`), a drawing (``.csv`` with a ``stroke``
+    column, :func:`p2a.datasets.drawings.load_drawing`) or a GeoGP checkpoint (``.pt``)."""
     from pathlib import Path
 
     from p2a.datasets.compound_corpus import compound_names
@@ -143,6 +144,8 @@ def demo_name(v):
         return "must be a demo name or a file path"
     if v in names or v in compound_names(kinds="word"):
         return None
+    if v.startswith("strokes_"):       # a word written in strokes (setup.WORD_PREFIX)
+        return None if v[len("strokes_"):].strip() else "must name a word after strokes_, e.g. strokes_it"
     if Path(v).suffix.lower() in DEMO_SUFFIXES:
         return None if Path(v).is_file() else "names no file (a .csv or .npy trajectory, or a .pt checkpoint)"
     return (f"is not a bundled demo (choose from {', '.join(names)}), a word of "
@@ -353,7 +356,7 @@ _SIM_RULES = dict(
 _GOAL_RULES = dict(ink_error_mm=optional(POSITIVE), path_error_mm=optional(POSITIVE),
                    tracking_rms_mm=optional(POSITIVE),
                    takeover_latency_ms=optional(POSITIVE), ink_coverage=optional(number(0, 1)),
-                   coverage_tolerance_mm=POSITIVE)
+                   coverage_tolerance_mm=POSITIVE, stray_ink_mm=optional(POSITIVE))
 
 
 

@@ -17,7 +17,8 @@ from p2a.sim.physics.world_config import WorldConfig
 from p2a.sim.takeover.outcome import Goals
 from p2a.sim.takeover.settings import SettingError, check_goals, check_sim, resolve
 
-__all__ = ["Setup", "board_demo", "similarity", "world_settings", "goal_settings", "build_model",
+__all__ = ["Setup", "board_demo", "board_drawing", "is_drawing_file", "WORD_PREFIX",
+           "similarity", "world_settings", "goal_settings", "build_model",
            "on_board", "file_demo", "AIR_CLEARANCE", "TAKEOVER_MODEL", "WORD_WIDTH", "WRITING_SPEED"]
 
 #: the takeover apps' model (experiments.takeover, experiments.faults): GeoGP's default preset
@@ -59,6 +60,89 @@ def board_demo(name: str, dt: float | None = None) -> np.ndarray:
     lo, hi = points.min(axis=0), points.max(axis=0)
     centred = (points - (lo + hi) / 2) * (WORD_WIDTH / float(np.max(hi - lo)))
     return resample(centred, pen_speed=WRITING_SPEED, dt=dt)
+
+
+#: ``scenario.demo=strokes_<text>`` writes <text> in strokes, the pen lifted between them (i-dots,
+#: t-crosses: :func:`p2a.datasets.compound_corpus.word_drawing`)
+WORD_PREFIX = "strokes_"
+
+
+def board_drawing(name: str, dt: float | None = None):
+    """The demonstration ``name`` on the board, sampled every ``dt`` s: a
+    :class:`~p2a.drawing.Drawing` of several strokes for a word in strokes
+    (``strokes_<text>``, :data:`WORD_PREFIX`) or a drawing file (a ``.csv`` whose header has a
+    ``stroke`` column, :func:`p2a.datasets.drawings.load_drawing`), else the (T, 2) of
+    :func:`board_demo`. A drawing of one stroke is that stroke's (T, 2).
+
+    >>> board_drawing("s").shape
+    (168, 2)
+    """
+    from p2a.datasets.demos import DEFAULT_DT
+
+    dt = DEFAULT_DT if dt is None else float(dt)
+    if name.startswith(WORD_PREFIX):
+        drawing = _word_in_strokes(name[len(WORD_PREFIX):], dt)
+    elif is_drawing_file(name):
+        drawing = _drawing_file(name, dt)
+    else:
+        return board_demo(name, dt)
+    return drawing.strokes[0] if drawing.n_strokes == 1 else drawing
+
+
+def is_drawing_file(name) -> bool:
+    """Whether ``name`` is a ``.csv`` file whose header names a ``stroke`` column."""
+    from pathlib import Path
+
+    path = Path(str(name))
+    if path.suffix.lower() != ".csv" or not path.is_file():
+        return False
+    with path.open(encoding="utf-8", errors="replace") as fh:
+        header = fh.readline()
+    return "stroke" in [c.strip().lower() for c in header.split(",")]
+
+
+def _scaled(drawing, width: float = WORD_WIDTH):
+    """``drawing`` centred on its bounding box and scaled so its larger side is ``width``."""
+    from p2a.drawing import Drawing
+
+    pts = drawing.points
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    side = float(np.max(hi - lo))
+    if side <= 0:
+        raise ValueError("the drawing does not move")
+    centre = (lo + hi) / 2
+    return Drawing([(s - centre) * (width / side) for s in drawing.strokes], drawing.gaps)
+
+
+def _word_in_strokes(text: str, dt: float):
+    """``text`` in strokes (:func:`~p2a.datasets.compound_corpus.word_drawing`), written
+    ``WORD_WIDTH`` wide at ``WRITING_SPEED``."""
+    from p2a.datasets import compound_corpus
+
+    if not text.strip():
+        raise ValueError(f"{WORD_PREFIX}{text}: name a word to write, e.g. {WORD_PREFIX}it")
+    return compound_corpus.word_drawing(text, size=WORD_WIDTH, pen_speed=WRITING_SPEED,
+                                        rate=1.0 / dt)
+
+
+def _drawing_file(path, dt: float):
+    """A person's drawing file (``t,x,y,stroke``) on the board in metres, every ``dt`` s; one
+    whose longest side is outside :data:`BOARD_SIZES` is scaled to ``WORD_WIDTH``."""
+    from p2a.datasets.drawings import load_drawing
+
+    drawing = load_drawing(path, rate=1.0 / dt)
+    if drawing.dim != 2:
+        raise ValueError(f"{path}: a takeover on the board needs a planar drawing, got "
+                         f"{drawing.dim}-D")
+    size = float(np.ptp(drawing.points, axis=0).max())
+    if not BOARD_SIZES[0] <= size <= BOARD_SIZES[1]:
+        drawing = _scaled(drawing)
+    if len(drawing) < MIN_DEMO_SAMPLES:
+        raise ValueError(f"{path}: {len(drawing)} samples at scenario.sample_dt={dt:g} s, a "
+                         f"skill needs {MIN_DEMO_SAMPLES}; sample faster")
+    _check_pace(path, np.concatenate([s for s in drawing.strokes if len(s) > 1] or
+                                     [drawing.points]), dt)
+    return drawing
 
 
 #: a person's file whose longest side is outside this range (m) is not in metres on a board
@@ -136,13 +220,17 @@ def _check_pace(path, demo: np.ndarray, dt: float) -> None:
                       f"strokes up to {MAX_PEN_SPEED * 100:g} cm/s", stacklevel=3)
 
 
-def similarity(points, scale=1.0, angle_deg=0.0, at=(0.0, 0.0)) -> np.ndarray:
-    """Rotate / scale ``points`` (T, 2) about their centroid and move the centroid to ``at``.
+def similarity(points, scale=1.0, angle_deg=0.0, at=(0.0, 0.0)):
+    """Rotate / scale ``points`` (T, 2) about their centroid and move the centroid to ``at``;
+    a :class:`~p2a.drawing.Drawing` moves as one, about the centroid of all its samples.
 
     Example:
         >>> similarity([[0.0, 0.0], [2.0, 0.0]], scale=0.5, at=(1.0, 1.0)).tolist()
         [[0.5, 1.0], [1.5, 1.0]]
     """
+    if hasattr(points, "strokes"):
+        move = Similarity.about(points.points.mean(axis=0), scale, math.radians(angle_deg), at)
+        return points.moved(move)
     P = np.asarray(points, float)
     return Similarity.about(P.mean(axis=0), scale, math.radians(angle_deg), at).apply(P)
 
@@ -152,8 +240,11 @@ class Setup:
     """A checked scenario: its settings, the world config, the goals, the model (built once,
     not fitted), the shapes on the board.
 
-    ``demos``: name → (T, d) demonstration as placed on the board; ``intended``: (K, d) the
-    shape the operator means to draw; ``skill``: the name in ``demos`` it is a copy of.
+    ``demos``: name → (T, d) demonstration as placed on the board (a
+    :class:`~p2a.drawing.Drawing` for one of several strokes); ``intended``: (K, d) the
+    shape the operator means to draw (its strokes' samples, for a drawing); ``skill``: the
+    name in ``demos`` it is a copy of; ``drawing``: the intended :class:`~p2a.drawing.Drawing`
+    when it has several strokes (None: one stroke, ``intended`` is all of it).
     """
 
     name: str
@@ -164,6 +255,7 @@ class Setup:
     demos: dict
     intended: np.ndarray
     skill: str
+    drawing: object = None
 
 
 def goal_settings(goals) -> Goals:

@@ -86,9 +86,11 @@ class GPModelSet:
                 model.load_state_dict(raw_state)
             except (RuntimeError, KeyError) as exc:
                 raise ValueError(f"stored GP state does not fit this model: {exc}") from None
+        # one nearest-neighbour query serves both; outside flush_denormals: scipy's cKDTree
+        # crashes on repeated inputs with denormals flushed (Omniglot paths that pause)
+        median = self._prior_median(X) if raw_state is None else None
         with flush_denormals():
             if raw_state is None:
-                median = self._prior_median(X)   # one nearest-neighbour query serves both
                 self._initialise(model, likelihood, median)
                 if self.train_settings is not None:
                     self._train(model, X, Yn, median)

@@ -183,13 +183,20 @@ class StrokeSkill:
         is ``partial``'s."""
         stroke, model = self.drawing.strokes[index], self.models[index]
         if model is not None and _predictable(model, partial):
-            # at the finished strokes' pace: the alignment's tempo prior then sees the demo's
+            found = model.align(partial)
+            # also at the finished strokes' pace, where that fits better: the alignment's tempo
+            # prior then sees the demo's pace (a person's pace may differ between strokes)
             pace = _pace(pairs)
-            timed = partial if pace is None else _retimed(partial, 1.0 / pace)
-            return int(model.align(timed if _predictable(model, timed) else partial).matched_end)
+            timed = None if pace is None else _retimed(partial, 1.0 / pace)
+            if timed is not None and len(timed) != len(partial) and _predictable(model, timed):
+                paced = model.align(timed)
+                if paced.score < found.score:
+                    found = paced
+            return int(found.matched_end)
         scale = self._joint_fit(pairs, len(pairs))[0].scale if pairs else 1.0
         s = arc_length(stroke) * scale
-        return int(min(len(stroke), max(1, np.searchsorted(s, path_length(partial)) + 1)))
+        drawn = path_length(partial) * (1 - 1e-9)      # a tie is the sample reached, not the next
+        return int(min(len(stroke), max(1, np.searchsorted(s, drawn) + 1)))
 
     def _joint_fit(self, pairs, finished: int):
         """One similarity for all (demo part, prompt part) ``pairs``; each of the first

@@ -181,3 +181,14 @@ def test_the_cached_predictor_names_non_finite_input(data):
         CachedPredictor(bad, Y, *args)
     with pytest.raises(ValueError, match="NaN or inf"):
         CachedPredictor(X, Y, np.full((3, 6), np.inf), *args[1:])
+
+
+def test_repeated_inputs_fit_with_the_lengthscale_prior():
+    """A pen that pauses repeats its windows; scipy's cKDTree crashed the process on them while
+    denormals were flushed (an Omniglot drawing, its pen-up moves joined)."""
+    from p2a import GeoGP
+    from p2a.datasets.omniglot import load_omniglot
+
+    path = load_omniglot().drawings(alphabet="Greek", character="character18", drawer=7)[0].joined(20.0)
+    assert np.sum(np.all(np.diff(path, axis=0) == 0, axis=1)) >= 10
+    assert GeoGP().fit(path).fitted

@@ -18,7 +18,7 @@ FLAGS = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
 WITHOUT_EXAMPLES = {
     "p2a._calibration", "p2a._open_set", "p2a.bench", "p2a.bench.runner", "p2a.bench.simulation",
     "p2a.bench.sweeps",
-    "p2a.checkpoint", "p2a.gui", "p2a.gui.completer", "p2a.gui.view", "p2a.sim.takeover.report",
+    "p2a.checkpoint", "p2a.gui", "p2a.sim.takeover.report",
 }
 
 

@@ -226,7 +226,7 @@ class StrokeSkill:
         """The rest of the drawing after ``prompt`` (``found``: its match, if computed)."""
         m = self.match(prompt) if found is None else found
         d = prompt.dim
-        current = self._current_rest(prompt, m, stop)
+        current = self._current_rest(prompt, m, stop, max_steps)
         later_from = m.current + 1 if m.current is not None else m.done
         later = [] if m.extra else [_retimed(m.transform.apply(s), m.pace)
                                     for s in self.drawing.strokes[later_from:]]
@@ -237,18 +237,21 @@ class StrokeSkill:
         pen_up = [None if g is None else g * m.pace for g in gaps]
         return _assembled(prompt, m, current, pieces, pen_up, self, max_steps)
 
-    def _current_rest(self, prompt: Drawing, m: StrokeMatch, stop: bool) -> Prediction | None:
-        """The rest of the stroke being drawn, as a one-stroke prediction (None at a lift)."""
+    def _current_rest(self, prompt: Drawing, m: StrokeMatch, stop: bool,
+                      max_steps: int | None = None) -> Prediction | None:
+        """The rest of the stroke being drawn, as a one-stroke prediction of at most
+        ``max_steps`` samples (the rollout capped as a one-stroke skill's is; None at a lift)."""
         if m.current is None or m.extra:
             return None
         partial, model = prompt.strokes[-1], self.models[m.current]
         if m.alignment is not None:   # inside the first stroke: as a one-stroke skill predicts
-            return model.predict(partial, stop=stop)
+            return model.predict(partial, max_steps, stop=stop)
         if model is not None and _predictable(model, partial):
             given = Alignment(m.transform, m.residual, m.matched_length)
-            return model.predict(partial, stop=stop, alignment=given)
+            return model.predict(partial, max_steps, stop=stop, alignment=given)
         rest = _retimed(m.transform.apply(self.drawing.strokes[m.current][m.matched_length - 1:]),
                         m.pace)[1:]
+        rest = rest if max_steps is None else rest[:int(max_steps)]
         return Prediction(rest, np.zeros((len(rest), d_xi(prompt.dim))), "converged", m.transform,
                           {"replayed": True})
 

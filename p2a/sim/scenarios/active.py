@@ -262,17 +262,31 @@ def _drag(world, sc: dict, hand: HandDrag, release_time: float, prompt: list,
         p_d = np.array([pen[0], pen[1], hand.height(t - t_start)])
         m = world.step(p_d, phase="prompt", push_uv=f)
         k += 1
-        if max(hand.height(t - t_start), hand.height(t - t_start - LANDING)) > 0.0:
-            det.hold()          # the hand lifts the pen between strokes, or has just landed it
+        if _hand_holds(hand, t - t_start):
+            det.hold()
         if det.update(world.t, m.M, m.J, m.h, m.dq, world.last_tau, axes):
             break
     world.set_compliant(False)
     return det
 
 
-#: s after the hand has put the pen down on a stroke during which it still counts as holding
-#: it (the planar force builds up again as the stroke starts from rest)
+#: s after the hand has put the pen down on a stroke, or before it lifts it, during which it
+#: still counts as holding it (the planar force builds up again as the stroke starts from
+#: rest, and falls away as the pen catches up with the hand at the stroke's end)
 LANDING = 0.2
+
+
+def _hand_holds(hand: HandDrag, t: float) -> bool:
+    """Whether the hand is known to hold the pen at ``t`` (s into the drag), whatever the
+    planar force says: it lifts the pen between strokes, is about to (it stops at the stroke's
+    end first, the pen catching up), or has landed it within :data:`LANDING` s.
+
+    >>> up = [[0.0, 0.0, 0.01]] * 20                      # a lift from 0.5 s to 1.45 s
+    >>> hop = HandDrag([[0.0, 0.0, 0.0]] * 10 + up + [[0.0, 0.0, 0.0]] * 20, dt=0.05)
+    >>> [_hand_holds(hop, t) for t in (0.2, 0.4, 1.0, 1.6, 2.0)]
+    [False, True, True, True, False]
+    """
+    return max(hand.height(t + d) for d in (-LANDING, 0.0, LANDING)) > 0.0
 
 
 def _record(world, prompt, live: _LiveCommit, t: float) -> None:
@@ -307,8 +321,11 @@ def _hand_path(setup, world) -> tuple[np.ndarray, float]:
     if setup.drawing is None:
         return setup.intended, sc["release_fraction"]
     travel = world.cfg.travel
+    # the hand walks the knots ``hand.speed`` times as fast as they are spaced: its travel
+    # between strokes (and its slow landing) is spaced for that, so that it moves at
+    # ``travel.speed`` and lands at the approach speed however fast it writes
     path = stroke_path(world.desired, setup.drawing.strokes, travel["lift"], travel["speed"],
-                       sc["sample_dt"], world.board.touch_tolerance)
+                       sc["sample_dt"] / sc["hand"].get("speed", 1.0), world.board.touch_tolerance)
     n = max(len(path.knots) - 1, 1)
     return path.knots, down_fraction_index(path, sc["release_fraction"]) / n
 

@@ -115,9 +115,12 @@ def test_the_pen_up_time_follows_the_prompts_pace(model):
     assert len(pred.strokes[-1]) == pytest.approx(2 * len(DRAWING.strokes[-1]) - 1, abs=1)
 
 
-def test_max_steps_caps_the_whole_drawing(model):
-    pred = model.predict(DRAWING.cut(0.5), max_steps=50)
-    assert pred.steps == 50 and pred.stop_reason == "max_steps" and sum(pred.stroke_sizes) == 50
+@pytest.mark.parametrize("fraction, cap", [(0.5, 50), (0.5, 200), (0.7, 16)])
+def test_max_steps_caps_the_whole_drawing_and_begins_it(model, fraction, cap):
+    prompt = DRAWING.moved(MOVE).cut(fraction)
+    pred, full = model.predict(prompt, max_steps=cap), model.predict(prompt)
+    assert pred.steps == cap and pred.stop_reason == "max_steps" and sum(pred.stroke_sizes) == cap
+    assert np.allclose(pred.positions, full.positions[:cap], atol=1e-9)
 
 
 def test_renditions_of_drawings_are_combined_stroke_by_stroke():

@@ -21,7 +21,9 @@ VERSION = 1
 
 
 def to_tensor(a) -> torch.Tensor:
-    return torch.as_tensor(np.asarray(a, dtype=np.float64))
+    """``a`` as a float64 tensor of its own (a copy: a drawing's strokes are read-only arrays,
+    which torch would share and warn about)."""
+    return torch.from_numpy(np.array(a, dtype=np.float64))
 
 
 def to_numpy(t) -> np.ndarray:

@@ -168,3 +168,12 @@ def test_a_prompt_too_short_to_predict_is_refused(model):
         model.predict(Drawing([DRAWING.strokes[0][:2]]))
     with pytest.raises(ValueError, match="does not move"):
         model.predict(Drawing([np.zeros((4, 2))], lifted=True))
+
+
+def test_a_drawing_saves_without_a_read_only_warning(model, tmp_path):
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        model.save(tmp_path / "w.pt")
+    assert GeoGP.load(tmp_path / "w.pt").renditions[0] == DRAWING

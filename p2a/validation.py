@@ -22,8 +22,9 @@ def as_trajectory(points, name: str = "trajectory", min_len: int = 2,
     """Return ``points`` as a float64 ``(T, d)`` array, d in :data:`DIMS` (``dim``: exactly
     that d), or raise ``ValueError``. A 2-D array is never lifted to 3-D or back.
 
-    Accepts anything ``np.asarray`` understands, torch tensors included; complex and
-    boolean arrays are refused rather than cast.
+    Accepts anything ``np.asarray`` understands, torch tensors included, and a one-stroke
+    :class:`~p2a.drawing.Drawing` (its stroke); complex and boolean arrays are refused rather
+    than cast, and a drawing of several strokes is refused naming its count.
 
     >>> as_trajectory([[0, 0], [1, 0]]).shape
     (2, 2)
@@ -36,6 +37,11 @@ def as_trajectory(points, name: str = "trajectory", min_len: int = 2,
     ...
     ValueError: trajectory is complex (complex128); positions must be real numbers
     """
+    if hasattr(points, "strokes") and hasattr(points, "n_strokes"):   # a p2a.Drawing
+        if points.n_strokes != 1:
+            raise ValueError(f"{name} is a drawing of {points.n_strokes} strokes; this takes one "
+                             f"stroke {_shape_text(dim)} (GeoGP and its SkillLibrary take drawings)")
+        points = points.strokes[0]
     if hasattr(points, "detach"):  # torch.Tensor
         points = points.detach().cpu().numpy()
     try:

@@ -66,3 +66,14 @@ def test_as_drawing_takes_one_array_as_one_stroke():
     assert one.n_strokes == 1 and np.array_equal(one.strokes[0], BAR)
     with pytest.raises(ValueError, match=r"\(T, 3\)"):
         as_drawing(Drawing([BAR]), dim=3)
+
+
+def test_one_stroke_predictors_take_a_one_stroke_drawing_and_name_a_longer_one():
+    from p2a import ProcrustesReplay
+    from p2a.datasets.demos import load_demo
+
+    s = load_demo("s")
+    replay = ProcrustesReplay().fit(Drawing([s]))
+    assert np.array_equal(replay.predict(Drawing([s[:50]])).positions, replay.predict(s[:50]).positions)
+    with pytest.raises(ValueError, match="prompt is a drawing of 2 strokes; this takes one stroke"):
+        replay.predict(Drawing([s[:50], s[60:70]]))

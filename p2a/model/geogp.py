@@ -47,7 +47,7 @@ from p2a.model.rollout import (
 )
 from p2a.prediction import Prediction
 from p2a.uncertainty import TubeInputs, load_calibration
-from p2a.validation import as_trajectory, positive_int, require_moving
+from p2a.validation import as_trajectory, counted, positive_int, require_moving
 
 
 class GeoGP:
@@ -220,8 +220,8 @@ class GeoGP:
         """Validate a prompt (k, d) — d the demonstration's — and return it as float64."""
         prompt = as_trajectory(prompt, "prompt", min_len=1, dim=self.dim if self.fitted else None)
         if len(prompt) < self.min_prompt:
-            raise ValueError(f"prompt too short: {len(prompt)} samples, the model needs at least "
-                             f"{self.min_prompt}")
+            raise ValueError(f"prompt too short: {counted(len(prompt), 'sample')}, the model needs "
+                             f"at least {self.min_prompt}")
         require_moving(prompt, "prompt")
         return prompt
 

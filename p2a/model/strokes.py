@@ -174,7 +174,7 @@ class StrokeSkill:
         L = found.matched_end
         covered = path_length(self.drawing.strokes[0][:L]) / max(self.lengths.sum(), 1e-300)
         return StrokeMatch(found.transform, float(found.residual), float(found.score), 0, 0, L,
-                           len(partial) / max(found.matched_length, 1), 0, covered, (), found)
+                           (len(partial) - 1) / max(found.matched_length - 1, 1), 0, covered, (), found)
 
     def _matched_length(self, index: int, partial: np.ndarray, pairs) -> int:
         """Samples of skill stroke ``index`` that the stroke being drawn, ``partial``, matches:
@@ -211,7 +211,10 @@ class StrokeSkill:
                                   for i, ((_, p), c) in enumerate(zip(pairs, counts))])
             return fit_points(src, dst)
 
-        T, dist = fit(flips)
+        try:
+            T, dist = fit(flips)
+        except ValueError:      # the matched prompt parts are one point (dots): nothing to fit
+            return Similarity.identity(pairs[0][1].shape[1]), np.array([np.inf]), flips
         for i in range(finished if finished > 1 or len(pairs) > 1 else 0):
             trial = flips.copy()
             trial[i] = True

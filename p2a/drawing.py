@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from p2a.geometry.similarity import Similarity
-from p2a.validation import as_trajectory, counted, positive
+from p2a.validation import as_trajectory, counted, plain_number, positive
 
 
 def _stroke_lengths(strokes) -> np.ndarray:
@@ -127,7 +127,7 @@ class Drawing:
         the whole drawing, lifted."""
         f = float(fraction)
         if not 0 < f <= 1:
-            raise ValueError(f"fraction must be in (0, 1], got {plain(fraction)}")
+            raise ValueError(f"fraction must be in (0, 1], got {plain_number(fraction)}")
         target = f * self.arc_length
         tol = 1e-9 * max(self.arc_length, 1e-300)
         done = 0.0
@@ -140,14 +140,6 @@ class Drawing:
                 return Drawing([*self.strokes[:i], s[:k]], self.gaps[:i], lifted)
             done += float(seg.sum())
         return Drawing(self.strokes, self.gaps, True)
-
-    def joined(self) -> np.ndarray:
-        """One path (N, d): the strokes concatenated, each pen-up move a single jump."""
-        return self.points
-
-
-def plain(v):
-    return v.item() if isinstance(v, np.generic) else v
 
 
 def _gap(g, i: int) -> float:

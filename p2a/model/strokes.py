@@ -32,6 +32,7 @@ from p2a.alignment.procrustes import fit_points
 from p2a.drawing import Drawing
 from p2a.geometry.paths import arc_length, arc_length_resample, path_length
 from p2a.geometry.similarity import Similarity
+from p2a.model.renditions import KEEP_WEIGHT, _warped, rendition_weights
 from p2a.prediction import Prediction
 from p2a.uncertainty import TubeInputs
 
@@ -51,7 +52,7 @@ class StrokeMatch:
     points over the prompt's inked length; ``score``: the residual plus the extra-stroke
     penalty; ``done``: skill strokes the prompt has finished; ``current``: the skill stroke
     the prompt is inside (None: at a lift, or beyond the skill's strokes); ``matched_length``:
-    samples of that stroke matched; ``pace``: prompt samples per demo sample; ``extra``:
+    samples of that stroke matched; ``pace``: prompt sample intervals per demo interval; ``extra``:
     prompt strokes beyond the skill's; ``fraction``: share of the skill's inked length the
     prompt covers; ``reversed``: per finished stroke, matched in the other direction;
     ``alignment``: the first stroke's own GeoGP alignment where the prompt is inside it."""
@@ -79,10 +80,14 @@ def _retimed(path: np.ndarray, pace: float) -> np.ndarray:
     demo sample, by sample index (its first and last sample kept)."""
     if abs(pace - 1.0) < 1e-9 or len(path) < 2:
         return path
-    n = max(2, int(round((len(path) - 1) * pace)) + 1)
-    t = np.linspace(0.0, len(path) - 1, n)
-    idx = np.arange(len(path))
-    return np.stack([np.interp(t, idx, path[:, j]) for j in range(path.shape[1])], axis=1)
+    return _on_samples(path, max(2, int(round((len(path) - 1) * pace)) + 1))
+
+
+def _on_samples(path: np.ndarray, n: int) -> np.ndarray:
+    """``path`` (m, d) read at ``n`` samples evenly spread over its sample index."""
+    if len(path) == n or n == 0:
+        return path[:n]
+    return _warped(path, np.linspace(0.0, len(path) - 1, n))
 
 
 class StrokeSkill:
@@ -273,11 +278,13 @@ def d_xi(dim: int) -> int:
 
 
 def _predictable(model, partial: np.ndarray) -> bool:
-    """Whether ``model`` takes ``partial`` as a prompt: enough samples, and it moves."""
-    if len(partial) < model.min_prompt:
+    """Whether ``model`` takes ``partial`` as a prompt (:meth:`p2a.GeoGP.check_prompt`: enough
+    samples, and it moves)."""
+    try:
+        model.check_prompt(partial)
+    except ValueError:
         return False
-    scale = max(1.0, float(np.abs(partial).max()))
-    return path_length(partial) > 1e-9 * scale
+    return True
 
 
 def _inked_horizon(start: np.ndarray, pieces) -> np.ndarray:
@@ -351,8 +358,6 @@ def predict_drawing(model, prompt: Drawing, max_steps: int | None, stop: bool) -
     line up with the best one's averaged stroke by stroke, each stroke on the best one's
     samples (by sample index); the spread between them widens the tube as in
     :func:`~p2a.model.renditions.combine`."""
-    from p2a.model.renditions import KEEP_WEIGHT, rendition_weights
-
     skills = skills_of(model)
     matches = [s.match(prompt) for s in skills]
     if len(skills) == 1:
@@ -379,15 +384,6 @@ def predict_drawing(model, prompt: Drawing, max_steps: int | None, stop: bool) -
     pred = Prediction(np.concatenate(mean), b.std, b.stop_reason, b.transform, info, inputs,
                       b.calibration, sizes)
     return pred if max_steps is None else pred.truncated(int(max_steps))
-
-
-def _on_samples(path: np.ndarray, n: int) -> np.ndarray:
-    """``path`` (m, d) read at ``n`` samples evenly spread over its sample index."""
-    if len(path) == n or n == 0:
-        return path[:n]
-    idx = np.arange(len(path))
-    t = np.linspace(0.0, len(path) - 1, n)
-    return np.stack([np.interp(t, idx, path[:, j]) for j in range(path.shape[1])], axis=1)
 
 
 def drawings_state(skills: list[StrokeSkill]) -> list[dict]:

@@ -269,15 +269,16 @@ class GeoGP:
         """The rest of the skill from ``prompt`` (k, d), in the prompt's frame; with several
         renditions, every rendition's continuation weighed by how well it explains the prompt
         (:func:`p2a.model.renditions.combine`; each rendition aligns on its own, an
-        ``alignment`` given is used with one rendition only). See :meth:`predict_one` for the
-        rollout."""
+        ``alignment`` given is used with one rendition only; for a drawing, a
+        :class:`~p2a.model.strokes.StrokeMatch` of :meth:`match_drawing`). See
+        :meth:`predict_one` for the rollout."""
         if isinstance(prompt, Drawing) and not self.stroke_skills and prompt.n_strokes == 1 \
                 and not prompt.lifted:
             prompt = prompt.strokes[0]    # a one-stroke prompt of a one-stroke skill: as an array
         if self.stroke_skills or isinstance(prompt, Drawing):
             from p2a.model.strokes import predict_drawing
 
-            return predict_drawing(self, self.check_drawing(prompt), max_steps, stop)
+            return predict_drawing(self, self.check_drawing(prompt), max_steps, stop, alignment)
         if self.others:
             return self._predict_renditions(prompt, max_steps, stop)
         return self.predict_one(prompt, max_steps, stop, alignment=alignment)

@@ -351,17 +351,22 @@ def skills_of(model) -> list[StrokeSkill]:
     return out
 
 
-def predict_drawing(model, prompt: Drawing, max_steps: int | None, stop: bool) -> Prediction:
-    """:meth:`p2a.GeoGP.predict` of a drawing: each rendition matched (:meth:`StrokeSkill.match`),
+def predict_drawing(model, prompt: Drawing, max_steps: int | None, stop: bool,
+                    found: StrokeMatch | None = None) -> Prediction:
+    """:meth:`p2a.GeoGP.predict` of a drawing: each rendition matched (:meth:`StrokeSkill.match`;
+    ``found``, a match of ``prompt`` computed already, is used with one rendition only),
     and with several, the predictions of those whose weight counts (the renditions' weights of
     :func:`~p2a.model.renditions.rendition_weights` over the match scores) and whose strokes
     line up with the best one's averaged stroke by stroke, each stroke on the best one's
     samples (by sample index); the spread between them widens the tube as in
     :func:`~p2a.model.renditions.combine`."""
+    if found is not None and not isinstance(found, StrokeMatch):
+        raise ValueError(f"a drawing is predicted from a StrokeMatch (GeoGP.match_drawing), not "
+                         f"a {type(found).__name__}")
     skills = skills_of(model)
-    matches = [s.match(prompt) for s in skills]
     if len(skills) == 1:
-        return skills[0].predict(prompt, max_steps, stop, found=matches[0])
+        return skills[0].predict(prompt, max_steps, stop, found=found)
+    matches = [s.match(prompt) for s in skills]
     w = rendition_weights([m.score for m in matches], model.config.renditions["temperature"])
     best = int(np.argmax(w))
     preds = {k: s.predict(prompt, None, stop, found=m) for k, (s, m) in enumerate(zip(skills, matches))

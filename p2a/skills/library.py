@@ -444,7 +444,8 @@ class SkillLibrary:
         model = self._skills[c.skill]
         found = {}
         if isinstance(prompt, Drawing) or self._drawings:
-            pass    # drawings: the skill matches the prompt again (cheap next to its rollout)
+            if getattr(model, "stroke_skills", None) and len(model.stroke_skills) == 1:
+                found["alignment"] = c.alignments[c.skill]   # matched already: reused
         elif self._strategy(model) is getattr(model, "alignment", None) and _takes(model.predict,
                                                                                  "alignment"):
             found["alignment"] = c.alignments[c.skill]   # aligned already: GeoGP reuses it

@@ -92,3 +92,16 @@ def test_learn_adds_a_rendition_of_a_drawing(lib):
     mine = copy.deepcopy(lib)
     other = Drawing([1.1 * s for s in DRAWINGS["s+heart"].strokes], [0.5])
     assert mine.learn("s+heart", other) == 2 and lib.renditions("s+heart") == 1
+
+
+def test_complete_reuses_the_match_classify_found(lib, monkeypatch):
+    from p2a.model.strokes import StrokeSkill
+
+    prompt = DRAWINGS["alpha+s"].moved(MOVE).cut(0.7)
+    before = lib.complete(prompt)[1]
+    calls = []
+    match = StrokeSkill.match
+    monkeypatch.setattr(StrokeSkill, "match", lambda self, p: calls.append(1) or match(self, p))
+    skill, pred = lib.complete(prompt)
+    assert len(calls) == len(lib.names)          # classify's, once per skill; none again
+    assert np.array_equal(pred.positions, before.positions)

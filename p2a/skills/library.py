@@ -383,8 +383,7 @@ class SkillLibrary:
         every = {name: sorted(float(x) for x in v) for name, v in every.items()}
         names = list(scores)
         e = np.array([scores[n] for n in names])
-        z = np.exp(-(e - e.min()) / self.temperature)
-        p = z / z.sum()
+        p = self._shares(e)
         order = np.argsort(e)
         best = names[order[0]]
         several = len(every[best]) > 1   # renditions of the best skill
@@ -401,6 +400,11 @@ class SkillLibrary:
         return Classification(None if unknown else best, scores,
                               {n: float(v) for n, v in zip(names, p)}, ambiguous, alignments,
                               unknown, best, float(fraction), every)
+
+    def _shares(self, e: np.ndarray) -> np.ndarray:
+        """The probabilities of scores ``e``: a softmax of −e / ``temperature``."""
+        z = np.exp(-(e - e.min()) / self.temperature)
+        return z / z.sum()
 
     def _classify_drawing(self, prompt) -> Classification:
         """:meth:`classify` of a library that holds skills of several strokes, or of a prompt
@@ -420,8 +424,7 @@ class SkillLibrary:
             found[name], every[name] = matches[0], [float(a.score) for a in matches]
         names = list(found)
         e = np.array([found[n].score for n in names])
-        p = np.exp(-(e - e.min()) / self.temperature)
-        p /= p.sum()
+        p = self._shares(e)
         order = np.argsort(e)
         best = names[order[0]]
         ambiguous = len(e) > 1 and bool(e[order[1]] - e[order[0]] < self.ambiguity_margin)

@@ -7,7 +7,7 @@ sliding windows -> 1 + d GPs on the per-step feature increments. predict: an ali
 strategy finds the similarity T mapping the demo frame onto the prompt; the prompt, mapped
 back by T⁻¹, is encoded in the demo's feature frame; the GPs roll the features forward
 (windows slide over predicted features once the prompt is used up, and a prompt shorter than
-the window is completed by the demo's own next samples, :meth:`GeoGP._completed_rollout`;
+the window is completed by the demo's own next samples, :meth:`GeoGP._completed_lane`;
 :mod:`p2a.model.rollout`); each predicted feature is decoded exactly (p = p0 + F r̄ u, F the
 start frame, u the unit direction; in the plane u = [cos θ̄, sin θ̄]) and mapped by T into
 the prompt's frame. Because every quantity the rollout sees is invariant,
@@ -16,8 +16,7 @@ predict(s·R·prompt + t) = s·R·predict(prompt) + t for any rotation R of the 
 
 from __future__ import annotations
 
-import math
-from dataclasses import asdict
+from dataclasses import asdict, dataclass
 
 import numpy as np
 
@@ -31,23 +30,40 @@ from p2a.drawing import Drawing, as_drawing
 from p2a.geometry.paths import direction_features, start_frame
 from p2a.geometry.similarity import Similarity
 from p2a.gp.model_set import GPModelSet
+from p2a.model.batched import RolloutLane, roll_out
 from p2a.model.features import FeatureFrame, FeatureLayout, dataset
 from p2a.model.presets import config_from, config_of_state
 from p2a.model.rollout import (
-    EndTest,
-    FeatureStep,
-    PositionDecoder,
-    ReplayGuard,
     denoise,
     end_phase,
     land,
-    position_variance,
     resample_like,
     retime,
 )
 from p2a.prediction import Prediction
 from p2a.uncertainty import TubeInputs, load_calibration
 from p2a.validation import as_trajectory, counted, positive_int, require_moving
+
+
+@dataclass
+class _Plan:
+    """One rendition's prediction of a prompt up to its rollout (:meth:`GeoGP._plan`): the
+    prompt's first sample ``origin`` and the ``shift`` from it, the prompt ``rel`` relative to
+    it, the alignment ``found`` and the demo → relative-prompt similarity ``T_rel``, the pace
+    ``rate`` the rollout is retimed by (None: not retimed), the step ``guard``, the caller's
+    ``max_steps``, and :meth:`GeoGP._completed_lane`'s ``head``, ``lane`` and ``reason``."""
+
+    origin: np.ndarray
+    shift: Similarity
+    rel: np.ndarray
+    found: object
+    T_rel: Similarity
+    rate: float | None
+    guard: int
+    max_steps: int | None
+    head: tuple
+    lane: RolloutLane | None
+    reason: str | None
 
 
 class GeoGP:
@@ -102,7 +118,7 @@ class GeoGP:
         """The fewest prompt samples :meth:`predict` accepts: 3, the shortest prefix Procrustes
         matches (heading_samples + 1 for an alignment that reads the prompt's start heading,
         the paper's), or ``config.min_prompt`` where that is higher. A prompt shorter than the
-        window is completed from the demonstration (:meth:`_completed_rollout`), so the window
+        window is completed from the demonstration (:meth:`_completed_lane`), so the window
         sets no floor."""
         strategy = getattr(self.alignment, "base", self.alignment)     # a ReflectingAlignment's own
         heading = self.config.heading_samples + 1 if hasattr(strategy, "heading_samples") else 3
@@ -304,11 +320,13 @@ class GeoGP:
         prompt = self.check_drawing(prompt)
         return [s.match(prompt) for s in skills_of(self)]
 
-    def _predict_renditions(self, prompt, max_steps, stop) -> Prediction:
+    def _predict_renditions(self, prompt, max_steps, stop, alignments=None) -> Prediction:
         """:meth:`predict` of several renditions: each aligned first, as :meth:`predict_one`
-        would (relative to the prompt's first sample), and only those whose weight can count
-        in :func:`~p2a.model.renditions.combine` (above its ``KEEP_WEIGHT``, and the best)
-        rolled out: the others' rollouts it would drop."""
+        would (relative to the prompt's first sample; ``alignments``: one a rendition, of the
+        prompt itself, found already), and only those whose weight can count in
+        :func:`~p2a.model.renditions.combine` (above its ``KEEP_WEIGHT``, and the best) rolled
+        out, all at once (:func:`~p2a.model.batched.roll_out`): the others' rollouts it would
+        drop."""
         from p2a.model.renditions import (
             KEEP_WEIGHT,
             combine,
@@ -324,8 +342,11 @@ class GeoGP:
         if max_steps is not None:
             max_steps = positive_int(max_steps, "max_steps")
         models = [self] + self.others
+        if alignments is not None and len(alignments) != len(models):
+            raise ValueError(f"{len(alignments)} alignments for a skill of {len(models)} renditions")
         rel = prompt - prompt[0]
-        found = [m.alignment.align(m.demo, rel) for m in models]
+        found = ([m.alignment.align(m.demo, rel) for m in models] if alignments is None
+                 else list(alignments))
         spec = self.config.renditions
         tempo = [tempo_misfit(rel, m.demo[a.matched_start:a.matched_start + a.matched_length])
                  for m, a in zip(models, found)]
@@ -336,9 +357,14 @@ class GeoGP:
                                    for m, a in zip(models, found)],
                                   [m._pace(a, len(prompt)) for m, a in zip(models, found)])
         caps = [None] * len(models) if max_steps is None else rollout_caps(max_steps, expected, w)
-        preds = [m.predict_one(prompt, caps[k], stop, _relative=a, _verdict=k == best)
-                 if w[k] > KEEP_WEIGHT or k == best else None
-                 for k, (m, a) in enumerate(zip(models, found))]
+        kept = [k for k in range(len(models)) if w[k] > KEEP_WEIGHT or k == best]
+        how = {"alignment": None, "relative": None}
+        plans = {k: models[k]._plan(prompt, caps[k], stop, **{
+            **how, ("relative" if alignments is None else "alignment"): found[k]}) for k in kept}
+        lanes = [plans[k].lane for k in kept if plans[k].lane is not None]
+        rolled = iter(roll_out(lanes))
+        preds = [models[k]._predicted(plans[k], next(rolled) if plans[k].lane else None, k == best)
+                 if k in plans else None for k in range(len(models))]
         pred = combine(preds, prompt, spec["temperature"],
                        rendition_calibration(spec["calibration"], len(preds)),
                        scores=ranked, expected=expected, max_steps=max_steps)
@@ -349,7 +375,7 @@ class GeoGP:
         """Whether a k-sample prompt aligned as ``found`` is retimed: with ``retime``, when its
         matched prefix holds at least :attr:`_retime_floor` samples, or when the prompt is
         shorter than the window (its history is then completed with demo samples, at the
-        demo's pace, :meth:`_completed_rollout`: the prompt must be at that pace too)."""
+        demo's pace, :meth:`_completed_lane`: the prompt must be at that pace too)."""
         c = self.config
         return c.retime and (found.matched_length >= self._retime_floor or k < c.window)
 
@@ -379,7 +405,7 @@ class GeoGP:
         prompt (as :meth:`SkillLibrary.complete` does after classifying).
         A prompt of at least :attr:`min_prompt` (3) samples but shorter than the window — after
         retiming, fewer than w samples at the demo's pace — is completed with the
-        demonstration's own next samples (:meth:`_completed_rollout`); they are the first
+        demonstration's own next samples (:meth:`_completed_lane`); they are the first
         predicted samples (``info["completed"]`` of them, at the prompt's pace like the rest).
         With ``denoise`` a prompt whose sample noise (beyond the matched demo prefix's own
         roughness, :func:`prompt_noise`) exceeds a fraction of its step is smoothed
@@ -388,6 +414,14 @@ class GeoGP:
         the alignment alone. With ``reflections`` the alignment may be mirrored
         (``transform.reflection``, ``info["reflected"]``); the rollout is the same.
         """
+        plan = self._plan(prompt, max_steps, stop, alignment, _relative)
+        return self._predicted(plan, roll_out([plan.lane])[0] if plan.lane else None, _verdict)
+
+    def _plan(self, prompt, max_steps, stop: bool, alignment, relative) -> _Plan:
+        """What :meth:`predict_one` does before its rollout: the prompt checked, aligned
+        (or by the ``alignment`` given; ``relative``: the alignment with the prompt relative
+        to its first sample, found already), mapped into the demo frame, and its rollout laid
+        out (:meth:`_completed_lane`)."""
         self._require_fit()
         c = self.config
         prompt = self.check_prompt(prompt)
@@ -399,25 +433,40 @@ class GeoGP:
         origin = prompt[0].copy()
         shift = Similarity.shift(origin)
         rel = prompt - origin
-        found, T_rel, local, retimed = self._in_demo_frame(rel, shift, alignment, _relative)
+        found, T_rel, local, retimed = self._in_demo_frame(rel, shift, alignment, relative)
         rate = self._pace(found, len(prompt))
         steps = guard if max_steps is None else int(np.ceil(max_steps / rate))
-        positions, stds, pos_var, reason, completed = self._completed_rollout(
-            local, found, T_rel, steps, stop, guarded=max_steps is None)
+        head, lane, reason = self._completed_lane(local, found, T_rel, steps, stop,
+                                                  guarded=max_steps is None)
+        return _Plan(origin, shift, rel, found, T_rel, rate if retimed else None, guard, max_steps,
+                     head, lane, reason)
+
+    def _predicted(self, plan: _Plan, rollout, verdict: bool) -> Prediction:
+        """The prediction of a :meth:`_plan` whose lane (if any) rolled out as ``rollout``
+        (:func:`~p2a.model.batched.roll_out`'s tuple): back at the prompt's pace, landed,
+        in the prompt's frame, with its ``info`` and tube inputs (``verdict``: with
+        :meth:`fit_verdict`)."""
+        found, T_rel, max_steps = plan.found, plan.T_rel, plan.max_steps
+        positions, stds, pos_var = plan.head
+        reason, completed = plan.reason, len(positions)
+        if rollout is not None:
+            positions, stds, pos_var = (np.concatenate([a, b]) for a, b in zip(plan.head, rollout[:3]))
+            reason = rollout[3]
         positions, stds, pos_var, reason = self._at_prompt_pace(
-            (positions, stds, pos_var), reason, rel[-1], rate if retimed else None,
-            guard if max_steps is None else max_steps, max_steps is not None,
+            (positions, stds, pos_var), reason, plan.rel[-1], plan.rate,
+            plan.guard if max_steps is None else max_steps, max_steps is not None,
             T_rel.apply(self.demo[-1]))
-        T = shift.compose(T_rel)
+        T = plan.shift.compose(T_rel)
         delta_d, delta_sigma = self._thresholds(T)
         info = dict(found.info)
         info.update(residual=found.residual, score=found.score, matched_length=found.matched_length,
-                    matched_start=found.matched_start, pace=rate, completed=completed,
-                    delta_d=delta_d, delta_sigma=delta_sigma, calibration=self.calibration.name)
-        if _verdict:
-            info.update(self.fit_verdict(rel, found))
-        inputs = TubeInputs.build(rel, positions, found.residual, np.sqrt(np.cumsum(pos_var)))
-        return Prediction(positions + origin, stds, reason, T, info, inputs, self.calibration)
+                    matched_start=found.matched_start, pace=self._pace(found, len(plan.rel)),
+                    completed=completed, delta_d=delta_d, delta_sigma=delta_sigma,
+                    calibration=self.calibration.name)
+        if verdict:
+            info.update(self.fit_verdict(plan.rel, found))
+        inputs = TubeInputs.build(plan.rel, positions, found.residual, np.sqrt(np.cumsum(pos_var)))
+        return Prediction(positions + plan.origin, stds, reason, T, info, inputs, self.calibration)
 
     def fit_verdict(self, prompt, found) -> dict:
         """Whether ``prompt`` (k, d), aligned as ``found``, fits the skill: the ``info`` entries
@@ -463,10 +512,13 @@ class GeoGP:
             local = resample_like(local, self.demo[a0:a0 + L])
         return found, T_rel, local, retimed
 
-    def _completed_rollout(self, local: np.ndarray, found, T_rel, steps: int, stop: bool,
-                           guarded: bool):
-        """:meth:`_rollout` from the prompt in the demo frame, ``local`` (n, d), for at most
-        ``steps`` demo-pace samples; returns (positions, stds, pos_var, reason, completed).
+    def _completed_lane(self, local: np.ndarray, found, T_rel, steps: int, stop: bool,
+                        guarded: bool):
+        """The rollout from the prompt in the demo frame, ``local`` (n, d), for at most
+        ``steps`` demo-pace samples, laid out: ``(head, lane, reason)``, the ``head``
+        (positions, stds, pos_var) that comes before the rollout, the
+        :class:`~p2a.model.batched.RolloutLane` to roll out (None: none, the head is all) and,
+        without a lane, the head's stop reason.
 
         The GP's windows need w samples. A prompt with fewer (a short prompt: the alignment
         still matches it, by Procrustes, to a demo prefix of L ≥ 3 samples, and with
@@ -474,31 +526,28 @@ class GeoGP:
         own next w − n samples after that prefix, mapped into the prompt's frame by the
         similarity found. Those are what the alignment says comes next, and what the GP was
         trained on, so its first window is one of the demo's own (the prompt's part aside) and
-        the rollout goes on from there as usual. The ``completed`` samples are the
+        the rollout goes on from there as usual. The completed samples are the head: the
         prediction's first; like a replay's they carry no GP spread (std 0; the tube reads
         their misfit and horizon). Such a history is the demonstration's in all but the
         prompt, so the end test is armed where the demo's path up to it has been
         (:meth:`_demo_armed`): a short prompt matched to a segment near the end point is not
         rolled past it. A demonstration that ends within those samples is replayed to its end,
-        converged. A history of w samples or more is rolled out as it is (completed = 0)."""
+        converged. A history of w samples or more is rolled out as it is (an empty head)."""
         w = self.config.window
         end = found.matched_start + found.matched_length   # the demo sample after the match
         need = max(w - len(local), 0)
         lead = self.demo[end:end + need]
         phase = end + len(lead) - w     # the training window that the history's last ends
-        if not need:
-            return (*self._rollout(self.frame.encode(local), T_rel, steps, stop, guarded=guarded,
-                                   phase=phase), 0)
         # one sample at a time, as the end point is mapped: a rest that ends there lands on it
         moved = np.array([T_rel.apply(p) for p in lead]).reshape(len(lead), self.dim)
         head = (moved, np.zeros((len(lead), self.layout.n_xi)), np.zeros(len(lead)))
-        if len(lead) < need or steps <= len(lead):  # the demo's rest, or the cap, first
+        if need and (len(lead) < need or steps <= len(lead)):  # the demo's rest, or the cap, first
             n = min(steps, len(lead))
             reason = "converged" if len(lead) < need and n == len(lead) else "max_steps"
-            return (*(a[:n] for a in head), reason, n)
-        rollout = self._rollout(self.frame.encode(np.vstack([local, lead])), T_rel, steps - len(lead),
-                                stop, guarded=guarded, phase=phase, armed=self._demo_armed(end + len(lead)))
-        return (*(np.concatenate([a, b]) for a, b in zip(head, rollout[:3])), rollout[3], len(lead))
+            return tuple(a[:n] for a in head), None, reason
+        hist = self.frame.encode(np.vstack([local, lead]))
+        armed = bool(need) and self._demo_armed(end + len(lead))
+        return head, RolloutLane(self, hist, T_rel, steps - len(lead), stop, guarded, phase, armed), None
 
     def _demo_armed(self, n: int) -> bool:
         """Whether the demo's first ``n`` samples have been more than 2 δ_d from its end point
@@ -528,62 +577,13 @@ class GeoGP:
 
     def _rollout(self, hist: np.ndarray, T, max_steps: int, stop: bool, guarded: bool = False,
                  phase: int | None = None, armed: bool = False):
-        """Roll the features forward from ``hist`` (k, 1 + d): each step (FeatureStep) is
-        decoded (PositionDecoder) for the stopping rule (EndTest); the variances of all the
-        steps' inputs are computed at once afterwards (position_variance). ``phase``: the
-        training window the alignment matched the prompt's end to (local experts start there).
-        ``armed``: the end test is armed from the start (else by the history's own path)."""
-        c, w, gp, layout = self.config, self.config.window, self.gp, self.layout
-        decoder = PositionDecoder(self.frame, T)
-        end = T.apply(self.demo[-1])
-        delta_d, delta_sigma = self._thresholds(T)
-        prompt_pts = decoder.many(hist)
-        end_test = EndTest(
-            delta_d, delta_sigma,
-            armed=armed or bool(np.any(np.linalg.norm(prompt_pts - end, axis=1) > 2 * delta_d)),
-            phase_at=self.end_phase,
-            window=w, at_closest=c.stop_at_closest, enabled=stop,
-            recover=c.stop_recover if guarded and stop else None,
-            last_window=len(self.demo) - w - 1 if guarded and stop and c.stop_phase_end else None)
-        zeta = np.empty((len(hist) + max_steps, layout.n_zeta))
-        zeta[:len(hist)] = layout.zeta(hist)
-        n = len(hist)
-        out = np.empty((max_steps, layout.dim))
-        xi = np.empty((max_steps, layout.n_xi))
-        stepper = gp.predictor.stepper(phase)
-        guard = None if c.extrapolation_guard is None else ReplayGuard(
-            self.frame, self.demo, w, **c.extrapolation_guard)
-        step = FeatureStep(stepper, layout, gp.y_scale, gp.y_mean, c.renormalise, guard)
-        prev = hist[-1].copy()
-        reason, h = "max_steps", 0
-        inputs = np.empty((max_steps, layout.inputs(w)))
-        while h < max_steps:
-            inputs[h] = zeta[n - w:n].ravel()
-            nxt, nearest = step(inputs[h], prev)
-            layout.zeta_one(nxt, prev, zeta[n])
-            n, prev = n + 1, nxt
-            xi[h] = nxt
-            out[h] = p = decoder.one(nxt)
-            h += 1
-            # E_σ = ‖σ_latent² + σn²‖ ≥ ‖σn‖ = δ_σ for every sample (the latent variance is
-            # ≥ 0), so the σ part of the rule never binds (δ_σ is passed as E_σ, its lower
-            # bound, so no rounding can make it bind) and the variances can wait.
-            verdict = end_test.step(math.dist(p, end), delta_sigma, nearest)
-            if verdict != EndTest.GO:
-                if verdict == EndTest.STOP_BEFORE:
-                    h -= 1
-                reason = "converged"
-                break
-        if reason == "max_steps" and end_test.recovered is not None:
-            h, reason = end_test.recovered + 1, "converged"
-        elif reason == "max_steps" and end_test.phase_ended is not None:
-            h, reason = end_test.phase_ended + 1, "phase_end"
-        if h:
-            stds = np.sqrt(stepper.variance(inputs[:h])) * gp.y_scale
-        else:
-            stds = np.empty((0, layout.n_xi))
-        pos_var = position_variance(stds, xi[:h, 0], decoder.scale)
-        return out[:h].copy(), stds, pos_var, reason
+        """Roll the features forward from ``hist`` (k, 1 + d), this rendition alone: one
+        :class:`~p2a.model.batched.RolloutLane` through :func:`~p2a.model.batched.roll_out`
+        (each step decoded for the stopping rule; the variances of all the steps' inputs
+        computed at once afterwards). ``phase``: the training window the alignment matched the
+        prompt's end to (local experts start there). ``armed``: the end test is armed from the
+        start (else by the history's own path)."""
+        return roll_out([RolloutLane(self, hist, T, max_steps, stop, guarded, phase, armed)])[0]
 
     # ------------------------------------------------------------------ checkpoints
     def state(self) -> dict:

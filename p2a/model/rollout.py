@@ -58,15 +58,22 @@ class FeatureStep:
     def __call__(self, window: np.ndarray, prev: np.ndarray) -> tuple[np.ndarray, int]:
         if self.guard is None:
             mean, nearest = self.mean_one(window)
-        else:
-            mean, doubt, nearest = self.mean_doubt(window)
-        before = prev.tolist()
-        nxt = [p + m * s + o for p, m, s, o in zip(before, mean.tolist(), self._scale, self._offset)]
+            return self.advance(prev.tolist(), mean.tolist(), None, nearest)
+        mean, doubt, nearest = self.mean_doubt(window)
+        return self.advance(prev.tolist(), mean.tolist(), float(doubt.max()), nearest)
+
+    def advance(self, before: list, mean: list, doubt: float | None, nearest: int) -> tuple[np.ndarray, int]:
+        """The step from the GP's answer for the window: the previous ξ̃ ``before`` and the
+        standardised ``mean`` (n_xi floats each), the largest ``doubt`` over the outputs
+        (None without a guard) and the nearest training window -> the next ξ̃ and the index
+        (:meth:`__call__` after the GP; a batch of rollouts asks the GP for all of them at
+        once, :mod:`p2a.model.batched`)."""
+        nxt = [p + m * s + o for p, m, s, o in zip(before, mean, self._scale, self._offset)]
         if self.renormalise:
             nxt = renormalised_floats(nxt)
         if self.guard is None:
             return np.array(nxt), nearest
-        blended, phase = self.guard(before, nxt, float(doubt.max()), nearest)
+        blended, phase = self.guard(before, nxt, doubt, nearest)
         if self.renormalise and blended is not nxt:
             blended = renormalised_floats(blended)
         return np.array(blended), phase

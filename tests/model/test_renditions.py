@@ -90,16 +90,20 @@ def test_renditions_of_no_weight_are_not_rolled_out_and_change_nothing(s_renditi
                    heart[:100]):
         rolled = []
         for k, m in enumerate(models):   # record which renditions are rolled out
-            m.predict_one = _recorded(m.predict_one, rolled, k)
+            m._plan = _recorded(m._plan, rolled, k)
         pred = model.predict(prompt)
         for m in models:
-            del m.predict_one                               # the plain method again
+            del m._plan                                     # the plain method again
         w = np.array(pred.info["rendition_weights"])
         assert rolled == [k for k in range(3) if w[k] > 1e-3 or k == np.argmax(w)]
         light += int(np.sum(w <= 1e-3))
         old = _all_rolled_out(model, prompt)
-        assert np.array_equal(pred.positions, old.positions) and np.array_equal(pred.std, old.std)
-        assert np.array_equal(pred.tube(0.8), old.tube(0.8)) and pred.stop_reason == old.stop_reason
+        # the rollouts kept are stepped together (p2a.model.batched): equal up to rounding
+        size = np.ptp(old.positions, axis=0).max()
+        assert pred.positions.shape == old.positions.shape and pred.stop_reason == old.stop_reason
+        assert np.abs(pred.positions - old.positions).max() <= 1e-9 * size
+        assert np.allclose(pred.std, old.std, rtol=1e-9, atol=1e-12)
+        assert np.allclose(pred.tube(0.8), old.tube(0.8), rtol=1e-9, atol=1e-12 * size)
         assert pred.info["rendition_weights"] == old.info["rendition_weights"]
         assert pred.info["rendition"] == old.info["rendition"] and pred.steps == old.steps
     assert light >= 3           # the s prompts drop the heart, the heart prompt both s renditions

@@ -40,7 +40,8 @@ the recognition section's prompts of the half). Per (rule, K, f): correct commit
 to the prompt's own skill), wrong commits (to any other skill, a distractor or another shape)
 and no commit (unknown or ambiguous), as shares of the prompts with their counts. The rule
 ``none`` is the same classification without the open-set rule (its best skill, committed
-unless ambiguous: what ``open_set=None`` returns, the rule only gates). Writes
+unless ambiguous: what ``open_set=None`` returns, the rule only gates); the last column is
+the signature index's recall (the prompt's own skill among the candidates it aligned). Writes
 scale_rows.csv, scale.csv and scale.md; the summary gets the rows with ``"scale": true``.
 With ``max_shapes`` the library holds only the prompted shapes (quick runs).
 """
@@ -336,20 +337,24 @@ def scale_markdown(table: list[dict], shapes: int, seconds: float) -> str:
     """The scale section's markdown: one row per (rule, K, fraction), each outcome as the
     share of the prompts (their count).
 
+    The last column is the index's recall: the share of prompts whose own skill was among
+    the skills aligned (all of them in a library the index does not narrow).
+
     >>> row = {"open_set": "default", "k": 3, "fraction": 0.5, "prompts": 4, "skills": 1000,
-    ...        "correct": 2, "wrong": 0, "no_commit": 2, "unknown": 2, "ambiguous": 0}
+    ...        "correct": 2, "wrong": 0, "no_commit": 2, "unknown": 2, "ambiguous": 0, "indexed": 4}
     >>> print(scale_markdown([row], 26, 1.0).splitlines()[-1])
-    | default | 3 | 0.5 | 4 | 0.500 (2) | 0.000 (0) | 0.500 (2) | 2 / 0 |
+    | default | 3 | 0.5 | 4 | 0.500 (2) | 0.000 (0) | 0.500 (2) | 2 / 0 | 1.000 (4) |
     """
     skills = max((s["skills"] for s in table), default=0)
     lines = [f"Commits among {skills} skills ({shapes} shapes of K renditions, the rest "
              f"distractors), {seconds:.0f} s:", "",
-             "| open_set | K | f | prompts | correct | wrong | no commit | unknown / ambiguous |",
-             "|---|---|---|---|---|---|---|---|"]
+             "| open_set | K | f | prompts | correct | wrong | no commit | unknown / ambiguous "
+             "| index recall |", "|---|---|---|---|---|---|---|---|---|"]
     for s in table:
-        cells = [f"{s[key] / s['prompts']:.3f} ({s[key]})" for key in ("correct", "wrong", "no_commit")]
+        cells = [f"{s[key] / s['prompts']:.3f} ({s[key]})"
+                 for key in ("correct", "wrong", "no_commit", "indexed")]
         lines.append(f"| {s['open_set']} | {s['k']} | {s['fraction']:g} | {s['prompts']} | "
-                     f"{' | '.join(cells)} | {s['unknown']} / {s['ambiguous']} |")
+                     f"{' | '.join(cells[:3])} | {s['unknown']} / {s['ambiguous']} | {cells[3]} |")
     return "\n".join(lines)
 
 

@@ -187,7 +187,8 @@ def scale_rows(make_library, shapes, ks=(1, 3), skills: int = 1000,
     ``no_commit`` (``unknown`` or ``ambiguous``), ``skill`` (the committed one, or ""),
     ``best``, ``skills`` (the library's size), and what a commit rule could be fitted on
     (:func:`_top_two`): ``aligned``, ``score_best``, ``score_second``, ``second``, ``matched``,
-    ``score_own``.
+    ``score_own``, and ``indexed`` (the prompt's own skill was aligned: in a library of more
+    than ``index["above"]`` skills, among the signature index's candidates).
 
     >>> from p2a import SkillLibrary
     >>> rows = scale_rows(lambda: SkillLibrary(model={"train": False}), ["Sshape"], ks=[1],
@@ -245,18 +246,19 @@ def _top_two(cl, case) -> dict:
     and ``score_second`` (the best two scores), ``second`` (the runner-up's name), ``matched``
     (the best skill's matched fraction, :attr:`~p2a.skills.library.Classification.
     matched_fraction`, as the open-set rule reads it) and ``score_own`` (the prompt's own
-    skill's score; NaN where the index left it out)."""
+    skill's score; NaN where the index left it out) and ``indexed`` (it was not left out)."""
     order = sorted(cl.scores, key=cl.scores.get)
     return {"aligned": len(order), "score_best": cl.scores[order[0]],
             "score_second": cl.scores[order[1]] if len(order) > 1 else float("nan"),
             "second": order[1] if len(order) > 1 else "",
             "matched": cl.matched_fraction,
-            "score_own": cl.scores.get(case.shape, float("nan"))}
+            "score_own": cl.scores.get(case.shape, float("nan")), "indexed": case.shape in cl.scores}
 
 
 def summarise_scale(rows: list[dict]) -> list[dict]:
     """Per (rule, K, fraction) of :func:`scale_rows`: ``prompts``, ``skills``, the counts
-    ``correct`` / ``wrong`` / ``no_commit`` (of which ``unknown`` and ``ambiguous``) and their
+    ``correct`` / ``wrong`` / ``no_commit`` (of which ``unknown`` and ``ambiguous``) and
+    ``indexed`` (the prompt's own skill among those aligned: the index's recall) and their
     shares of the prompts (``correct_share``, ...)."""
     out = []
     for rule in dict.fromkeys(r["open_set"] for r in rows):
@@ -267,8 +269,8 @@ def summarise_scale(rows: list[dict]) -> list[dict]:
                     continue
                 s = {"open_set": rule, "k": k, "fraction": f, "prompts": len(part),
                      "skills": max(r["skills"] for r in part)}
-                for key in ("correct", "wrong", "no_commit", "unknown", "ambiguous"):
-                    s[key] = int(sum(bool(r[key]) for r in part))
+                for key in ("correct", "wrong", "no_commit", "unknown", "ambiguous", "indexed"):
+                    s[key] = int(sum(bool(r.get(key, True)) for r in part))
                     s[f"{key}_share"] = s[key] / len(part)
                 out.append(s)
     return out

@@ -284,10 +284,11 @@ class GeoGP:
                 alignment=None) -> Prediction:
         """The rest of the skill from ``prompt`` (k, d), in the prompt's frame; with several
         renditions, every rendition's continuation weighed by how well it explains the prompt
-        (:func:`p2a.model.renditions.combine`; each rendition aligns on its own, an
-        ``alignment`` given is used with one rendition only; for a drawing, a
-        :class:`~p2a.model.strokes.StrokeMatch` of :meth:`match_drawing`). See
-        :meth:`predict_one` for the rollout."""
+        (:func:`p2a.model.renditions.combine`; each rendition aligns on its own, or reuses
+        its entry of an ``alignment`` list given, one :class:`~p2a.alignment.base.Alignment`
+        a rendition, as :meth:`SkillLibrary.complete` passes its classification's; one
+        rendition reuses one alignment; a drawing a :class:`~p2a.model.strokes.StrokeMatch`
+        of :meth:`match_drawing`). See :meth:`predict_one` for the rollout."""
         if isinstance(prompt, Drawing) and not self.stroke_skills and prompt.n_strokes == 1 \
                 and not prompt.lifted:
             prompt = prompt.strokes[0]    # a one-stroke prompt of a one-stroke skill: as an array
@@ -296,7 +297,11 @@ class GeoGP:
 
             return predict_drawing(self, self.check_drawing(prompt), max_steps, stop, alignment)
         if self.others:
-            return self._predict_renditions(prompt, max_steps, stop)
+            if alignment is not None and not (isinstance(alignment, (list, tuple))
+                                              and len(alignment) == len(self.others) + 1):
+                raise ValueError(f"a skill of {len(self.others) + 1} renditions reuses a list of as "
+                                 f"many alignments, one a rendition; got {type(alignment).__name__}")
+            return self._predict_renditions(prompt, max_steps, stop, alignment)
         return self.predict_one(prompt, max_steps, stop, alignment=alignment)
 
     def check_drawing(self, prompt) -> Drawing:

@@ -35,9 +35,17 @@ gates: a prompt it accepts is scored, classified and completed exactly as withou
 
 A library of more than ``index["above"]`` skills first asks its signature index
 (:class:`p2a.skills.index.SignatureIndex`) for the ``index["candidates"]`` skills whose
-prefixes (of any of their renditions) fit the prompt best, and aligns only those; ``scores``
-and ``probabilities`` then hold those candidates. The index signs planar curves; a library of
-3-D skills (all skills of a library share one dimension) aligns every skill.
+prefixes (of any of their renditions) fit the prompt best — with the library's alignment's
+tempo prior, where it has one (:class:`p2a.skills.index.TempoPrior`), as that alignment would
+score them — and aligns only those; ``scores`` and ``probabilities`` then hold those
+candidates (``index``: ``above`` 64, ``candidates`` 32, ``points`` 16, ``prefixes`` 40).
+There, where the best skill has several renditions, ``index["margin"]`` (0.0005; None: the
+margins above) replaces the ambiguity margin: among many skills of one rendition each, the
+prompt's own skill of several renditions is often within 0.003 of a look-alike's best prefix
+yet still the better fit (chosen on the dev half's commits among 1000 skills,
+docs/few_shot.md). A library of at most ``index["above"]`` skills is not affected. The
+index signs planar curves; a library of 3-D skills (all skills of a library share one
+dimension) aligns every skill.
 
 A skill is aligned with the prompt on the demonstrations the library handed it (or its
 ``renditions``, where it has them) by an alignment strategy: the library's ``alignment``
@@ -64,7 +72,7 @@ from p2a.model.geogp import GeoGP
 from p2a.model.presets import GeoGPConfig, config_from, config_of_state
 from p2a.prediction import Prediction
 from p2a.predictors.base import GEOGP_TARGETS, Predictor, as_renditions, check_predictor
-from p2a.skills.index import SignatureIndex
+from p2a.skills.index import SignatureIndex, TempoPrior
 from p2a.skills.open_set import RenditionRule, load_open_set
 from p2a.validation import as_trajectory, positive, positive_int, require_moving
 
@@ -100,6 +108,15 @@ class Classification:
     best: str | None = None
     matched_fraction: float = float("nan")
     rendition_scores: dict = field(default_factory=dict, compare=False, repr=False)
+    rendition_alignments: dict = field(default_factory=dict, compare=False, repr=False)
+
+    def alignment_for(self, name: str):
+        """What ``GeoGP.predict(prompt, alignment=...)`` of skill ``name`` reuses from this
+        classification: the list of its renditions' alignments (rendition 1 first; without the
+        rotation prior's score term) where it has several, else its alignment (None where
+        ``name`` was not aligned)."""
+        several = self.rendition_alignments.get(name, [])
+        return list(several) if len(several) > 1 else self.alignments.get(name)
 
     @property
     def committed(self) -> bool:
@@ -366,12 +383,18 @@ class SkillLibrary:
             prompt = prompt.strokes[0]
         prompt = self._check_prompt(prompt)
         names = list(self._skills)
-        if len(names) > self.index_settings["above"] and self.dim == 2:
-            names = self._index.query(prompt, self.index_settings["candidates"])
-        # all built by one factory: one alignment; a skill scores by its best rendition
+        strategy = self._strategy(self._skills[names[0]])   # one factory built all: one alignment
+        indexed = len(names) > self.index_settings["above"] and self.dim == 2
+        if indexed:
+            names = self._index.query(prompt, self.index_settings["candidates"],
+                                      TempoPrior.of(strategy))
+        # a skill scores by its best rendition
         demos = [r for n in names for r in self._demos[n]]
         owner = [i for i, n in enumerate(names) for _ in self._demos[n]]
-        found = self._strategy(self._skills[names[0]]).align_many(demos, prompt)
+        found = strategy.align_many(demos, prompt)
+        per_rendition = {}   # as aligned, in rendition order: what complete reuses
+        for i, a in zip(owner, found):
+            per_rendition.setdefault(names[i], []).append(a)
         if self.rotation_prior:
             found = [_turned(a, self.rotation_prior) for a in found]
         alignments, lengths, every = {}, {}, {}
@@ -389,6 +412,8 @@ class SkillLibrary:
         several = len(every[best]) > 1   # renditions of the best skill
         margin = (self.rendition_ambiguity_margin if several and self.rendition_ambiguity_margin
                   is not None else self.ambiguity_margin)
+        if indexed and several and self.index_settings["margin"] is not None:
+            margin = self.index_settings["margin"]   # among many skills (see the module)
         # close to the runner-up, unless several renditions tell the best skill apart
         ambiguous = len(e) > 1 and bool(e[order[1]] - e[order[0]] < margin) and not (several and (
             self.rendition_ratio is not None and e[order[1]] >= self.rendition_ratio * e[order[0]]
@@ -399,7 +424,7 @@ class SkillLibrary:
             or self._rule(best) is not None and self._rule(best).unknown(float(e[order[0]]), fraction))
         return Classification(None if unknown else best, scores,
                               {n: float(v) for n, v in zip(names, p)}, ambiguous, alignments,
-                              unknown, best, float(fraction), every)
+                              unknown, best, float(fraction), every, per_rendition)
 
     def _shares(self, e: np.ndarray) -> np.ndarray:
         """The probabilities of scores ``e``: a softmax of −e / ``temperature``."""
@@ -451,7 +476,7 @@ class SkillLibrary:
                 found["alignment"] = c.alignments[c.skill]   # matched already: reused
         elif self._strategy(model) is getattr(model, "alignment", None) and _takes(model.predict,
                                                                                  "alignment"):
-            found["alignment"] = c.alignments[c.skill]   # aligned already: GeoGP reuses it
+            found["alignment"] = c.alignment_for(c.skill)   # aligned already: GeoGP reuses it
         pred = model.predict(prompt, max_steps=max_steps, stop=stop, **found)
         pred.info["classification"] = c
         return c.skill, pred
@@ -497,10 +522,10 @@ class SkillLibrary:
                     {**index, "signatures": checkpoint.to_numpy(index["signatures"])})
                 if lib._index.names != [n for n in names if lib._skills[n].dim == 2]:
                     raise ValueError("the index names other skills than the library")
-            if "index" not in state or lib._index.rows != sum(
+            if "index" not in state or not lib._index.paced or lib._index.rows != sum(
                     len(lib._demos[n]) for n in lib._index.names):
-                # a checkpoint from before the index, or whose index signed only each skill's
-                # first rendition: sign every rendition now
+                # a checkpoint from before the index, whose index signed only each skill's
+                # first rendition, or without its prefixes' sample counts: sign them now
                 lib._index = SignatureIndex(lib.index_settings["points"], lib.index_settings["prefixes"])
                 for n, m in lib._skills.items():
                     if m.dim == 2:
@@ -588,19 +613,21 @@ def _takes(fn, keyword: str) -> bool:
 
 
 def _index_settings(spec) -> dict:
-    """``index``: ``{above, candidates, points, prefixes}`` (any subset; see the module)."""
+    """``index``: ``{above, candidates, points, prefixes, margin}`` (any subset; see the
+    module)."""
     spec = plain(spec) or {}
     if not isinstance(spec, dict):
         raise ValueError(f"SkillLibrary index must be a mapping, got {spec!r}")
-    unknown = sorted(set(spec) - {"above", "candidates", "points", "prefixes"})
+    unknown = sorted(set(spec) - {"above", "candidates", "points", "prefixes", "margin"})
     if unknown:
         raise ValueError(f"unknown SkillLibrary index settings {unknown}; known: above, "
-                         "candidates, points, prefixes")
-    d = {"above": 64, "candidates": 32, "points": 16, "prefixes": 20, **spec}
+                         "candidates, points, prefixes, margin")
+    d = {"above": 64, "candidates": 32, "points": 16, "prefixes": 40, "margin": 0.0005, **spec}
     return {"above": positive_int(d["above"], "index.above"),
             "candidates": positive_int(d["candidates"], "index.candidates"),
             "points": positive_int(d["points"], "index.points", minimum=3),
-            "prefixes": positive_int(d["prefixes"], "index.prefixes")}
+            "prefixes": positive_int(d["prefixes"], "index.prefixes"),
+            "margin": None if d["margin"] is None else positive(d["margin"], "index.margin")}
 
 
 def _index_state(index: SignatureIndex) -> dict:

@@ -400,7 +400,7 @@ def _run(setup, world, lib, metrics, wall0) -> TakeoverResult:
         skill = lib[c.skill]   # continued from the alignment the classification found
         # a drawing's size is that of all its strokes
         demo = skill.demo if setup.drawing is None else setup.demos.get(c.skill, skill.demo)
-        return skill.predict(p, max_steps, alignment=c.alignments[c.skill]), demo, info
+        return skill.predict(p, max_steps, alignment=c.alignment_for(c.skill)), demo, info
 
     plan = plan_takeover(world, predict, prompt_arr, sc)
     world.hold(plan.commit_at - world.t, "auto")       # the arm holds while the computer thinks

@@ -20,6 +20,16 @@ each shape's other renditions would reach among the same distractors.
 one of them; ``SkillLibrary.learn`` of one more rendition into (b)'s library, each of its skills
 in turn, round by round until every skill has K (medians over the skills of each round); and
 classify + complete on that library with (b)'s prompt, at K = 1 before the learning and at K.
+(i) goals (issue 42), all measured in this one run: g1 (h)'s library of ``latency.skills``
+skills at K = 1 and K = 3; g2 the 26 LASA shapes of K renditions among distractors, 1000
+skills in all; g3 an Omniglot dev-half alphabet of K drawers' renditions (the people study's
+preset and settings), complete time of the prompts that commit; g4 (h)'s fit and learn. Each
+goal row says met / not met from its measured value (:func:`verdict`, :data:`GOAL_BOUNDS`).
+The machine (CPU, cores, versions, the load average at the start) heads the table.
+
+    python -m experiments.perf long.enabled=false controller.enabled=false library.enabled=false
+    python -m experiments.perf goals.library_skills=100 goals.alphabet=Greek
+
 All numbers are medians over ``repeats``; ratios come from the same run.
 """
 
@@ -27,6 +37,7 @@ from __future__ import annotations
 
 import json
 import logging
+import math
 import os
 import platform
 import time
@@ -122,6 +133,48 @@ class FewShot:
 
 
 @dataclass
+class Goals:
+    """(i) the goals of issue 42, measured in one run. g1: (h)'s library of ``skills`` skills
+    (:func:`few_shot_library`) at K = 1 and K = ``renditions``. g2: the LASA single-shape sets
+    (the first ``library_shapes``; None: all 26) of K renditions (demos 0 … K−1) and
+    distractors up to ``library_skills``, ``open_set=None``, ``prompts_per_shape`` prompts of
+    the shapes' other demos (from demo K on) cut at ``fraction``. g3: one Omniglot dev-half
+    ``alphabet`` (its first ``characters``; None: all), each character from K drawers'
+    joined drawings from the people study's reference drawer on, model ``preset`` and its
+    open-set rule, prompts of the other drawers (``drawers``; None: all) cut at ``fraction``.
+    Each g2 / g3 prompt: one untimed completion, then the median of ``prompt_repeats``."""
+
+    enabled: bool = True
+    renditions: int = 3
+    skills: int = "${latency.skills}"
+    demo_length: int = "${latency.demo_length}"
+    prompt_length: int = "${latency.prompt_length}"
+    library_skills: int = 1000
+    library_shapes: int | None = None
+    prompts_per_shape: int = 2
+    fraction: float = 0.5
+    prompt_repeats: int = 1
+    alphabet: str = "Latin"
+    characters: int | None = None
+    drawers: list[int] | None = None
+    preset: str = "people"
+
+    def __post_init__(self):
+        from p2a.datasets.omniglot import DEV_ALPHABETS
+
+        if self.renditions < 2:
+            raise ValueError(f"goals.renditions must be at least 2, got {self.renditions}")
+        if self.alphabet not in DEV_ALPHABETS:
+            raise ValueError(f"goals.alphabet must be a dev-half alphabet {list(DEV_ALPHABETS)}, "
+                             f"got {self.alphabet!r}")
+        if not 0 < self.fraction < 1:
+            raise ValueError(f"goals.fraction must lie in (0, 1), got {self.fraction}")
+        for name in ("prompts_per_shape", "prompt_repeats", "library_skills"):
+            if int(getattr(self, name)) < 1:
+                raise ValueError(f"goals.{name} must be at least 1, got {getattr(self, name)}")
+
+
+@dataclass
 class PerfApp:
     """experiments.perf's settings: medians over ``repeats``; ``model``: the GeoGP settings
     used throughout (GeoGP(): the best preset)."""
@@ -135,6 +188,7 @@ class PerfApp:
     long: Long = field(default_factory=Long)
     library: Library = field(default_factory=Library)
     few_shot: FewShot = field(default_factory=FewShot)
+    goals: Goals = field(default_factory=Goals)
     model: Any = field(default_factory=lambda: {"preset": "default"})
     output: str = "perf.json"
 
@@ -391,35 +445,267 @@ def bench_few_shot(cfg, model_cfg, rng) -> dict:
     fit_k = median_time(lambda: GeoGP(model_cfg).fit(demos), cfg.repeats)
     fit_1 = median_time(lambda: GeoGP(model_cfg).fit(demos[0]), cfg.repeats)
 
-    lib = SkillLibrary(model=model_cfg, open_set=None)   # every prompt completes: see _OPEN
-    renditions = [[demo_of_length(i, n, rng) for _ in range(K)] for i in range(int(c.skills))]
-    for i, r in enumerate(renditions):
-        lib.add(f"skill{i}", r[0])
-    prompt = Similarity(1.4, 0.6, np.array([0.2, -0.1])).apply(renditions[1][0][: c.prompt_length])
-
-    def takeover(k: int) -> dict:
-        skill, pred = lib.complete(prompt)
-        return {"renditions": k, "classified_as": skill, "rollout_steps": pred.steps,
-                "classify_ms": median_time(lambda: lib.classify(prompt), cfg.repeats) * 1e3,
-                "complete_ms": median_time(lambda: lib.complete(prompt), cfg.repeats) * 1e3}
-
-    rows = [takeover(1)]
+    lib, renditions, prompt = few_shot_library(model_cfg, int(c.skills), n, K,
+                                               int(c.prompt_length), rng)
+    rows = [takeover_row(lib, prompt, 1, cfg.repeats)]
     learn = []
     for k in range(1, K):   # round k: every skill learns rendition k + 1 (0-based k)
-        times = []
-        for i, r in enumerate(renditions):
-            t0 = time.perf_counter()
-            got = lib.learn(f"skill{i}", r[k])
-            times.append(time.perf_counter() - t0)
-            if got != k + 1:
-                raise RuntimeError(f"skill{i} has {got} renditions after learning, not {k + 1}")
-        learn.append({"renditions_after": k + 1, "learned": len(times),
-                      "learn_s": float(np.median(times))})
-    rows.append(takeover(K))
+        learn.append({"renditions_after": k + 1, "learned": len(renditions),
+                      "learn_s": float(np.median(learn_round(lib, renditions, k)))})
+    rows.append(takeover_row(lib, prompt, K, cfg.repeats))
     return {"shape": str(c.shape), "renditions": K, "demo_length": n, "skills": len(lib),
             "prompt_length": int(c.prompt_length), "expected": "skill1",
             "fit_s": fit_k, "fit_one_s": fit_1, "learn": learn, "takeover": rows,
             "complete_ratio": rows[1]["complete_ms"] / rows[0]["complete_ms"]}
+
+
+def few_shot_library(model_cfg, skills: int, n: int, K: int, prompt_length: int, rng):
+    """(b)'s library for few-shot timings: ``skills`` skills (``open_set=None``), each of whose
+    K renditions is its bundled demo placed anew (:func:`demo_of_length`, ``n`` samples); each
+    skill holds its first rendition. Returns ``(library, renditions, prompt)``, the prompt the
+    first ``prompt_length`` samples of skill1's first rendition, moved."""
+    lib = SkillLibrary(model=model_cfg, open_set=None)   # every prompt completes: see _OPEN
+    renditions = [[demo_of_length(i, n, rng) for _ in range(K)] for i in range(skills)]
+    for i, r in enumerate(renditions):
+        lib.add(f"skill{i}", r[0])
+    prompt = Similarity(1.4, 0.6, np.array([0.2, -0.1])).apply(renditions[1][0][:prompt_length])
+    return lib, renditions, prompt
+
+
+def learn_round(lib, renditions, k: int) -> list[float]:
+    """Every skill ``skill<i>`` of :func:`few_shot_library` learns its rendition k (0-based);
+    each learn's seconds."""
+    times = []
+    for i, r in enumerate(renditions):
+        t0 = time.perf_counter()
+        got = lib.learn(f"skill{i}", r[k])
+        times.append(time.perf_counter() - t0)
+        if got != k + 1:
+            raise RuntimeError(f"skill{i} has {got} renditions after learning, not {k + 1}")
+    return times
+
+
+def takeover_row(lib, prompt, k: int, repeats: int) -> dict:
+    """classify and classify + complete of ``prompt`` on ``lib`` (skills of ``k`` renditions):
+    medians over ``repeats`` in ms, with the answer."""
+    skill, pred = lib.complete(prompt)
+    return {"renditions": k, "classified_as": skill, "rollout_steps": pred.steps,
+            "classify_ms": median_time(lambda: lib.classify(prompt), repeats) * 1e3,
+            "complete_ms": median_time(lambda: lib.complete(prompt), repeats) * 1e3}
+
+
+#: (i)'s goals (issue 42): a measured value meets its goal when it is at most the bound
+GOAL_BOUNDS = {"g1_ms": 25.0, "g1_ratio": 1.5, "g2_ms": 50.0, "g2_ratio": 2.0, "g3_ms": 20.0,
+               "g4_fit_s": 0.3, "g4_learn_s": 0.2}
+
+#: a 1-minute load average at the start at least this high (in busy cores) counts as other load
+OTHER_LOAD = 0.5
+
+
+def machine() -> dict:
+    """The machine the numbers come from: CPU model (``/proc/cpuinfo``, else
+    :mod:`platform`), logical and usable cores, Python / NumPy / torch versions and torch's
+    threads, and the load average (1, 5, 15 min) now, with ``other_load`` when the last
+    minute's is at least :data:`OTHER_LOAD`."""
+    import torch
+
+    cpu = platform.processor() or platform.machine()
+    try:
+        names = [line.split(":", 1)[1].strip() for line in
+                 Path("/proc/cpuinfo").read_text().splitlines() if line.startswith("model name")]
+        cpu = names[0] if names else cpu
+    except OSError:
+        pass
+    load = list(os.getloadavg()) if hasattr(os, "getloadavg") else [float("nan")] * 3
+    usable = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    return {"cpu": cpu, "cpu_count": os.cpu_count(), "usable_cores": usable,
+            "python": platform.python_version(), "numpy": np.__version__,
+            "torch": torch.__version__, "torch_threads": torch.get_num_threads(),
+            "platform": platform.platform(), "load_average_start": load,
+            "other_load": bool(load[0] >= OTHER_LOAD)}
+
+
+def machine_line(m: dict) -> str:
+    """One line for the table's head: what :func:`machine` found."""
+    load = m.get("load_average_start", [float("nan")])
+    state = "other load present" if m.get("other_load") else "no other load"
+    end = m.get("load_average_end")
+    after = f", {end[0]:.2f} at the end" if end else ""
+    return (f"Machine: {m.get('cpu', '?')}, {m.get('cpu_count')} logical cores "
+            f"({m.get('usable_cores')} usable), Python {m.get('python')}, NumPy "
+            f"{m.get('numpy', '?')}, torch {m.get('torch', '?')} ({m.get('torch_threads')} "
+            f"threads); load average {load[0]:.2f} at the start ({state}){after}.")
+
+
+def goal_few_shot(cfg, model_cfg, rng) -> dict:
+    """(i) g1: classify + complete on :func:`few_shot_library` at K = 1, then after every
+    skill has learned up to K renditions; ``ratio``: K over 1."""
+    c = cfg.goals
+    K = int(c.renditions)
+    lib, renditions, prompt = few_shot_library(model_cfg, int(c.skills), int(c.demo_length), K,
+                                               int(c.prompt_length), rng)
+    one = takeover_row(lib, prompt, 1, cfg.repeats)
+    for k in range(1, K):
+        learn_round(lib, renditions, k)
+    many = takeover_row(lib, prompt, K, cfg.repeats)
+    return {"skills": len(lib), "renditions": K, "expected": "skill1", "k1": one, "k": many,
+            "ratio": many["complete_ms"] / one["complete_ms"]}
+
+
+def prompt_ms(lib, prompt, repeats: int) -> tuple[str, float]:
+    """``lib.complete(prompt)`` once untimed (its answer), then the median of ``repeats`` in ms."""
+    skill, _ = lib.complete(prompt)
+    times = []
+    for _ in range(int(repeats)):
+        t0 = time.perf_counter()
+        lib.complete(prompt)
+        times.append(time.perf_counter() - t0)
+    return skill, float(np.median(times) * 1e3)
+
+
+def goal_library(cfg, model_cfg) -> dict:
+    """(i) g2: the LASA single-shape sets of K renditions among distractors (one rendition
+    each) up to ``library_skills``, ``open_set=None``; classify + complete of the shapes'
+    other demos (from demo K on) cut at ``fraction``: the median over prompts, and top-1."""
+    from p2a.bench.cases import make_cases
+    from p2a.bench.distractors import distractors
+    from p2a.datasets import lasa
+
+    c = cfg.goals
+    K = int(c.renditions)
+    single = [n for n in lasa.shape_names() if not n.startswith(lasa.MIXED_PREFIX)]
+    single = single if c.library_shapes is None else single[: int(c.library_shapes)]
+    if int(c.library_skills) < len(single):
+        raise ValueError(f"goals.library_skills={c.library_skills} cannot hold {len(single)} shapes")
+    lib = SkillLibrary(model=model_cfg, open_set=None)   # every prompt completes: see _OPEN
+    for name in single:
+        lib.add(name, lasa.load_shape(name)[:K])
+    t0 = time.perf_counter()
+    for name, demo in distractors(int(c.library_skills) - len(single), seed=int(cfg.seed)):
+        lib.add(name, demo)
+    fit_s = time.perf_counter() - t0
+    every = [case for case in make_cases(single, fractions=[float(c.fraction)], jitter=[0.0],
+                                         seed=int(cfg.seed)) if case.demo >= K]
+    cases = [case for name in single
+             for case in [x for x in every if x.shape == name][: int(c.prompts_per_shape)]]
+    answers = [prompt_ms(lib, case.prompt, c.prompt_repeats) for case in cases]
+    times = [ms for _, ms in answers]
+    return {"skills": len(lib), "shapes": len(single), "renditions": K, "prompts": len(cases),
+            "fraction": float(c.fraction), "distractors_fit_s": fit_s,
+            "indexed": len(lib) > lib.index_settings["above"],
+            "top1": float(np.mean([s == case.shape for (s, _), case in zip(answers, cases)])),
+            "complete_ms": float(np.median(times)),
+            "complete_p90_ms": float(np.percentile(times, 90))}
+
+
+def goal_omniglot(cfg) -> dict:
+    """(i) g3: one Omniglot dev-half alphabet as the people study builds its recognition
+    libraries (:func:`p2a.bench.people.recognition_cases`, joined drawings, its reference
+    drawer, turn and ``rotation_prior``; model ``preset`` with its own open-set rule), each
+    character of K renditions; classify + complete of the prompts that commit."""
+    from experiments.people import PeopleApp, _open_set_of
+    from p2a.bench.people import recognition_cases
+    from p2a.datasets.omniglot import load_omniglot
+
+    c, people = cfg.goals, PeopleApp()
+    K = int(c.renditions)
+    drawers = None if c.drawers is None else [int(d) for d in c.drawers]
+    ((alphabet, skills, prompts),) = recognition_cases(
+        load_omniglot(), "dev", [float(c.fraction)], first=people.reference, k=K,
+        drawers=drawers, alphabets=[str(c.alphabet)], seed=int(cfg.seed),
+        max_turn=np.deg2rad(people.max_turn_deg))
+    kept = list(skills)[: None if c.characters is None else int(c.characters)]
+    prompts = [p for p in prompts if p["character"] in set(kept)]
+    rule = _open_set_of(str(c.preset))
+    lib = SkillLibrary(model=str(c.preset), open_set=rule, rotation_prior=people.rotation_prior)
+    for name in kept:
+        lib.add(name, skills[name] if len(skills[name]) > 1 else skills[name][0])
+    committed = [p for p in prompts if lib.classify(p["prompt"]).committed]
+    answers = [prompt_ms(lib, p["prompt"], c.prompt_repeats) for p in committed]
+    times = [ms for _, ms in answers]
+    return {"alphabet": alphabet, "characters": len(kept), "renditions": K,
+            "preset": str(c.preset), "open_set": rule, "rotation_prior": people.rotation_prior,
+            "fraction": float(c.fraction), "prompts": len(prompts), "committed": len(committed),
+            "correct": sum(s == p["character"] for (s, _), p in zip(answers, committed)),
+            "complete_ms": float(np.median(times)) if times else None,   # none committed
+            "complete_p90_ms": float(np.percentile(times, 90)) if times else None}
+
+
+def bench_goals(cfg, model_cfg, rng) -> dict:
+    """(i): g1, g2 and g3 in this run (g4 is read from (h) by :func:`goal_rows`)."""
+    out = {"few_shot": goal_few_shot(cfg, model_cfg, rng)}
+    log.info("(i) g2: library of %d skills", int(cfg.goals.library_skills))
+    out["library"] = goal_library(cfg, model_cfg)
+    log.info("(i) g3: Omniglot %s", cfg.goals.alphabet)
+    out["omniglot"] = goal_omniglot(cfg)
+    return out
+
+
+def verdict(value, bound: float) -> str:
+    """``"met"`` when ``value`` is at most ``bound``, ``"not met"`` when above it, ``"not
+    measured"`` when there is no finite value.
+
+    >>> verdict(24.9, 25), verdict(25.1, 25), verdict(float("nan"), 25), verdict(None, 1)
+    ('met', 'not met', 'not measured', 'not measured')
+    """
+    if value is None or not math.isfinite(float(value)):
+        return "not measured"
+    return "met" if float(value) <= float(bound) else "not met"
+
+
+def goal_rows(results: dict) -> list[dict]:
+    """(i)'s goal rows from the run's ``results`` (``goals``; g4 from ``few_shot``, (h)):
+    ``goal``, ``measure``, ``value``, ``unit``, ``bound``, ``key`` (of :data:`GOAL_BOUNDS`),
+    ``verdict``."""
+    g, h, rows = results["goals"], results.get("few_shot"), []
+
+    def row(goal, key, measure, value, unit):
+        rows.append({"goal": goal, "key": key, "measure": measure, "value": value, "unit": unit,
+                     "bound": GOAL_BOUNDS[key], "verdict": verdict(value, GOAL_BOUNDS[key])})
+
+    g1, g2, g3 = g["few_shot"], g["library"], g["omniglot"]
+    K = g1["renditions"]
+    row("g1", "g1_ms", f"classify + complete, {g1['skills']} skills of K = {K}",
+        g1["k"]["complete_ms"], "ms")
+    row("g1", "g1_ratio", f"classify + complete, K = {K} / K = 1 ({g1['k1']['complete_ms']:.1f} ms)",
+        g1["ratio"], "×")
+    what = f"{g2['skills']} skills ({g2['shapes']} LASA shapes of K = {g2['renditions']})"
+    row("g2", "g2_ms", f"classify + complete, {what}, median of {g2['prompts']} prompts "
+        f"(top-1 {g2['top1']:.3f})", g2["complete_ms"], "ms")
+    row("g2", "g2_ratio", f"the same / g1's {g1['skills']} skills of K = 1",
+        g2["complete_ms"] / g1["k1"]["complete_ms"], "×")
+    row("g3", "g3_ms", f"complete of committed prompts, Omniglot {g3['alphabet']} "
+        f"({g3['characters']} characters of K = {g3['renditions']}, preset {g3['preset']}): "
+        f"{g3['committed']} of {g3['prompts']} committed, p90 {_number(g3['complete_p90_ms'], 'ms')}",
+        g3["complete_ms"], "ms")
+    if h:
+        row("g4", "g4_fit_s", f"fit, {h['renditions']} × {h['demo_length']} samples, from (h)",
+            h["fit_s"], "s")
+        slowest = max(h["learn"], key=lambda r: r["learn_s"])
+        row("g4", "g4_learn_s", f"learn rendition {slowest['renditions_after']}, from (h) (the slowest "
+            f"round)", slowest["learn_s"], "s")
+    else:
+        row("g4", "g4_fit_s", "fit of K renditions: (h) off", None, "s")
+        row("g4", "g4_learn_s", "learn: (h) off", None, "s")
+    return rows
+
+
+def _number(value, unit: str) -> str:
+    """``value`` in ``unit`` (ms to 0.1, × to 0.01, s to 0.001); "—" if not finite."""
+    if value is None or not math.isfinite(float(value)):
+        return "—"
+    digits = {"ms": 1, "×": 2, "s": 3}.get(unit, 3)
+    return f"{float(value):.{digits}f}{'' if unit == '×' else ' '}{unit}"
+
+
+def goals_markdown(rows: list[dict]) -> str:
+    """(i)'s table: one row per goal, its measured value, and the bound with its verdict."""
+    lines = ["| (i) goal | value | goal |", "|---|---|---|"]
+    for r in rows:
+        bound = f"{r['bound']:g}{'' if r['unit'] == '×' else ' '}{r['unit']}"
+        lines.append(f"| (i) {r['goal']}: {r['measure']} | {_number(r['value'], r['unit'])} | "
+                     f"≤ {bound}: {r['verdict']} |")
+    return "\n".join(lines)
 
 
 def _plot_library(rows, path, ceiling=None):
@@ -458,6 +744,24 @@ def bench_controller(cfg):
         return {"skipped": f"p2a.sim not available: {exc}"}
     return control_step_timings(steps=int(cfg.controller.steps),
                                 repeats=int(cfg.controller.blocks))
+
+
+def few_shot_markdown(h: dict) -> list[str]:
+    """(h)'s rows of the table."""
+    lines = [f"| (h) fit, {h['renditions']} renditions of {h['demo_length']} samples "
+             f"(LASA {h['shape']}) | {h['fit_s'] * 1e3:.0f} ms; one of them "
+             f"{h['fit_one_s'] * 1e3:.0f} ms |"]
+    for r in h["learn"]:
+        lines.append(f"| (h) learn rendition {r['renditions_after']}, library of "
+                     f"{h['skills']} skills | {r['learn_s'] * 1e3:.0f} ms "
+                     f"(median of {r['learned']}) |")
+    for r in h["takeover"]:
+        lines.append(f"| (h) classify + complete, {h['skills']} skills of K = "
+                     f"{r['renditions']} ({r['rollout_steps']} steps) | "
+                     f"{r['complete_ms']:.1f} ms (classify {r['classify_ms']:.1f} ms) |")
+    lines.append(f"| (h) classify + complete, K = {h['renditions']} / K = 1 | "
+                 f"{h['complete_ratio']:.2f}× |")
+    return lines
 
 
 def markdown(results: dict) -> str:
@@ -501,25 +805,15 @@ def markdown(results: dict) -> str:
         lines.append(f"| (g) rendition ceiling among {ceiling['rivals']} distractors | top-1 at most "
                      f"{ceiling['ceiling']:.3f} for any choice of each shape's demo, "
                      f"{ceiling['reference']:.3f} with the library's; {ceiling['prompts']} prompts |")
-    h = results.get("few_shot")
-    if h:
-        lines.append(f"| (h) fit, {h['renditions']} renditions of {h['demo_length']} samples "
-                     f"(LASA {h['shape']}) | {h['fit_s'] * 1e3:.0f} ms; one of them "
-                     f"{h['fit_one_s'] * 1e3:.0f} ms |")
-        for r in h["learn"]:
-            lines.append(f"| (h) learn rendition {r['renditions_after']}, library of "
-                         f"{h['skills']} skills | {r['learn_s'] * 1e3:.0f} ms "
-                         f"(median of {r['learned']}) |")
-        for r in h["takeover"]:
-            lines.append(f"| (h) classify + complete, {h['skills']} skills of K = "
-                         f"{r['renditions']} ({r['rollout_steps']} steps) | "
-                         f"{r['complete_ms']:.1f} ms (classify {r['classify_ms']:.1f} ms) |")
-        lines.append(f"| (h) classify + complete, K = {h['renditions']} / K = 1 | "
-                     f"{h['complete_ratio']:.2f}× |")
+    if results.get("few_shot"):
+        lines += few_shot_markdown(results["few_shot"])
     m = results["memory"]
     lines.append(f"| (e) memory per skill | {m['heap_per_skill_kib']:.0f} KiB traced heap "
                  f"({m['arrays_per_skill_kib']:.0f} KiB of arrays) |")
-    return "\n".join(lines)
+    head = machine_line(results["machine"]) + "\n\n" if "machine" in results else ""
+    tail = ("\n\n" + goals_markdown(results["goals"]["rows"])
+            if "rows" in results.get("goals", {}) else "")
+    return head + "\n".join(lines) + tail
 
 
 @hydra.main(config_path="../conf", config_name="perf", version_base=None)
@@ -527,8 +821,7 @@ def main(cfg: DictConfig) -> dict:
     checked(cfg)
     rng = np.random.default_rng(cfg.seed)
     model_cfg = OmegaConf.to_container(cfg.model)
-    results = {"machine": {"cpu_count": os.cpu_count(), "python": platform.python_version(),
-                           "platform": platform.platform()}}
+    results = {"machine": machine()}
     log.info("(a) rollout step")
     results["step"] = bench_step(cfg, model_cfg, rng)
     log.info("(b) takeover latency")
@@ -550,6 +843,12 @@ def main(cfg: DictConfig) -> dict:
     if cfg.few_shot.enabled:
         log.info("(h) few-shot skills")
         results["few_shot"] = bench_few_shot(cfg, model_cfg, rng)
+    if cfg.goals.enabled:
+        log.info("(i) goals")
+        results["goals"] = bench_goals(cfg, model_cfg, rng)
+        results["goals"]["rows"] = goal_rows(results)
+    results["machine"]["load_average_end"] = (list(os.getloadavg())
+                                              if hasattr(os, "getloadavg") else None)
     (out_dir / cfg.output).write_text(json.dumps(results, indent=2))
     table = markdown(results)
     (out_dir / "perf.md").write_text(table + "\n")

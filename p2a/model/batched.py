@@ -26,8 +26,9 @@ Not batched: a lane alone (one rendition: its own GP call, so a one-rendition pr
 bit for bit what it was before lanes were batched), and lanes of local experts (long
 demonstrations), ARD, Matérn or kernel-module GPs, which step the same loop with their own
 GP call each. Batched lanes differ from their own rollouts by rounding only (a batched
-matrix product sums in another order): at most 7e-12 of the skill's size over the bundled,
-LASA few-shot and Omniglot cases of ``tests/model/test_batched.py``.
+matrix product sums in another order): at most 1.1e-11 of the skill's size over 184
+predictions of bundled demos, LASA shapes of three renditions and Omniglot characters of
+three drawers (``tests/model/test_batched.py`` checks 1e-9).
 
 >>> from p2a import GeoGP
 >>> from p2a.datasets.demos import load_demo

@@ -210,7 +210,10 @@ class _Loop:
             zeta[i, :w] = layout.zeta(lane.hist)[-w:]
         inputs = np.empty((L, H, layout.inputs(w)))
         xi, out = np.empty((L, H, layout.n_xi)), np.empty((L, H, layout.dim))
-        prev = [lane.hist[-1].copy() for lane in self.lanes]
+        prev = np.stack([lane.hist[-1] for lane in self.lanes])
+        floats = prev.tolist()                       # each lane's last feature, as floats
+        ends = [e.tolist() for e in self.ends]
+        positions = [[0.0] * layout.dim for _ in range(L)]
         length, reasons = list(cap), ["max_steps"] * L
         active = [i for i in range(L) if cap[i] > 0]
         delta_sigma = [t.delta_sigma for t in self.tests]
@@ -220,18 +223,22 @@ class _Loop:
             inputs[:, h] = zeta[:, h:h + w].reshape(L, -1)
             answers = self._answers(inputs[:, h], active)
             for i in list(active):
-                nxt, index = self.steps[i].advance(prev[i].tolist(), *answers[i])
-                layout.zeta_one(nxt, prev[i], zeta[i, w + h])
-                prev[i] = xi[i, h] = nxt
-                out[i, h] = p = self.decoders[i].one(nxt)
+                floats[i], index = self.steps[i].advance(floats[i], *answers[i])
+                positions[i] = p = self.decoders[i].one_floats(floats[i])
                 # E_σ = ‖σ_latent² + σn²‖ ≥ ‖σn‖ = δ_σ for every sample (the latent variance is
                 # ≥ 0), so the σ part of the rule never binds (δ_σ is passed as E_σ, its lower
                 # bound, so no rounding can make it bind) and the variances can wait.
-                verdict = self.tests[i].step(math.dist(p, self.ends[i]), delta_sigma[i], index)
+                verdict = self.tests[i].step(math.dist(p, ends[i]), delta_sigma[i], index)
                 if verdict != EndTest.GO or h + 1 == cap[i]:
                     length[i] = h + (verdict != EndTest.STOP_BEFORE)
                     reasons[i] = "max_steps" if verdict == EndTest.GO else "converged"
                     active.remove(i)
+            nxt = np.array(floats)                   # an ended lane keeps its last feature
+            zeta[:, w + h, :layout.n_xi] = nxt
+            if layout.n_zeta > layout.n_xi:
+                np.subtract(nxt, prev, out=zeta[:, w + h, layout.n_xi:])
+            prev = xi[:, h] = nxt
+            out[:, h] = positions
         return [self._result(i, length[i], reasons[i], inputs[i], xi[i], out[i]) for i in range(L)]
 
     def _answers(self, windows: np.ndarray, active: list[int]) -> dict:

@@ -58,25 +58,27 @@ class FeatureStep:
     def __call__(self, window: np.ndarray, prev: np.ndarray) -> tuple[np.ndarray, int]:
         if self.guard is None:
             mean, nearest = self.mean_one(window)
-            return self.advance(prev.tolist(), mean.tolist(), None, nearest)
-        mean, doubt, nearest = self.mean_doubt(window)
-        return self.advance(prev.tolist(), mean.tolist(), float(doubt.max()), nearest)
+            nxt, index = self.advance(prev.tolist(), mean.tolist(), None, nearest)
+        else:
+            mean, doubt, nearest = self.mean_doubt(window)
+            nxt, index = self.advance(prev.tolist(), mean.tolist(), float(doubt.max()), nearest)
+        return np.array(nxt), index
 
-    def advance(self, before: list, mean: list, doubt: float | None, nearest: int) -> tuple[np.ndarray, int]:
+    def advance(self, before: list, mean: list, doubt: float | None, nearest: int) -> tuple[list, int]:
         """The step from the GP's answer for the window: the previous ξ̃ ``before`` and the
         standardised ``mean`` (n_xi floats each), the largest ``doubt`` over the outputs
-        (None without a guard) and the nearest training window -> the next ξ̃ and the index
-        (:meth:`__call__` after the GP; a batch of rollouts asks the GP for all of them at
-        once, :mod:`p2a.model.batched`)."""
+        (None without a guard) and the nearest training window -> the next ξ̃ (n_xi floats)
+        and the index (:meth:`__call__` after the GP; the rollout loop asks the GP for every
+        rendition's window at once, :mod:`p2a.model.batched`)."""
         nxt = [p + m * s + o for p, m, s, o in zip(before, mean, self._scale, self._offset)]
         if self.renormalise:
             nxt = renormalised_floats(nxt)
         if self.guard is None:
-            return np.array(nxt), nearest
+            return nxt, nearest
         blended, phase = self.guard(before, nxt, doubt, nearest)
         if self.renormalise and blended is not nxt:
             blended = renormalised_floats(blended)
-        return np.array(blended), phase
+        return blended, phase
 
 
 class ReplayGuard:
@@ -166,12 +168,16 @@ class PositionDecoder:
 
     def one(self, xi: np.ndarray) -> np.ndarray:
         """One ξ̃ (1 + d,) -> one position (d,)."""
-        r, *v = xi.tolist()
+        return np.array(self.one_floats(xi.tolist()))
+
+    def one_floats(self, xi: list) -> list:
+        """:meth:`one` on 1 + d floats -> d floats (the rollout loop's)."""
+        r, *v = xi
         u = [2.0 * a - 1.0 for a in v]
         k = r / (math.hypot(*u) or 1.0)
         # the product stays NumPy's (its rounding differs from the plain sums); the rest is
         # elementwise, where floats give NumPy's results at a fraction of its cost per call
-        return np.array([o + k * m for o, m in zip(self._origin, (self.matrix @ u).tolist())])
+        return [o + k * m for o, m in zip(self._origin, (self.matrix @ u).tolist())]
 
     def many(self, xi: np.ndarray) -> np.ndarray:
         """ξ̃ (T, 1 + d) -> positions (T, d)."""

@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import functools
+import weakref
 
 import numpy as np
 
@@ -11,6 +12,68 @@ from p2a.alignment.base import Alignment, AlignmentStrategy
 from p2a.geometry.paths import arc_length, arc_length_resample, path_length
 from p2a.geometry.similarity import Similarity
 from p2a.validation import positive, positive_int
+
+#: id(demo) -> (weakref to it, its shape, its bytes, arc_length(demo), {min_length: (prefix
+#: lengths that move, their key)}) of float64 demos: a library's demos are aligned against
+#: every prompt, their arc lengths computed once. An entry leaves with its array (the
+#: weakref's callback), answers only for that very array (identity) with the same shape and
+#: contents (bytes), and holds read-only arrays, so it never answers for another or a
+#: changed array.
+_ARCS: dict[int, tuple] = {}
+
+
+def _forget(key: int, ref) -> None:
+    entry = _ARCS.get(key)
+    if entry is not None and entry[0] is ref:
+        del _ARCS[key]
+
+
+def _demo_arcs(demo, min_length: int) -> tuple[np.ndarray, np.ndarray, tuple | None]:
+    """``(arc_length(demo), its prefix lengths from min_length that move, key)``, cached per
+    array (:data:`_ARCS`; computed afresh for anything but a float64 ndarray); ``key`` is
+    ``(len(demo), first, last)`` where the lengths are every one from first to last (what
+    they are then is that key's alone), else None."""
+    if type(demo) is not np.ndarray or demo.dtype != np.float64:
+        return (*_prefix_lengths(arc_length(demo), len(demo), min_length), None)
+    key, raw = id(demo), demo.tobytes()
+    entry = _ARCS.get(key)
+    if (entry is None or entry[0]() is not demo or entry[1] != demo.shape
+            or entry[2] != raw):
+        s = arc_length(demo)
+        s.flags.writeable = False
+        entry = (weakref.ref(demo, functools.partial(_forget, key)), demo.shape, raw, s, {})
+        _ARCS[key] = entry
+    s, by_min = entry[3], entry[4]
+    found = by_min.get(min_length)
+    if found is None:
+        lengths = _prefix_lengths(s, len(demo), min_length)[1]
+        lengths.flags.writeable = False
+        first, last = (int(lengths[0]), int(lengths[-1])) if len(lengths) else (1, 0)
+        key = (len(demo), first, last) if len(lengths) and last - first + 1 == len(lengths) else None
+        found = by_min[min_length] = (lengths, key)
+    return (s, *found)
+
+
+def _prefix_lengths(s: np.ndarray, n: int, min_length: int) -> tuple[np.ndarray, np.ndarray]:
+    lengths = np.arange(min(min_length, n), n + 1)
+    return s, lengths[s[lengths - 1] > 0]
+
+
+def _segment_argmin(values: np.ndarray, counts: np.ndarray) -> np.ndarray:
+    """Per segment of ``values`` (consecutive, ``counts`` long each), the index in ``values``
+    of its first smallest value (a NaN first, as ``np.argmin`` of each slice answers)."""
+    if not len(counts):
+        return np.zeros(0, dtype=np.intp)
+    if not counts.all():
+        raise ValueError("attempt to get argmin of an empty sequence")
+    starts = np.cumsum(counts) - counts
+    low = np.repeat(np.minimum.reduceat(values, starts), counts)   # NaN where one is
+    hit = values == low
+    nan = np.isnan(low)
+    if nan.any():
+        hit |= nan & np.isnan(values)
+    idx = np.flatnonzero(hit)
+    return idx[np.searchsorted(idx, starts)]
 
 
 class _PlanarFits:
@@ -25,7 +88,8 @@ class _PlanarFits:
 
     def __init__(self, z: np.ndarray):
         self.z = z[:, 0] + 1j * z[:, 1]
-        self.zc = self.z - self.z.mean()
+        self.z_mean = self.z.mean()
+        self.zc = self.z - self.z_mean
         self._zz = np.sum(np.abs(self.zc) ** 2)
         if self._zz <= 0:
             raise ValueError("prompt does not move")
@@ -52,9 +116,10 @@ class _PlanarFits:
         return np.sqrt(np.maximum(res, 0.0)), u_mean, a, dist.mean(axis=1)
 
     def similarity(self, i: int) -> Similarity:
-        shift = self.z.mean() - self.a[i] * self.u_mean[i]
-        return Similarity(float(np.abs(self.a[i])), float(np.angle(self.a[i])),
-                          np.array([shift.real, shift.imag]))
+        a = self.a[i]
+        shift = self.z_mean - a * self.u_mean[i]
+        return Similarity._planar(float(np.abs(a)), float(np.angle(a)),
+                                  np.array([shift.real, shift.imag]))
 
     def mean_distances(self, idx: np.ndarray) -> np.ndarray:
         """The mean distance of corresponding points (len(idx),) of the candidates ``idx``."""
@@ -210,11 +275,12 @@ class ProcrustesAlignment(AlignmentStrategy):
         starts, stops = ends
         m = self.points if points is None else points
         grid = np.linspace(0.0, 1.0, m)[None, :]
+        columns = [np.ascontiguousarray(xy[:, j]) for j in range(xy.shape[1])]
 
         def resampled(rows):
             u_arc = starts[rows, None] + (stops[rows] - starts[rows])[:, None] * grid
-            return np.stack([np.interp(u_arc.ravel(), s, xy[:, j]).reshape(u_arc.shape)
-                             for j in range(xy.shape[1])], axis=-1)
+            return np.stack([np.interp(u_arc.ravel(), s, col).reshape(u_arc.shape)
+                             for col in columns], axis=-1)
 
         return fits.fit_all(resampled, len(starts), m)
 
@@ -255,19 +321,15 @@ class ProcrustesAlignment(AlignmentStrategy):
         coarse_fits = fits if self.coarse_points == self.points else self._prompt(
             prompt, self.coarse_points)
         k_prompt = len(prompt)
-        parts, offset, xy, arcs = [], 0.0, [], []
-        for d in demos:
-            s, lengths = self._lengths(d)
-            parts.append((offset, s, (len(d), self._paced(lengths, k_prompt))))
-            xy.append(d)
-            arcs.append(s + offset)
-            offset += s[-1] + 1.0
-        xy, arcs = np.concatenate(xy), np.concatenate(arcs)
+        spaces, arcs = self._laid_out(demos, k_prompt)
+        xy, sizes = np.concatenate(demos), np.array([len(d) for d in demos], dtype=np.int64)
+        firsts = np.cumsum(sizes) - sizes     # each demo's first sample in xy and arcs
 
         def fit(cands, fitter=fits, points=None):
-            starts = np.concatenate([parts[i][0] + parts[i][1][c[:, 0]] for i, c in enumerate(cands)])
-            stops = np.concatenate([parts[i][0] + parts[i][1][c.sum(1) - 1] for i, c in enumerate(cands)])
+            counts = [len(ci) for ci in cands]
             c = np.concatenate(cands)
+            first = np.repeat(firsts, counts)   # a demo's arc positions: its own s + offset
+            starts, stops = arcs[first + c[:, 0]], arcs[first + c.sum(1) - 1]
             res = residual = self._paced_fit(self._fit(xy, arcs, fitter, (starts, stops), points),
                                              c, k_prompt)
             if self.pace_weight:  # tempo prior: penalise segments far from the prompt's pace
@@ -275,22 +337,36 @@ class ProcrustesAlignment(AlignmentStrategy):
             elif self.relative_pace:   # relative tempo prior: breaks near-ties only
                 res = (res + self.PACE_FLOOR) * (1.0 + self.relative_pace * np.log(c[:, 1] / k_prompt) ** 2)
             if self.start_weight:
-                n = np.concatenate([np.full(len(ci), len(parts[i][1])) for i, ci in enumerate(cands)])
-                res = res + self.start_weight * c[:, 0] / n
+                res = res + self.start_weight * c[:, 0] / np.repeat(sizes, counts)
             if self.start_penalty:  # a start of its own is one more degree of freedom
                 res = res + self.start_penalty * (c[:, 0] > 0)
             if self.start_factor == 1.0:   # ranking = fitting: the same array, sorted once
                 return res, res
             return res, res + (self.start_factor - 1.0) * residual * (c[:, 0] > 0)
 
-        spaces = [space for _, _, space in parts]
         if self.stride > 1 or self.coarse_points != self.points:
             cands = self._coarse_to_fine(spaces, functools.partial(
                 fit, fitter=coarse_fits, points=self.coarse_points), k_prompt)
         else:
             cands = [self._candidates(*space) for space in spaces]
-        return self._alignments(cands, *fit(cands), fits, [len(p[1]) for p in parts],
-                                path_length(prompt), k_prompt)
+        return self._alignments(cands, *fit(cands), fits, sizes, path_length(prompt), k_prompt)
+
+    def _laid_out(self, demos: list, k_prompt: int) -> tuple[list, np.ndarray]:
+        """Per demo its space (n, prefix lengths paced for a k-sample prompt; demos of the same
+        lengths share one), and the arc positions of all demos end to end on one axis, each
+        after the last one's end + 1."""
+        spaces, offset, arcs, alike = [], 0.0, [], {}
+        for d in demos:
+            s, lengths, key = _demo_arcs(d, self.min_length)
+            space = alike.get(key)
+            if space is None:
+                space = (len(d), self._paced(lengths, k_prompt))
+                if key is not None:
+                    alike[key] = space
+            spaces.append(space)
+            arcs.append(s + offset)
+            offset += s[-1] + 1.0
+        return spaces, np.concatenate(arcs)
 
     def _coarse_to_fine(self, spaces: list, coarse_fit, k_prompt: int) -> list:
         """Per demo, the candidates left for the fit at full resolution (:meth:`align_many`):
@@ -298,7 +374,11 @@ class ProcrustesAlignment(AlignmentStrategy):
         and with ``coarse_points`` below ``points`` only the 8 best of those at coarse
         resolution. ``coarse_fit(cands) -> (res, ranked)`` fits at coarse resolution;
         ``spaces``: per demo (n, paced lengths)."""
-        coarse = [self._coarse(*space) for space in spaces]
+        made = {}       # demos that share their space (align_many) share their coarse grid
+        for space in spaces:
+            if id(space) not in made:
+                made[id(space)] = self._coarse(*space)
+        coarse = [made[id(space)] for space in spaces]
         if self.segments and self.pace_weight > 0:
             coarse, res, ranked = self._pruned(coarse, coarse_fit, k_prompt)
         else:
@@ -331,9 +411,9 @@ class ProcrustesAlignment(AlignmentStrategy):
         all demos end to end), scored by its best-ranked one (lowest ``ranked``): the two
         differ only where ``start_factor`` makes the demo's own start outrank the segment
         that fits best."""
-        bounds = np.cumsum([0] + [len(c) for c in cands])
-        best = np.array([k + int(np.argmin(res[k:e])) for k, e in zip(bounds[:-1], bounds[1:])])
-        top = np.array([k + int(np.argmin(ranked[k:e])) for k, e in zip(bounds[:-1], bounds[1:])])
+        counts = np.array([len(c) for c in cands], dtype=np.intp)
+        best = _segment_argmin(res, counts)
+        top = best if ranked is res else _segment_argmin(ranked, counts)
         every = np.concatenate(cands)
         residual = fits.mean_distances(best) / length          # every demo's at once
         at_top = np.where(top == best, residual, fits.mean_distances(top) / length)
@@ -399,8 +479,13 @@ class ProcrustesAlignment(AlignmentStrategy):
         three best of each demo; 38 % of the coarse candidates were never fitted (30 dev-half
         prompts against the 26 LASA skills, ``GeoGP("segments")``), and a 30-skill classify
         took 24–27 ms instead of 39–40 ms (/tmp script, 2-core Xeon)."""
-        pens = [self._pace_penalty(c, k_prompt) for c in coarse]
-        first = [p <= np.partition(p, len(p) // 3)[len(p) // 3] if len(p) else p > 0 for p in pens]
+        made = {}     # demos that share their coarse grid share its penalties and first third
+        for c in coarse:
+            if id(c) not in made:
+                p = self._pace_penalty(c, k_prompt)
+                made[id(c)] = p, (p <= np.partition(p, len(p) // 3)[len(p) // 3] if len(p) else p > 0)
+        pens = [made[id(c)][0] for c in coarse]
+        first = [made[id(c)][1] for c in coarse]
         res1, ranked1 = fit([c[m] for c, m in zip(coarse, first)])
         bounds = np.cumsum([0] + [int(m.sum()) for m in first])
         later = []
@@ -429,6 +514,10 @@ class ProcrustesAlignment(AlignmentStrategy):
         lowest ranking objective ``ranked`` (all demos end to end), in their original order."""
         out, k = [], 0
         for c in cands:
+            if len(c) <= keep:    # all of them, in their order
+                out.append(c)
+                k += len(c)
+                continue
             r, q, k = res[k:k + len(c)], ranked[k:k + len(c)], k + len(c)
             best = np.argsort(r, kind="stable")[:keep]
             if ranked is not res:
@@ -454,15 +543,18 @@ class ProcrustesAlignment(AlignmentStrategy):
         best; every other demo keeps only its coarse best (and its best-ranked one).
         ``res``, ``ranked``: the coarse objectives and ranking objectives, all demos end to
         end; ``spaces``: per demo (n, paced lengths)."""
-        bounds = np.cumsum([0] + [len(c) for c in coarse])
-        bests = [float(ranked[bounds[i]:bounds[i + 1]].min()) for i in range(len(coarse))]
+        counts = np.array([len(c) for c in coarse], dtype=np.intp)
+        bounds = np.concatenate([[0], np.cumsum(counts)])
+        low = _segment_argmin(res, counts)                       # each demo's, in res
+        low_rank = low if ranked is res else _segment_argmin(ranked, counts)
+        bests = ranked[low_rank]      # each demo's smallest ranking objective (NaN first)
         top = set(np.argsort(bests)[: self.refine_top or len(coarse)].tolist())
         refined = []
         for i, (c, (n, lengths)) in enumerate(zip(coarse, spaces)):
-            r, rank = res[bounds[i]:bounds[i + 1]], ranked[bounds[i]:bounds[i + 1]]
             if i not in top:                      # not a contender: its coarse best only
-                refined.append(c[sorted({int(np.argmin(r)), int(np.argmin(rank))})])
+                refined.append(c[sorted({int(low[i] - bounds[i]), int(low_rank[i] - bounds[i])})])
                 continue
+            r, rank = res[bounds[i]:bounds[i + 1]], ranked[bounds[i]:bounds[i + 1]]
             best = np.argsort(r)[:3]
             best = c[best if ranked is res else np.union1d(best, np.argsort(rank)[:3])]
             if not self.segments:   # prefixes: the lengths near the best, in one mask

@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from p2a.validation import positive
@@ -65,6 +67,26 @@ class Similarity:
             return (_reflection, (self.scale, self.rotation, self.translation))
         turn = self._angle if self._angle is not None else self.rotation
         return (Similarity, (self.scale, turn, self.translation))
+
+    @classmethod
+    def _planar(cls, scale: float, angle: float, translation: np.ndarray) -> Similarity:
+        """``Similarity(scale, angle, translation)``, the same to the bit, without the
+        constructor's general checks where ``scale`` (> 0) and ``angle`` are finite Python
+        floats and ``translation`` a finite float64 (2,) array (it is kept, not copied, as
+        the constructor keeps it); the constructor itself otherwise. For callers that build
+        many planar similarities at once (a skill library's alignment of every demo)."""
+        if not (type(scale) is float and type(angle) is float and type(translation) is np.ndarray
+                and translation.dtype == np.float64 and translation.shape == (2,)
+                and 0.0 < scale < math.inf and math.isfinite(angle)
+                and all(map(math.isfinite, translation.tolist()))):
+            return cls(scale, angle, translation)
+        self = object.__new__(cls)
+        object.__setattr__(self, "scale", scale)
+        object.__setattr__(self, "rotation", rotation(angle))
+        object.__setattr__(self, "_angle", angle)
+        object.__setattr__(self, "reflection", False)
+        object.__setattr__(self, "translation", translation)
+        return self
 
     @classmethod
     def identity(cls, dim: int = 2) -> Similarity:

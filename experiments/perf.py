@@ -153,7 +153,7 @@ class Goals:
     library_shapes: int | None = None
     prompts_per_shape: int = 2
     fraction: float = 0.5
-    prompt_repeats: int = 1
+    prompt_repeats: int = 3
     alphabet: str = "Latin"
     characters: int | None = None
     drawers: list[int] | None = None
@@ -549,7 +549,60 @@ def goal_few_shot(cfg, model_cfg, rng) -> dict:
         learn_round(lib, renditions, k)
     many = takeover_row(lib, prompt, K, cfg.repeats)
     return {"skills": len(lib), "renditions": K, "expected": "skill1", "k1": one, "k": many,
-            "ratio": many["complete_ms"] / one["complete_ms"]}
+            "ratio": many["complete_ms"] / one["complete_ms"],
+            "profile": stage_profile(lib, prompt, many["complete_ms"], cfg.repeats)}
+
+
+def _stages() -> list[tuple[str, object]]:
+    """(i)'s profile: the stages of a classify + complete, each a function whose cumulative
+    time is the stage's (indented: part of the stage above)."""
+    from p2a.alignment.procrustes import ProcrustesAlignment
+    from p2a.model import batched, renditions, rollout
+
+    return [("classify", SkillLibrary.classify),
+            ("  aligning every rendition of every skill (align_many)", ProcrustesAlignment.align_many),
+            ("complete after classify (the renditions' prediction)", GeoGP._predict_renditions),
+            ("  each rendition's prompt in its demo frame (_plan)", GeoGP._plan),
+            ("  the rollout loop (roll_out)", batched.roll_out),
+            ("    the GP, all lanes at once (_BatchedMeans)", batched._BatchedMeans.__call__),
+            ("    the float step, lane by lane (FeatureStep.advance)", rollout.FeatureStep.advance),
+            ("    decoding, lane by lane (PositionDecoder.one_floats)", rollout.PositionDecoder.one_floats),
+            ("    the stopping rule, lane by lane (EndTest.step)", rollout.EndTest.step),
+            ("    the variances, one solve a lane and output (_result)", batched._Loop._result),
+            ("  back at the prompt's pace, landed, tube inputs (_predicted)", GeoGP._predicted),
+            ("  combining the renditions (combine)", renditions.combine)]
+
+
+def stage_profile(lib, prompt, total_ms: float, repeats: int) -> list[dict]:
+    """Where the time of ``lib.complete(prompt)`` goes: cProfile's cumulative time of each
+    of :func:`_stages`, as a share of the profiled total, and that share of the unprofiled
+    median ``total_ms`` (cProfile slows small calls more than large ones, so the shares are
+    estimates)."""
+    import cProfile
+    import pstats
+
+    profiler = cProfile.Profile()
+    profiler.enable()
+    for _ in range(max(int(repeats), 1)):
+        lib.complete(prompt)
+    profiler.disable()
+    stats = pstats.Stats(profiler).stats          # (file, line, name) -> (cc, nc, tt, ct, callers)
+    whole = sum(tt for _, _, tt, _, _ in stats.values())
+    rows = []
+    for label, fn in _stages():
+        code = fn.__code__
+        ct = stats.get((code.co_filename, code.co_firstlineno, code.co_name), (0, 0, 0.0, 0.0))[3]
+        rows.append({"stage": label, "share": ct / whole, "ms": total_ms * ct / whole})
+    return rows
+
+
+def profile_markdown(rows: list[dict], total_ms: float) -> str:
+    """(i)'s profile table."""
+    lines = [f"| where a K = 3 classify + complete's {total_ms:.1f} ms go | share | ms |",
+             "|---|---|---|"]
+    lines += [f"| {r['stage'].replace('  ', '&nbsp;&nbsp;')} | {100 * r['share']:.0f} % | "
+              f"{r['ms']:.1f} |" for r in rows]
+    return "\n".join(lines)
 
 
 def prompt_ms(lib, prompt, repeats: int) -> tuple[str, float]:
@@ -813,6 +866,9 @@ def markdown(results: dict) -> str:
     head = machine_line(results["machine"]) + "\n\n" if "machine" in results else ""
     tail = ("\n\n" + goals_markdown(results["goals"]["rows"])
             if "rows" in results.get("goals", {}) else "")
+    g1 = results.get("goals", {}).get("few_shot", {})
+    if g1.get("profile"):
+        tail += "\n\n" + profile_markdown(g1["profile"], g1["k"]["complete_ms"])
     return head + "\n".join(lines) + tail
 
 

@@ -48,9 +48,9 @@ def signature(points: np.ndarray, n: int) -> np.ndarray:
 
 @dataclass(frozen=True)
 class TempoPrior:
-    """The tempo prior of a time-sampled prompt, as :class:`~p2a.alignment.procrustes.
-    ProcrustesAlignment` applies it: a prefix of L samples for a k-sample prompt costs
-    ``weight`` · log²(L/k); with ``factor`` (the alignment's ``tempo_factor``, where it has a
+    """The tempo prior of a time-sampled prompt, as ``ProcrustesAlignment`` applies it
+    (:class:`~p2a.alignment.procrustes.ProcrustesAlignment`): a prefix of L samples for a
+    k-sample prompt costs ``weight`` · log²(L/k); with ``factor`` (the alignment's ``tempo_factor``, where it has a
     ``tempo_range``) one beyond ``range`` (its ``pace_range``) of k counts its misfit
     ``factor`` times plus the cost at ``range``.
 

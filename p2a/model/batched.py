@@ -75,10 +75,17 @@ class RolloutLane:
 
 def roll_out(lanes: list[RolloutLane]) -> list[tuple]:
     """Each lane's rollout ``(positions (h, d), stds (h, 1 + d), pos_var (h,), reason)``, in
-    the lanes' order, all stepped in one loop (see the module)."""
+    the lanes' order, all stepped in one loop (see the module). The lanes share one window,
+    feature kind and guard (a skill's renditions do); ``ValueError`` otherwise."""
     lanes = list(lanes)
     if not lanes:
         return []
+    c0 = lanes[0].model.config
+    for k, lane in enumerate(lanes[1:], start=2):
+        c = lane.model.config
+        if (c.window, c.features, c.extrapolation_guard) != (c0.window, c0.features, c0.extrapolation_guard):
+            raise ValueError(f"lane {k} steps another window, feature kind or guard than lane 1: "
+                             "only lanes of one model configuration roll out together")
     return _Loop(lanes).run()
 
 

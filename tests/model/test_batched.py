@@ -129,6 +129,14 @@ def test_lanes_off_the_fast_path_step_the_same_loop_one_by_one():
         assert got[3] == want[3] and all(np.array_equal(a, b) for a, b in zip(got[:3], want[:3]))
 
 
+def test_lanes_of_other_configurations_are_refused():
+    demo = load_demo("s")
+    a, b = GeoGP().fit(demo), GeoGP(window=6).fit(demo)
+    lanes = [RolloutLane(m, m.frame.encode(demo[:40]), Similarity(), 5) for m in (a, b)]
+    with pytest.raises(ValueError, match="lane 2 steps another window"):
+        roll_out(lanes)
+
+
 def test_no_lanes_and_an_empty_lane():
     demo = load_demo("s")
     model = GeoGP().fit(demo)

@@ -363,9 +363,9 @@ class GeoGP:
                                   [m._pace(a, len(prompt)) for m, a in zip(models, found)])
         caps = [None] * len(models) if max_steps is None else rollout_caps(max_steps, expected, w)
         kept = [k for k in range(len(models)) if w[k] > KEEP_WEIGHT or k == best]
-        how = {"alignment": None, "relative": None}
-        plans = {k: models[k]._plan(prompt, caps[k], stop, **{
-            **how, ("relative" if alignments is None else "alignment"): found[k]}) for k in kept}
+        # found here: aligned relative to the prompt's first sample; given: with the prompt itself
+        plans = {k: models[k]._plan(prompt, caps[k], stop, None if alignments is None else found[k],
+                                    found[k] if alignments is None else None) for k in kept}
         lanes = [plans[k].lane for k in kept if plans[k].lane is not None]
         rolled = iter(roll_out(lanes))
         preds = [models[k]._predicted(plans[k], next(rolled) if plans[k].lane else None, k == best)

@@ -1,4 +1,4 @@
-"""Speed and memory of p2a's prediction path, measured (issue 6).
+"""Speed and memory of p2a's prediction path, measured.
 
     python -m experiments.perf                     # writes perf.json into the Hydra run dir
     python -m experiments.perf latency.skills=10 fit.lengths=[200]
@@ -20,9 +20,9 @@ each shape's other renditions would reach among the same distractors.
 one of them; ``SkillLibrary.learn`` of one more rendition into (b)'s library, each of its skills
 in turn, round by round until every skill has K (medians over the skills of each round); and
 classify + complete on that library with (b)'s prompt, at K = 1 before the learning and at K.
-(i) goals (issue 42), all measured in this one run: g1 (h)'s library of ``latency.skills``
-skills at K = 1 and K = 3; g2 the 26 LASA shapes of K renditions among distractors, 1000
-skills in all; g3 an Omniglot dev-half alphabet of K drawers' renditions (the people study's
+(i) the real-time goals of few-shot skills, all measured in this one run: g1 (h)'s library
+of ``latency.skills`` skills at K = 1 and K = 3; g2 the 26 LASA shapes of K renditions among
+distractors, 1000 skills in all; g3 an Omniglot dev-half alphabet of K drawers' renditions (the people study's
 preset and settings), complete time of the prompts that commit; g4 (h)'s fit and learn. Each
 goal row says met / not met from its measured value (:func:`verdict`, :data:`GOAL_BOUNDS`).
 The machine (CPU, cores, versions, the load average at the start) heads the table.
@@ -134,7 +134,7 @@ class FewShot:
 
 @dataclass
 class Goals:
-    """(i) the goals of issue 42, measured in one run. g1: (h)'s library of ``skills`` skills
+    """(i) the real-time goals of few-shot skills, measured in one run. g1: (h)'s library of ``skills`` skills
     (:func:`few_shot_library`) at K = 1 and K = ``renditions``. g2: the LASA single-shape sets
     (the first ``library_shapes``; None: all 26) of K renditions (demos 0 … K−1) and
     distractors up to ``library_skills``, ``open_set=None``, ``prompts_per_shape`` prompts of
@@ -494,7 +494,7 @@ def takeover_row(lib, prompt, k: int, repeats: int) -> dict:
             "complete_ms": median_time(lambda: lib.complete(prompt), repeats) * 1e3}
 
 
-#: (i)'s goals (issue 42): a measured value meets its goal when it is at most the bound
+#: (i)'s goals: a measured value meets its goal when it is at most the bound
 GOAL_BOUNDS = {"g1_ms": 25.0, "g1_ratio": 1.5, "g2_ms": 50.0, "g2_ratio": 2.0, "g3_ms": 20.0,
                "g4_fit_s": 0.3, "g4_learn_s": 0.2}
 

@@ -23,9 +23,9 @@ recorded (the done mask), and the loop ends when every lane has. The variances a
 once per lane after the loop (one triangular solve against its own Cholesky factor).
 
 Not batched: a lane alone (one rendition: its own GP call, so a one-rendition prediction is
-bit for bit what it was before lanes were batched), and lanes of local experts (long
-demonstrations), ARD, Matérn or kernel-module GPs, which step the same loop with their own
-GP call each. Batched lanes differ from their own rollouts by rounding only (a batched
+bit for bit the plain one-step-at-a-time rollout, ``tests/model/test_batched.py``), and lanes
+of local experts (long demonstrations), ARD, Matérn or kernel-module GPs, which step the same
+loop with their own GP call each. Batched lanes differ from their own rollouts by rounding only (a batched
 matrix product sums in another order): at most 1.1e-11 of the skill's size over 184
 predictions of bundled demos, LASA shapes of three renditions and Omniglot characters of
 three drawers (``tests/model/test_batched.py`` checks 1e-9).

@@ -50,9 +50,9 @@ def signature(points: np.ndarray, n: int) -> np.ndarray:
 class TempoPrior:
     """The tempo prior of a time-sampled prompt, as ``ProcrustesAlignment`` applies it
     (:class:`~p2a.alignment.procrustes.ProcrustesAlignment`): a prefix of L samples for a
-    k-sample prompt costs ``weight`` · log²(L/k); with ``factor`` (the alignment's ``tempo_factor``, where it has a
-    ``tempo_range``) one beyond ``range`` (its ``pace_range``) of k counts its misfit
-    ``factor`` times plus the cost at ``range``.
+    k-sample prompt costs ``weight`` · log²(L/k); with ``factor`` (the alignment's
+    ``tempo_factor``, where it has a ``tempo_range``) one beyond ``range`` (its
+    ``pace_range``) of k counts its misfit ``factor`` times plus the cost at ``range``.
 
     >>> prior = TempoPrior(1.5, 0.3, 2.0)
     >>> [round(float(c), 4) for c in prior.cost(np.array([0.01, 0.01]), np.array([100, 300]), 100)]

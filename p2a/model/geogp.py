@@ -347,8 +347,6 @@ class GeoGP:
         if max_steps is not None:
             max_steps = positive_int(max_steps, "max_steps")
         models = [self] + self.others
-        if alignments is not None and len(alignments) != len(models):
-            raise ValueError(f"{len(alignments)} alignments for a skill of {len(models)} renditions")
         rel = prompt - prompt[0]
         found = ([m.alignment.align(m.demo, rel) for m in models] if alignments is None
                  else list(alignments))

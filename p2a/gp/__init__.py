@@ -15,6 +15,7 @@ from p2a._lazy import lazy_exports
 _EXPORTS = {
     'input_spacing': 'p2a.gp.cached',
     'CachedPredictor': 'p2a.gp.cached',
+    'StackedPredictors': 'p2a.gp.cached',
     'LocalExperts': 'p2a.gp.experts',
     'ExpertStepper': 'p2a.gp.experts',
     'expert_ranges': 'p2a.gp.experts',

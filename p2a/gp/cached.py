@@ -263,3 +263,72 @@ class CachedPredictor:
         for gi, cols in enumerate(self._cols):
             mean[cols] = k[gi] @ self._alpha[gi]
         return mean, int(np.argmax(k[0])), k
+
+
+class StackedPredictors:
+    """The rollout step of several isotropic-RBF :class:`CachedPredictor` s at once, one
+    window each (a skill's renditions rolled out together, :mod:`p2a.model.batched`): their
+    fast-path arrays stacked on a leading axis, each predictor's training inputs padded to the
+    longest (a padded input is infinitely far: its kernel weight is exactly 0) and its groups
+    spread to one per output (a tied group repeated, untied groups in output order). Each
+    answer is the one :meth:`CachedPredictor.mean_doubt_nearest` gives, to rounding.
+
+    >>> X = np.random.default_rng(0).random((20, 3)); Y = np.sin(X[:, :2])
+    >>> ps = [CachedPredictor(X[:n], Y[:n], np.ones((2, 3)), np.ones(2), np.full(2, 0.01), ("rbf", None))
+    ...       for n in (20, 14)]
+    >>> mean, doubt, nearest = StackedPredictors(ps).mean_doubt_nearest(X[:2])
+    >>> np.allclose(mean[1], ps[1].mean_one_nearest(X[1])[0]), nearest.tolist()
+    (True, [0, 1])
+    """
+
+    def __init__(self, predictors: list[CachedPredictor]):
+        if not all(self.stackable(p) for p in predictors):
+            raise ValueError("only isotropic-RBF CachedPredictors stack (CachedPredictor._iso)")
+        m = predictors[0].Y.shape[1]
+        self.predictors = list(predictors)
+
+        def per_output(p, a):   # a group's rows (G, ...) -> one row per output (m, ...)
+            return np.repeat(a, m, axis=0) if p._order is None else a[np.argsort(p._order)]
+
+        ps = self.predictors
+        self.X = _padded([p.X for p in ps], 0.0)                                     # (L, N, D)
+        self.X_sq = _padded([p._X_sq for p in ps], np.inf)                           # (L, N)
+        self.half_inv_ls2 = np.stack([per_output(p, p._half_inv_ls2) for p in ps])   # (L, m, 1)
+        weights = [p._w if p._order is None else per_output(p, p._w).T for p in ps]  # (N, m)
+        self.weights = _padded(weights, 0.0).transpose(0, 2, 1)[..., None]          # (L, m, N, 1)
+        self.share = np.stack([per_output(p, p._share) for p in ps])                # (L, m)
+        self.index = np.arange(len(ps))
+
+    @staticmethod
+    def stackable(p) -> bool:
+        """Whether ``p`` is a :class:`CachedPredictor` on the isotropic-RBF fast path."""
+        return isinstance(p, CachedPredictor) and p._iso
+
+    def mean_doubt_nearest(self, X: np.ndarray, doubt: bool = True) -> tuple:
+        """One input a predictor, ``X`` (L, D) -> the posterior means (L, m), each one's
+        largest doubt over the outputs (L,) (None without ``doubt``) and the nearest training
+        inputs (L,)."""
+        base = np.matmul(self.X, X[:, :, None])[:, :, 0]                             # (L, N)
+        base *= -2.0
+        base += self.X_sq
+        base += np.einsum("ld,ld->l", X, X)[:, None]
+        nearest = base.argmin(axis=1)
+        np.maximum(base, 0.0, out=base)
+        e = np.exp(base[:, None, :] * self.half_inv_ls2)                             # (L, m, N)
+        mean = np.matmul(e[:, :, None, :], self.weights)[:, :, 0, 0]                 # (L, m)
+        if not doubt:
+            return mean, None, nearest
+        near = e[self.index, :, nearest]                                             # (L, m)
+        t = self.share * near
+        t *= near
+        return mean, np.max(1.0 - t, axis=1), nearest
+
+
+def _padded(rows: list[np.ndarray], fill: float) -> np.ndarray:
+    """Arrays of one shape but their first axis, stacked on a new first axis and padded with
+    ``fill`` to the longest."""
+    n = max(len(r) for r in rows)
+    out = np.full((len(rows), n, *rows[0].shape[1:]), fill)
+    for i, r in enumerate(rows):
+        out[i, :len(r)] = r
+    return out

@@ -8,9 +8,8 @@ every lane of a prediction in one loop. Each step has two parts:
   posterior mean, the nearest window and the guard's doubt: a dozen NumPy calls on arrays of
   a few hundred numbers, most of a step's cost. For lanes on the isotropic-RBF fast path of
   :class:`~p2a.gp.cached.CachedPredictor` (GeoGP's default kernel) it is one set of array
-  operations over a leading lane axis for all of them (:class:`_BatchedMeans`): the lanes'
-  training windows padded to the longest (a padded window is infinitely far, its weight
-  exactly 0).
+  operations over a leading lane axis for all of them
+  (:class:`~p2a.gp.cached.StackedPredictors`).
 - **The rest** — the feature update, the renormalisation, the replay guard, the decoding and
   the stopping rule — is a few dozen operations on 3 or 4 numbers per lane, done in Python
   floats lane by lane (:meth:`FeatureStep.advance <p2a.model.rollout.FeatureStep.advance>`,
@@ -48,7 +47,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from p2a.geometry.similarity import Similarity
-from p2a.gp.cached import CachedPredictor
+from p2a.gp.cached import StackedPredictors
 from p2a.model.rollout import EndTest, FeatureStep, PositionDecoder, ReplayGuard, position_variance
 
 __all__ = ["RolloutLane", "roll_out"]
@@ -89,22 +88,6 @@ def roll_out(lanes: list[RolloutLane]) -> list[tuple]:
     return _Loop(lanes).run()
 
 
-def _batchable(lane: RolloutLane) -> bool:
-    """Whether the lane's GP steps on the isotropic-RBF fast path (:class:`_BatchedMeans`)."""
-    p = lane.model.gp.predictor
-    return isinstance(p, CachedPredictor) and p._iso
-
-
-def _padded(rows: list[np.ndarray], fill: float) -> np.ndarray:
-    """Arrays of one shape but their first axis, stacked on a new first axis and padded with
-    ``fill`` to the longest."""
-    n = max(len(r) for r in rows)
-    out = np.full((len(rows), n, *rows[0].shape[1:]), fill)
-    for i, r in enumerate(rows):
-        out[i, :len(r)] = r
-    return out
-
-
 class _LaneMeans:
     """One lane's GP answer for its window, by its own stepper: ``[(mean list, doubt or
     None, nearest)]``."""
@@ -119,51 +102,19 @@ class _LaneMeans:
         mean, doubt, nearest = self.stepper.mean_doubt_nearest(windows[0])
         return [(mean.tolist(), float(doubt.max()), nearest)]
 
-    def variance(self, k: int, inputs: np.ndarray) -> np.ndarray:
-        return self.stepper.variance(inputs)
-
 
 class _BatchedMeans:
-    """The GP answers of several isotropic-RBF lanes at once: their fast-path arrays stacked
-    on a lane axis, one group per output (:class:`~p2a.gp.cached.CachedPredictor`'s tied
-    group spread over the outputs, untied groups in output order)."""
+    """The GP answers of several isotropic-RBF lanes at once
+    (:class:`~p2a.gp.cached.StackedPredictors`), as :class:`_LaneMeans` gives them."""
 
     def __init__(self, lanes: list[RolloutLane], doubt: bool):
-        preds = [lane.model.gp.predictor for lane in lanes]
-        self.preds, self.doubt = preds, doubt
-        m = preds[0].Y.shape[1]
-
-        def per_output(p, a):   # a group's rows (G, ...) -> one row per output (m, ...)
-            return np.repeat(a, m, axis=0) if p._order is None else a[np.argsort(p._order)]
-
-        self.X = _padded([p.X for p in preds], 0.0)                                  # (L, N, D)
-        self.X_sq = _padded([p._X_sq for p in preds], np.inf)                        # (L, N)
-        self.half_inv_ls2 = np.stack([per_output(p, p._half_inv_ls2) for p in preds])  # (L, m, 1)
-        weights = [p._w if p._order is None else per_output(p, p._w).T for p in preds]  # (N, m)
-        self.weights = _padded(weights, 0.0).transpose(0, 2, 1)[..., None]          # (L, m, N, 1)
-        self.share = np.stack([per_output(p, p._share) for p in preds])             # (L, m)
-        self.lane_index = np.arange(len(preds))
+        self.stacked, self.doubt = StackedPredictors([lane.model.gp.predictor for lane in lanes]), doubt
 
     def __call__(self, windows: np.ndarray) -> list[tuple]:
         """``windows`` (L, D) -> each lane's (mean list, largest doubt or None, nearest)."""
-        base = np.matmul(self.X, windows[:, :, None])[:, :, 0]                       # (L, N)
-        base *= -2.0
-        base += self.X_sq
-        base += np.einsum("ld,ld->l", windows, windows)[:, None]
-        nearest = base.argmin(axis=1)
-        np.maximum(base, 0.0, out=base)
-        e = np.exp(base[:, None, :] * self.half_inv_ls2)                             # (L, m, N)
-        mean = np.matmul(e[:, :, None, :], self.weights)[:, :, 0, 0].tolist()        # (L, m)
-        nearest = nearest.tolist()
-        if not self.doubt:
-            return list(zip(mean, [None] * len(mean), nearest))
-        near = e[self.lane_index, :, nearest]                                        # (L, m)
-        t = self.share * near
-        t *= near
-        return list(zip(mean, np.max(1.0 - t, axis=1).tolist(), nearest))
-
-    def variance(self, k: int, inputs: np.ndarray) -> np.ndarray:
-        return self.preds[k].variance(inputs)
+        mean, doubt, nearest = self.stacked.mean_doubt_nearest(windows, self.doubt)
+        doubt = [None] * len(mean) if doubt is None else doubt.tolist()
+        return list(zip(mean.tolist(), doubt, nearest.tolist()))
 
 
 class _Loop:
@@ -173,14 +124,16 @@ class _Loop:
         c = lanes[0].model.config
         self.lanes, self.w, self.layout = lanes, c.window, lanes[0].model.layout
         doubt = c.extrapolation_guard is not None     # the guard reads the GP's doubt
-        batched = [i for i, lane in enumerate(lanes) if _batchable(lane)] if len(lanes) > 1 else []
+        batched = [i for i, lane in enumerate(lanes)
+                   if StackedPredictors.stackable(lane.model.gp.predictor)] if len(lanes) > 1 else []
         if len(batched) < 2:
             batched = []
         self.groups = [(batched, _BatchedMeans([lanes[i] for i in batched], doubt))] if batched else []
         self.groups += [([i], _LaneMeans(lane, doubt)) for i, lane in enumerate(lanes) if i not in batched]
-        steppers = {members[0]: means.stepper for members, means in self.groups if len(members) == 1}
-        self.steps = [self._feature_step(lane, steppers.get(i, lane.model.gp.predictor))
-                      for i, lane in enumerate(lanes)]
+        # each lane's rollout view of its GP: its own stepper, or (batched) the predictor itself
+        own = {members[0]: means.stepper for members, means in self.groups if len(members) == 1}
+        self.steppers = [own.get(i, lane.model.gp.predictor) for i, lane in enumerate(lanes)]
+        self.steps = [self._feature_step(lane, st) for lane, st in zip(lanes, self.steppers)]
         self.decoders = [PositionDecoder(lane.model.frame, lane.T) for lane in lanes]
         self.ends = [lane.T.apply(lane.model.demo[-1]) for lane in lanes]
         self.tests = [self._end_test(lane, d) for lane, d in zip(lanes, self.decoders)]
@@ -268,8 +221,7 @@ class _Loop:
             h, reason = test.phase_ended + 1, "phase_end"
         gp = self.lanes[i].model.gp
         if h:
-            group = next((members, means) for members, means in self.groups if i in members)
-            stds = np.sqrt(group[1].variance(group[0].index(i), inputs[:h])) * gp.y_scale
+            stds = np.sqrt(self.steppers[i].variance(inputs[:h])) * gp.y_scale
         else:
             stds = np.empty((0, self.layout.n_xi))
         pos_var = position_variance(stds, xi[:h, 0], self.decoders[i].scale)

@@ -31,6 +31,18 @@ PROBE = textwrap.dedent(
     """
 )
 
+# both drivers' canvas and mouse: an event at a board point, as the window would send it
+MOUSE = textwrap.dedent(
+    """
+    canvas = app.fig.canvas
+
+
+    def mouse(name, p, button):
+        x, y = app.view.board.transData.transform(p)
+        canvas.callbacks.process(name, MouseEvent(name, canvas, x, y, button=button))
+    """
+)
+
 SCRIPT = textwrap.dedent(
     """
     import sys
@@ -48,11 +60,7 @@ SCRIPT = textwrap.dedent(
     assert app.view.interactive, type(app.fig.canvas)
     plt.show(block=False)
     plt.pause(0.2)
-    canvas = app.fig.canvas
-
-    def mouse(name, p, button):
-        x, y = app.view.board.transData.transform(p)
-        canvas.callbacks.process(name, MouseEvent(name, canvas, x, y, button=button))
+    # <mouse>
 
     def stroke(pts, button):
         mouse("button_press_event", pts[0], button)
@@ -82,7 +90,7 @@ SCRIPT = textwrap.dedent(
     print("OK", app.message)
     plt.close("all")
     """
-)
+).replace("# <mouse>\n", MOUSE)
 
 # Three strokes of a four-stroke skill, the pen lifted between them: the window's own timer
 # ends the drawing after gui.end_pause_s with the pen up, and the fourth stroke is completed.
@@ -102,11 +110,7 @@ STROKES = textwrap.dedent(
     app = DrawingApp({"session": sys.argv[3], "end_pause_s": PAUSE, "open_set": None})
     plt.show(block=False)
     plt.pause(0.2)
-    canvas = app.fig.canvas
-
-    def mouse(name, p, button):
-        x, y = app.view.board.transData.transform(p)
-        canvas.callbacks.process(name, MouseEvent(name, canvas, x, y, button=button))
+    # <mouse>
 
     def stroke(pts, button):
         mouse("button_press_event", pts[0], button)
@@ -152,7 +156,7 @@ STROKES = textwrap.dedent(
     print("OK", app.message)
     plt.close("all")
     """
-)
+).replace("# <mouse>\n", MOUSE)
 
 
 @pytest.fixture(scope="module")
